@@ -1,0 +1,329 @@
+"""Typed, validated configuration.
+
+The keys follow the symbols of MODEL.md, grouped by section: ``sim`` (§1-2 and the
+episode), ``vehicle`` (§1), ``controller`` (§3), ``prey`` (§4), ``predators`` (§5) and
+``food``. Every DECISION of MODEL.md is a named field with its default here; the
+``paper`` preset (``presets/paper.yaml``) states the scenario of §6 explicitly.
+
+A configuration is built from a preset, then a YAML or TOML file, then ``--set
+dotted.key=value`` overrides, each merged over the last; the result is validated once.
+Errors are raised as :class:`ConfigError` with one line naming the field.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any, Literal, Optional
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+PRESETS_DIR = Path(__file__).parent / "presets"
+
+class ConfigError(ValueError):
+    """A configuration problem, worded as one line naming the field or file."""
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True,
+                              allow_inf_nan=False)
+
+
+def _pos(default: float, **kw: Any) -> Any:
+    return Field(default, gt=0, **kw)
+
+
+def _nonneg(default: float, **kw: Any) -> Any:
+    return Field(default, ge=0, **kw)
+
+
+class Sim(_Section):
+    """Time, mode and the episode's end (MODEL.md §1-2, §4.7)."""
+
+    dt: float = Field(0.1, gt=0, le=0.5, description="navigation step dt [s]")
+    t_max: float = Field(300.0, gt=0, le=1e7, description="episode time limit [s]")
+    mode: Literal["point-mass", "unicycle"] = "unicycle"
+    n_sub: int = Field(10, ge=1, le=1000, description="controller sub-steps per dt")
+    arena: float = _pos(10.0, description="half side of the square arena [-arena, arena]^2")
+    escape_band: float = _pos(0.5, description="escaped prey hover this far outside the arena")
+    home_tol: float = _pos(0.3, description="predator counts as home within this distance")
+    food_tol: float = _pos(1.5, description="survivor counts as at the food within this distance")
+    v_eps: float = _pos(1e-6, description="below this desired speed theta_d is held")
+
+
+class Vehicle(_Section):
+    """Unicycle limits (MODEL.md §1-2)."""
+
+    omega_max: float = _pos(3.0, description="turn-rate limit |u2| [rad/s]")
+    u1_margin: float = Field(1.2, ge=1.0, le=10.0, description="u1_max = u1_margin * v_max")
+    integrator: Literal["arc", "rk4"] = "arc"
+
+
+class PaperGains(_Section):
+    k1: float = _pos(0.8)
+    k2: float = _pos(0.5)
+    eps: float = _nonneg(0.05, description="regularisation of 1/u2 (0: exact law)")
+
+
+class KanayamaGains(_Section):
+    kx: float = _pos(1.0)
+    ky: float = _pos(2.0)
+    kth: float = _pos(2.0)
+
+
+class JiangNijmeijerGains(_Section):
+    c1: float = _pos(1.0)
+    gamma: float = _pos(2.0)
+    c2: float = _pos(2.0)
+
+
+ControllerKind = Literal["paper", "kanayama", "jiang-nijmeijer"]
+
+
+class Controller(_Section):
+    """Tracking controllers (MODEL.md §3)."""
+
+    kind: ControllerKind = "jiang-nijmeijer"
+    kind_predators: Optional[ControllerKind] = Field(
+        None, description="controller of the predators; null: the same as kind")
+    paper: PaperGains = PaperGains()
+    kanayama: KanayamaGains = KanayamaGains()
+    jiang_nijmeijer: JiangNijmeijerGains = Field(JiangNijmeijerGains(), alias="jiang-nijmeijer")
+
+    def gains(self, kind: str) -> dict[str, float]:
+        """Gains of controller ``kind`` as keyword arguments of its law."""
+        return getattr(self, kind.replace("-", "_")).model_dump()
+
+
+WeightRule = Literal["uniform", "metropolis", "relative-degree"]
+
+
+class Start(_Section):
+    """A jittered grid of start positions."""
+
+    center: tuple[float, float]
+    spacing: float = _pos(1.0)
+    cols: Optional[int] = Field(None, ge=1, description="grid columns; null: ceil(sqrt(count))")
+    jitter: float = _nonneg(0.1, description="std of the seeded start jitter [m]")
+
+
+class Prey(_Section):
+    """The prey swarm as a mobile adaptive network (MODEL.md §4)."""
+
+    count: int = Field(16, ge=1, le=1_000_000)
+    r_c: float = _pos(3.0, description="communication radius of N_k")
+    kappa: float = _nonneg(0.01, description="food sensing noise grows as sqrt(kappa)*distance")
+    mu: float = Field(0.5, gt=0, le=1, description="ATC step size of the food estimate w_k")
+    nu: float = Field(0.5, gt=0, le=1, description="ATC step size of the school velocity v^g")
+    weights: WeightRule = "metropolis"
+    r: float = _pos(1.0, description="spacing rest length r of delta_k")
+    lambda_: float = Field(1.0, ge=0, alias="lambda", description="food attraction gain")
+    beta: float = _nonneg(0.3, description="alignment gain on v^g")
+    gamma: float = _nonneg(1.0, description="spacing and separation gain")
+    v_max: float = _pos(1.0)
+    r_d: float = _pos(2.0, description="predator detection radius")
+    sigma_p: float = _nonneg(0.1, description="noise of measured predator positions [m]")
+    lambda_e: float = _nonneg(1.0, description="evasion gain")
+    eta: float = _nonneg(0.5, description="fountain (sideways) share of the evasion")
+    t_alarm: float = _nonneg(0.3, description="lifetime of a one-hop alarm [s]")
+    r_kill: float = _pos(0.25, description="a prey this close to a predator is killed")
+    start: Start = Start(center=(-6.0, -6.0), spacing=0.8)
+
+
+class Predators(_Section):
+    """The pod of predators (MODEL.md §5, paper eqs. 1-3, Table I)."""
+
+    count: int = Field(6, ge=1, le=100_000)
+    lambda_: float = Field(1.3, ge=0, alias="lambda", description="lambda^p, gain of v^d")
+    gamma: float = _nonneg(0.4, description="gamma^p, spacing gain (eq. 2)")
+    gamma_sep: float = _nonneg(3.0, description="separation gain")
+    r_p: float = _pos(2.5, description="spacing radius and rest length r_p of eq. 2")
+    r_sep: float = _pos(0.8, description="separation radius")
+    v_max: float = _pos(1.3)
+    r_sense: float = _pos(40.0, description="prey sensing radius")
+    r_comm: float = _pos(40.0, description="communication radius of the predator network")
+    sigma_g: float = _nonneg(0.1, description="noise of measured prey positions for x^g [m]")
+    mu_g: float = Field(0.5, gt=0, le=1, description="ATC step size of x^g")
+    weights: WeightRule = "metropolis"
+    nu: float = Field(0.5, gt=0, le=1, description="LMS step size of eq. 3")
+    estimator: Literal["q-lms", "eq3"] = Field(
+        "q-lms", description="node-of-interest estimator: LMS on the measured position "
+        "(q-lms) or the paper's rank-one eq. 3")
+    sigma_d: float = _nonneg(0.1, description="noise of the measured distance d [m]")
+    sigma_u: float = _nonneg(0.05, description="noise of the measured direction u")
+    v_w_smoothing: float = Field(0.5, gt=0, le=1, description="smoothing of the target velocity v_w")
+    r1: float = _pos(4.0, description="S0 -> S1 distance to x^g")
+    r2: float = _pos(2.5, description="encircle radius")
+    k_rad: float = _nonneg(2.0, description="radial gain holding the orbit r2")
+    r3: float = _pos(1.0, description="trap radius")
+    r_g: float = _pos(2.5, description="outlier distance from x^g")
+    ring_tol: float = _pos(1.0, description="ring closed: all within this of the orbit")
+    t_attack: float = _pos(6.0, description="longest attack [s]")
+    t_dwell: float = _nonneg(1.0, description="least time in a state [s]")
+    r_lost: float = _pos(6.0, description="any -> S0 beyond this distance to x^g")
+    start: Start = Start(center=(5.0, -6.0), spacing=2.0, cols=3)
+
+
+class Food(_Section):
+    position: tuple[float, float] = (6.0, 6.0)
+
+
+class Config(_Section):
+    """The whole configuration of an episode."""
+
+    sim: Sim = Sim()
+    vehicle: Vehicle = Vehicle()
+    controller: Controller = Controller()
+    prey: Prey = Prey()
+    predators: Predators = Predators()
+    food: Food = Food()
+
+    @model_validator(mode="after")
+    def _consistent(self) -> "Config":
+        pr, pd = self.prey, self.predators
+        if not pd.r2 > pr.r_kill:
+            raise ValueError(f"predators.r2 ({pd.r2}) must exceed prey.r_kill ({pr.r_kill})")
+        if not pr.r_d < pd.r2:
+            raise ValueError(f"prey.r_d ({pr.r_d}) must stay below predators.r2 ({pd.r2}), "
+                             "or the whole swarm panics when the ring forms")
+        if not pd.r3 > pr.r_kill:
+            raise ValueError(f"predators.r3 ({pd.r3}) must exceed prey.r_kill ({pr.r_kill})")
+        return self
+
+
+# -- building ---------------------------------------------------------------------------
+
+def preset_names() -> list[str]:
+    """Names of the bundled presets."""
+    return sorted(p.stem for p in PRESETS_DIR.glob("*.yaml"))
+
+
+def _read_mapping(path: Path) -> dict[str, Any]:
+    """Read a YAML or TOML file into a mapping (safe loaders only)."""
+    if path.is_dir():
+        raise ConfigError(f"{path}: is a directory, not a config file")
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such file") from None
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a text file (invalid UTF-8)") from None
+    if path.suffix.lower() == ".toml":
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError(f"{path}: malformed TOML ({exc})") from None
+    else:
+        try:
+            data = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None)
+            where = f" at line {mark.line + 1}" if mark is not None else ""
+            raise ConfigError(f"{path}: malformed YAML{where}") from None
+    if data is None:
+        raise ConfigError(f"{path}: empty config file")
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: must hold a mapping of sections, got {type(data).__name__}")
+    return data
+
+
+def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    out = dict(base)
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _merge(out[k], v)
+        else:
+            out[k] = v
+    return out
+
+
+def parse_override(item: str) -> tuple[list[str], Any]:
+    """Parse ``dotted.key=value``; the value is read as a YAML scalar or list."""
+    if "=" not in item:
+        raise ConfigError(f"--set {item!r}: expected KEY=VALUE")
+    key, _, text = item.partition("=")
+    key = key.strip()
+    if not key or any(not p for p in key.split(".")):
+        raise ConfigError(f"--set {item!r}: empty key")
+    try:
+        value = yaml.safe_load(text) if text.strip() else text
+    except yaml.YAMLError:
+        raise ConfigError(f"--set {key}: cannot parse value {text!r}") from None
+    return key.split("."), value
+
+
+def _nest(path: list[str], value: Any) -> dict[str, Any]:
+    for part in reversed(path):
+        value = {part: value}
+    return value
+
+
+def _format_error(exc: ValidationError) -> str:
+    parts = []
+    for err in exc.errors():
+        loc = ".".join(str(p) for p in err["loc"])
+        msg = err["msg"]
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key"
+        elif err["type"] == "value_error":
+            msg = msg.removeprefix("Value error, ")
+        elif "input" in err and err["type"] != "missing":
+            msg = f"{msg} (got {err['input']!r})"
+        parts.append(f"{loc}: {msg}" if loc else msg)
+    return "; ".join(parts)
+
+
+def validate(data: dict[str, Any]) -> Config:
+    """Validate a nested mapping into a :class:`Config`, raising :class:`ConfigError`."""
+    try:
+        return Config.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(_format_error(exc)) from None
+
+
+def load_config(preset: str | None = "paper", path: str | Path | None = None,
+                overrides: list[str] | tuple[str, ...] = ()) -> Config:
+    """Build a validated configuration.
+
+    Parameters
+    ----------
+    preset : str or None
+        Name of a bundled preset (``paper``); None starts from the model defaults.
+    path : path-like, optional
+        A YAML (``.yaml``/``.yml``) or TOML (``.toml``) file merged over the preset.
+    overrides : sequence of str
+        ``dotted.key=value`` items merged last.
+    """
+    data: dict[str, Any] = {}
+    if preset is not None:
+        if preset not in preset_names():
+            raise ConfigError(f"--preset {preset!r}: unknown preset (known: "
+                              f"{', '.join(preset_names())})")
+        data = _read_mapping(PRESETS_DIR / f"{preset}.yaml")
+    if path is not None:
+        data = _merge(data, _read_mapping(Path(path)))
+    for item in overrides:
+        keys, value = parse_override(item)
+        data = _merge(data, _nest(keys, value))
+    return validate(data)
+
+
+def to_dict(cfg: Config) -> dict[str, Any]:
+    """The resolved configuration as plain data, with MODEL.md's key names."""
+    return cfg.model_dump(mode="json", by_alias=True)
+
+
+def dump_yaml(cfg: Config) -> str:
+    """The resolved configuration as YAML text (loads back to the same Config)."""
+    return yaml.safe_dump(to_dict(cfg), sort_keys=False)
+

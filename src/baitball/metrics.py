@@ -1,0 +1,115 @@
+"""The figures every run reports (MODEL.md §7), accumulated over the state stream.
+
+:class:`Monitor` watches consecutive states of a batch and keeps, per episode, what the
+final state alone cannot tell: time in each predator state, the transition sequence,
+the closest approaches, path lengths. :func:`summary` turns it and the final state into
+the plain data of ``summary.json``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import __version__
+from .config import Config
+from .geometry import differences, norm
+from .models.predators import STATE_NAMES
+from .state import END_REASONS, State
+
+
+def _min_pair_distance(pos: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """(B,) least distance between two masked agents (inf if fewer than two)."""
+    _, d = differences(pos, pos)
+    n = pos.shape[1]
+    pair = mask[:, :, None] & mask[:, None, :] & ~np.eye(n, dtype=bool)
+    return np.where(pair, d, np.inf).min(axis=(1, 2))
+
+
+class Monitor:
+    """Per-episode accumulators over a batch run."""
+
+    def __init__(self, cfg: Config, st: State):
+        B, P = st.mode.shape
+        self.cfg = cfg
+        self.time_in_state = np.zeros((B, len(STATE_NAMES)))
+        self.transitions: list[list[list]] = [[] for _ in range(B)]
+        self.min_prey = _min_pair_distance(st.prey_pos, st.alive)
+        self.min_pred = _min_pair_distance(st.pred_pos, np.ones((B, P), dtype=bool))
+        self.path = np.zeros(st.pos.shape[:2])
+        self.speed_cmd = np.zeros(st.pos.shape[:2])
+        self.speed_got = np.zeros(st.pos.shape[:2])
+
+    def update(self, old: State, new: State) -> None:
+        """Account for the step from ``old`` to ``new`` (frozen episodes add nothing)."""
+        run = ~old.done
+        dt = self.cfg.sim.dt
+        counts = (new.mode[:, :, None] == np.arange(len(STATE_NAMES))).sum(axis=1)
+        self.time_in_state += np.where(run[:, None], dt * counts, 0.0)
+        for b, l in zip(*np.nonzero((new.mode != old.mode) & run[:, None])):
+            self.transitions[b].append([float(old.t[b]), int(l), STATE_NAMES[old.mode[b, l]],
+                                        STATE_NAMES[new.mode[b, l]]])
+        self.min_prey = np.where(run, np.minimum(self.min_prey,
+                                 _min_pair_distance(new.prey_pos, new.alive)), self.min_prey)
+        P = new.mode.shape[1]
+        self.min_pred = np.where(run, np.minimum(self.min_pred, _min_pair_distance(
+            new.pred_pos, np.ones((new.batch, P), dtype=bool))), self.min_pred)
+        moved = norm(new.pos - old.pos)
+        self.path += np.where(run[:, None], moved, 0.0)
+        self.speed_cmd += np.where(run[:, None], norm(new.vel_cmd), 0.0)
+        self.speed_got += np.where(run[:, None], moved / dt, 0.0)
+
+
+def _finite_or_none(x: float):
+    return float(x) if np.isfinite(x) else None
+
+
+def _times(t: np.ndarray) -> list[float]:
+    return sorted(float(v) for v in t[np.isfinite(t)])
+
+
+def summary(cfg: Config, st: State, mon: Monitor, b: int, seed: int) -> dict:
+    """The figures of ``summary.json`` for episode ``b`` of a batch."""
+    N = st.n_prey
+    food = np.asarray(cfg.food.position, dtype=float)
+    alive, escaped = st.alive[b], st.escaped[b]
+    home_err = norm(st.pred_pos[b] - st.home[b])
+    food_err = norm(st.prey_pos[b] - food)[alive]
+    unicycle = cfg.sim.mode == "unicycle"
+
+    def rms(group: slice) -> dict:
+        sq, n = st.track_sq[b, group], st.track_n[b, group]
+        tot = max(float(n.sum()), 1.0)
+        cmd = mon.speed_cmd[b, group].sum()
+        return {"position": float(np.sqrt(sq[:, 0].sum() / tot)),
+                "heading": float(np.sqrt(sq[:, 1].sum() / tot)),
+                "speed_ratio": float(mon.speed_got[b, group].sum() / cmd) if cmd > 0 else None}
+
+    return {
+        "seed": int(seed),
+        "version": __version__,
+        "mode": cfg.sim.mode,
+        "controller": cfg.controller.kind,
+        "n_prey": N,
+        "n_predators": st.mode.shape[1],
+        "killed": int((~alive).sum()),
+        "escaped": int(escaped.sum()),
+        "alive": int((alive & ~escaped).sum()),
+        "t_end": float(st.t[b]),
+        "steps": int(st.steps[b]),
+        "end_reason": END_REASONS[st.end_reason[b]],
+        "kill_times": _times(st.kill_time[b]),
+        "escape_times": _times(st.escape_time[b]),
+        "attacks": int(st.attacks[b]),
+        "time_in_state": {name: float(v) for name, v in zip(STATE_NAMES, mon.time_in_state[b])},
+        "transitions": mon.transitions[b],
+        "min_prey_distance": _finite_or_none(mon.min_prey[b]),
+        "min_predator_distance": _finite_or_none(mon.min_pred[b]),
+        "max_home_error": float(home_err.max()),
+        "max_food_error": float(food_err.max()) if food_err.size else 0.0,
+        "home_errors": [float(v) for v in home_err],
+        "food_errors": [float(v) for v in food_err],
+        "path_length": {"prey": float(mon.path[b, :N].mean()),
+                        "predators": float(mon.path[b, N:].mean())},
+        "tracking_rms": {"prey": rms(slice(0, N)), "predators": rms(slice(N, None))}
+        if unicycle else None,
+    }

@@ -1,0 +1,125 @@
+"""The state of a batch of episodes: plain arrays with a leading batch axis ``B``.
+
+Vehicles (prey first, then predators) share the pose arrays, so the navigation, reference
+and control layers run over all ``M = N + P`` vehicles at once; ``pos[:, :N]`` are the
+prey, ``pos[:, N:]`` the predators. Group arrays carry the behaviour's memory.
+
+=================  ===============  =====================================================
+field              shape            meaning (MODEL.md symbol)
+=================  ===============  =====================================================
+t                  (B,)             time [s]
+steps              (B,)             navigation steps taken
+done               (B,)             episode finished (frozen from then on)
+end_reason         (B,)             0 running, 1 resolved, 2 t_max
+pos                (B, M, 2)        vehicle positions x
+theta              (B, M)           headings theta
+vel                (B, M, 2)        achieved velocity over the last step
+vel_cmd            (B, M, 2)        desired velocity v of the navigation layer
+theta_d            (B, M)           reference heading theta_d (held at low speed)
+err_pos, err_head  (B, M)           RMS tracking error over the last step's sub-steps
+track_sq           (B, M, 2)        running sums of squared position / heading error
+track_n            (B, M)           number of sub-steps in those sums
+alive              (B, N)           prey not killed
+escaped            (B, N)           prey that left the arena
+kill_time          (B, N)           time of the kill (NaN if alive)
+killer             (B, N)           predator that killed it (-1 if alive)
+escape_time        (B, N)           time of the escape (NaN if not escaped)
+w                  (B, N, 2)        food estimate w_k (ATC)
+vg                 (B, N, 2)        school velocity estimate v^g_k (ATC)
+alarm_pos          (B, N, P, 2)     last known position of each predator, own or alarm
+alarm_ttl          (B, N, P)        remaining life of that knowledge [s]
+mode               (B, P)           predator state S0..S3, RETURN (int8)
+t_entered          (B, P)           time the state was entered
+c2                 (B, P)           encircle direction (+1 counter-clockwise)
+target             (B, P)           prey of interest (-1 none)
+trap               (B, P)           outlier trapped in S2 (-1 none)
+wp                 (B, P, 2)        node-of-interest estimate w_l (paper eq. 3)
+vw                 (B, P, 2)        its velocity estimate v_w
+xg                 (B, P, 2)        centre-of-gravity estimate x^g_l (ATC)
+home               (B, P, 2)        start positions, where predators return
+kills              (B, P)           kills by each predator in the last step
+rr                 (B,)             round-robin pointer of the next attacker
+attacks            (B,)             attacks started
+=================  ===============  =====================================================
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+RUNNING, RESOLVED, T_MAX = 0, 1, 2
+END_REASONS = ("running", "resolved", "t_max")
+
+
+@dataclass
+class State:
+    """Arrays of a batch of episodes; see the module docstring for shapes."""
+
+    n_prey: int
+    t: np.ndarray
+    steps: np.ndarray
+    done: np.ndarray
+    end_reason: np.ndarray
+    pos: np.ndarray
+    theta: np.ndarray
+    vel: np.ndarray
+    vel_cmd: np.ndarray
+    theta_d: np.ndarray
+    err_pos: np.ndarray
+    err_head: np.ndarray
+    track_sq: np.ndarray
+    track_n: np.ndarray
+    alive: np.ndarray
+    escaped: np.ndarray
+    kill_time: np.ndarray
+    killer: np.ndarray
+    escape_time: np.ndarray
+    w: np.ndarray
+    vg: np.ndarray
+    alarm_pos: np.ndarray
+    alarm_ttl: np.ndarray
+    mode: np.ndarray
+    t_entered: np.ndarray
+    c2: np.ndarray
+    target: np.ndarray
+    trap: np.ndarray
+    wp: np.ndarray
+    vw: np.ndarray
+    xg: np.ndarray
+    home: np.ndarray
+    kills: np.ndarray
+    rr: np.ndarray
+    attacks: np.ndarray
+
+    @property
+    def batch(self) -> int:
+        return self.t.shape[0]
+
+    @property
+    def prey_pos(self) -> np.ndarray:
+        return self.pos[:, : self.n_prey]
+
+    @property
+    def pred_pos(self) -> np.ndarray:
+        return self.pos[:, self.n_prey:]
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The array fields by name."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if f.name != "n_prey"}
+
+    def select(self, keep: np.ndarray, other: "State") -> "State":
+        """Rows ``keep`` (B,) from ``self``, the others from ``other``."""
+        out = {}
+        for name, a in self.arrays().items():
+            m = keep.reshape((-1,) + (1,) * (a.ndim - 1))
+            out[name] = np.where(m, a, getattr(other, name))
+        return State(n_prey=self.n_prey, **out)
+
+    def row(self, b: int) -> "State":
+        """Episode ``b`` as a batch of one (copies)."""
+        return State(n_prey=self.n_prey,
+                     **{k: a[b:b + 1].copy() for k, a in self.arrays().items()})
