@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .config import Config
-from .geometry import differences, grid_positions, norm, saturate_unit, unit, clip_norm, segment_distance
+from .geometry import clip_norm, differences, grid_positions, norm, saturate_unit, segment_distance, unit
 from .models import control, dynamics, estimation, predators as pm, prey as prm
 from .state import RESOLVED, RUNNING, T_MAX, State
 
@@ -106,8 +106,34 @@ def _visible_mean(meas, visible, fallback):
     return np.where(n > 0, total / np.maximum(n, 1), fallback)
 
 
-def step(eng: Engine, st: State) -> State:
-    """Advance every running episode of the batch by one navigation step ``dt``."""
+@dataclass
+class Actions:
+    """External commands for some vehicles, replacing their built-in behaviour.
+
+    Attributes
+    ----------
+    mask : (B, M) bool
+        Vehicles (prey first, then predators) that follow these commands.
+    velocity : (B, M, 2), optional
+        Desired velocity ``v`` for the navigation layer, fed through the same
+        reference and controller as the built-in behaviours; clipped to the group's
+        ``v_max``.
+    inputs : (B, M, 2), optional
+        Raw unicycle inputs ``(u1, u2)`` held over the step (unicycle mode only),
+        saturated to the vehicle limits. Takes precedence over ``velocity``.
+    """
+
+    mask: np.ndarray
+    velocity: np.ndarray | None = None
+    inputs: np.ndarray | None = None
+
+
+def step(eng: Engine, st: State, actions: Actions | None = None) -> State:
+    """Advance every running episode of the batch by one navigation step ``dt``.
+
+    ``actions`` lets some vehicles follow external commands (learning interfaces);
+    the rest follow MODEL.md's behaviours.
+    """
     cfg = eng.cfg
     pr, pd, sim = cfg.prey, cfg.predators, cfg.sim
     dt = sim.dt
@@ -203,9 +229,24 @@ def step(eng: Engine, st: State) -> State:
 
     # --- move and detect kills (§1-3, §4.7) ---------------------------------------
     v_cmd = np.concatenate([v_prey, v_pred], axis=1)
+    raw = None
+    if actions is not None:
+        v_max = np.where(np.arange(N + P) < N, pr.v_max, pd.v_max)[None, :]
+        if actions.velocity is not None:
+            v_ext = clip_norm(np.asarray(actions.velocity, dtype=float), v_max)
+            v_cmd = np.where(actions.mask[..., None], v_ext, v_cmd)
+        if actions.inputs is not None:
+            if sim.mode != "unicycle":
+                raise ValueError("raw unicycle inputs need sim.mode = unicycle")
+            raw = (actions.mask, np.asarray(actions.inputs, dtype=float))
     movable = np.concatenate([st.alive, np.ones((B, P), dtype=bool)], axis=1)
-    move = _move_unicycle if sim.mode == "unicycle" else _move_point_mass
-    pos, theta, theta_d, err, kill_d, sq, n_sq = move(eng, st, v_cmd, movable, active)
+    v_cmd = np.where(movable[..., None], v_cmd, 0.0)
+    if sim.mode == "unicycle":
+        pos, theta, theta_d, err, kill_d, sq, n_sq = _move_unicycle(eng, st, v_cmd, movable,
+                                                                    active, raw)
+    else:
+        pos, theta, theta_d, err, kill_d, sq, n_sq = _move_point_mass(eng, st, v_cmd, movable,
+                                                                      active)
     killed = active & (kill_d.min(axis=-1) <= pr.r_kill)
     killer = np.argmin(kill_d, axis=-1)
     kills = np.zeros((B, P), dtype=np.int64)
@@ -256,7 +297,7 @@ def _kill_distance(p0, p1, N, active):
     return np.where(active[..., None], d, np.inf)
 
 
-def _move_unicycle(eng, st, v_cmd, movable, active):
+def _move_unicycle(eng, st, v_cmd, movable, active, raw=None):
     """Reference, tracking control and exact integration over ``n_sub`` sub-steps.
 
     The reference of each navigation step is a unicycle moving with ``(v_d, omega_d)``
@@ -273,12 +314,14 @@ def _move_unicycle(eng, st, v_cmd, movable, active):
     kinds = (cfg.controller.kind, cfg.controller.kind_predators or cfg.controller.kind)
     pos0, pos, theta = st.pos, st.pos, st.theta
     kill_d = np.full((B, N, M - N), np.inf)
-    sq = np.zeros((B, M, 2))
     step_sq = np.zeros((B, M, 2))
     for j in range(n_sub):
         pos_r, theta_r = control.reference_pose(pos0, theta_d, v_d, omega_d, j * h)
         x_e, y_e, theta_e = control.tracking_error(pos, theta, pos_r, theta_r)
         u1, u2 = _law(cfg, kinds, is_prey, x_e, y_e, theta_e, v_d, omega_d)
+        if raw is not None:
+            u1 = np.where(raw[0], raw[1][..., 0], u1)
+            u2 = np.where(raw[0], raw[1][..., 1], u2)
         u1, u2 = dynamics.saturate(u1, u2, u1_max, veh.omega_max)
         u1 = np.where(movable, u1, 0.0)
         u2 = np.where(movable, u2, 0.0)
@@ -288,9 +331,7 @@ def _move_unicycle(eng, st, v_cmd, movable, active):
         e = np.stack([x_e * x_e + y_e * y_e, theta_e * theta_e], axis=-1)
         step_sq += np.where(movable[..., None], e, 0.0)
     n = np.where(movable, float(n_sub), 0.0)
-    err = np.sqrt(step_sq / n_sub)
-    sq = step_sq
-    return pos, theta, theta_d, err, kill_d, sq, n
+    return pos, theta, theta_d, np.sqrt(step_sq / n_sub), kill_d, step_sq, n
 
 
 def _law(cfg, kinds, is_prey, x_e, y_e, theta_e, v_d, omega_d):

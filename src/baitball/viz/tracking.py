@@ -7,11 +7,9 @@ atomically: to a temporary file in the target directory, then renamed.
 
 from __future__ import annotations
 
-import os
-import tempfile
-
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from .style import save_figure
 
 __all__ = ["plot_tracking", "plot_tracking_comparison"]
 
@@ -45,24 +43,6 @@ def _path_panel(ax, data, title=None):
         ax.set_title(title)
 
 
-def _save(fig, path):
-    path = os.fspath(path)
-    directory = os.path.dirname(os.path.abspath(path))
-    suffix = os.path.splitext(path)[1]
-    fmt = suffix[1:].lower() or "png"
-    FigureCanvasAgg(fig)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=suffix, dir=directory)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fig.savefig(fh, format=fmt)
-        # A reader never sees a half-written figure.
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def plot_tracking(data, path, title=None):
     """Write the two panels of paper Fig. 2 for one run.
 
@@ -87,7 +67,7 @@ def plot_tracking(data, path, title=None):
     _path_panel(ax_p, data, "reference tracking")
     if title:
         fig.suptitle(title)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def plot_tracking_comparison(datasets, path):
@@ -112,4 +92,4 @@ def plot_tracking_comparison(datasets, path):
     for j, (name, data) in enumerate(datasets.items()):
         _errors_panel(axes[0, j], data, name)
         _path_panel(axes[1, j], data)
-    _save(fig, path)
+    save_figure(fig, path)

@@ -1,0 +1,1 @@
+"""One module per ``baitball`` command (discovered by :mod:`baitball.cli`)."""

@@ -1,0 +1,97 @@
+"""Eight frames of a hunt in the manner of the paper's Fig. 3.
+
+The moments are chosen from the run's own events: the start, the chase, the ring
+closed, the first attack, the first kill, the scatter and re-chase, the late hunt and
+the end.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
+
+from ..models.predators import S0, S1, S3, STATE_NAMES
+from .style import STATE_COLORS, PREY_COLOR, KILL_COLOR, ESCAPE_COLOR, FOOD_COLOR, save_figure
+
+
+def event_frames(traj: dict) -> list[tuple[str, int]]:
+    """The eight (label, frame index) pairs of a run, in time order."""
+    t, st = traj["t"], traj["pred_state"]
+    T = len(t)
+    last = T - 1
+
+    def first(mask, default):
+        idx = np.nonzero(mask)[0]
+        return int(idx[0]) if idx.size else default
+
+    ring = first((st == S1).all(axis=1), last // 4)
+    attack = first((st == S3).any(axis=1), ring)
+    kills = np.sort(traj["kill_time"][np.isfinite(traj["kill_time"])])
+    kill_idx = [int(np.searchsorted(t, k)) for k in kills]
+    first_kill = kill_idx[0] if kill_idx else attack
+    rechase = first((st == S0).all(axis=1) & (np.arange(T) > first_kill), first_kill)
+    late = kill_idx[-1] if kill_idx else (rechase + last) // 2
+    chase = max(1, ring // 2)
+    picks = [("start", 0), ("chase", chase), ("ring closed", ring), ("first attack", attack),
+             ("first kill", first_kill), ("scatter and re-chase", rechase),
+             ("late hunt", late), ("end", last)]
+    return [(label, int(min(max(i, 0), last))) for label, i in picks]
+
+
+def draw_frame(ax, traj: dict, i: int, trail: float = 3.0) -> None:
+    """Draw frame ``i``: trails, prey, predators coloured by state, kills and escapes."""
+    t = traj["t"]
+    arena = float(traj["arena"])
+    dt = t[1] - t[0] if len(t) > 1 else 0.1
+    j0 = max(0, i - int(round(trail / dt)))
+    ax.add_patch(Rectangle((-arena, -arena), 2 * arena, 2 * arena, fill=False, lw=0.8,
+                           ls="--", ec="0.5"))
+    food = traj["food"]
+    ax.plot(*food, marker="*", ms=12, color=FOOD_COLOR, ls="none")
+    alive, esc = traj["prey_alive"][i], traj["prey_escaped"][i]
+    xs = traj["prey_pos"]
+    for k in range(xs.shape[1]):
+        if alive[k]:
+            ax.plot(xs[j0:i + 1, k, 0], xs[j0:i + 1, k, 1], lw=0.6, color=PREY_COLOR, alpha=0.5)
+    live = alive & ~esc
+    ax.plot(xs[i, live, 0], xs[i, live, 1], "o", ms=3.5, color=PREY_COLOR)
+    ax.plot(xs[i, alive & esc, 0], xs[i, alive & esc, 1], "o", ms=3.5, mfc="none",
+            color=ESCAPE_COLOR)
+    dead = ~alive
+    ax.plot(xs[i, dead, 0], xs[i, dead, 1], "x", ms=5, color=KILL_COLOR)
+    xp, sp = traj["pred_pos"], traj["pred_state"][i]
+    for l in range(xp.shape[1]):
+        c = STATE_COLORS[int(sp[l])]
+        ax.plot(xp[j0:i + 1, l, 0], xp[j0:i + 1, l, 1], lw=0.8, color=c, alpha=0.6)
+        ax.plot(xp[i, l, 0], xp[i, l, 1], "^", ms=6, color=c)
+    ax.set_xlim(-arena - 1.5, arena + 1.5)
+    ax.set_ylim(-arena - 1.5, arena + 1.5)
+    ax.set_aspect("equal")
+    ax.tick_params(labelsize=6)
+
+
+def plot_frames(traj: dict, path, title: str | None = None) -> list[tuple[str, int]]:
+    """Write the eight event frames of a run to ``path``; returns the chosen frames."""
+    picks = event_frames(traj)
+    fig = Figure(figsize=(13, 7), constrained_layout=True)
+    axes = fig.subplots(2, 4)
+    alive, esc = traj["prey_alive"], traj["prey_escaped"]
+    for n, (ax, (label, i)) in enumerate(zip(axes.ravel(), picks), start=1):
+        draw_frame(ax, traj, i)
+        killed = int((~alive[i]).sum())
+        escaped = int(esc[i].sum())
+        ax.set_title(f"frame {n}: {label}\nt = {traj['t'][i]:.1f} s, killed {killed}, "
+                     f"escaped {escaped}", fontsize=8)
+    handles = [axes[0, 0].plot([], [], "^", color=STATE_COLORS[s], label=STATE_NAMES[s])[0]
+               for s in range(len(STATE_NAMES))]
+    handles += [axes[0, 0].plot([], [], "o", color=PREY_COLOR, label="prey")[0],
+                axes[0, 0].plot([], [], "o", mfc="none", color=ESCAPE_COLOR, label="escaped")[0],
+                axes[0, 0].plot([], [], "x", color=KILL_COLOR, label="killed")[0],
+                axes[0, 0].plot([], [], "*", color=FOOD_COLOR, label="food")[0]]
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8,
+               bbox_to_anchor=(0.5, -0.04))
+    if title:
+        fig.suptitle(title)
+    save_figure(fig, path)
+    return picks
