@@ -1,0 +1,28 @@
+# One command to set up and run the paper scenario, one to set up and run the tests.
+VENV ?= .venv
+PY := $(VENV)/bin/python
+BB := $(VENV)/bin/baitball
+
+.PHONY: demo test browser bench clean
+
+$(VENV)/.installed: pyproject.toml
+	python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e ".[all]"
+	touch $@
+
+demo: $(VENV)/.installed
+	$(BB) run --preset paper --seed 0 --out out/paper
+	$(BB) track --out out/track
+
+browser:
+	scripts/install-browser.sh
+
+test: $(VENV)/.installed browser
+	$(PY) -m pytest
+
+bench: $(VENV)/.installed
+	$(PY) benchmarks/episode.py
+
+clean:
+	rm -rf out .pytest_cache
