@@ -1,7 +1,7 @@
 """The engine: ``init(config, seeds)`` and ``step(state, ...)`` for a batch of episodes.
 
-One step is MODEL.md's navigation step ``dt``: sense -> estimate -> behave (prey,
-predators) -> reference -> control -> integrate -> events. Every array has a leading
+One step is MODEL.md's navigation step ``dt``: ``decide`` (sense -> estimate -> behave,
+for prey and predators) then ``advance`` (reference -> control -> integrate -> events). Every array has a leading
 batch axis; there is no Python loop over agents. Each episode draws its noise from its
 own generator, one call a step, so an episode gives the same result bit for bit alone or
 in a batch of any size.
@@ -128,18 +128,37 @@ class Actions:
     inputs: np.ndarray | None = None
 
 
+@dataclass
+class Decision:
+    """What the navigation layer decided in one step, before anything moves.
+
+    ``memory`` holds the new values of the behaviours' State fields (estimates,
+    alarms, predator states); ``v_cmd`` (B, M, 2) the desired velocities of every
+    vehicle; ``active`` (B, N) the prey in play at the start of the step.
+    """
+
+    memory: dict
+    v_cmd: np.ndarray
+    active: np.ndarray
+
+
 def step(eng: Engine, st: State, actions: Actions | None = None) -> State:
     """Advance every running episode of the batch by one navigation step ``dt``.
 
     ``actions`` lets some vehicles follow external commands (learning interfaces);
-    the rest follow MODEL.md's behaviours.
+    the rest follow MODEL.md's behaviours. Same as ``advance(eng, st, decide(eng, st),
+    actions)``.
     """
+    return advance(eng, st, decide(eng, st), actions)
+
+
+def decide(eng: Engine, st: State) -> Decision:
+    """Sense, estimate and behave: the desired velocity of every vehicle (one noise draw)."""
     cfg = eng.cfg
     pr, pd, sim = cfg.prey, cfg.predators, cfg.sim
     dt = sim.dt
     N = st.n_prey
     B, P = st.mode.shape
-    rows = np.arange(B)
     food = np.asarray(cfg.food.position, dtype=float)
     nz = eng._noise()
 
@@ -227,8 +246,24 @@ def step(eng: Engine, st: State, actions: Actions | None = None) -> State:
     sep_p = prm.separation(diffp, distp, np.ones((B, P), dtype=bool), pd.r_sep)
     v_pred = pm.velocity(v_d, delta_p, sep_p, mode == pm.RETURN, pd)
 
+    memory = dict(w=w, vg=vg, alarm_pos=alarm_pos, alarm_ttl=alarm_ttl, mode=mode,
+                  t_entered=t_entered, c2=tr.c2, target=target, trap=tr.trap, wp=wp, vw=vw,
+                  xg=xg, rr=tr.rr, attacks=st.attacks + tr.new_attack.sum(axis=1))
+    return Decision(memory, np.concatenate([v_prey, v_pred], axis=1), active)
+
+
+def advance(eng: Engine, st: State, dec: Decision, actions: Actions | None = None) -> State:
+    """Move every vehicle by its decided (or external) command and apply the events."""
+    cfg = eng.cfg
+    pr, pd, sim = cfg.prey, cfg.predators, cfg.sim
+    dt, N = sim.dt, st.n_prey
+    B, P = st.mode.shape
+    rows = np.arange(B)
+    food = np.asarray(cfg.food.position, dtype=float)
+    active = dec.active
+
     # --- move and detect kills (§1-3, §4.7) ---------------------------------------
-    v_cmd = np.concatenate([v_prey, v_pred], axis=1)
+    v_cmd = dec.v_cmd
     raw = None
     if actions is not None:
         v_max = np.where(np.arange(N + P) < N, pr.v_max, pd.v_max)[None, :]
@@ -273,9 +308,7 @@ def step(eng: Engine, st: State, actions: Actions | None = None) -> State:
         kill_time=np.where(killed, t_new[:, None], st.kill_time),
         killer=np.where(killed, killer, st.killer),
         escape_time=np.where(escaped_now, t_new[:, None], st.escape_time),
-        w=w, vg=vg, alarm_pos=alarm_pos, alarm_ttl=alarm_ttl, mode=mode,
-        t_entered=t_entered, c2=tr.c2, target=target, trap=tr.trap, wp=wp, vw=vw, xg=xg,
-        home=st.home, kills=kills, rr=tr.rr, attacks=st.attacks + tr.new_attack.sum(axis=1))
+        home=st.home, kills=kills, **dec.memory)
     return new.select(~st.done, st)
 
 

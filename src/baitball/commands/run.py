@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import time
 
 from ..recorder import atomic_write, json_bytes, simulate, write_run
