@@ -74,8 +74,11 @@ def segment_distance(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndar
 
 def grid_positions(count: int, center: tuple[float, float], spacing: float,
                    cols: int | None = None) -> np.ndarray:
-    """``count`` points on a centred grid of ``cols`` columns (default ceil(sqrt(count)))."""
-    cols = cols or int(np.ceil(np.sqrt(count)))
+    """``count`` points on a centred grid of ``cols`` columns (default ceil(sqrt(count))).
+
+    A grid with fewer points than columns shrinks to one row, so it stays centred.
+    """
+    cols = min(cols or int(np.ceil(np.sqrt(count))), count)
     rows = int(np.ceil(count / cols))
     i = np.arange(count)
     gx = (i % cols) - (cols - 1) / 2.0
