@@ -48,7 +48,9 @@ class Sim(_Section):
 
     dt: float = Field(0.1, gt=0, le=0.5, description="navigation step dt [s]")
     t_max: float = Field(300.0, gt=0, le=1e7, description="episode time limit [s]")
-    mode: Literal["point-mass", "unicycle"] = "unicycle"
+    mode: Literal["point-mass", "unicycle"] = Field(
+        "unicycle", description="point-mass: agents move with v; unicycle: reference, "
+        "tracking controller and unicycle kinematics")
     n_sub: int = Field(10, ge=1, le=1000, description="controller sub-steps per dt")
     arena: float = _pos(10.0, description="half side of the square arena [-arena, arena]^2")
     escape_band: float = _pos(0.5, description="escaped prey hover this far outside the arena")
@@ -62,25 +64,32 @@ class Vehicle(_Section):
 
     omega_max: float = _pos(3.0, description="turn-rate limit |u2| [rad/s]")
     u1_margin: float = Field(1.2, ge=1.0, le=10.0, description="u1_max = u1_margin * v_max")
-    integrator: Literal["arc", "rk4"] = "arc"
+    integrator: Literal["arc", "rk4"] = Field(
+        "arc", description="exact arc for constant inputs, or RK4")
 
 
 class PaperGains(_Section):
-    k1: float = _pos(0.8)
-    k2: float = _pos(0.5)
+    """Gains of the paper's backstepping law (eqs. 5, 6, 10)."""
+
+    k1: float = _pos(0.8, description="heading gain k1 (eq. 5)")
+    k2: float = _pos(0.5, description="backstepping gain k2 on chi (eq. 6)")
     eps: float = _nonneg(0.05, description="regularisation of 1/u2 (0: exact law)")
 
 
 class KanayamaGains(_Section):
-    kx: float = _pos(1.0)
-    ky: float = _pos(2.0)
-    kth: float = _pos(2.0)
+    """Gains of Kanayama et al. 1990."""
+
+    kx: float = _pos(1.0, description="along-track gain K_x")
+    ky: float = _pos(2.0, description="cross-track gain K_y")
+    kth: float = _pos(2.0, description="heading gain K_theta")
 
 
 class JiangNijmeijerGains(_Section):
-    c1: float = _pos(1.0)
-    gamma: float = _pos(2.0)
-    c2: float = _pos(2.0)
+    """Gains of Jiang & Nijmeijer 1997 (``gamma`` is their ``g``)."""
+
+    c1: float = _pos(1.0, description="along-track gain c1")
+    gamma: float = _pos(2.0, description="cross-track gain gamma")
+    c2: float = _pos(2.0, description="heading gain c2")
 
 
 ControllerKind = Literal["paper", "kanayama", "jiang-nijmeijer"]
@@ -89,7 +98,7 @@ ControllerKind = Literal["paper", "kanayama", "jiang-nijmeijer"]
 class Controller(_Section):
     """Tracking controllers (MODEL.md §3)."""
 
-    kind: ControllerKind = "jiang-nijmeijer"
+    kind: ControllerKind = Field("jiang-nijmeijer", description="tracking law of every vehicle")
     kind_predators: Optional[ControllerKind] = Field(
         None, description="controller of the predators; null: the same as kind")
     paper: PaperGains = PaperGains()
@@ -107,8 +116,8 @@ WeightRule = Literal["uniform", "metropolis", "relative-degree"]
 class Start(_Section):
     """A jittered grid of start positions."""
 
-    center: tuple[float, float]
-    spacing: float = _pos(1.0)
+    center: tuple[float, float] = Field(description="grid centre [m]")
+    spacing: float = _pos(1.0, description="grid spacing [m]")
     cols: Optional[int] = Field(None, ge=1, description="grid columns; null: ceil(sqrt(count))")
     jitter: float = _nonneg(0.1, description="std of the seeded start jitter [m]")
 
@@ -116,41 +125,42 @@ class Start(_Section):
 class Prey(_Section):
     """The prey swarm as a mobile adaptive network (MODEL.md §4)."""
 
-    count: int = Field(16, ge=1, le=1_000_000)
+    count: int = Field(16, ge=1, le=1_000_000, description="number of prey N")
     r_c: float = _pos(3.0, description="communication radius of N_k")
     kappa: float = _nonneg(0.01, description="food sensing noise grows as sqrt(kappa)*distance")
     mu: float = Field(0.5, gt=0, le=1, description="ATC step size of the food estimate w_k")
     nu: float = Field(0.5, gt=0, le=1, description="ATC step size of the school velocity v^g")
-    weights: WeightRule = "metropolis"
+    weights: WeightRule = Field("metropolis", description="ATC combination rule of A")
     r: float = _pos(1.0, description="spacing rest length r of delta_k")
     lambda_: float = Field(1.0, ge=0, alias="lambda", description="food attraction gain")
     beta: float = _nonneg(0.3, description="alignment gain on v^g")
     gamma: float = _nonneg(1.0, description="spacing and separation gain")
-    v_max: float = _pos(1.0)
+    v_max: float = _pos(1.0, description="prey speed limit v_max [m/s]")
     r_d: float = _pos(2.0, description="predator detection radius")
     sigma_p: float = _nonneg(0.1, description="noise of measured predator positions [m]")
     lambda_e: float = _nonneg(1.0, description="evasion gain")
     eta: float = _nonneg(0.5, description="fountain (sideways) share of the evasion")
     t_alarm: float = _nonneg(0.3, description="lifetime of a one-hop alarm [s]")
     r_kill: float = _pos(0.25, description="a prey this close to a predator is killed")
-    start: Start = Start(center=(-6.0, -6.0), spacing=0.8)
+    start: Start = Field(Start(center=(-6.0, -6.0), spacing=0.8),
+                         description="start grid (third quadrant)")
 
 
 class Predators(_Section):
     """The pod of predators (MODEL.md §5, paper eqs. 1-3, Table I)."""
 
-    count: int = Field(6, ge=1, le=100_000)
+    count: int = Field(6, ge=1, le=100_000, description="number of predators P")
     lambda_: float = Field(1.3, ge=0, alias="lambda", description="lambda^p, gain of v^d")
     gamma: float = _nonneg(0.4, description="gamma^p, spacing gain (eq. 2)")
     gamma_sep: float = _nonneg(3.0, description="separation gain")
     r_p: float = _pos(2.5, description="spacing radius and rest length r_p of eq. 2")
     r_sep: float = _pos(0.8, description="separation radius")
-    v_max: float = _pos(1.3)
+    v_max: float = _pos(1.3, description="predator speed limit v^p_max [m/s]")
     r_sense: float = _pos(40.0, description="prey sensing radius")
     r_comm: float = _pos(40.0, description="communication radius of the predator network")
     sigma_g: float = _nonneg(0.1, description="noise of measured prey positions for x^g [m]")
     mu_g: float = Field(0.5, gt=0, le=1, description="ATC step size of x^g")
-    weights: WeightRule = "metropolis"
+    weights: WeightRule = Field("metropolis", description="ATC combination rule for x^g")
     nu: float = Field(0.5, gt=0, le=1, description="LMS step size of eq. 3")
     estimator: Literal["q-lms", "eq3"] = Field(
         "q-lms", description="node-of-interest estimator: LMS on the measured position "
@@ -162,6 +172,9 @@ class Predators(_Section):
     r2: float = _pos(2.5, description="encircle radius")
     k_rad: float = _nonneg(2.0, description="radial gain holding the orbit r2")
     r3: float = _pos(1.0, description="trap radius")
+    c3_rule: Literal["away", "printed"] = Field(
+        "away", description="trap circling side: the short way to the outlier's side away "
+        "from x^g, or the sign printed in Table I")
     r_g: float = _pos(2.5, description="outlier distance from x^g")
     ring_tol: float = _pos(1.0, description="ring closed: all within this of the orbit")
     t_attack: float = _pos(6.0, description="longest attack [s]")
@@ -171,7 +184,9 @@ class Predators(_Section):
 
 
 class Food(_Section):
-    position: tuple[float, float] = (6.0, 6.0)
+    """The food source ``w_o`` the prey forage for (paper Sec. V: at (6, 6))."""
+
+    position: tuple[float, float] = Field((6.0, 6.0), description="food position w_o [m]")
 
 
 class Config(_Section):

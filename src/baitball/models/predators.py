@@ -135,7 +135,9 @@ def desired_direction(mode, xp, xg, w, v_w, c2, home, p, dt) -> np.ndarray:
     # away from x^g (MODEL.md DECISION: the printed sign of c3 pushes it out)
     z = w - xp
     dz = norm(z)[..., None]
-    c3 = np.where(cross(xp - w, w - xg) > 0, -1.0, 1.0)[..., None]
+    side = cross(xp - w, w - xg)  # = (w - x^g)^T (x^p - w)^perp of Table I
+    c3 = (np.where(side > 0, 1.0, -1.0) if p.c3_rule == "printed"
+          else np.where(side > 0, -1.0, 1.0))[..., None]
     trap = np.where(dz > 1.5 * p.r3, unit(z), np.where(dz < p.r3, -unit(z), c3 * unit(perp(z))))
     # S3 attack: intercept
     attack = unit(w + dt * v_w - xp)
