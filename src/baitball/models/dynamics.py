@@ -40,7 +40,10 @@ def wrap(angle):
     w = np.remainder(a + np.pi, _TWO_PI) - np.pi
     # remainder of a tiny negative number rounds up to exactly 2 pi, which
     # would give +pi; fold it back so the interval stays half-open.
-    return np.where(w >= np.pi, w - _TWO_PI, w)
+    w = np.where(w >= np.pi, w - _TWO_PI, w)
+    # angles already in range are returned as they are: (a + pi) - pi rounds, so
+    # without this a held heading would drift by an ulp at every wrap
+    return np.where((a >= -np.pi) & (a < np.pi), a, w)
 
 
 def saturate(u1, u2, u1_max, omega_max):
