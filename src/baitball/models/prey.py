@@ -45,13 +45,27 @@ def separation(diff: np.ndarray, dist: np.ndarray, physical: np.ndarray, r: floa
     """Short-range separation ``s_k = sum_{||x_l - x_k|| < r} (r - ||x_l - x_k||) u(x_k - x_l)``.
 
     Summed, not averaged (MODEL.md §4.4 DECISION): averaging dilutes close repulsion.
-    ``physical`` (B, N) marks bodies that can be collided with. Coincident agents get no
-    push from each other (``u(0) = 0``); any third agent breaks the tie.
+    ``physical`` (B, N) marks bodies that can be collided with. Coincident agents
+    (``u(0) = 0`` gives no direction) are pushed apart along a fixed direction per pair,
+    opposite for the two, so a stack of agents on one point spreads out instead of
+    moving as one body forever.
     """
     n = diff.shape[-2]
     close = (dist < r) & physical[:, :, None] & physical[:, None, :] & ~np.eye(n, dtype=bool)
     coef = np.where(close, r - dist, 0.0)
-    return -(coef[..., None] * unit(diff)).sum(axis=-2)
+    toward = unit(diff)
+    if (close & (dist == 0)).any():
+        toward = np.where((dist == 0)[..., None], _tie_directions(n), toward)
+    return -(coef[..., None] * toward).sum(axis=-2)
+
+
+def _tie_directions(n: int) -> np.ndarray:
+    """(n, n, 2) stand-in for ``u(x_l - x_k)`` of coincident ``k, l``: antisymmetric,
+    at golden-angle steps over the pairs so a stack spreads in the plane."""
+    k = np.arange(n)
+    ang = 2.399963229728653 * (k[:, None] + k[None, :])
+    side = np.sign(k[None, :] - k[:, None])[..., None]
+    return side * np.stack((np.cos(ang), np.sin(ang)), axis=-1)
 
 
 def forage(x: np.ndarray, w: np.ndarray, vg: np.ndarray, push: np.ndarray, p) -> np.ndarray:
