@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+from pathlib import Path
 
 import numpy as np
 
@@ -12,7 +13,8 @@ from ..tracking import KEYS, simulate_tracking
 from ._common import output_dir
 
 NAME = "track"
-HELP = "the paper's single-UAV tracking case: tracking.csv and tracking.png"
+HELP = ("the paper's single-UAV tracking case: tracking.csv and tracking.png "
+        "(--controller all: one table per law, Fig. 2 side by side)")
 
 
 def _positive(text: str) -> float:
@@ -27,8 +29,9 @@ def _positive(text: str) -> float:
 
 
 def add_arguments(p):
-    p.add_argument("--controller", choices=sorted(CONTROLLERS), default="paper",
-                   help="tracking law (default: paper)")
+    p.add_argument("--controller", choices=sorted(CONTROLLERS) + ["all"], default="paper",
+                   help="tracking law (default: paper); 'all' runs every law and draws "
+                   "Fig. 2 for each side by side")
     p.add_argument("--t-end", type=_positive, default=30.0, help="duration [s] (default 30)")
     p.add_argument("--dt", type=_positive, default=0.01, help="control step [s] (default 0.01)")
     p.add_argument("--out", default="out/track", metavar="DIR",
@@ -42,8 +45,63 @@ def csv_text(data: dict) -> str:
     return buf.getvalue()
 
 
+def read_csv(path) -> dict:
+    """A ``tracking*.csv`` back as the dict of :func:`baitball.tracking.simulate_tracking`."""
+    from ..cli import UsageError
+    try:
+        with open(path) as fh:
+            header = fh.readline().strip().split(",")
+            rows = np.loadtxt(fh, delimiter=",", ndmin=2)
+    except (OSError, ValueError) as exc:
+        raise UsageError(f"{path}: not a readable tracking table ({exc})") from None
+    if tuple(header) != KEYS or rows.shape[1] != len(KEYS):
+        raise UsageError(f"{path}: expected the columns {','.join(KEYS)}")
+    return {k: rows[:, i] for i, k in enumerate(KEYS)}
+
+
+def track_tables(d: Path) -> dict:
+    """Controller name to its table in a track directory, in CONTROLLERS order."""
+    found = {name: d / f"tracking-{name}.csv" for name in CONTROLLERS}
+    found = {name: p for name, p in found.items() if p.is_file()}
+    if not found and (d / "tracking.csv").is_file():
+        found = {"tracking": d / "tracking.csv"}
+    return found
+
+
+def is_track_dir(d: Path) -> bool:
+    return bool(track_tables(Path(d)))
+
+
+def plot_track_dir(d: Path, formats=("png", "svg")) -> list[Path]:
+    """Fig. 2 of every table of a track directory, side by side, into ``d/figures/``."""
+    from ..viz.tracking import plot_tracking_comparison
+    tables = {name: read_csv(p) for name, p in track_tables(Path(d)).items()}
+    fig_dir = Path(d) / "figures"
+    fig_dir.mkdir(exist_ok=True)
+    paths = [fig_dir / f"tracking.{fmt}" for fmt in formats]
+    plot_tracking_comparison(tables, paths, title="single-UAV tracking (paper Fig. 2)")
+    return paths
+
+
+def _final_error(data) -> float:
+    return max(abs(data[k][-1]) for k in ("x_e", "y_e", "theta_e"))
+
+
 def main(args) -> int:
     out = output_dir(args.out)
+    if args.controller == "all":
+        datasets = {name: simulate_tracking(name, t_end=args.t_end, dt=args.dt)
+                    for name in CONTROLLERS}
+        out.mkdir(parents=True, exist_ok=True)
+        for name, data in datasets.items():
+            atomic_write(out / f"tracking-{name}.csv", csv_text(data).encode())
+        from ..viz.tracking import plot_tracking_comparison
+        plot_tracking_comparison(datasets, out / "tracking.png",
+                                 title="single-UAV tracking (paper Fig. 2)")
+        for name, data in datasets.items():
+            print(f"{name}: final |error| {_final_error(data):.2e}")
+        print(f"-> {out}")
+        return 0
     data = simulate_tracking(args.controller, t_end=args.t_end, dt=args.dt)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write(out / "tracking.csv", csv_text(data).encode())

@@ -11,12 +11,21 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
-from ..models.predators import S0, S1, S3, STATE_NAMES
-from .style import STATE_COLORS, PREY_COLOR, KILL_COLOR, ESCAPE_COLOR, FOOD_COLOR, save_figure
+from ..models.predators import S0, S1, S3
+from .style import (ESCAPE_COLOR, FOOD_COLOR, KILL_COLOR, PREY_COLOR, STATE_COLORS,
+                    STATE_LABELS, save_figure)
 
 
 def event_frames(traj: dict) -> list[tuple[str, int]]:
-    """The eight (label, frame index) pairs of a run, in time order."""
+    """The eight (label, frame index) pairs of a run, in time order.
+
+    start: frame 0; ring closed: first frame with every predator in S1; chase: half way
+    to it; first attack: first frame with a predator in S3; first kill: the frame of the
+    earliest kill time; scatter and re-chase: the last frame of the first all-S0 spell
+    after it; late hunt: the frame of the last kill (half way from the re-chase to the
+    end if it comes before); end: the last frame. A moment the run never reaches falls
+    back to the one before it.
+    """
     t, st = traj["t"], traj["pred_state"]
     T = len(t)
     last = T - 1
@@ -30,8 +39,13 @@ def event_frames(traj: dict) -> list[tuple[str, int]]:
     kills = np.sort(traj["kill_time"][np.isfinite(traj["kill_time"])])
     kill_idx = [int(np.searchsorted(t, k)) for k in kills]
     first_kill = kill_idx[0] if kill_idx else attack
-    rechase = first((st == S0).all(axis=1) & (np.arange(T) > first_kill), first_kill)
-    late = kill_idx[-1] if kill_idx else (rechase + last) // 2
+    # Scatter and re-chase: the last frame of the first all-S0 spell after the first
+    # kill, when the school has scattered most and the ring has not yet re-formed.
+    all_chase = (st == S0).all(axis=1) & (np.arange(T) > first_kill)
+    rechase = first(all_chase, first_kill)
+    if all_chase[rechase]:
+        rechase = rechase + first(~all_chase[rechase:], T - rechase) - 1
+    late = kill_idx[-1] if kill_idx and kill_idx[-1] > rechase else (rechase + last) // 2
     chase = max(1, ring // 2)
     picks = [("start", 0), ("chase", chase), ("ring closed", ring), ("first attack", attack),
              ("first kill", first_kill), ("scatter and re-chase", rechase),
@@ -42,7 +56,7 @@ def event_frames(traj: dict) -> list[tuple[str, int]]:
 def draw_frame(ax, traj: dict, i: int, trail: float = 3.0) -> None:
     """Draw frame ``i``: trails, prey, predators coloured by state, kills and escapes."""
     t = traj["t"]
-    arena = float(traj["arena"])
+    arena = float(np.ravel(traj["arena"])[0])
     dt = t[1] - t[0] if len(t) > 1 else 0.1
     j0 = max(0, i - int(round(trail / dt)))
     ax.add_patch(Rectangle((-arena, -arena), 2 * arena, 2 * arena, fill=False, lw=0.8,
@@ -73,6 +87,13 @@ def draw_frame(ax, traj: dict, i: int, trail: float = 3.0) -> None:
 
 def plot_frames(traj: dict, path, title: str | None = None) -> list[tuple[str, int]]:
     """Write the eight event frames of a run to ``path``; returns the chosen frames."""
+    fig, picks = frames_figure(traj, title)
+    save_figure(fig, path)
+    return picks
+
+
+def frames_figure(traj: dict, title: str | None = None):
+    """The figure of the eight event frames and the ``(label, frame)`` pairs it shows."""
     picks = event_frames(traj)
     fig = Figure(figsize=(13, 7), constrained_layout=True)
     axes = fig.subplots(2, 4)
@@ -83,8 +104,8 @@ def plot_frames(traj: dict, path, title: str | None = None) -> list[tuple[str, i
         escaped = int(esc[i].sum())
         ax.set_title(f"frame {n}: {label}\nt = {traj['t'][i]:.1f} s, killed {killed}, "
                      f"escaped {escaped}", fontsize=8)
-    handles = [axes[0, 0].plot([], [], "^", color=STATE_COLORS[s], label=STATE_NAMES[s])[0]
-               for s in range(len(STATE_NAMES))]
+    handles = [axes[0, 0].plot([], [], "^", color=STATE_COLORS[s], label=STATE_LABELS[s])[0]
+               for s in range(len(STATE_LABELS))]
     handles += [axes[0, 0].plot([], [], "o", color=PREY_COLOR, label="prey")[0],
                 axes[0, 0].plot([], [], "o", mfc="none", color=ESCAPE_COLOR, label="escaped")[0],
                 axes[0, 0].plot([], [], "x", color=KILL_COLOR, label="killed")[0],
@@ -93,5 +114,4 @@ def plot_frames(traj: dict, path, title: str | None = None) -> list[tuple[str, i
                bbox_to_anchor=(0.5, -0.04))
     if title:
         fig.suptitle(title)
-    save_figure(fig, path)
-    return picks
+    return fig, picks

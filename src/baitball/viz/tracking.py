@@ -7,6 +7,8 @@ atomically: to a temporary file in the target directory, then renamed.
 
 from __future__ import annotations
 
+import os
+
 from matplotlib.figure import Figure
 
 from .style import save_figure
@@ -14,6 +16,22 @@ from .style import save_figure
 __all__ = ["plot_tracking", "plot_tracking_comparison"]
 
 _ERRORS = (("x_e", r"$x_e$"), ("y_e", r"$y_e$"), ("theta_e", r"$\theta_e$"))
+
+
+def _drawn(ax_e, ax_p) -> dict:
+    """What the two panels show, read back from their lines (for tests)."""
+    out = {}
+    for line, (key, _) in zip(ax_e.get_lines(), _ERRORS):
+        out[key] = (line.get_xdata(), line.get_ydata())
+    path, ref = ax_p.get_lines()[:2]
+    out["path"] = (path.get_xdata(), path.get_ydata())
+    out["reference"] = (ref.get_xdata(), ref.get_ydata())
+    return out
+
+
+def _save(fig, path):
+    for p in ([path] if isinstance(path, (str, os.PathLike)) else path):
+        save_figure(fig, p)
 
 
 def _errors_panel(ax, data, title=None):
@@ -50,10 +68,16 @@ def plot_tracking(data, path, title=None):
     ----------
     data : dict
         Output of :func:`baitball.tracking.simulate_tracking`.
-    path : str or os.PathLike
-        Output file; the format follows its extension (PNG if none).
+    path : str or os.PathLike, or a list of them
+        Output file(s); the format follows the extension (PNG if none).
     title : str, optional
         Figure title.
+
+    Returns
+    -------
+    dict
+        The drawn data: ``x_e``, ``y_e``, ``theta_e``, ``path``, ``reference`` as
+        ``(x, y)`` arrays read back from the figure's lines.
 
     Notes
     -----
@@ -67,29 +91,42 @@ def plot_tracking(data, path, title=None):
     _path_panel(ax_p, data, "reference tracking")
     if title:
         fig.suptitle(title)
-    save_figure(fig, path)
+    _save(fig, path)
+    return _drawn(ax_e, ax_p)
 
 
-def plot_tracking_comparison(datasets, path):
+def plot_tracking_comparison(datasets, path, title=None):
     """Write Fig. 2's panels for several controllers side by side.
 
     Parameters
     ----------
     datasets : dict of str to dict
         Controller name to :func:`baitball.tracking.simulate_tracking` output.
-    path : str or os.PathLike
-        Output file; the format follows its extension (PNG if none).
+    path : str or os.PathLike, or a list of them
+        Output file(s); the format follows the extension (PNG if none).
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    dict of str to dict
+        Controller name to its drawn data, as returned by :func:`plot_tracking`.
 
     Notes
     -----
-    One column per controller: errors on top, path below.
+    One column per controller, in the order given: errors on top, path below.
     """
     if not datasets:
         raise ValueError("no datasets to plot")
     n = len(datasets)
     fig = Figure(figsize=(4.2 * n, 7.6), layout="constrained")
     axes = fig.subplots(2, n, squeeze=False)
+    drawn = {}
     for j, (name, data) in enumerate(datasets.items()):
         _errors_panel(axes[0, j], data, name)
         _path_panel(axes[1, j], data)
-    save_figure(fig, path)
+        drawn[name] = _drawn(axes[0, j], axes[1, j])
+    if title:
+        fig.suptitle(title)
+    _save(fig, path)
+    return drawn

@@ -1,0 +1,93 @@
+"""``baitball animate``: a GIF or MP4 of a run."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from ..cli import UsageError
+from ..progress import progress_bar
+
+NAME = "animate"
+HELP = "write an animation of a run directory (GIF through Pillow, MP4 through imageio-ffmpeg)"
+
+
+def _positive(kind):
+    def parse(text):
+        try:
+            v = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+        if not math.isfinite(v) or v <= 0:
+            raise argparse.ArgumentTypeError(f"must be positive, got {text}")
+        return v
+    return parse
+
+
+def _nonneg(text):
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not math.isfinite(v) or v < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
+    return v
+
+
+def add_arguments(p):
+    p.add_argument("run_dir", metavar="RUN_DIR", help="a run directory (baitball run --out)")
+    p.add_argument("--format", choices=("gif", "mp4"), default=None,
+                   help="gif or mp4 (default: from --out's suffix, else gif)")
+    p.add_argument("--fps", type=_positive(int), default=10,
+                   help="frames per second of the clip (default 10; GIF at most 50)")
+    p.add_argument("--speed", type=_positive(float), default=4.0,
+                   help="simulated seconds per second of clip (default 4)")
+    p.add_argument("--start", type=_nonneg, default=0.0, help="first simulated time [s]")
+    p.add_argument("--end", type=_positive(float), default=None,
+                   help="last simulated time [s] (default: the end of the run)")
+    p.add_argument("--size", type=_positive(int), default=640,
+                   help="width and height in pixels, rounded up to a multiple of 16 "
+                   "(default 640)")
+    p.add_argument("--trail", type=_nonneg, default=4.0, help="trail length [s] (default 4)")
+    p.add_argument("--out", metavar="FILE", default=None,
+                   help="output file (default RUN_DIR/hunt.gif or RUN_DIR/hunt.mp4)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+
+
+def main(args) -> int:
+    from ..viz.animation import MAX_FPS, animate
+    from ..viz.rundata import RunDataError, load_run
+    run_dir = Path(args.run_dir)
+    fmt = args.format
+    if fmt is None:
+        suffix = Path(args.out).suffix.lower().lstrip(".") if args.out else ""
+        fmt = suffix if suffix in ("gif", "mp4") else "gif"
+    out = Path(args.out) if args.out else run_dir / f"hunt.{fmt}"
+    if out.suffix.lower() != f".{fmt}":
+        raise UsageError(f"--out {out}: the suffix does not match --format {fmt}")
+    if args.fps > MAX_FPS[fmt]:
+        raise UsageError(f"--fps {args.fps}: at most {MAX_FPS[fmt]} for {fmt}")
+    if args.size < 64 or args.size > 4096:
+        raise UsageError(f"--size {args.size}: must be between 64 and 4096 pixels")
+    if not out.parent.is_dir():
+        raise UsageError(f"--out {out}: {out.parent} is not a directory")
+    try:
+        run = load_run(run_dir)
+    except RunDataError as exc:
+        raise UsageError(str(exc)) from None
+    t_end = float(run.trajectory["t"][-1])
+    if args.start >= t_end:
+        raise UsageError(f"--start {args.start}: the run ends at t = {t_end:.1f} s")
+    if args.end is not None and args.end <= args.start:
+        raise UsageError(f"--end {args.end}: must be after --start {args.start}")
+    s = run.summary
+    title = f"seed {s.get('seed', '?')}: {s.get('mode', '?')}, {s.get('controller', '?')}"
+    with progress_bar(f"animate {fmt}", quiet=args.quiet) as bar:
+        info = animate(run.trajectory, out, fmt, fps=args.fps, speed=args.speed,
+                       start=args.start, end=args.end, size=args.size, trail=args.trail,
+                       r2=run.config.predators.r2, title=title, progress=bar)
+    size_kb = out.stat().st_size / 1024
+    print(f"{info['frames']} frames, {info['duration']:.1f} s at {args.fps} fps, "
+          f"{info['size']}x{info['size']}, {size_kb:.0f} KiB -> {out}")
+    return 0

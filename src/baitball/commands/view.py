@@ -1,0 +1,39 @@
+"""``baitball view``: a self-contained replay page of a run."""
+
+from __future__ import annotations
+
+import webbrowser
+from pathlib import Path
+
+from ..cli import UsageError
+
+NAME = "view"
+HELP = "write RUN_DIR/replay.html, a self-contained page that replays the run in a browser"
+
+
+def add_arguments(p):
+    p.add_argument("run_dir", metavar="RUN_DIR", help="a run directory (baitball run --out)")
+    p.add_argument("--out", metavar="FILE", default=None,
+                   help="output file (default RUN_DIR/replay.html)")
+    p.add_argument("--open", action="store_true",
+                   help="open the page in the default web browser")
+
+
+def main(args) -> int:
+    from ..viz.replay import write_replay
+    from ..viz.rundata import RunDataError, load_run
+    run_dir = Path(args.run_dir)
+    out = Path(args.out) if args.out else run_dir / "replay.html"
+    try:
+        run = load_run(run_dir)
+    except RunDataError as exc:
+        raise UsageError(str(exc)) from None
+    if not out.parent.is_dir():
+        raise UsageError(f"--out {out}: {out.parent} is not a directory")
+    info = write_replay(run, out)
+    print(f"replay page, {info['bytes'] / 1024:.0f} KiB -> {out}")
+    if args.open:
+        url = out.resolve().as_uri()
+        if not webbrowser.open(url):
+            raise UsageError(f"no web browser found to open {url}; open the file by hand")
+    return 0

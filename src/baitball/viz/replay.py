@@ -1,0 +1,111 @@
+"""The replay page: one self-contained HTML file that plays a run in the browser.
+
+The page (template ``replay.html`` beside this module) has no external resource: its
+script, style and data are inside it, so it works from a file URL with no network.
+Positions are stored as little-endian integers in centimetres (``int16`` while they fit,
+else ``int32``), headings in 1e-4 rad, all base64-encoded; a 300 s paper run stays
+well under a megabyte.
+
+The page exposes ``window.baitball.state()``: the time, step, drawn positions of prey
+and predators, predator states, counts (alive, killed, escaped), playback state and
+the measured frame rate, for scripts and the browser test.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..recorder import atomic_write
+from .rundata import RunData
+from .style import palette
+
+__all__ = ["replay_data", "replay_html", "write_replay", "POSITION_SCALE"]
+
+#: Positions are stored as integers of 1 / POSITION_SCALE metres (1 cm).
+POSITION_SCALE = 100
+ANGLE_SCALE = 10_000
+_NAN = -(2 ** 15)
+
+
+def _pack(a: np.ndarray, scale: float = 1.0, dtype: str | None = None) -> dict:
+    """Quantise ``a * scale`` to integers; NaN is stored as the smallest integer."""
+    a = np.asarray(a, dtype=float)
+    q = np.round(a * scale)
+    finite = np.isfinite(q)
+    if dtype is None:
+        lim = np.abs(q[finite]).max(initial=0.0)
+        dtype = "i2" if lim < 2 ** 15 - 1 else "i4"
+    nan = {"i1": -128, "i2": _NAN, "i4": -(2 ** 31), "u1": None}[dtype]
+    if nan is not None:
+        q = np.where(finite, q, nan)
+    elif not finite.all():
+        raise ValueError("u1 arrays cannot hold NaN")
+    out = {"dtype": dtype, "scale": scale, "shape": list(a.shape),
+           "b64": base64.b64encode(q.astype("<" + dtype).tobytes()).decode("ascii")}
+    if nan is not None:
+        out["nan"] = nan
+    return out
+
+
+def replay_data(run: RunData, trail: float = 4.0) -> dict:
+    """The JSON object embedded in the page."""
+    tr, s, cfg = run.trajectory, run.summary, run.config
+    alive, esc = tr["prey_alive"], tr["prey_escaped"]
+    status = np.where(~alive, 2, np.where(esc, 1, 0))      # 0 active, 1 escaped, 2 killed
+    P = tr["pred_pos"].shape[1]
+    target = tr.get("pred_target", np.full(tr["pred_state"].shape, -1))
+    arrays = {
+        "prey_pos": _pack(tr["prey_pos"], POSITION_SCALE),
+        "pred_pos": _pack(tr["pred_pos"], POSITION_SCALE),
+        "pred_cog_est": _pack(tr.get("pred_cog_est", tr["pred_pos"]), POSITION_SCALE),
+        "pred_target_est": _pack(tr.get("pred_target_est", tr["pred_pos"]), POSITION_SCALE),
+        "prey_food_est": _pack(tr.get("prey_food_est", tr["prey_pos"]), POSITION_SCALE),
+        "pred_theta": _pack(tr.get("pred_theta", np.zeros(tr["pred_state"].shape)),
+                            ANGLE_SCALE),
+        "pred_state": _pack(tr["pred_state"], 1, "u1"),
+        "prey_status": _pack(status, 1, "u1"),
+        "pred_target": _pack(target, 1, "i2"),
+    }
+    keys = ("seed", "mode", "controller", "killed", "escaped", "alive", "t_end",
+            "end_reason", "attacks")
+    return {
+        "title": f"baitball replay: seed {s.get('seed', '?')}",
+        "subtitle": f"{s.get('mode', cfg.sim.mode)}, {s.get('controller', cfg.controller.kind)}"
+                    f" controller; {s.get('end_reason', '?')} at t = "
+                    f"{float(tr['t'][-1]):.1f} s, {s.get('attacks', '?')} attacks",
+        "t": [round(float(v), 6) for v in tr["t"]],
+        "n_prey": int(tr["prey_pos"].shape[1]), "n_pred": int(P),
+        "arena": float(np.ravel(tr["arena"])[0]),
+        "food": [float(v) for v in np.ravel(tr["food"])],
+        "r_c": float(cfg.prey.r_c), "r_comm": float(cfg.predators.r_comm),
+        "r2": float(cfg.predators.r2), "trail": float(trail),
+        "colors": palette(),
+        "summary": {k: s[k] for k in keys if k in s},
+        "arrays": arrays,
+    }
+
+
+def _template() -> str:
+    return resources.files(__package__).joinpath("replay.html").read_text(encoding="utf-8")
+
+
+def replay_html(run: RunData, trail: float = 4.0) -> str:
+    """The complete page of a run."""
+    data = replay_data(run, trail)
+    # Inside <script>, "</" could end the element: JSON allows the escape "<\/".
+    payload = json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
+    title = data["title"].replace("&", "&amp;").replace("<", "&lt;")
+    return _template().replace("__TITLE__", title).replace("__DATA__", payload)
+
+
+def write_replay(run: RunData, path, trail: float = 4.0) -> dict:
+    """Write the page to ``path`` atomically; returns ``path`` and its size in bytes."""
+    path = Path(path)
+    html = replay_html(run, trail).encode("utf-8")
+    atomic_write(path, html)
+    return {"path": path, "bytes": len(html)}
