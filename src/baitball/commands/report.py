@@ -1,0 +1,64 @@
+"""``baitball report``: means and 95% intervals of a sweep against each swept key."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..cli import UsageError
+from ._common import input_dir, output_dir
+
+NAME = "report"
+HELP = ("summarise a sweep directory: kill ratio, escape ratio, time to resolution and "
+        "attacks per kill (mean, 95%% CI) against each swept key, as a table and plots")
+
+
+def _bins(text: str) -> int:
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def add_arguments(p):
+    p.add_argument("dir", metavar="DIR", help="a sweep directory (baitball sweep --out)")
+    p.add_argument("--out", metavar="DIR", help="where report.csv and plots go "
+                   "(default DIR/report)")
+    p.add_argument("--bins", type=_bins, default=5,
+                   help="quantile bins of a randomly drawn key (default 5)")
+    p.add_argument("--no-plots", action="store_true", help="table and CSV only")
+
+
+def main(args) -> int:
+    from ..recorder import atomic_write
+    from ..sweep.report import format_table, plot_key, safe_name, summarize
+    from ..sweep.store import MANIFEST, StoreError, read_manifest, read_runs
+
+    d = input_dir(args.dir, needs=(MANIFEST,))
+    try:
+        manifest = read_manifest(d)
+        df = read_runs(d)
+    except StoreError as exc:
+        raise UsageError(str(exc)) from None
+    if df.empty:
+        raise UsageError(f"{d}: no finished runs yet")
+    out = output_dir(args.out or Path(d) / "report")
+    out.mkdir(parents=True, exist_ok=True)
+    table = summarize(df, manifest, bins=args.bins)
+    atomic_write(out / "report.csv", table.to_csv(index=False).encode())
+    done = f"{len(df)}/{manifest['n_runs']} runs"
+    print(f"{d}: {done}, {manifest['n_points']} points x {manifest['seeds_per_point']} seeds")
+    print(format_table(table))
+    written = ["report.csv"]
+    if not args.no_plots:
+        for key in manifest.get("keys", []):
+            if (table["key"] == key).any():
+                name = f"{safe_name(key)}.png"
+                plot_key(table, key, out / name, title=f"{key} ({done}): mean and 95% CI")
+                written.append(name)
+    print(f"-> {out}: {', '.join(written)}")
+    return 0

@@ -1,0 +1,69 @@
+"""``baitball sweep``: a Monte Carlo study over seeds and config keys, resumable."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..cli import UsageError
+from ._common import output_dir
+
+NAME = "sweep"
+HELP = "run a parameter sweep (grid and/or random ranges x seeds) locally or on Dask"
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def add_arguments(p):
+    p.add_argument("spec", metavar="SPEC", help="sweep spec, YAML or TOML (docs/sweeps.md)")
+    p.add_argument("--out", metavar="DIR",
+                   help="sweep directory (default out/sweeps/<spec name>)")
+    p.add_argument("--backend", choices=("local", "dask"), default=None,
+                   help="local: a process pool (default); dask: a Dask distributed cluster")
+    p.add_argument("--workers", type=_positive, metavar="N",
+                   help="local processes or LocalCluster workers (default: one per core)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (implies dask)")
+    p.add_argument("--resume", action="store_true",
+                   help="finish the sweep in DIR, skipping the runs already in its table")
+    p.add_argument("--keep-runs", action="store_true",
+                   help="also write each run's summary.json, trajectory.npz and config.yaml")
+    p.add_argument("--batch", type=_positive, metavar="N",
+                   help="episodes per simulate call (default: automatic, at most 64); "
+                        "results do not depend on it")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def main(args) -> int:
+    from ..sweep.backends import SweepError
+    from ..sweep.runner import run_sweep
+    from ..sweep.spec import parse_spec
+    from ..sweep.store import StoreError
+
+    backend = args.backend or ("dask" if args.scheduler else "local")
+    if args.scheduler and backend != "dask":
+        raise UsageError("--scheduler needs --backend dask")
+    spec = parse_spec(args.spec)  # every problem of the spec is refused here, before a run
+    out = output_dir(args.out or Path("out") / "sweeps" / Path(args.spec).stem)
+    try:
+        res = run_sweep(spec, out, backend=backend, workers=args.workers,
+                        scheduler=args.scheduler, resume=args.resume,
+                        keep_runs=args.keep_runs, batch=args.batch, quiet=args.quiet)
+    except StoreError as exc:
+        raise UsageError(str(exc)) from None
+    except SweepError as exc:
+        print(f"baitball sweep: failed: {exc} (finished runs are kept; --resume goes on)",
+              file=__import__("sys").stderr)
+        return 1
+    rate = f", {res.new / res.elapsed:.1f} run/s" if res.new and res.elapsed > 0 else ""
+    print(f"{res.done}/{res.total} runs ({res.new} new in {res.elapsed:.1f} s{rate}, "
+          f"{res.backend}) -> {out}")
+    return 0

@@ -1,0 +1,232 @@
+"""Aggregate a sweep's table: means and 95% confidence intervals against each swept key.
+
+Per run: kill ratio ``killed / n_prey``, escape ratio ``escaped / n_prey``, time to
+resolution ``t_end`` of the runs that resolved before ``t_max`` (the others are
+censored and left out; their share is the resolved ratio). Over a group of runs:
+
+* a mean with the Student-t interval ``x̄ ± t(0.975, n-1) s / sqrt(n)``;
+* attacks per kill as the ratio of totals ``R = Σ attacks / Σ killed`` (runs without a
+  kill still count their attacks), with the delta-method interval
+  ``R ± t(0.975, n-1) s_z / (sqrt(n) k̄)``, ``z_i = attacks_i - R killed_i``.
+
+Grid keys group by value; a random key groups by value when it takes few values,
+otherwise by quantile bins of its drawn values. Every group marginalises over the other
+keys. An interval needs two runs (NaN otherwise).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+#: (column, label) of each reported figure, in the order of the table.
+METRICS = (
+    ("kill_ratio", "kill ratio"),
+    ("escape_ratio", "escape ratio"),
+    ("time_to_resolution", "time to resolution [s]"),
+    ("attacks_per_kill", "attacks per kill"),
+    ("resolved_ratio", "resolved ratio"),
+)
+ALL = "(all)"
+
+
+def t_quantile(n: int, level: float = 0.95) -> float:
+    """The two-sided Student-t quantile for ``n`` samples (NaN below two)."""
+    if n < 2:
+        return float("nan")
+    from scipy.stats import t
+
+    return float(t.ppf(0.5 + level / 2, n - 1))
+
+
+def mean_ci(x, level: float = 0.95) -> tuple[float, float, float, int]:
+    """Mean, interval low and high, and the number of finite samples of ``x``."""
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    n = x.size
+    if n == 0:
+        return (float("nan"),) * 3 + (0,)
+    m = float(x.mean())
+    if n < 2:
+        return m, float("nan"), float("nan"), n
+    h = t_quantile(n, level) * float(x.std(ddof=1)) / math.sqrt(n)
+    return m, m - h, m + h, n
+
+
+def ratio_ci(a, k, level: float = 0.95) -> tuple[float, float, float, int]:
+    """``Σa / Σk`` with its delta-method interval (NaN when ``Σk == 0``)."""
+    a, k = np.asarray(a, dtype=float), np.asarray(k, dtype=float)
+    n = a.size
+    if n == 0 or k.sum() == 0:
+        return (float("nan"),) * 3 + (n,)
+    r = float(a.sum() / k.sum())
+    if n < 2:
+        return r, float("nan"), float("nan"), n
+    z = a - r * k
+    h = t_quantile(n, level) * float(z.std(ddof=1)) / (math.sqrt(n) * float(k.mean()))
+    return r, r - h, r + h, n
+
+
+def per_run(df):
+    """The per-run figures the report aggregates, as columns of a copy of ``df``."""
+    out = df.copy()
+    n = out["n_prey"].astype(float)
+    out["kill_ratio"] = out["killed"] / n
+    out["escape_ratio"] = out["escaped"] / n
+    resolved = out["end_reason"] == "resolved"
+    out["resolved_ratio"] = resolved.astype(float)
+    out["time_to_resolution"] = out["t_end"].where(resolved, np.nan)
+    return out
+
+
+def group_stats(g) -> dict[str, Any]:
+    """Every figure of METRICS (mean, lo, hi, n) over one group of runs."""
+    row: dict[str, Any] = {"n": int(len(g))}
+    for col, _ in METRICS:
+        if col == "attacks_per_kill":
+            m, lo, hi, n = ratio_ci(g["attacks"], g["killed"])
+        else:
+            m, lo, hi, n = mean_ci(g[col])
+        row.update({col: m, f"{col}_lo": lo, f"{col}_hi": hi, f"{col}_n": n})
+    return row
+
+
+def _label(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    if isinstance(v, (list, dict)):
+        return json.dumps(v)
+    return str(v)
+
+
+@dataclass
+class Group:
+    key: str
+    label: str
+    x: Any           # value, or the mean of a bin's values
+    mask: Any
+
+
+def groups(df, key: str, manifest: dict[str, Any], bins: int = 5) -> list[Group]:
+    """The groups of runs of one swept key, in the order of its values."""
+    import pandas as pd
+
+    col = df[key]
+    labels = col.map(_label)
+    random = key in manifest.get("random_keys", [])
+    numeric = pd.api.types.is_numeric_dtype(col) and not pd.api.types.is_bool_dtype(col)
+    distinct = labels.unique()
+    if random and numeric and len(distinct) > bins:
+        points = np.unique(col.to_numpy(dtype=float))
+        edges = np.quantile(points, np.linspace(0, 1, bins + 1))
+        idx = np.clip(np.searchsorted(edges, col.to_numpy(dtype=float), side="right") - 1,
+                      0, bins - 1)
+        out = []
+        for b in range(bins):
+            mask = idx == b
+            if mask.any():
+                lo, hi = edges[b], edges[b + 1]
+                out.append(Group(key, f"[{lo:.4g}, {hi:.4g}]", float(col[mask].mean()), mask))
+        return out
+    if not random:  # grid order, as written
+        values = [_label(v) for v in _grid_values(manifest, key)]
+    else:
+        values = sorted(distinct, key=lambda s: (_num(s) is None, _num(s) or 0, s))
+    return [Group(key, v, col[labels == v].iloc[0], (labels == v).to_numpy())
+            for v in values if (labels == v).any()]
+
+
+def _num(s: str):
+    try:
+        return float(s)
+    except ValueError:
+        return None
+
+
+def _grid_values(manifest: dict[str, Any], key: str) -> list:
+    seen, out = set(), []
+    for p in manifest.get("points", []):
+        lab = _label(p.get(key))
+        if lab not in seen:
+            seen.add(lab)
+            out.append(p.get(key))
+    return out
+
+
+def summarize(df, manifest: dict[str, Any], bins: int = 5):
+    """The report table: one row for all runs, then one per value (or bin) of each key."""
+    import pandas as pd
+
+    runs = per_run(df)
+    rows = [{"key": ALL, "value": "all", "x": np.nan, **group_stats(runs)}]
+    for key in manifest.get("keys", []):
+        if key not in runs:
+            continue
+        for g in groups(runs, key, manifest, bins):
+            real = isinstance(g.x, (int, float, np.integer, np.floating)) \
+                and not isinstance(g.x, (bool, np.bool_))
+            x = float(g.x) if real else np.nan
+            rows.append({"key": key, "value": g.label, "x": x, **group_stats(runs[g.mask])})
+    return pd.DataFrame(rows)
+
+
+def _fmt(m: float, lo: float, hi: float) -> str:
+    if not np.isfinite(m):
+        return "-"
+    if not np.isfinite(lo):
+        return f"{m:.3g}"
+    return f"{m:.3g} [{lo:.3g}, {hi:.3g}]"
+
+
+def format_table(table) -> str:
+    """The report as aligned text, one line per group."""
+    head = ["key", "value", "n"] + [label for _, label in METRICS]
+    body = [[r["key"], r["value"], str(r["n"])]
+            + [_fmt(r[c], r[f"{c}_lo"], r[f"{c}_hi"]) for c, _ in METRICS]
+            for _, r in table.iterrows()]
+    widths = [max(len(row[i]) for row in [head] + body) for i in range(len(head))]
+    lines = ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip()
+             for row in [head] + body]
+    return "\n".join(lines)
+
+
+def plot_key(table, key: str, path: Path, title: str = "") -> None:
+    """Four panels (kill, escape, time to resolution, attacks per kill) against ``key``."""
+    from matplotlib.figure import Figure
+
+    from ..viz.style import STATE_COLORS, save_figure
+
+    t = table[table["key"] == key]
+    numeric = bool(len(t)) and bool(np.isfinite(t["x"].to_numpy(dtype=float)).all())
+    xs = t["x"].to_numpy(dtype=float) if numeric else np.arange(len(t))
+    fig = Figure(figsize=(9.0, 6.4), layout="constrained")
+    axes = fig.subplots(2, 2, sharex=True).ravel()
+    colors = (STATE_COLORS[3], STATE_COLORS[1], STATE_COLORS[0], STATE_COLORS[2])
+    for ax, (col, label), color in zip(axes, METRICS[:4], colors):
+        m = t[col].to_numpy(dtype=float)
+        lo, hi = t[f"{col}_lo"].to_numpy(dtype=float), t[f"{col}_hi"].to_numpy(dtype=float)
+        err = np.vstack([np.where(np.isfinite(lo), m - lo, 0), np.where(np.isfinite(hi), hi - m, 0)])
+        ax.errorbar(xs, m, yerr=err, fmt="o-", color=color, capsize=4, lw=1.5, ms=5)
+        if not np.isfinite(m).any():
+            ax.text(0.5, 0.5, "no run resolved before t_max" if col == "time_to_resolution"
+                    else "no kill", transform=ax.transAxes, ha="center", va="center",
+                    color="0.4")
+        ax.set_ylabel(label)
+        if ax in axes[2:]:
+            ax.set_xlabel(key)
+        ax.grid(alpha=0.3)
+        if not numeric:
+            ax.set_xticks(xs, list(t["value"]), rotation=20)
+        if col.endswith("_ratio"):
+            ax.set_ylim(-0.03, 1.03)
+    fig.suptitle(title or f"{key}: mean and 95% CI over runs")
+    save_figure(fig, path)
+
+
+def safe_name(key: str) -> str:
+    return "".join(c if c.isalnum() or c in "._-" else "_" for c in key)

@@ -1,0 +1,208 @@
+"""Run a sweep into a directory, resumably."""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+from .. import __version__
+from ..config import to_dict
+from ..recorder import Run, write_run
+from .backends import SweepError, Task, make_backend
+from .progress import Progress
+from .spec import RunSpec, Spec
+from .store import (FORMAT, RUNS_DIR, Journal, StoreError, export_parquet, make_row,
+                    read_manifest, write_manifest)
+
+#: Most episodes batched into one simulate call: past ~64 point-mass episodes a batch
+#: gains nothing more (docs/sweeps.md); recorded trajectories cost memory per episode.
+MAX_BATCH, MAX_BATCH_RECORD = 64, 8
+
+
+@dataclass
+class Outcome:
+    """What a sweep session did."""
+
+    total: int
+    before: int      # runs found done when it started (resume)
+    new: int         # runs it finished
+    elapsed: float   # wall-clock seconds of the runs
+    backend: str
+
+    @property
+    def done(self) -> int:
+        return self.before + self.new
+
+
+def _jsonable(x: Any) -> Any:
+    return json.loads(json.dumps(x))
+
+
+def build_manifest(spec: Spec) -> dict[str, Any]:
+    """The manifest of a sweep: what it is, and the seed of every run."""
+    return {
+        "format": FORMAT,
+        "version": __version__,
+        "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "spec_file": Path(spec.source).name,
+        "keys": spec.keys,
+        "grid_keys": list(spec.grid),
+        "random_keys": sorted(spec.ranges),
+        "seeds_per_point": spec.seeds,
+        "root_seed": spec.root_seed,
+        "common_seeds": spec.common_seeds,
+        "n_points": len(spec.points),
+        "n_runs": spec.n_runs,
+        "spec": spec.data,
+        "base_config": spec.base,
+        "points": [p.values for p in spec.points],
+        "seeds": [r.seed for r in spec.runs()],
+    }
+
+
+_IDENTITY = ("version", "spec", "base_config", "points", "seeds")
+
+
+def _check_same(out: Path, old: dict[str, Any], new: dict[str, Any]) -> None:
+    new = _jsonable(new)
+    for key in _IDENTITY:
+        if old.get(key) != new[key]:
+            if key == "version":
+                raise StoreError(f"{out}: started with baitball {old.get('version')}, this is "
+                                 f"{__version__}: results would mix versions (use another --out)")
+            raise StoreError(f"{out}: holds a different sweep ({key} differs from this spec's);"
+                             " use another --out")
+
+
+def batch_size(n_runs: int, slots: int, record: bool, batch: int | None = None) -> int:
+    """Runs per batch: about two batches per worker, at most :data:`MAX_BATCH`.
+
+    A simulate call costs a fixed ~1.5 ms a step plus ~0.1 ms per point-mass episode a
+    step, so big batches pay; two per worker still keep every worker busy to the end.
+    """
+    cap = MAX_BATCH_RECORD if record else MAX_BATCH
+    if batch is not None:
+        return max(1, batch)
+    return max(1, min(cap, math.ceil(n_runs / (2 * max(1, slots)))))
+
+
+def make_tasks(spec: Spec, runs: list[RunSpec], size: int, record: bool) -> list[Task]:
+    """Split each point's remaining runs into near-equal batches of at most ``size``."""
+    by_point: dict[int, list[RunSpec]] = {}
+    for r in runs:
+        by_point.setdefault(r.point, []).append(r)
+    tasks = []
+    for p, rs in by_point.items():
+        config = to_dict(spec.points[p].config)  # plain data travels to any worker
+        n = math.ceil(len(rs) / size)
+        q, rem = divmod(len(rs), n)
+        start = 0
+        for j in range(n):
+            stop = start + q + (j < rem)
+            tasks.append(Task(len(tasks), p, config, tuple(rs[start:stop]), record))
+            start = stop
+    return tasks
+
+
+def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int | None = None,
+              scheduler: str | None = None, resume: bool = False, keep_runs: bool = False,
+              batch: int | None = None, quiet: bool = False,
+              stream: TextIO | None = None) -> Outcome:
+    """Run every run of ``spec`` not yet in ``out``'s table.
+
+    Parameters
+    ----------
+    spec : Spec
+        From :func:`~baitball.sweep.spec.parse_spec`.
+    out : path-like
+        The sweep directory (created if missing).
+    backend : {"local", "dask"}
+    workers : int, optional
+        Local processes, or LocalCluster workers (default: one per core).
+    scheduler : str, optional
+        Address of a running Dask scheduler (backend dask).
+    resume : bool
+        Finish the sweep already in ``out``; without it, a sweep there is refused.
+    keep_runs : bool
+        Also write each run's summary.json, trajectory.npz and config.yaml.
+    batch : int, optional
+        Runs per simulate call (default: :func:`batch_size`); results do not depend on it.
+    quiet : bool
+        No progress bar.
+
+    Raises
+    ------
+    StoreError, SweepError, UsageError
+        One line each; what is in the table stays valid.
+    """
+    out = Path(out)
+    manifest = build_manifest(spec)
+    old = read_manifest(out) if out.exists() else None
+    if old is not None and not resume:
+        raise StoreError(f"{out}: holds a sweep already ({old.get('n_runs')} runs); "
+                         "--resume to finish it, or choose another --out")
+    if old is not None:
+        _check_same(out, old, manifest)
+    elif (out / "runs.jsonl").exists():
+        raise StoreError(f"{out}: has runs.jsonl but no manifest.json; use another --out")
+
+    runs = spec.runs()
+    with make_backend(backend, workers, scheduler) as be:  # connects before any write
+        out.mkdir(parents=True, exist_ok=True)
+        if old is None:
+            write_manifest(out, manifest)
+        with Journal(out) as journal:
+            for n, row in journal.done.items():
+                if not 0 <= n < len(runs) or row.get("seed") != runs[n].seed:
+                    raise StoreError(f"{journal.path}: run {n} does not belong to this sweep "
+                                     "(index or seed differs from the manifest)")
+            before = len(journal.done)
+            todo = [r for r in runs if r.index not in journal.done]
+            size = batch_size(len(todo), be.slots, keep_runs, batch)
+            tasks = make_tasks(spec, todo, size, keep_runs)
+            bar = Progress(len(runs), before, stream=stream,
+                           enabled=False if quiet else None)
+            width = max(6, len(str(len(runs) - 1)))
+            new = 0
+
+            def on_done(task: Task, payload: list) -> None:
+                nonlocal new
+                point = spec.points[task.point]
+                rows = []
+                for rs, (summary, traj) in zip(task.runs, payload, strict=True):
+                    if summary.get("seed") != rs.seed:
+                        raise SweepError(f"run {rs.index}: got seed {summary.get('seed')}, "
+                                         f"expected {rs.seed}")
+                    if summary.get("version") != __version__:
+                        raise SweepError(f"run {rs.index}: a worker runs baitball "
+                                         f"{summary.get('version')}, this is {__version__}")
+                    if keep_runs:
+                        write_run(Run(rs.seed, point.config, summary, traj),
+                                  out / RUNS_DIR / f"{rs.index:0{width}d}")
+                    rows.append(make_row(rs.index, rs.point, rs.replicate, point.values,
+                                         summary))
+                added = journal.append(rows)
+                new += added
+                bar.update(added)
+
+            t0 = time.perf_counter()
+            bar.draw()
+            try:
+                if tasks:
+                    be.execute(tasks, on_done)
+            finally:
+                bar.close()
+            elapsed = time.perf_counter() - t0
+            desc = be.describe()
+    if len(journal.done) == len(runs):
+        try:
+            export_parquet(out)
+        except ImportError:  # pragma: no cover - pandas/pyarrow are in the sweep extra
+            print("note: pandas/pyarrow missing, runs.parquet not written", file=sys.stderr)
+    return Outcome(len(runs), before, new, elapsed, desc)

@@ -1,0 +1,224 @@
+"""The result store of a sweep directory: a manifest and an append-only run journal.
+
+``DIR/manifest.json``
+    Written once (atomically) before the first run: the spec as written, the resolved
+    base configuration, every point's swept values, the seed of every run, the version.
+``DIR/runs.jsonl``
+    The table: one JSON object per line and per finished run, appended with a single
+    ``write`` and ``fsync``'d before the next batch is accepted. A row holds ``run``
+    (index in the canonical enumeration), ``point``, ``replicate``, the swept keys
+    (dotted names, e.g. ``predators.count``) and every figure of ``summary.json``,
+    nested mappings flattened to dotted columns (``time_in_state.S3``,
+    ``path_length.prey``); list-valued figures (``kill_times``, ``transitions``...)
+    stay lists. A SIGKILL at any moment leaves at worst a last line without its
+    newline: :func:`read_runs` ignores it and :class:`Journal` cuts it off before
+    appending again, so a finished run is never lost once its line is complete, and
+    never written twice.
+``DIR/runs.parquet``
+    Written (atomically) when a sweep completes: the same table, sorted by ``run``,
+    list-valued figures as JSON text.
+``DIR/runs/<run>/``
+    With ``--keep-runs``: ``summary.json``, ``trajectory.npz`` and ``config.yaml`` of
+    each run (:func:`baitball.recorder.write_run`), written before its row.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any, Iterable
+
+from ..recorder import atomic_write, json_bytes
+
+MANIFEST = "manifest.json"
+JOURNAL = "runs.jsonl"
+PARQUET = "runs.parquet"
+RUNS_DIR = "runs"
+FORMAT = 1
+#: Columns every row starts with, before the swept keys and the figures.
+INDEX_COLUMNS = ("run", "point", "replicate")
+
+
+class StoreError(Exception):
+    """A sweep directory that cannot be used as it is, worded as one line."""
+
+
+def _clean(x: Any) -> Any:
+    """Strict JSON: non-finite floats become null."""
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, (list, tuple)):
+        return [_clean(v) for v in x]
+    if isinstance(x, dict):
+        return {k: _clean(v) for k, v in x.items()}
+    return x
+
+
+def flatten(summary: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Nested mappings of ``summary.json`` as dotted columns; lists and scalars as is."""
+    out: dict[str, Any] = {}
+    for key, value in summary.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.update(flatten(value, f"{name}."))
+        else:
+            out[name] = _clean(value)
+    return out
+
+
+def make_row(run: int, point: int, replicate: int, values: dict[str, Any],
+             summary: dict[str, Any]) -> dict[str, Any]:
+    """One row of the table."""
+    row: dict[str, Any] = {"run": run, "point": point, "replicate": replicate}
+    row.update(_clean(values))
+    for key, value in flatten(summary).items():
+        if key in row:  # a swept key named like a figure: keep both, apart
+            key = f"summary.{key}"
+        row[key] = value
+    return row
+
+
+def _fsync_dir(path: Path) -> None:
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:  # pragma: no cover - platforms without directory fds
+        return
+    try:
+        os.fsync(fd)
+    except OSError:  # pragma: no cover
+        pass
+    finally:
+        os.close(fd)
+
+
+# -- manifest ---------------------------------------------------------------------------
+
+def write_manifest(out: Path, manifest: dict[str, Any]) -> None:
+    atomic_write(out / MANIFEST, json_bytes(manifest))
+    _fsync_dir(out)
+
+
+def read_manifest(out: Path) -> dict[str, Any] | None:
+    path = Path(out) / MANIFEST
+    if not path.exists():
+        return None
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise StoreError(f"{path}: unreadable manifest ({exc})") from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise StoreError(f"{path}: not a baitball sweep manifest (format {FORMAT})")
+    return data
+
+
+# -- journal ----------------------------------------------------------------------------
+
+def _parse(path: Path, data: bytes) -> tuple[list[dict[str, Any]], int]:
+    """Rows of a journal's bytes and the length of its whole-line prefix."""
+    end = data.rfind(b"\n") + 1  # a last line without its newline was torn
+    rows = []
+    for n, line in enumerate(data[:end].splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line)
+        except (UnicodeDecodeError, json.JSONDecodeError):
+            raise StoreError(f"{path}: line {n} is damaged") from None
+        if not isinstance(row, dict) or not isinstance(row.get("run"), int):
+            raise StoreError(f"{path}: line {n} is not a run row")
+        rows.append(row)
+    return rows, end
+
+
+def read_rows(out: str | os.PathLike) -> list[dict[str, Any]]:
+    """The finished runs of a sweep directory, one dict per run, sorted by ``run``.
+
+    A torn last line is ignored; should a run appear twice, its first row is kept.
+    """
+    path = Path(out) / JOURNAL
+    if not path.exists():
+        return []
+    rows, _ = _parse(path, path.read_bytes())
+    seen: dict[int, dict[str, Any]] = {}
+    for row in rows:
+        seen.setdefault(row["run"], row)
+    return [seen[k] for k in sorted(seen)]
+
+
+def read_runs(out: str | os.PathLike):
+    """The table of a sweep directory as a :class:`pandas.DataFrame` (one row per run)."""
+    import pandas as pd
+
+    rows = read_rows(out)
+    if not rows:
+        return pd.DataFrame(columns=list(INDEX_COLUMNS))
+    return pd.DataFrame.from_records(rows)
+
+
+class Journal:
+    """The append-only table ``runs.jsonl``; a torn last line is cut off on opening."""
+
+    def __init__(self, out: Path):
+        self.path = Path(out) / JOURNAL
+        existed = self.path.exists()
+        self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_APPEND, 0o666)
+        try:
+            data = b""
+            if existed:
+                with open(self.path, "rb") as f:
+                    data = f.read()
+            rows, end = _parse(self.path, data)
+            if end < len(data):
+                os.ftruncate(self.fd, end)
+                os.fsync(self.fd)
+            if not existed:
+                _fsync_dir(self.path.parent)
+        except BaseException:
+            os.close(self.fd)
+            raise
+        self.done = {row["run"]: row for row in rows}
+
+    def append(self, rows: Iterable[dict[str, Any]]) -> int:
+        """Append the rows of runs not yet in the table; returns how many were new."""
+        new = [r for r in rows if r["run"] not in self.done]
+        if not new:
+            return 0
+        blob = b"".join(json.dumps(r, allow_nan=False, separators=(",", ":")).encode() + b"\n"
+                        for r in new)
+        view = memoryview(blob)
+        while view:
+            view = view[os.write(self.fd, view):]
+        os.fsync(self.fd)
+        for r in new:
+            self.done[r["run"]] = r
+        return len(new)
+
+    def close(self) -> None:
+        if self.fd >= 0:
+            os.close(self.fd)
+            self.fd = -1
+
+    def __enter__(self) -> "Journal":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def export_parquet(out: Path) -> Path:
+    """Write ``runs.parquet`` (list-valued figures as JSON text) from the journal."""
+    import io
+
+    import pandas as pd
+
+    df = read_runs(out)
+    for col in df.columns:
+        if df[col].dtype == object and df[col].map(lambda v: isinstance(v, (list, dict))).any():
+            df[col] = df[col].map(lambda v: json.dumps(v) if isinstance(v, (list, dict)) else None)
+    buf = io.BytesIO()
+    df.to_parquet(buf, index=False)
+    path = Path(out) / PARQUET
+    atomic_write(path, buf.getvalue())
+    return path
