@@ -12,6 +12,7 @@ Errors are raised as :class:`ConfigError` with one line naming the field.
 
 from __future__ import annotations
 
+import reprlib
 import sys
 from pathlib import Path
 from typing import Any, Literal, Optional
@@ -283,9 +284,18 @@ def _nest(path: list[str], value: Any) -> dict[str, Any]:
     return value
 
 
+# the offending value is quoted shortly: a YAML alias bomb or a long list would
+# otherwise print megabytes on the "one line" of the error
+_SHORT = reprlib.Repr()
+_SHORT.maxlevel, _SHORT.maxlist, _SHORT.maxtuple, _SHORT.maxdict = 2, 4, 4, 4
+_SHORT.maxstring, _SHORT.maxother = 40, 40
+_MAX_ERRORS = 5
+
+
 def _format_error(exc: ValidationError) -> str:
     parts = []
-    for err in exc.errors():
+    errors = exc.errors()
+    for err in errors[:_MAX_ERRORS]:
         loc = ".".join(str(p) for p in err["loc"])
         msg = err["msg"]
         if err["type"] == "extra_forbidden":
@@ -293,8 +303,10 @@ def _format_error(exc: ValidationError) -> str:
         elif err["type"] == "value_error":
             msg = msg.removeprefix("Value error, ")
         elif "input" in err and err["type"] != "missing":
-            msg = f"{msg} (got {err['input']!r})"
+            msg = f"{msg} (got {_SHORT.repr(err['input'])})"
         parts.append(f"{loc}: {msg}" if loc else msg)
+    if len(errors) > _MAX_ERRORS:
+        parts.append(f"and {len(errors) - _MAX_ERRORS} more")
     return "; ".join(parts)
 
 
