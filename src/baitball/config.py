@@ -220,16 +220,26 @@ def preset_names() -> list[str]:
     return sorted(p.stem for p in PRESETS_DIR.glob("*.yaml"))
 
 
+#: Largest config file read [bytes]; a config is a few kB.
+MAX_CONFIG_BYTES = 1 << 20
+
+
 def _read_mapping(path: Path) -> dict[str, Any]:
     """Read a YAML or TOML file into a mapping (safe loaders only)."""
     if path.is_dir():
         raise ConfigError(f"{path}: is a directory, not a config file")
+    if path.exists() and not path.is_file():
+        # a device or a pipe (/dev/zero, a FIFO) would be read for ever
+        raise ConfigError(f"{path}: not a regular file")
     try:
-        raw = path.read_bytes()
+        with path.open("rb") as f:
+            raw = f.read(MAX_CONFIG_BYTES + 1)
     except FileNotFoundError:
         raise ConfigError(f"{path}: no such file") from None
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
+    if len(raw) > MAX_CONFIG_BYTES:
+        raise ConfigError(f"{path}: too large for a config file (over {MAX_CONFIG_BYTES} bytes)")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
