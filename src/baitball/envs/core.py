@@ -1,0 +1,332 @@
+"""The batched core behind every environment: engine, learners, actions and events.
+
+:class:`HuntCore` runs ``B`` episodes on one engine (its batch axis) with a set of
+learner vehicles. After every reset and step it has already computed the engine's
+``Decision`` for the coming step (``engine.decide``: sensing, estimation, behaviour and
+that step's only noise draws), so the observation shows the estimates the built-in
+behaviour acts on and the built-in command of each learner is known without any extra
+draw. A learner that sends its built-in command therefore leaves the episode exactly
+as ``baitball run`` plays it, bit for bit.
+
+Nothing here imports Gymnasium or PettingZoo.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import engine
+from ..config import Config, ConfigError, load_config, to_dict, validate
+from ..geometry import norm
+from ..models.predators import STATE_NAMES
+from ..state import RESOLVED, T_MAX, State
+from . import observations as obs_mod
+from .observations import ObsSpec
+from .rewards import RewardWeights, step_rewards
+
+ACTION_MODES = ("velocity", "unicycle")
+#: Why an agent left the game (``reason`` codes of :class:`StepOut`).
+REASONS = ("", "killed", "escaped", "resolved", "t_max")
+_CLIP_TOL = 1e-9
+
+
+# -- configuration ----------------------------------------------------------------
+
+def _merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def _nest(dotted: str, value) -> dict:
+    parts = dotted.split(".")
+    if any(not p for p in parts):
+        raise ConfigError(f"{dotted!r}: empty key")
+    for part in reversed(parts):
+        value = {part: value}
+    return value
+
+
+def build_config(config=None, overrides: dict | None = None, preset: str | None = "paper") -> Config:
+    """The environment's configuration, through :func:`baitball.config.load_config`.
+
+    Parameters
+    ----------
+    config : None, Config, path or mapping
+        None: the preset; a :class:`~baitball.config.Config`; a YAML/TOML file merged
+        over the preset; or a mapping merged over the preset, nested
+        (``{"prey": {"count": 4}}``) or with dotted keys (``{"prey.count": 4}``).
+    overrides : mapping, optional
+        Dotted keys merged last; ``section__key`` (keyword-argument spelling) is read
+        as ``section.key``.
+    preset : str or None
+        The preset under a path or mapping (default ``paper``).
+
+    Raises
+    ------
+    ConfigError
+        One line naming the field.
+    """
+    if isinstance(config, Config):
+        data = to_dict(config)
+    elif config is None:
+        data = to_dict(load_config(preset))
+    elif isinstance(config, (str, os.PathLike)):
+        data = to_dict(load_config(preset, Path(config)))
+    elif isinstance(config, dict):
+        data = to_dict(load_config(preset))
+        for key, value in config.items():
+            data = _merge(data, _nest(key, value) if "." in key else {key: value})
+    else:
+        raise ConfigError(f"config: expected None, a Config, a path or a mapping, "
+                          f"got {type(config).__name__}")
+    for key, value in (overrides or {}).items():
+        data = _merge(data, _nest(key.replace("__", "."), value))
+    return validate(data)
+
+
+def split_options(kwargs: dict) -> dict:
+    """Keyword arguments ``section__key=value`` as dotted overrides; refuse the rest."""
+    bad = [k for k in kwargs if "__" not in k]
+    if bad:
+        raise TypeError(f"unexpected option {bad[0]!r} (configuration overrides are "
+                        "spelled section__key, e.g. prey__count=4)")
+    return dict(kwargs)
+
+
+# -- seeds ---------------------------------------------------------------------------
+
+def next_episode_seed(rng: np.random.Generator) -> int:
+    """An episode seed drawn from an environment's own generator."""
+    return int(rng.integers(0, 2**63 - 1))
+
+
+def new_generator(seed=None) -> np.random.Generator:
+    """A generator as Gymnasium builds ``np_random`` (PCG64 over a SeedSequence)."""
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
+
+
+def check_seed(seed) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed: must be an integer >= 0, got {seed!r}")
+    return int(seed)
+
+
+# -- agents -------------------------------------------------------------------------
+
+def agent_names(cfg: Config) -> list[str]:
+    """Every agent name: ``predator_0..P-1`` then ``prey_0..N-1``."""
+    return ([f"predator_{i}" for i in range(cfg.predators.count)]
+            + [f"prey_{i}" for i in range(cfg.prey.count)])
+
+
+def vehicle_index(cfg: Config, name: str) -> int:
+    """Engine index of an agent: prey ``k`` is ``k``, predator ``l`` is ``N + l``."""
+    return (cfg.prey.count + int(name.split("_")[1]) if name.startswith("predator_")
+            else int(name.split("_")[1]))
+
+
+def resolve_learners(cfg: Config, learners) -> list[str]:
+    """Names of the learners: ``"predators"``, ``"prey"``, ``"all"`` or a list of names."""
+    names = agent_names(cfg)
+    if isinstance(learners, str):
+        groups = {"predators": [n for n in names if n.startswith("predator_")],
+                  "prey": [n for n in names if n.startswith("prey_")], "all": names}
+        if learners in groups:
+            return groups[learners]
+        if learners in names:
+            return [learners]
+        raise ValueError(f"learners: {learners!r} is not 'predators', 'prey', 'all' or an "
+                         f"agent name (predator_0..{cfg.predators.count - 1}, "
+                         f"prey_0..{cfg.prey.count - 1})")
+    chosen = list(learners)
+    if not chosen:
+        raise ValueError("learners: the list is empty")
+    for n in chosen:
+        if n not in names:
+            raise ValueError(f"learners: unknown agent {n!r} (predator_0..{cfg.predators.count - 1}, "
+                             f"prey_0..{cfg.prey.count - 1})")
+    if len(set(chosen)) != len(chosen):
+        raise ValueError("learners: an agent is listed twice")
+    return chosen
+
+
+# -- the core -----------------------------------------------------------------------
+
+@dataclass
+class StepOut:
+    """Per-learner results of one step, (B, A) arrays."""
+
+    rewards: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+    reason: np.ndarray       # index into REASONS, 0 while in the game
+
+
+class HuntCore:
+    """``B`` episodes of the hunt with learner vehicles (see the module docstring).
+
+    Parameters
+    ----------
+    cfg : Config
+    learners : str or list of str
+        See :func:`resolve_learners`.
+    action_mode : {"velocity", "unicycle"}
+        ``velocity``: a desired velocity [m/s] fed through the reference and tracking
+        layers like the built-in behaviours (MODEL.md §2); ``unicycle``: raw inputs
+        ``(u1, u2)`` held over the step (``sim.mode = unicycle`` only).
+    obs : ObsSpec
+    rewards : mapping or RewardWeights, optional
+    """
+
+    def __init__(self, cfg: Config, learners="predators", action_mode: str = "velocity",
+                 obs: ObsSpec | None = None, rewards=None):
+        if action_mode not in ACTION_MODES:
+            raise ValueError(f"action_mode: must be one of {', '.join(ACTION_MODES)}, "
+                             f"got {action_mode!r}")
+        if action_mode == "unicycle" and cfg.sim.mode != "unicycle":
+            raise ValueError("action_mode: 'unicycle' (raw inputs) needs sim.mode = unicycle")
+        self.cfg = cfg
+        self.names = resolve_learners(cfg, learners)
+        self.vehicles = np.array([vehicle_index(cfg, n) for n in self.names], dtype=np.int64)
+        self.is_prey = self.vehicles < cfg.prey.count
+        self.action_mode = action_mode
+        self.obs_spec = obs or ObsSpec()
+        self.weights = RewardWeights.from_mapping(rewards)
+        self.eng: engine.Engine | None = None
+        self.st: State | None = None
+        self.dec: engine.Decision | None = None
+        self.seeds: np.ndarray | None = None
+        self.in_game: np.ndarray | None = None
+
+    # -- spaces -------------------------------------------------------------------
+    @property
+    def n_learners(self) -> int:
+        return len(self.names)
+
+    def action_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(low, high), each (A, 2) float64, of the learners' actions."""
+        cfg = self.cfg
+        v_max = np.where(self.is_prey, cfg.prey.v_max, cfg.predators.v_max)
+        if self.action_mode == "velocity":
+            high = np.stack([v_max, v_max], axis=-1)
+            return -high, high
+        u1_max = cfg.vehicle.u1_margin * v_max
+        w = np.full_like(v_max, cfg.vehicle.omega_max)
+        return np.stack([np.zeros_like(v_max), -w], axis=-1), np.stack([u1_max, w], axis=-1)
+
+    # -- episodes -----------------------------------------------------------------
+    def reset(self, seeds) -> None:
+        """Start ``len(seeds)`` episodes; the engine's episode seeds are ``seeds``."""
+        seeds = [int(s) for s in seeds]
+        self.eng, self.st = engine.init(self.cfg, seeds)
+        self.seeds = np.array(seeds, dtype=np.int64)
+        self.in_game = np.ones((len(seeds), self.n_learners), dtype=bool)
+        self.dec = engine.decide(self.eng, self.st)
+
+    def _restart_rows(self, rows: np.ndarray, seeds) -> None:
+        """Replace episodes ``rows`` by new ones (the caller decides afterwards)."""
+        eng1, st1 = engine.init(self.cfg, [int(s) for s in seeds])
+        for i, b in enumerate(rows):
+            self.eng.rngs[b] = eng1.rngs[i]
+        for name, a in self.st.arrays().items():
+            a[rows] = getattr(st1, name)
+        self.seeds[rows] = seeds
+        self.in_game[rows] = True
+
+    def step(self, actions: np.ndarray, given: np.ndarray, restart_rows=(),
+             restart_seeds=()) -> StepOut:
+        """Advance every episode by one step ``dt``.
+
+        Parameters
+        ----------
+        actions : (B, A, 2) array
+            The learners' actions (read where ``given``).
+        given : (B, A) bool
+            Learners that act; the others (and learners out of the game) follow their
+            built-in behaviour.
+        restart_rows, restart_seeds : sequences
+            Episodes restarted with these seeds instead of stepped (vector autoreset);
+            their results are zeros.
+        """
+        cfg = self.cfg
+        B, A = self.in_game.shape
+        given = np.asarray(given, dtype=bool) & self.in_game
+        a = np.asarray(actions, dtype=float).reshape(B, A, 2)
+        bad = given & ~np.isfinite(a).all(axis=-1)
+        if bad.any():
+            raise ValueError(f"action of {self.names[np.argwhere(bad)[0][1]]}: not finite")
+        old, dec = self.st, self.dec
+        M = old.pos.shape[1]
+        mask = np.zeros((B, M), dtype=bool)
+        mask[:, self.vehicles] = given
+        if self.action_mode == "velocity":
+            # the built-in command is already clipped (up to rounding): it passes unchanged
+            v_max = np.where(self.is_prey, cfg.prey.v_max, cfg.predators.v_max)
+            n = norm(a)
+            over = n > v_max * (1.0 + _CLIP_TOL)
+            v = np.where(over[..., None], a * (v_max / np.where(over, n, 1.0))[..., None], a)
+            v_cmd = dec.v_cmd.copy()
+            v_cmd[:, self.vehicles] = np.where(given[..., None], v, v_cmd[:, self.vehicles])
+            new = engine.advance(self.eng, old, engine.Decision(dec.memory, v_cmd, dec.active))
+        else:
+            inputs = np.zeros((B, M, 2))
+            inputs[:, self.vehicles] = a
+            new = engine.advance(self.eng, old, dec, engine.Actions(mask, inputs=inputs))
+
+        rewards = step_rewards(cfg, self.weights, old, new, self.vehicles)
+        idx = np.where(self.is_prey, self.vehicles, 0)
+        killed = self.is_prey & (old.alive & ~new.alive)[:, idx]
+        escaped = self.is_prey & (~old.escaped & new.escaped)[:, idx]
+        ending = ~old.done & new.done
+        resolved = (ending & (new.end_reason == RESOLVED))[:, None]
+        t_max = (ending & (new.end_reason == T_MAX))[:, None]
+        reason = np.select([killed, escaped, resolved & ~killed & ~escaped,
+                            t_max & ~killed & ~escaped], [1, 2, 3, 4], 0).astype(np.int8)
+        reason = np.where(self.in_game, reason, 0).astype(np.int8)
+        terminated = (reason >= 1) & (reason <= 3)
+        truncated = reason == 4
+        rewards = np.where(self.in_game, rewards, 0.0)
+        self.in_game = self.in_game & (reason == 0)
+        self.st = new
+        rows = np.asarray(restart_rows, dtype=np.int64)
+        if rows.size:
+            self._restart_rows(rows, restart_seeds)
+            for z in (rewards, terminated, truncated, reason):
+                z[rows] = 0
+        self.dec = engine.decide(self.eng, self.st)
+        return StepOut(rewards, terminated, truncated, reason)
+
+    # -- views ------------------------------------------------------------------------
+    def observe(self) -> np.ndarray:
+        """(B, A, D) float32 observations of the learners."""
+        return obs_mod.observe(self.cfg, self.obs_spec, self.st, self.dec.memory, self.vehicles)
+
+    def builtin(self) -> np.ndarray:
+        """(B, A, 2) desired velocities the MODEL.md behaviour gives the learners now."""
+        return self.dec.v_cmd[:, self.vehicles].copy()
+
+    def predator_states(self) -> np.ndarray:
+        """(B, A) built-in state (0..4 = S0..S3, RETURN) of predator learners, -1 for prey."""
+        N = self.cfg.prey.count
+        idx = np.where(self.is_prey, 0, self.vehicles - N)
+        return np.where(self.is_prey, -1, self.dec.memory["mode"][:, idx]).astype(np.int64)
+
+    def state(self) -> np.ndarray:
+        """(B, S) float32 global state (see :func:`observations.global_state`)."""
+        return obs_mod.global_state(self.cfg, self.st)
+
+    @property
+    def done(self) -> np.ndarray:
+        """(B,) episodes over (resolved or at ``t_max``)."""
+        return self.st.done.copy()
+
+
+def state_name(code: int) -> str:
+    """Name of a predator state code (``-1``: not a predator)."""
+    return STATE_NAMES[code] if code >= 0 else ""

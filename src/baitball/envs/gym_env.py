@@ -1,0 +1,149 @@
+"""The Gymnasium environment ``baitball/Hunt-v0``: one learner, or one team as one agent.
+
+>>> import gymnasium, baitball
+>>> env = gymnasium.make("baitball/Hunt-v0", learners="predator_0", sim__mode="point-mass")
+>>> obs, info = env.reset(seed=0)
+>>> obs, reward, terminated, truncated, info = env.step(info["builtin_action"])
+
+With one learner the observation and action are that agent's (``(D,)`` and ``(2,)``).
+With a team (``learners="predators"``, the default, ``"prey"``, ``"all"`` or a list) the
+observation is the members' observations side by side, each led by a ``present`` flag
+(``(A * (D + 1),)``), the action is ``(A, 2)`` and the reward the sum over the members
+in the game. A member that left (killed or escaped) shows zeros after its final
+observation and follows its built-in behaviour. The episode terminates when no member
+is left in the game, or when the hunt is resolved; it truncates at ``sim.t_max``.
+"""
+
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+
+from .core import HuntCore, StepOut, build_config, check_seed, next_episode_seed, split_options
+from .observations import ObsSpec
+
+
+# -- the team view shared with the vector form -----------------------------------------
+
+def team_spaces(core: HuntCore) -> tuple[gymnasium.spaces.Box, gymnasium.spaces.Box]:
+    """(observation, action) spaces of one episode."""
+    low, high = core.obs_spec.bounds()
+    a_low, a_high = core.action_bounds()
+    if core.n_learners == 1:
+        return (gymnasium.spaces.Box(low, high, dtype=np.float32),
+                gymnasium.spaces.Box(a_low[0], a_high[0], dtype=np.float64))
+    A = core.n_learners
+    o_low = np.concatenate([np.zeros((A, 1), np.float32), np.tile(low, (A, 1))], axis=1)
+    o_high = np.concatenate([np.ones((A, 1), np.float32), np.tile(high, (A, 1))], axis=1)
+    return (gymnasium.spaces.Box(o_low.ravel(), o_high.ravel(), dtype=np.float32),
+            gymnasium.spaces.Box(a_low, a_high, dtype=np.float64))
+
+
+def team_observation(core: HuntCore, show: np.ndarray) -> np.ndarray:
+    """(B, obs_len) float32; ``show`` (B, A) marks the members whose observation is shown."""
+    o = core.observe()
+    if core.n_learners == 1:
+        return o[:, 0]
+    o = np.where(show[..., None], o, np.float32(0.0))
+    return np.concatenate([show[..., None].astype(np.float32), o], axis=-1).reshape(o.shape[0], -1)
+
+
+def team_actions(core: HuntCore, action, B: int) -> np.ndarray:
+    """Actions of ``B`` episodes as (B, A, 2)."""
+    a = np.asarray(action, dtype=float)
+    want = (B, core.n_learners, 2) if core.n_learners > 1 else (B, 2)
+    if a.shape != want[1:] and a.shape != want:
+        raise ValueError(f"action: expected shape {want[1:] if B == 1 else want}, got {a.shape}")
+    return a.reshape(B, core.n_learners, 2)
+
+
+def team_result(core: HuntCore, out: StepOut):
+    """(reward, terminated, truncated, show) of each episode after a core step."""
+    gone = ~core.in_game.any(axis=1)
+    truncated = gone & out.truncated.any(axis=1)
+    terminated = gone & ~truncated
+    show = core.in_game | (out.reason != 0)
+    return out.rewards.sum(axis=1), terminated, truncated, show
+
+
+def team_info(core: HuntCore, show: np.ndarray) -> dict[str, np.ndarray]:
+    """Per-episode info arrays (B, ...): the built-in actions and bookkeeping."""
+    v = core.builtin()
+    single = core.n_learners == 1
+    info = {"builtin_velocity": v[:, 0] if single else v,
+            "present": show.copy(), "builtin_state": core.predator_states(),
+            "episode_seed": core.seeds.copy(), "t": core.st.t.copy()}
+    if core.action_mode == "velocity":
+        info["builtin_action"] = info["builtin_velocity"].copy()
+    return info
+
+
+def make_core(config, learners, preset, action_mode, k_prey, k_predators, obs_radius,
+              rewards, overrides) -> HuntCore:
+    cfg = build_config(config, split_options(overrides), preset)
+    return HuntCore(cfg, learners, action_mode, ObsSpec(k_prey, k_predators, obs_radius), rewards)
+
+
+class HuntEnv(gymnasium.Env):
+    """Gymnasium environment of the hunt (see the module docstring).
+
+    Takes the arguments of :class:`~baitball.envs.parallel.HuntParallelEnv`.
+    ``reset(seed=S)`` plays the episode of ``baitball run --seed S``; ``reset()`` draws
+    the next episode seed from ``np_random``.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(self, config=None, learners="predators", *, preset: str = "paper",
+                 action_mode: str = "velocity", k_prey: int = 4, k_predators: int = 3,
+                 obs_radius: float | None = None, rewards=None, render_mode: str | None = None,
+                 **overrides):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode: must be None or 'rgb_array', got {render_mode!r}")
+        self.core = make_core(config, learners, preset, action_mode, k_prey, k_predators,
+                              obs_radius, rewards, overrides)
+        self.cfg = self.core.cfg
+        self.learners = list(self.core.names)
+        self.render_mode = render_mode
+        self.observation_space, self.action_space = team_spaces(self.core)
+        self._renderer = None
+
+    def _out(self, show):
+        info = {k: v[0] for k, v in team_info(self.core, show).items()}
+        info["episode_seed"] = int(info["episode_seed"])
+        info["t"] = float(info["t"])
+        return team_observation(self.core, show)[0], info
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is not None:
+            seed = check_seed(seed)
+        super().reset(seed=seed)
+        episode = seed if seed is not None else next_episode_seed(self.np_random)
+        self.core.reset([episode])
+        return self._out(self.core.in_game)
+
+    def step(self, action):
+        if self.core.st is None:
+            raise RuntimeError("step() before reset()")
+        a = team_actions(self.core, action, 1)
+        out = self.core.step(a, np.ones_like(self.core.in_game))
+        reward, terminated, truncated, show = team_result(self.core, out)
+        obs, info = self._out(show)
+        return obs, float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
+
+    def render(self):
+        """An (H, W, 3) uint8 frame with ``render_mode="rgb_array"``; else None."""
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() without render_mode: pass render_mode='rgb_array'")
+            return None
+        if self.core.st is None:
+            raise RuntimeError("render() before reset()")
+        if self._renderer is None:
+            from .render import Renderer
+            self._renderer = Renderer()
+        return self._renderer.frame(self.cfg, self.core.st, 0, self.core.vehicles)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

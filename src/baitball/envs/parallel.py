@@ -1,0 +1,187 @@
+"""The PettingZoo ``ParallelEnv`` of the hunt.
+
+>>> from baitball.envs import parallel_env
+>>> env = parallel_env(learners="predators", sim__mode="point-mass")
+>>> obs, infos = env.reset(seed=0)
+>>> actions = {a: infos[a]["builtin_action"] for a in env.agents}   # the paper's policy
+>>> obs, rewards, terminations, truncations, infos = env.step(actions)
+
+The agents (``possible_agents``) are the learners; every other vehicle follows its
+MODEL.md behaviour. See ``docs/envs.md`` for observations, actions, rewards and ends.
+"""
+
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+from pettingzoo import ParallelEnv
+
+from .core import (REASONS, HuntCore, build_config, check_seed, new_generator,
+                   next_episode_seed, split_options)
+from .observations import ObsSpec, state_bounds
+
+
+class HuntParallelEnv(ParallelEnv):
+    """PettingZoo parallel environment: learners against the paper's policies.
+
+    Parameters
+    ----------
+    config : None, Config, path or mapping
+        The configuration (see :func:`baitball.envs.core.build_config`).
+    learners : str or list of str
+        ``"predators"`` (default), ``"prey"``, ``"all"``, an agent name or a list of
+        names (``predator_0...``, ``prey_0...``).
+    preset : str
+        Preset under a path or mapping config (default ``paper``).
+    action_mode : {"velocity", "unicycle"}
+        Desired velocity [m/s] through the reference and controller layers (default),
+        or raw unicycle inputs ``(u1, u2)`` (``sim.mode = unicycle``).
+    k_prey, k_predators : int
+        Neighbours listed in each observation.
+    obs_radius : float, optional
+        One sensing range for every observation (default: the model's radii).
+    rewards : mapping, optional
+        Reward weights over the defaults (``capture``, ``team_capture``, ``closing``,
+        ``survival``, ``food``, ``death``, ``escape``).
+    render_mode : {None, "rgb_array"}
+    **overrides
+        Configuration overrides ``section__key=value`` (``prey__count=4``).
+    """
+
+    metadata = {"name": "baitball_hunt_v0", "render_modes": ["rgb_array"], "render_fps": 10,
+                "is_parallelizable": True}
+
+    def __init__(self, config=None, learners="predators", *, preset: str = "paper",
+                 action_mode: str = "velocity", k_prey: int = 4, k_predators: int = 3,
+                 obs_radius: float | None = None, rewards=None, render_mode: str | None = None,
+                 **overrides):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode: must be None or 'rgb_array', got {render_mode!r}")
+        cfg = build_config(config, split_options(overrides), preset)
+        self.core = HuntCore(cfg, learners, action_mode,
+                             ObsSpec(k_prey, k_predators, obs_radius), rewards)
+        self.cfg = cfg
+        self.render_mode = render_mode
+        self.possible_agents = list(self.core.names)
+        self.agents: list[str] = []
+        self._index = {a: i for i, a in enumerate(self.possible_agents)}
+        low, high = self.core.obs_spec.bounds()
+        a_low, a_high = self.core.action_bounds()
+        self._obs_spaces = {a: gymnasium.spaces.Box(low, high, dtype=np.float32)
+                            for a in self.possible_agents}
+        self._act_spaces = {a: gymnasium.spaces.Box(a_low[i], a_high[i], dtype=np.float64)
+                            for a, i in self._index.items()}
+        s_low, s_high = state_bounds(cfg)
+        self.state_space = gymnasium.spaces.Box(s_low, s_high, dtype=np.float32)
+        self.np_random: np.random.Generator | None = None
+        self._renderer = None
+
+    # -- spaces (the same object every call, as PettingZoo requires) -----------------
+    def observation_space(self, agent: str) -> gymnasium.spaces.Box:
+        return self._obs_spaces[agent]
+
+    def action_space(self, agent: str) -> gymnasium.spaces.Box:
+        return self._act_spaces[agent]
+
+    @property
+    def observation_layout(self) -> dict[str, slice]:
+        """Slices of the observation blocks (see ``baitball.envs.observations``)."""
+        return self.core.obs_spec.layout()
+
+    # -- episodes ---------------------------------------------------------------------
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        """Start an episode.
+
+        ``reset(seed=S)`` plays the episode of ``baitball run --seed S`` (engine seed
+        ``S``) and seeds the environment's own generator with ``S``; ``reset()`` draws
+        the next episode seed from that generator (from OS entropy if never seeded).
+        ``options`` is accepted and unused.
+        """
+        if seed is not None:
+            episode = check_seed(seed)
+            self.np_random = new_generator(episode)
+        else:
+            if self.np_random is None:
+                self.np_random = new_generator()
+            episode = next_episode_seed(self.np_random)
+        self.core.reset([episode])
+        self.agents = list(self.possible_agents)
+        return self._observations(self.agents), self._infos(self.agents, np.zeros(len(self._index), np.int8))
+
+    def step(self, actions: dict):
+        """Step every live agent; missing actions follow the built-in behaviour."""
+        if not self.agents:
+            return {}, {}, {}, {}, {}
+        A = len(self.possible_agents)
+        a = np.zeros((1, A, 2))
+        given = np.zeros((1, A), dtype=bool)
+        live = set(self.agents)
+        for name, act in actions.items():
+            if name not in self._index:
+                raise ValueError(f"actions: unknown agent {name!r}")
+            if name not in live or act is None:
+                continue
+            arr = np.asarray(act, dtype=float)
+            if arr.shape != (2,):
+                raise ValueError(f"action of {name}: expected shape (2,), got {arr.shape}")
+            i = self._index[name]
+            a[0, i] = arr
+            given[0, i] = True
+        out = self.core.step(a, given)
+        agents = self.agents
+        obs = self._observations(agents)
+        infos = self._infos(agents, out.reason[0])
+        rewards = {n: float(out.rewards[0, self._index[n]]) for n in agents}
+        terms = {n: bool(out.terminated[0, self._index[n]]) for n in agents}
+        truncs = {n: bool(out.truncated[0, self._index[n]]) for n in agents}
+        self.agents = [n for n in agents if not (terms[n] or truncs[n])]
+        return obs, rewards, terms, truncs, infos
+
+    def _observations(self, agents) -> dict:
+        o = self.core.observe()[0]
+        return {n: o[self._index[n]] for n in agents}
+
+    def _infos(self, agents, reason) -> dict:
+        v = self.core.builtin()[0]
+        states = self.core.predator_states()[0]
+        t = float(self.core.st.t[0])
+        seed = int(self.core.seeds[0])
+        velocity = self.core.action_mode == "velocity"
+        infos = {}
+        for n in agents:
+            i = self._index[n]
+            info = {"builtin_velocity": v[i].copy(), "t": t, "episode_seed": seed}
+            if velocity:
+                info["builtin_action"] = v[i].copy()
+            if states[i] >= 0:
+                info["builtin_state"] = int(states[i])
+            if reason[i]:
+                info["reason"] = REASONS[reason[i]]
+            infos[n] = info
+        return infos
+
+    def state(self) -> np.ndarray:
+        """The global state (positions, headings, velocities, in play; time)."""
+        return self.core.state()[0]
+
+    def render(self):
+        """An (H, W, 3) uint8 frame with ``render_mode="rgb_array"``; else None."""
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() without render_mode: pass render_mode='rgb_array'")
+            return None
+        if self.core.st is None:
+            raise RuntimeError("render() before reset()")
+        if self._renderer is None:
+            from .render import Renderer
+            self._renderer = Renderer()
+        return self._renderer.frame(self.cfg, self.core.st, 0, self.core.vehicles)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def parallel_env(config=None, learners="predators", **options) -> HuntParallelEnv:
+    """A :class:`HuntParallelEnv` (PettingZoo's ``parallel_env`` convention)."""
+    return HuntParallelEnv(config, learners, **options)

@@ -1,0 +1,68 @@
+"""``render_mode="rgb_array"``: the current state of one episode as an RGB array.
+
+Drawn with matplotlib's Agg canvas in the colours of the run figures: the arena, the
+food, prey (filled in play, hollow escaped, crosses killed), predators as triangles in
+the colour of their state, and a black ring around each learner.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..config import Config
+from ..state import State
+
+
+class Renderer:
+    """One reusable figure; :meth:`frame` returns an (H, W, 3) uint8 array."""
+
+    def __init__(self, size: int = 480):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        dpi = 100
+        self.fig = Figure(figsize=(size / dpi, size / dpi), dpi=dpi)
+        self.canvas = FigureCanvasAgg(self.fig)
+        self.ax = self.fig.add_axes((0.0, 0.0, 1.0, 0.94))
+
+    def frame(self, cfg: Config, st: State, b: int, learners: np.ndarray) -> np.ndarray:
+        from matplotlib.patches import Rectangle
+
+        from ..viz.style import ESCAPE_COLOR, FOOD_COLOR, KILL_COLOR, PREY_COLOR, STATE_COLORS
+
+        ax = self.ax
+        ax.clear()
+        arena = cfg.sim.arena
+        N = st.n_prey
+        ax.add_patch(Rectangle((-arena, -arena), 2 * arena, 2 * arena, fill=False, lw=0.8,
+                               ls="--", ec="0.5"))
+        ax.plot(*cfg.food.position, marker="*", ms=14, color=FOOD_COLOR, ls="none")
+        x, alive, esc = st.pos[b, :N], st.alive[b], st.escaped[b]
+        live = alive & ~esc
+        ax.plot(x[live, 0], x[live, 1], "o", ms=4, color=PREY_COLOR)
+        ax.plot(x[alive & esc, 0], x[alive & esc, 1], "o", ms=4, mfc="none", color=ESCAPE_COLOR)
+        ax.plot(x[~alive, 0], x[~alive, 1], "x", ms=5, color=KILL_COLOR)
+        xp, mode = st.pos[b, N:], st.mode[b]
+        for s, c in enumerate(STATE_COLORS):
+            sel = mode == s
+            ax.plot(xp[sel, 0], xp[sel, 1], "^", ms=7, color=c, ls="none")
+        # heading ticks, then a ring around the learners
+        head = 0.5 * np.stack([np.cos(st.theta[b]), np.sin(st.theta[b])], axis=-1)
+        segs = np.stack([st.pos[b], st.pos[b] + head], axis=1)
+        for s in segs:
+            ax.plot(s[:, 0], s[:, 1], lw=0.6, color="0.3")
+        lp = st.pos[b, learners]
+        ax.plot(lp[:, 0], lp[:, 1], "o", ms=12, mfc="none", mec="k", mew=1.0, ls="none")
+        lim = arena + 1.5
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        self.fig.suptitle(f"t = {st.t[b]:.1f} s   killed {int((~alive).sum())}   "
+                          f"escaped {int(esc.sum())}", fontsize=9, y=0.985)
+        self.canvas.draw()
+        return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
+
+    def close(self) -> None:
+        self.fig.clear()

@@ -1,0 +1,98 @@
+"""Per-step rewards of the learners, with configurable weights.
+
+Predators (paper: the pod hunts cooperatively, §5):
+
+- ``capture`` for each prey this predator kills in the step;
+- ``team_capture`` to every predator for each prey any predator kills;
+- ``closing`` per metre the predator closes on its quarry over the step: the nearest
+  active prey at the start of the step (the same prey at both ends, so a change of
+  nearest prey gives no jump); once no prey is in play, its home (MODEL.md §5.4
+  RETURN), so the pod is paid for going home and ending the episode.
+
+Prey (MODEL.md §4: forage, evade, survive):
+
+- ``survival`` per second survived (``survival * dt`` each step the prey is not killed);
+- ``food`` per metre the prey closes on the food;
+- ``death`` once, when killed; ``escape`` once, when it leaves the arena.
+
+Agents are paid only while they are in the game; the step that removes an agent pays
+its ``death`` or ``escape``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..config import Config
+from ..geometry import norm
+from ..state import State
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    """Weights of the reward terms (see the module docstring)."""
+
+    capture: float = 10.0
+    team_capture: float = 0.0
+    closing: float = 1.0
+    survival: float = 1.0
+    food: float = 1.0
+    death: float = -10.0
+    escape: float = 0.0
+
+    @classmethod
+    def from_mapping(cls, weights) -> "RewardWeights":
+        """Defaults updated by ``weights`` (a mapping, a RewardWeights or None)."""
+        if weights is None:
+            return cls()
+        if isinstance(weights, RewardWeights):
+            return weights
+        known = {f.name for f in dataclasses.fields(cls)}
+        values = {}
+        for key, value in dict(weights).items():
+            if key not in known:
+                raise ValueError(f"rewards.{key}: unknown reward term (known: "
+                                 f"{', '.join(sorted(known))})")
+            try:
+                v = float(value)
+            except (TypeError, ValueError):
+                raise ValueError(f"rewards.{key}: must be a number, got {value!r}") from None
+            if not np.isfinite(v):
+                raise ValueError(f"rewards.{key}: must be finite, got {value!r}")
+            values[key] = v
+        return cls(**values)
+
+
+def step_rewards(cfg: Config, w: RewardWeights, old: State, new: State,
+                 vehicles: np.ndarray) -> np.ndarray:
+    """(B, A) rewards of the step ``old -> new`` for the vehicles ``vehicles`` (A,)."""
+    N = old.n_prey
+
+    # --- predators ---------------------------------------------------------------
+    kills = new.kills                                               # (B, P) this step
+    x0, x1 = old.pos[:, :N], new.pos[:, :N]
+    p0, p1 = old.pos[:, N:], new.pos[:, N:]
+    active = old.alive & ~old.escaped                               # (B, N)
+    d0 = norm(x0[:, None] - p0[:, :, None])                         # (B, P, N)
+    quarry = np.argmin(np.where(active[:, None], d0, np.inf), axis=-1)
+    q0 = np.take_along_axis(x0, quarry[..., None], axis=1)          # (B, P, 2)
+    q1 = np.take_along_axis(x1, quarry[..., None], axis=1)
+    hunting = active.any(axis=1)[:, None, None]
+    q0 = np.where(hunting, q0, old.home)
+    q1 = np.where(hunting, q1, old.home)
+    closing = norm(q0 - p0) - norm(q1 - p1)
+    r_pred = (w.capture * kills + w.team_capture * kills.sum(axis=1, keepdims=True)
+              + w.closing * closing)
+
+    # --- prey --------------------------------------------------------------------
+    food = np.asarray(cfg.food.position, dtype=float)
+    killed = old.alive & ~new.alive
+    escaped = ~old.escaped & new.escaped
+    r_prey = (w.survival * cfg.sim.dt * ~killed
+              + w.food * (norm(x0 - food) - norm(x1 - food))
+              + w.death * killed + w.escape * escaped)
+
+    return np.concatenate([r_prey, r_pred], axis=1)[:, vehicles]

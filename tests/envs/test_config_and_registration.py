@@ -1,0 +1,81 @@
+"""Configuration of the environments, learner sets, and ``baitball/Hunt-v0`` registration."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from baitball.config import ConfigError, load_config
+from baitball.envs import HuntEnv, parallel_env
+from baitball.envs.core import build_config
+
+
+def test_override_spellings_agree(tmp_path):
+    ref = load_config(overrides=["prey.count=4", "sim.mode=point-mass", "prey.lambda=0.5"])
+    f = tmp_path / "c.yaml"
+    f.write_text("prey:\n  count: 4\n  lambda: 0.5\nsim:\n  mode: point-mass\n")
+    forms = [
+        build_config(None, {"prey__count": 4, "sim__mode": "point-mass", "prey__lambda": 0.5}),
+        build_config({"prey.count": 4, "sim.mode": "point-mass", "prey.lambda": 0.5}),
+        build_config({"prey": {"count": 4, "lambda": 0.5}, "sim": {"mode": "point-mass"}}),
+        build_config(load_config(), {"prey__count": 4, "sim__mode": "point-mass",
+                                     "prey__lambda": 0.5}),
+        build_config(str(f)),
+        build_config(f),
+    ]
+    for cfg in forms:
+        assert cfg == ref
+    env = parallel_env(learners="prey", prey__count=4, sim__mode="point-mass", prey__lambda=0.5)
+    assert env.cfg == ref and env.possible_agents == [f"prey_{k}" for k in range(4)]
+
+
+def test_config_errors_name_the_field():
+    with pytest.raises(ConfigError, match="prey.count"):
+        parallel_env(prey__count=0)
+    with pytest.raises(ConfigError, match="prey.speed: unknown key"):
+        parallel_env(prey__speed=1.0)
+    with pytest.raises(ConfigError, match="no such file"):
+        HuntEnv("does-not-exist.yaml")
+    with pytest.raises(TypeError, match="unexpected option 'speed'"):
+        parallel_env(speed=1.0)
+
+
+def test_learner_sets():
+    cfg = load_config(overrides=["prey.count=3", "predators.count=2"])
+    names = lambda learners: parallel_env(cfg, learners).possible_agents  # noqa: E731
+    assert names("predators") == ["predator_0", "predator_1"]
+    assert names("prey") == ["prey_0", "prey_1", "prey_2"]
+    assert names("all") == ["predator_0", "predator_1", "prey_0", "prey_1", "prey_2"]
+    assert names(["prey_2", "predator_1"]) == ["prey_2", "predator_1"]
+    assert names("prey_1") == ["prey_1"]
+    env = parallel_env(cfg, ["prey_2", "predator_1"])
+    assert list(env.core.vehicles) == [2, 3 + 1]
+    for bad, msg in [("wolves", "not 'predators'"), (["prey_3"], "unknown agent 'prey_3'"),
+                     ([], "empty"), (["prey_0", "prey_0"], "twice")]:
+        with pytest.raises(ValueError, match=msg):
+            parallel_env(cfg, bad)
+
+
+def _python(code: str) -> str:
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return out.stdout.strip()
+
+
+def test_import_baitball_stays_light_and_registers_on_gymnasium_import():
+    code = ("import sys, baitball\n"
+            "print('gymnasium' in sys.modules, 'numpy' in sys.modules)\n"
+            "import gymnasium\n"
+            "print(gymnasium.spec('baitball/Hunt-v0').vector_entry_point)")
+    assert _python(code).splitlines() == ["False False",
+                                          "baitball.envs.vector_env:HuntVectorEnv"]
+
+
+def test_registers_when_gymnasium_came_first():
+    code = ("import warnings; warnings.simplefilter('error')\n"
+            "import gymnasium, baitball, importlib\n"
+            "importlib.reload(baitball)\n"        # a second registration is a no-op
+            "env = gymnasium.make('baitball/Hunt-v0', learners='prey_0', sim__mode='point-mass')\n"
+            "print(env.reset(seed=0)[0].shape)")
+    assert _python(code) == "(50,)"
