@@ -20,6 +20,7 @@ from .state import RESOLVED, RUNNING, T_MAX, State
 
 _TINY = 1e-9
 _LMS = {"eq3": estimation.lms_step, "q-lms": estimation.q_lms_step}
+BACKENDS = ("reference", "fast", "sparse")
 
 
 def episode_rng(seed: int) -> np.random.Generator:
@@ -33,6 +34,19 @@ class Engine:
 
     cfg: Config
     rngs: list[np.random.Generator]
+    #: "reference" (numpy), "fast" (compiled, same results bit for bit) or "sparse"
+    #: (compiled, cell lists and sparse noise for large swarms); docs/performance.md
+    backend: str = "reference"
+
+    def __post_init__(self):
+        if self.backend not in BACKENDS:
+            raise ValueError(f"backend {self.backend!r}: expected one of {BACKENDS}")
+        if self.backend != "reference":
+            from . import kernels
+            if kernels.numba is None:
+                raise ValueError(f"backend {self.backend!r} needs numba: "
+                                 "pip install 'baitball[fast]'")
+            self._params = kernels.params(self.cfg)
 
     @property
     def n_prey(self) -> int:
@@ -59,10 +73,11 @@ class Engine:
         return out
 
 
-def init(cfg: Config, seeds: list[int] | int) -> tuple[Engine, State]:
-    """Start a batch of episodes, one per seed (MODEL.md §6)."""
+def init(cfg: Config, seeds: list[int] | int, backend: str = "reference") -> tuple[Engine, State]:
+    """Start a batch of episodes, one per seed (MODEL.md §6), on ``backend`` (see Engine)."""
     seeds = [seeds] if np.isscalar(seeds) else list(seeds)
-    eng = Engine(cfg, [episode_rng(int(s)) for s in seeds])
+    eng = Engine(cfg, [episode_rng(int(s)) for s in seeds], backend)
+    sparse = backend == "sparse"  # no N x P alarm memory
     B, N, P = len(seeds), cfg.prey.count, cfg.predators.count
     pr, pd = cfg.prey, cfg.predators
     jit = eng.normals(2 * N + 2 * P)
@@ -84,12 +99,16 @@ def init(cfg: Config, seeds: list[int] | int) -> tuple[Engine, State]:
         track_sq=zeros(M, 2), track_n=zeros(M), alive=np.ones((B, N), dtype=bool),
         escaped=np.zeros((B, N), dtype=bool), kill_time=np.full((B, N), np.nan),
         killer=np.full((B, N), -1, dtype=np.int64), escape_time=np.full((B, N), np.nan),
-        w=zeros(N, 2), vg=zeros(N, 2), alarm_pos=zeros(N, P, 2), alarm_ttl=zeros(N, P),
+        w=zeros(N, 2), vg=zeros(N, 2), alarm_pos=zeros(1, 2) if sparse else zeros(N, P, 2),
+        alarm_ttl=zeros(1) if sparse else zeros(N, P),
         mode=np.zeros((B, P), dtype=np.int8), t_entered=zeros(P), c2=np.ones((B, P)),
         target=np.full((B, P), -1, dtype=np.int64), trap=np.full((B, P), -1, dtype=np.int64),
         wp=xp.copy(), vw=zeros(P, 2), xg=zeros(P, 2), home=xp.copy(),
         kills=np.zeros((B, P), dtype=np.int64), rr=np.zeros(B, dtype=np.int64),
         attacks=np.zeros(B, dtype=np.int64))
+    if sparse:
+        from . import kernels
+        return eng, kernels.init_sparse(eng, st)
     # initial estimates: the first measurements (MODEL.md §4.2, §5.2)
     first = eng.normals(2 * N + 2 * P * N)
     st.w = estimation.noisy_target(food, x, pr.kappa, first[:, : 2 * N].reshape(B, N, 2))
@@ -149,11 +168,17 @@ def step(eng: Engine, st: State, actions: Actions | None = None) -> State:
     the rest follow MODEL.md's behaviours. Same as ``advance(eng, st, decide(eng, st),
     actions)``.
     """
+    if eng.backend != "reference":
+        from . import kernels
+        return kernels.step(eng, st, actions)
     return advance(eng, st, decide(eng, st), actions)
 
 
 def decide(eng: Engine, st: State) -> Decision:
     """Sense, estimate and behave: the desired velocity of every vehicle (one noise draw)."""
+    if eng.backend != "reference":
+        from . import kernels
+        return kernels.decide(eng, st)
     cfg = eng.cfg
     pr, pd, sim = cfg.prey, cfg.predators, cfg.sim
     dt = sim.dt
@@ -254,6 +279,9 @@ def decide(eng: Engine, st: State) -> Decision:
 
 def advance(eng: Engine, st: State, dec: Decision, actions: Actions | None = None) -> State:
     """Move every vehicle by its decided (or external) command and apply the events."""
+    if eng.backend != "reference":
+        from . import kernels
+        return kernels.advance(eng, st, dec, actions)
     cfg = eng.cfg
     pr, pd, sim = cfg.prey, cfg.predators, cfg.sim
     dt, N = sim.dt, st.n_prey

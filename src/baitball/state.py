@@ -28,6 +28,10 @@ w                  (B, N, 2)        food estimate w_k (ATC)
 vg                 (B, N, 2)        school velocity estimate v^g_k (ATC)
 alarm_pos          (B, N, P, 2)     last known position of each predator, own or alarm
 alarm_ttl          (B, N, P)        remaining life of that knowledge [s]
+alarm_key          None             backend "sparse" only: the alarm memory as a list,
+                   (B, C)           ``k * P + p`` of each entry (-1: free), ascending;
+                                    alarm_pos (B, C, 2) and alarm_ttl (B, C) then hold
+                                    the entries' positions and lives (no N x P array)
 mode               (B, P)           predator state S0..S3, RETURN (int8)
 t_entered          (B, P)           time the state was entered
 c2                 (B, P)           encircle direction (+1 counter-clockwise)
@@ -93,6 +97,7 @@ class State:
     kills: np.ndarray
     rr: np.ndarray
     attacks: np.ndarray
+    alarm_key: np.ndarray | None = None
 
     @property
     def batch(self) -> int:
@@ -109,7 +114,7 @@ class State:
     def arrays(self) -> dict[str, np.ndarray]:
         """The array fields by name."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
-                if f.name != "n_prey"}
+                if f.name != "n_prey" and getattr(self, f.name) is not None}
 
     def select(self, keep: np.ndarray, other: "State") -> "State":
         """Rows ``keep`` (B,) from ``self``, the others from ``other``."""
