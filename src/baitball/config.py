@@ -220,6 +220,29 @@ def preset_names() -> list[str]:
     return sorted(p.stem for p in PRESETS_DIR.glob("*.yaml"))
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """The safe loader, refusing a key given twice in one mapping.
+
+    Plain YAML keeps the last value silently: a second ``sim:`` section would drop
+    the first one's settings without a word.
+    """
+
+
+def _unique_map(loader: _UniqueKeyLoader, node: yaml.MappingNode):
+    seen = set()
+    for key_node, _ in node.value:
+        if isinstance(key_node, yaml.ScalarNode) and key_node.tag != "tag:yaml.org,2002:merge":
+            key = loader.construct_object(key_node)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    "while reading a mapping", node.start_mark,
+                    f"duplicate key {key!r}", key_node.start_mark)
+            seen.add(key)
+    yield from yaml.SafeLoader.construct_yaml_map(loader, node)
+
+
+_UniqueKeyLoader.add_constructor("tag:yaml.org,2002:map", _unique_map)
+
 #: Largest config file read [bytes]; a config is a few kB.
 MAX_CONFIG_BYTES = 1 << 20
 
@@ -251,11 +274,13 @@ def _read_mapping(path: Path) -> dict[str, Any]:
             raise ConfigError(f"{path}: malformed TOML ({exc})") from None
     else:
         try:
-            data = yaml.safe_load(text)
+            data = yaml.load(text, Loader=_UniqueKeyLoader)
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None)
             where = f" at line {mark.line + 1}" if mark is not None else ""
-            raise ConfigError(f"{path}: malformed YAML{where}") from None
+            problem = getattr(exc, "problem", None)
+            why = f" ({' '.join(str(problem).split())[:160]})" if problem else ""
+            raise ConfigError(f"{path}: malformed YAML{where}{why}") from None
     if data is None:
         raise ConfigError(f"{path}: empty config file")
     if not isinstance(data, dict):
