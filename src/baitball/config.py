@@ -281,7 +281,8 @@ def _read_mapping(path: Path) -> dict[str, Any]:
             problem = getattr(exc, "problem", None)
             why = f" ({' '.join(str(problem).split())[:160]})" if problem else ""
             raise ConfigError(f"{path}: malformed YAML{where}{why}") from None
-    if data is None:
+    if data is None or data == {}:
+        # also a TOML file or a YAML file of comments only: most likely the wrong file
         raise ConfigError(f"{path}: empty config file")
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: must hold a mapping of sections, got {type(data).__name__}")
