@@ -59,4 +59,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    # ``python -m baitball.cli`` runs this file as __main__, a second copy of the
+    # module: the commands raise baitball.cli.UsageError, so dispatch from that one
+    from baitball.cli import main as _main
+    sys.exit(_main())
