@@ -53,6 +53,12 @@ def main(argv: list[str] | None = None) -> int:
     except (ConfigError, UsageError) as exc:
         print(f"baitball {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except MemoryError as exc:
+        # numpy refuses an array larger than the machine at once: a team size problem
+        detail = " ".join(str(exc).split()) or "no detail"
+        print(f"baitball {args.command}: error: out of memory ({detail}); reduce "
+              "prey.count, predators.count or the number of episodes", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print(f"baitball {args.command}: interrupted", file=sys.stderr)
         return 130
