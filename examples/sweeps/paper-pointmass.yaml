@@ -1,4 +1,4 @@
-# The paper scenario in point-mass mode: how the pod's size and gain change the hunt.
+# The paper scenario in point-mass mode: pod size, prey weights and detection radius.
 # 3 x 2 grid points x 4 random samples x 10 seeds = 240 runs (about 25 s on 2 cores).
 #   baitball sweep examples/sweeps/paper-pointmass.yaml --out out/sweeps/paper-pointmass
 #   baitball report out/sweeps/paper-pointmass
