@@ -1,0 +1,2 @@
+predators:
+  v_max: .inf

@@ -1,0 +1,3 @@
+controller:
+  paper:
+    k1: -1.0

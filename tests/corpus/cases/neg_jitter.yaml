@@ -1,0 +1,3 @@
+prey:
+  start:
+    jitter: -0.1

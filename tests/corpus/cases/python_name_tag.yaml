@@ -1,0 +1,2 @@
+sim:
+  dt: !!python/name:os.system

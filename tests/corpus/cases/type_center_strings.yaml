@@ -1,0 +1,3 @@
+prey:
+  start:
+    center: [a, b]

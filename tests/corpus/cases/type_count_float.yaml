@@ -1,0 +1,2 @@
+prey:
+  count: 3.5

@@ -1,0 +1,2 @@
+sim:
+  dt: fast

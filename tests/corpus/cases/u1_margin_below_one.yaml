@@ -1,0 +1,2 @@
+vehicle:
+  u1_margin: 0.9

@@ -1,0 +1,3 @@
+controller:
+  jiang-nijmeijer:
+    gama: 2.0

@@ -1,0 +1,3 @@
+prey:
+  start:
+    centre: [0.0, 0.0]

@@ -1,0 +1,2 @@
+prey:
+  count: 0

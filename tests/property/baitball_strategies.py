@@ -1,0 +1,291 @@
+"""Strategies for valid configurations, the per-step invariants, and the example budget.
+
+A drawn configuration is any point of the validated parameter space (MODEL.md names
+every parameter; ``baitball.config`` gives its bounds): team sizes 1..64 each (small
+most of the time, to keep the suite short), every radius, gain, speed and noise level,
+``dt`` up to its largest allowed value, both modes, every controller for each group,
+both integrators, both estimators, every weight rule, start grids anywhere (inside the
+kill radius, outside the arena, on top of each other) and short episodes.
+
+The consistency rules of the configuration (``r2 > r_kill``, ``r_d < r2``,
+``r3 > r_kill``) are satisfied by construction: the strategy draws only what the
+validator accepts, it never discards a configuration because the simulation misbehaves.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import settings, strategies as st
+
+from baitball.config import Config, validate
+from baitball.engine import init, step
+from baitball.geometry import norm
+from baitball.models.predators import RETURN, S2, S3
+from baitball.state import RESOLVED, RUNNING, T_MAX, State
+
+#: Examples per test in the ``baitball-ci`` profile (see conftest.py). Measured on two
+#: shared cores the whole suite takes about 1.5-2 minutes.
+BUDGET = {"invariants": 60, "summary": 15, "determinism": 12, "batch": 12}
+
+#: Longest episode drawn, in steps of ``dt`` (``DT_MIN <= dt <= 0.5``).
+MAX_STEPS_DRAWN = 300
+DT_MIN = 0.02
+
+
+def profile(name: str) -> settings:
+    """Settings of one test: the active profile with this test's example budget."""
+    import os
+    chosen = settings.get_profile(os.environ.get("BAITBALL_HYPOTHESIS", "baitball-ci"))
+    n = BUDGET[name] * (20 if chosen.derandomize is False else 1)
+    return settings(chosen, max_examples=n)
+
+
+# -- strategies -----------------------------------------------------------------------
+
+def _f(lo: float, hi: float) -> st.SearchStrategy[float]:
+    return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
+
+
+def team_size() -> st.SearchStrategy[int]:
+    """1..64, mostly small: two branches of three draw at most 12."""
+    return st.one_of(st.integers(1, 4), st.integers(1, 12), st.integers(1, 64))
+
+
+@st.composite
+def starts(draw, count: int, arena: float) -> dict:
+    reach = 1.3 * arena
+    return {"center": [draw(_f(-reach, reach)), draw(_f(-reach, reach))],
+            "spacing": draw(st.one_of(st.just(1e-6), _f(1e-3, 2.0))),
+            "cols": draw(st.one_of(st.none(), st.integers(1, count + 1))),
+            "jitter": draw(st.one_of(st.just(0.0), _f(0.0, 1.0)))}
+
+
+@st.composite
+def config_dicts(draw, prey_count=None, pred_count=None) -> dict:
+    """A nested mapping the validator accepts (see the module docstring)."""
+    n = prey_count if prey_count is not None else draw(team_size())
+    p = pred_count if pred_count is not None else draw(team_size())
+    dt = draw(st.one_of(st.just(0.5), st.just(0.1), _f(DT_MIN, 0.5)))
+    arena = draw(_f(2.0, 15.0))
+    # t_max as a number of steps, sometimes with a fraction of a step
+    n_steps = draw(st.one_of(st.integers(1, 40), st.integers(1, MAX_STEPS_DRAWN)))
+    t_max = dt * (n_steps - draw(st.one_of(st.just(0.0), _f(0.0, 0.99))))
+    sim = {"dt": dt, "t_max": t_max,
+           "mode": draw(st.sampled_from(["point-mass", "unicycle"])),
+           "n_sub": draw(st.integers(1, 12)), "arena": arena,
+           "escape_band": draw(_f(0.01, 2.0)), "home_tol": draw(_f(0.01, 2.0)),
+           "food_tol": draw(_f(0.01, 3.0)), "v_eps": draw(st.sampled_from([1e-9, 1e-6, 1e-2]))}
+    vehicle = {"omega_max": draw(_f(0.1, 8.0)), "u1_margin": draw(_f(1.0, 3.0)),
+               "integrator": draw(st.sampled_from(["arc", "rk4"]))}
+    kinds = ["paper", "kanayama", "jiang-nijmeijer"]
+    controller = {
+        "kind": draw(st.sampled_from(kinds)),
+        "kind_predators": draw(st.one_of(st.none(), st.sampled_from(kinds))),
+        "paper": {"k1": draw(_f(0.05, 5.0)), "k2": draw(_f(0.05, 5.0)),
+                  "eps": draw(st.one_of(st.just(0.0), _f(0.0, 0.5)))},
+        "kanayama": {"kx": draw(_f(0.05, 5.0)), "ky": draw(_f(0.05, 5.0)),
+                     "kth": draw(_f(0.05, 5.0))},
+        "jiang-nijmeijer": {"c1": draw(_f(0.05, 5.0)), "gamma": draw(_f(0.05, 5.0)),
+                            "c2": draw(_f(0.05, 5.0))},
+    }
+    weights = ["uniform", "metropolis", "relative-degree"]
+    r_kill = draw(_f(0.01, 1.5))
+    r_d = draw(_f(0.05, 4.0))
+    prey = {"count": n, "r_c": draw(_f(0.05, 6.0)), "kappa": draw(_f(0.0, 0.2)),
+            "mu": draw(_f(0.01, 1.0)), "nu": draw(_f(0.01, 1.0)),
+            "weights": draw(st.sampled_from(weights)), "r": draw(_f(0.05, 3.0)),
+            "lambda": draw(_f(0.0, 3.0)), "beta": draw(_f(0.0, 2.0)),
+            "gamma": draw(_f(0.0, 3.0)), "v_max": draw(_f(0.05, 3.0)), "r_d": r_d,
+            "sigma_p": draw(_f(0.0, 0.5)), "lambda_e": draw(_f(0.0, 3.0)),
+            "eta": draw(_f(0.0, 2.0)), "t_alarm": draw(_f(0.0, 2.0)), "r_kill": r_kill,
+            "start": draw(starts(n, arena))}
+    r2 = max(r_kill, r_d) + draw(_f(1e-3, 4.0))
+    predators = {
+        "count": p, "lambda": draw(_f(0.0, 3.0)), "gamma": draw(_f(0.0, 2.0)),
+        "gamma_sep": draw(_f(0.0, 6.0)), "r_p": draw(_f(0.05, 5.0)),
+        "r_sep": draw(_f(0.05, 2.0)), "v_max": draw(_f(0.05, 3.0)),
+        "r_sense": draw(_f(0.1, 60.0)), "r_comm": draw(_f(0.1, 60.0)),
+        "sigma_g": draw(_f(0.0, 0.5)), "mu_g": draw(_f(0.01, 1.0)),
+        "weights": draw(st.sampled_from(weights)), "nu": draw(_f(0.01, 1.0)),
+        "estimator": draw(st.sampled_from(["q-lms", "eq3"])),
+        "sigma_d": draw(_f(0.0, 0.5)), "sigma_u": draw(_f(0.0, 0.5)),
+        "v_w_smoothing": draw(_f(0.01, 1.0)), "r1": draw(_f(0.1, 8.0)), "r2": r2,
+        "k_rad": draw(_f(0.0, 5.0)), "r3": r_kill + draw(_f(1e-3, 3.0)),
+        "r_g": draw(_f(0.1, 5.0)), "ring_tol": draw(_f(0.05, 3.0)),
+        "t_attack": draw(_f(0.05, 8.0)), "t_dwell": draw(_f(0.0, 2.0)),
+        "r_lost": draw(_f(0.5, 12.0)), "start": draw(starts(p, arena))}
+    food = {"position": [draw(_f(-1.5 * arena, 1.5 * arena)),
+                         draw(_f(-1.5 * arena, 1.5 * arena))]}
+    return {"sim": sim, "vehicle": vehicle, "controller": controller, "prey": prey,
+            "predators": predators, "food": food}
+
+
+@st.composite
+def paper_like_dicts(draw) -> dict:
+    """The paper's parameters with drawn teams, mode, controllers, ``dt`` and starts.
+
+    The teams start a few metres apart so chase, ring, trap and attack all happen
+    within a short episode.
+    """
+    n, p = draw(team_size()), draw(team_size())
+    dt = draw(st.one_of(st.just(0.5), st.just(0.1), _f(DT_MIN, 0.5)))
+    kinds = ["paper", "kanayama", "jiang-nijmeijer"]
+    cx, cy = draw(_f(-4.0, 4.0)), draw(_f(-4.0, 4.0))
+    ang, dist = draw(_f(-np.pi, np.pi)), draw(_f(2.0, 9.0))
+    return {"sim": {"dt": dt, "t_max": dt * draw(st.integers(1, MAX_STEPS_DRAWN)),
+                    "mode": draw(st.sampled_from(["point-mass", "unicycle"])),
+                    "n_sub": draw(st.integers(1, 12))},
+            "controller": {"kind": draw(st.sampled_from(kinds)),
+                           "kind_predators": draw(st.one_of(st.none(), st.sampled_from(kinds)))},
+            "prey": {"count": n, "start": {"center": [cx, cy], "spacing": 0.8}},
+            "predators": {"count": p, "estimator": draw(st.sampled_from(["q-lms", "eq3"])),
+                          "start": {"center": [cx + dist * np.cos(ang), cy + dist * np.sin(ang)],
+                                    "spacing": 2.0}},
+            "food": {"position": [draw(_f(-8.0, 8.0)), draw(_f(-8.0, 8.0))]}}
+
+
+def configs(**kw) -> st.SearchStrategy[Config]:
+    """Validated :class:`~baitball.config.Config` objects: anywhere in the parameter
+    space, or the paper's parameters with drawn teams and starts."""
+    if kw:
+        return config_dicts(**kw).map(validate)
+    return st.one_of(config_dicts(), paper_like_dicts()).map(validate)
+
+
+def seeds() -> st.SearchStrategy[int]:
+    return st.integers(0, 2**63 - 1)
+
+
+# -- running and checking ----------------------------------------------------------------
+
+def max_steps(cfg: Config) -> int:
+    """The step by which every episode must have ended: the first with ``t >= t_max``."""
+    return math.ceil(cfg.sim.t_max / cfg.sim.dt - 1e-9)
+
+
+def run(cfg: Config, seeds_: list[int], check: bool = True) -> list[State]:
+    """Drive the engine to the end, checking every state; returns all states."""
+    eng, st_ = init(cfg, seeds_)
+    states = [st_]
+    if check:
+        check_state(cfg, st_, first=True)
+    while not st_.done.all():
+        assert len(states) <= max_steps(cfg), "episode ran past t_max"
+        new = step(eng, st_)
+        if check:
+            check_state(cfg, new)
+            check_step(cfg, st_, new)
+        states.append(new)
+        st_ = new
+    return states
+
+
+_NAN_BY_DESIGN = ("kill_time", "escape_time")
+
+
+def check_state(cfg: Config, s: State, first: bool = False) -> None:
+    """Invariants of one state (see docs/reliability.md)."""
+    N, P = cfg.prey.count, cfg.predators.count
+    B = s.batch
+    for name, a in s.arrays().items():
+        if a.dtype.kind == "f" and name not in _NAN_BY_DESIGN:
+            assert np.isfinite(a).all(), f"non-finite values in State.{name}"
+    # NaN exactly until the event, finite and in the past after it
+    killed = ~s.alive
+    assert np.array_equal(np.isfinite(s.kill_time), killed), "kill_time vs alive"
+    assert np.array_equal(np.isfinite(s.escape_time), s.escaped), "escape_time vs escaped"
+    assert (s.kill_time[killed] <= s.t[:, None].repeat(N, 1)[killed] + 1e-9).all()
+    assert (s.escape_time[s.escaped] <= s.t[:, None].repeat(N, 1)[s.escaped] + 1e-9).all()
+    # killed, escaped and in play partition the prey
+    assert not (s.escaped & killed).any(), "a prey both killed and escaped"
+    in_play = s.alive & ~s.escaped
+    assert ((killed.sum(1) + (s.alive & s.escaped).sum(1) + in_play.sum(1)) == N).all()
+    assert np.array_equal(s.killer >= 0, killed), "killer vs alive"
+    assert (s.killer < P).all()
+    # predator states and their bookkeeping
+    assert s.mode.dtype == np.int8 and ((s.mode >= 0) & (s.mode <= RETURN)).all(), \
+        f"predator state outside 0..4: {np.unique(s.mode)}"
+    assert ((s.mode == S3).sum(axis=1) <= 1).all(), "two predators attack at once"
+    assert np.array_equal(s.trap >= 0, s.mode == S2), "trap target vs S2"
+    for b in range(B):
+        t = s.trap[b][s.trap[b] >= 0]
+        assert len(np.unique(t)) == len(t), "two predators trap the same outlier"
+    assert ((s.target >= -1) & (s.target < N)).all()
+    assert ((s.trap >= -1) & (s.trap < N)).all()
+    assert (s.target[s.mode == RETURN] == -1).all()
+    assert np.isin(s.c2, (-1.0, 1.0)).all()
+    assert ((s.alarm_ttl >= 0) & (s.alarm_ttl <= cfg.prey.t_alarm + 1e-12)).all()
+    assert np.array_equal(s.rr, s.attacks)
+    # headings in the principal range (atan2 may give +pi, the integrator wraps to -pi)
+    for name in ("theta", "theta_d"):
+        a = getattr(s, name)
+        assert ((a >= -np.pi) & (a <= np.pi)).all(), f"{name} not wrapped"
+    # time and the end of the episode
+    assert np.array_equal(s.t, np.round(s.steps * cfg.sim.dt, 10))
+    assert np.array_equal(s.done, s.end_reason != RUNNING)
+    assert (s.steps <= max_steps(cfg)).all(), "episode ran past t_max"
+    assert (s.t[~s.done] < cfg.sim.t_max - 1e-9).all(), "running past t_max"
+    assert (s.t[s.end_reason == T_MAX] >= cfg.sim.t_max - 1e-9).all()
+    res = s.end_reason == RESOLVED
+    if res.any():
+        food = np.asarray(cfg.food.position)
+        assert not in_play[res].any(), "resolved with prey in play"
+        assert (norm(s.pred_pos - s.home)[res] <= cfg.sim.home_tol).all()
+        near = norm(s.prey_pos - food) <= cfg.sim.food_tol
+        assert (near | ~s.alive)[res].all(), "resolved with a survivor away from the food"
+    # speeds: commands within v_max, achieved within the vehicle's limit
+    tol = 1e-9
+    v_max = np.r_[np.full(N, cfg.prey.v_max), np.full(P, cfg.predators.v_max)]
+    assert (norm(s.vel_cmd) <= v_max * (1 + tol) + 1e-12).all(), "command above v_max"
+    limit = v_max * (cfg.vehicle.u1_margin if cfg.sim.mode == "unicycle" else 1.0)
+    slack = 1e-12 * (np.abs(s.pos).max() + 1.0) / cfg.sim.dt
+    speed = norm(s.vel)
+    assert (speed <= limit * (1 + tol) + slack).all(), \
+        f"achieved speed {speed.max()} above its limit"
+    if not first:
+        # a living prey in play has no predator within the kill radius
+        x, xp = s.prey_pos, s.pred_pos
+        d = norm(x[:, :, None] - xp[:, None]).min(axis=-1)
+        assert (d[in_play] > cfg.prey.r_kill - 1e-9).all(), "a predator sits on a living prey"
+        # in play means inside the arena
+        assert (np.abs(x[in_play]) <= cfg.sim.arena).all(), "a prey in play is outside"
+
+
+def check_step(cfg: Config, old: State, new: State) -> None:
+    """Invariants between consecutive states."""
+    # finished episodes are frozen
+    for name, a in old.arrays().items():
+        b = getattr(new, name)
+        assert np.array_equal(a[old.done], b[old.done], equal_nan=a.dtype.kind == "f"), \
+            f"finished episode changed State.{name}"
+    run_ = ~old.done
+    assert (new.steps[run_] == old.steps[run_] + 1).all()
+    # killed and escaped prey stay so, and their times do not change
+    assert not (~old.alive & new.alive).any(), "a killed prey came back to life"
+    assert not (old.escaped & ~new.escaped).any(), "an escaped prey came back"
+    was = ~old.alive
+    assert np.array_equal(old.kill_time[was], new.kill_time[was])
+    assert np.array_equal(old.killer[was], new.killer[was])
+    assert np.array_equal(old.escape_time[old.escaped], new.escape_time[old.escaped])
+    # a killed prey does not move; only prey in play can be killed
+    N = cfg.prey.count
+    assert np.array_equal(new.prey_pos[was], old.prey_pos[was]), "a dead prey moved"
+    newly = old.alive & ~new.alive
+    assert not (newly & old.escaped).any(), "an escaped prey was killed"
+    # each kill is credited to one predator in the step it happens
+    k = new.kills.sum(axis=1)
+    assert np.array_equal(np.where(run_, k, 0), np.where(run_, newly.sum(axis=1), 0))
+    assert (new.attacks >= old.attacks).all()
+    assert new.pos.shape[1] == N + cfg.predators.count
+
+
+def assert_states_equal(a: State, b: State, where: str = "") -> None:
+    """Bit-for-bit equality of two states (NaN equal to NaN)."""
+    assert a.n_prey == b.n_prey
+    for name, x in a.arrays().items():
+        y = getattr(b, name)
+        assert x.dtype == y.dtype and x.shape == y.shape, f"{where}State.{name} shape/dtype"
+        assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), \
+            f"{where}State.{name} differs"
