@@ -44,7 +44,7 @@ def test_config_errors_name_the_field():
 
 def test_learner_sets():
     cfg = load_config(overrides=["prey.count=3", "predators.count=2"])
-    names = lambda learners: parallel_env(cfg, learners).possible_agents  # noqa: E731
+    names = lambda learners: parallel_env(cfg, learners).possible_agents
     assert names("predators") == ["predator_0", "predator_1"]
     assert names("prey") == ["prey_0", "prey_1", "prey_2"]
     assert names("all") == ["predator_0", "predator_1", "prey_0", "prey_1", "prey_2"]

@@ -48,7 +48,7 @@ def _assert_records_equal(r1, r2):
 
 
 def test_two_envs_same_seed_200_steps_identical():
-    make = lambda: parallel_env(learners="all", **KW)  # noqa: E731
+    make = lambda: parallel_env(learners="all", **KW)
     r1 = _random_rollout(make(), seed=31, steps=200)
     r2 = _random_rollout(make(), seed=31, steps=200)
     assert len(r1) == 201                      # 200 steps played, nobody ran out

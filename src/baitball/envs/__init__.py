@@ -22,7 +22,9 @@ _LAZY = {
     "ENV_ID": "registration", "register": "registration",
 }
 
-__all__ = sorted(_LAZY)
+__all__ = ["ENV_ID", "HuntCore", "HuntEnv", "HuntParallelEnv", "HuntVectorEnv", "ObsSpec",
+           "RewardWeights", "agent_names", "build_config", "parallel_env", "register",
+           "resolve_learners"]
 
 
 def __getattr__(name: str):

@@ -22,7 +22,6 @@ import numpy as np
 from .. import engine
 from ..config import Config, ConfigError, load_config, to_dict, validate
 from ..geometry import norm
-from ..models.predators import STATE_NAMES
 from ..state import RESOLVED, T_MAX, State
 from . import observations as obs_mod
 from .observations import ObsSpec
@@ -325,8 +324,3 @@ class HuntCore:
     def done(self) -> np.ndarray:
         """(B,) episodes over (resolved or at ``t_max``)."""
         return self.st.done.copy()
-
-
-def state_name(code: int) -> str:
-    """Name of a predator state code (``-1``: not a predator)."""
-    return STATE_NAMES[code] if code >= 0 else ""

@@ -124,7 +124,7 @@ def _nearest(d, ok, rel, relv, k):
     dd = np.where(ok, d, np.inf)
     order = np.argsort(dd, axis=-1, kind="stable")[..., :m]
     present = np.isfinite(np.take_along_axis(dd, order, axis=-1))
-    take = lambda z: np.take_along_axis(z, order[..., None], axis=2)  # noqa: E731
+    take = lambda z: np.take_along_axis(z, order[..., None], axis=2)
     block = np.concatenate([take(rel), take(relv), np.ones((B, A, m, 1))], axis=-1)
     out[:, :, :m] = np.where(present[..., None], block, 0.0)
     return out.reshape(B, A, -1)

@@ -16,8 +16,8 @@ import gymnasium
 import numpy as np
 from pettingzoo import ParallelEnv
 
-from .core import (REASONS, HuntCore, build_config, check_seed, new_generator,
-                   next_episode_seed, split_options)
+from .core import (REASONS, HuntCore, build_config, check_seed, new_generator, next_episode_seed,
+                   split_options)
 from .observations import ObsSpec, state_bounds
 
 

@@ -44,7 +44,7 @@ class RewardWeights:
     escape: float = 0.0
 
     @classmethod
-    def from_mapping(cls, weights) -> "RewardWeights":
+    def from_mapping(cls, weights) -> RewardWeights:
         """Defaults updated by ``weights`` (a mapping, a RewardWeights or None)."""
         if weights is None:
             return cls()
