@@ -51,7 +51,7 @@ def main(args) -> int:
         raise UsageError(f"{d}: not a directory")
     from .track import is_track_dir, plot_track_dir
     if is_track_dir(d) and not (d / "trajectory.npz").exists():
-        paths = plot_track_dir(d, args.formats)
+        paths, _ = plot_track_dir(d, args.formats)
     else:
         result = plot_run_dir(d, args.formats, args.quiet)
         paths = [p for r in result.values() for p in r["paths"]]

@@ -72,15 +72,19 @@ def is_track_dir(d: Path) -> bool:
     return bool(track_tables(Path(d)))
 
 
-def plot_track_dir(d: Path, formats=("png", "svg")) -> list[Path]:
-    """Fig. 2 of every table of a track directory, side by side, into ``d/figures/``."""
+def plot_track_dir(d: Path, formats=("png", "svg")) -> tuple[list[Path], dict]:
+    """Fig. 2 of every table of a track directory, side by side, into ``d/figures/``.
+
+    Returns the paths written and the drawn data per controller (see
+    :func:`baitball.viz.tracking.plot_tracking_comparison`).
+    """
     from ..viz.tracking import plot_tracking_comparison
     tables = {name: read_csv(p) for name, p in track_tables(Path(d)).items()}
     fig_dir = Path(d) / "figures"
     fig_dir.mkdir(exist_ok=True)
     paths = [fig_dir / f"tracking.{fmt}" for fmt in formats]
-    plot_tracking_comparison(tables, paths, title="single-UAV tracking (paper Fig. 2)")
-    return paths
+    drawn = plot_tracking_comparison(tables, paths, title="single-UAV tracking (paper Fig. 2)")
+    return paths, drawn
 
 
 def _final_error(data) -> float:
