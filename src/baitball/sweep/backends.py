@@ -181,9 +181,11 @@ class DaskBackend:
 
     name = "dask"
 
-    def __init__(self, workers: int | None = None, scheduler: str | None = None):
+    def __init__(self, workers: int | None = None, scheduler: str | None = None,
+                 timeout: str = "10s"):
         self.workers = max(1, workers or os.cpu_count() or 1)
         self.scheduler = scheduler
+        self.timeout = timeout
         self.client = None
         self.cluster = None
 
@@ -197,7 +199,8 @@ class DaskBackend:
                              "(pip install 'baitball[sweep]')") from None
         if self.scheduler:
             try:
-                self.client = Client(self.scheduler, timeout="10s", set_as_default=False)
+                self.client = Client(self.scheduler, timeout=self.timeout,
+                                     set_as_default=False)
             except (OSError, TimeoutError, ValueError) as exc:
                 raise UsageError(f"--scheduler {self.scheduler}: cannot connect "
                                  f"({str(exc).splitlines()[0] if str(exc) else exc!r})") \

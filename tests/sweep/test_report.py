@@ -1,0 +1,117 @@
+"""Report statistics against independent references, grouping, table and plots."""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats
+
+from baitball.sweep.report import (ALL, format_table, mean_ci, plot_key, ratio_ci,
+                                   summarize)
+
+
+def test_mean_ci_matches_scipy_t_test_interval():
+    x = np.array([0.1, 0.5, 0.25, 0.75, 0.4, 0.3, 0.6])
+    m, lo, hi, n = mean_ci(x)
+    ci = stats.ttest_1samp(x, 0.0).confidence_interval(0.95)
+    assert n == 7 and m == pytest.approx(x.mean(), abs=1e-15)
+    assert lo == pytest.approx(ci.low, rel=1e-12) and hi == pytest.approx(ci.high, rel=1e-12)
+
+
+def test_mean_ci_edge_cases():
+    assert mean_ci([0.5, 0.5, 0.5])[1:3] == (0.5, 0.5)  # no spread, no width
+    m, lo, hi, n = mean_ci([2.0, np.nan])  # NaN (censored) samples are left out
+    assert (m, n) == (2.0, 1) and math.isnan(lo) and math.isnan(hi)
+    assert mean_ci([])[3] == 0 and math.isnan(mean_ci([])[0])
+
+
+def test_ratio_ci_closed_forms():
+    k = np.array([1, 2, 3, 4, 0])
+    r, lo, hi, n = ratio_ci(2 * k, k)  # attacks exactly twice the kills: no spread
+    assert (r, lo, hi, n) == (2.0, 2.0, 2.0, 5)
+    assert math.isnan(ratio_ci([3, 1], [0, 0])[0])  # no kill at all
+
+
+def test_ratio_ci_against_a_loop():
+    a, k = [3, 1, 4, 1, 5, 9, 2, 6], [1, 1, 2, 0, 3, 4, 1, 2]
+    n = len(a)
+    r = sum(a) / sum(k)
+    z = [ai - r * ki for ai, ki in zip(a, k)]
+    zbar = sum(z) / n
+    s = math.sqrt(sum((zi - zbar) ** 2 for zi in z) / (n - 1))
+    half = stats.t.ppf(0.975, n - 1) * s / (math.sqrt(n) * (sum(k) / n))
+    got = ratio_ci(a, k)
+    assert got[0] == pytest.approx(r, rel=1e-14)
+    assert got[1] == pytest.approx(r - half, rel=1e-12)
+    assert got[2] == pytest.approx(r + half, rel=1e-12)
+
+
+def synthetic(n_per=4):
+    """Runs of a 2-value grid key x 10 random draws, with figures known by construction."""
+    rng = np.random.default_rng(0)
+    rows = []
+    lam = rng.uniform(1.0, 2.0, size=10)
+    for count in (4, 6):
+        for j, lv in enumerate(lam):
+            for k in range(n_per):
+                killed = count + k % 2
+                rows.append({"run": len(rows), "predators.count": count,
+                             "predators.lambda": lv, "n_prey": 16, "killed": killed,
+                             "escaped": 16 - killed - 2, "attacks": 2 * killed,
+                             "t_end": 50.0 + k if k < 3 else 300.0,
+                             "end_reason": "resolved" if k < 3 else "t_max"})
+    manifest = {"keys": ["predators.count", "predators.lambda"],
+                "grid_keys": ["predators.count"], "random_keys": ["predators.lambda"],
+                "points": [{"predators.count": c, "predators.lambda": lv}
+                           for c in (4, 6) for lv in lam]}
+    return pd.DataFrame(rows), manifest
+
+
+def test_summarize_groups_and_values():
+    df, manifest = synthetic()
+    t = summarize(df, manifest, bins=5)
+    every = t[t["key"] == ALL].iloc[0]
+    assert every["n"] == 80
+    assert every["attacks_per_kill"] == 2.0 and every["attacks_per_kill_lo"] == 2.0
+    assert every["resolved_ratio"] == pytest.approx(0.75)
+    assert every["time_to_resolution"] == pytest.approx(51.0)  # t_max runs are censored
+    assert every["time_to_resolution_n"] == 60
+    grid = t[t["key"] == "predators.count"]
+    assert list(grid["value"]) == ["4", "6"] and list(grid["n"]) == [40, 40]
+    for _, row in grid.iterrows():
+        c = int(row["value"])
+        assert row["kill_ratio"] == pytest.approx((c + 0.5) / 16)
+        assert row["escape_ratio"] == pytest.approx((16 - c - 0.5 - 2) / 16)
+        ref = stats.ttest_1samp(df[df["predators.count"] == c]["killed"] / 16, 0)
+        ci = ref.confidence_interval(0.95)
+        assert row["kill_ratio_lo"] == pytest.approx(ci.low)
+        assert row["kill_ratio_hi"] == pytest.approx(ci.high)
+    rnd = t[t["key"] == "predators.lambda"]
+    assert len(rnd) == 5 and rnd["n"].sum() == 80  # quantile bins of 10 drawn values
+    assert list(rnd["x"]) == sorted(rnd["x"])
+    text = format_table(t)
+    assert len(text.splitlines()) == 1 + len(t)
+    assert "kill ratio" in text.splitlines()[0]
+
+
+def test_string_keys_and_few_values():
+    df, manifest = synthetic()
+    df["prey.weights"] = np.where(df["run"] % 2 == 0, "uniform", "metropolis")
+    manifest = dict(manifest, keys=manifest["keys"] + ["prey.weights"],
+                    random_keys=manifest["random_keys"] + ["prey.weights"])
+    t = summarize(df, manifest)
+    w = t[t["key"] == "prey.weights"]
+    assert sorted(w["value"]) == ["metropolis", "uniform"] and w["x"].isna().all()
+
+
+def test_plots(tmp_path):
+    df, manifest = synthetic()
+    df["prey.weights"] = np.where(df["run"] % 2 == 0, "uniform", "metropolis")
+    manifest["keys"].append("prey.weights")
+    manifest["random_keys"].append("prey.weights")
+    t = summarize(df, manifest)
+    for key in manifest["keys"]:
+        path = tmp_path / f"{key}.png"
+        plot_key(t, key, path)
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
