@@ -105,7 +105,8 @@ class Renderer:
         dpi = 100
         self.fig = Figure(figsize=(size / dpi, size / dpi), dpi=dpi)
         self.canvas = FigureCanvasAgg(self.fig)
-        ax = self.fig.add_axes((0.0, 0.1, 1.0, 0.82))
+        ax = self.fig.add_axes((0.0, 0.1, 1.0, 0.79))
+        k = size / 640                          # text scales with the frame
         self.ax = ax
         arena = float(np.ravel(traj["arena"])[0])
         pad = 1.2
@@ -134,11 +135,10 @@ class Renderer:
         self.cog = ax.scatter(*none.T, s=36, marker="+", c=COG_EST_COLOR, linewidths=1.0,
                               zorder=5)
         self.pred = ax.scatter(*none.T, s=60, marker="^", zorder=6)
-        self.clock = self.fig.text(0.02, 0.955, "", fontsize=11, va="center",
+        self.clock = self.fig.text(0.02, 0.968, "", fontsize=11 * k, va="center",
                                    family="monospace")
         if title:
-            self.fig.text(0.98, 0.955, title, fontsize=9, va="center", ha="right",
-                          color="0.3")
+            self.fig.text(0.02, 0.932, title, fontsize=9 * k, va="center", color="0.35")
         handles = [Line2D([], [], ls="none", marker="^", color=c, label=lab)
                    for c, lab in zip(STATE_COLORS, STATE_LABELS)]
         handles += [Line2D([], [], ls="none", marker="o", color=PREY_COLOR, label="prey"),
@@ -149,12 +149,12 @@ class Renderer:
                            label=r"$x^g_l$ estimate"),
                     Line2D([], [], ls=":", color=ORBIT_COLOR, label="orbit $r_2$"),
                     Line2D([], [], ls="none", marker="*", color=FOOD_COLOR, label="food")]
-        self.fig.legend(handles=handles, loc="lower center", ncol=6, fontsize=7,
+        self.fig.legend(handles=handles, loc="lower center", ncol=6, fontsize=max(5.0, 7 * k),
                         frameon=False, bbox_to_anchor=(0.5, 0.0), handletextpad=0.3,
                         columnspacing=0.9)
         # Time bar under the clock: how far through the run this frame is.
         self.t_end = float(traj["t"][-1]) or 1.0
-        self.bar = Rectangle((0.0, 0.918), 0.0, 0.006, transform=self.fig.transFigure,
+        self.bar = Rectangle((0.0, 0.908), 0.0, 0.006, transform=self.fig.transFigure,
                              color="0.6")
         self.fig.add_artist(self.bar)
         self.size = size

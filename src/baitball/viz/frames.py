@@ -110,8 +110,7 @@ def frames_figure(traj: dict, title: str | None = None):
                 axes[0, 0].plot([], [], "o", mfc="none", color=ESCAPE_COLOR, label="escaped")[0],
                 axes[0, 0].plot([], [], "x", color=KILL_COLOR, label="killed")[0],
                 axes[0, 0].plot([], [], "*", color=FOOD_COLOR, label="food")[0]]
-    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8,
-               bbox_to_anchor=(0.5, -0.04))
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8)
     if title:
         fig.suptitle(title)
     return fig, picks
