@@ -111,11 +111,25 @@ def test_load_run_names_the_missing_file(paper_dir, tmp_path, missing):
         load_run(tmp_path)
 
 
-def test_load_run_rejects_a_damaged_trajectory(paper_dir, tmp_path):
+def test_load_run_rejects_damaged_files(paper_dir, tmp_path):
     import shutil
+    import zipfile
     from baitball.viz.rundata import RunDataError, load_run
-    for name in ("summary.json", "config.yaml"):
+    for name in ("trajectory.npz", "summary.json", "config.yaml"):
         shutil.copy(paper_dir / name, tmp_path / name)
+    good = (tmp_path / "trajectory.npz").read_bytes()
     (tmp_path / "trajectory.npz").write_bytes(b"PK\x03\x04 not really a zip")
-    with pytest.raises(RunDataError, match="not a readable trajectory"):
+    with pytest.raises(RunDataError, match="trajectory.npz: not an .npz archive"):
+        load_run(tmp_path)
+    with zipfile.ZipFile(tmp_path / "trajectory.npz", "w") as zf:
+        zf.writestr("t.npy", b"not an array")
+    with pytest.raises(RunDataError, match="trajectory.npz: not a readable trajectory"):
+        load_run(tmp_path)
+    (tmp_path / "trajectory.npz").write_bytes(good)
+    (tmp_path / "summary.json").write_text("[1")
+    with pytest.raises(RunDataError, match="summary.json: not readable JSON"):
+        load_run(tmp_path)
+    shutil.copy(paper_dir / "summary.json", tmp_path / "summary.json")
+    (tmp_path / "config.yaml").write_text("sim: {dt: -1}\n")
+    with pytest.raises(RunDataError, match="config.yaml: sim.dt"):
         load_run(tmp_path)

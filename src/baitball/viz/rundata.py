@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import Config, load_config
+from ..config import Config, ConfigError, load_config
 
 #: Trajectory keys every renderer needs (see :mod:`baitball.recorder`).
 REQUIRED = ("t", "prey_pos", "prey_alive", "prey_escaped", "pred_pos", "pred_state",
@@ -33,11 +33,16 @@ class RunData:
 def load_trajectory(path) -> dict:
     """The arrays of a ``trajectory.npz``, checked for the keys the renderers use."""
     path = Path(path)
+    if not zipfile.is_zipfile(path):
+        raise RunDataError(f"{path}: not an .npz archive")
     try:
         with np.load(path, allow_pickle=False) as z:
             traj = {k: z[k] for k in z.files}
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
         raise RunDataError(f"{path}: not a readable trajectory ({exc})") from None
+    odd = [k for k, v in traj.items() if not isinstance(v, np.ndarray)]
+    if odd:
+        raise RunDataError(f"{path}: not a readable trajectory ({odd[0]} is not an array)")
     missing = [k for k in REQUIRED if k not in traj]
     if missing:
         raise RunDataError(f"{path}: missing keys {', '.join(missing)}")
@@ -55,9 +60,7 @@ def load_run(run_dir) -> RunData:
     Raises
     ------
     RunDataError
-        A file is missing or unreadable (one line naming it).
-    baitball.config.ConfigError
-        ``config.yaml`` is not a valid configuration.
+        A file is missing, unreadable or invalid (one line naming it).
     """
     d = Path(run_dir)
     if not d.is_dir():
@@ -72,5 +75,8 @@ def load_run(run_dir) -> RunData:
         raise RunDataError(f"{d / 'summary.json'}: not readable JSON ({exc})") from None
     if not isinstance(summary, dict):
         raise RunDataError(f"{d / 'summary.json'}: not a JSON object")
-    cfg = load_config("paper", d / "config.yaml")
+    try:
+        cfg = load_config("paper", d / "config.yaml")
+    except ConfigError as exc:
+        raise RunDataError(f"{d / 'config.yaml'}: {exc}") from None
     return RunData(d, traj, summary, cfg)
