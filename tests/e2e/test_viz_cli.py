@@ -106,8 +106,10 @@ def test_animate_mp4_has_duration_times_fps_frames(paper_dir, tmp_path):
     assert len(frames) == round(duration * 4)
     # the decoded first frame is the rendered start, up to H.264 and yuv420p losses
     run = load_run(paper_dir)
-    ref = Renderer(run.trajectory, r2=2.5, size=320,
-                   title="seed 0: unicycle, jiang-nijmeijer").render(0.0).astype(int)
+    s = run.summary
+    ref = Renderer(run.trajectory, r2=run.config.predators.r2, size=320,
+                   title=f"seed {s['seed']}: {s['mode']}, {s['controller']}").render(0.0)
+    ref = ref.astype(int)
     assert np.abs(frames[0].astype(int) - ref).mean() < 6.0
 
 
