@@ -279,6 +279,44 @@ def check_step(cfg: Config, old: State, new: State) -> None:
     assert np.array_equal(np.where(run_, k, 0), np.where(run_, newly.sum(axis=1), 0))
     assert (new.attacks >= old.attacks).all()
     assert new.pos.shape[1] == N + cfg.predators.count
+    old_play = old.alive & ~old.escaped
+    assert not (newly & ~old_play).any(), "a prey out of play was killed"
+    # every kill is justified: some predator came within r_kill along the step. In
+    # point-mass mode both move on straight segments; sample the relative motion finely
+    # (a reference apart from the engine's closed form), allowing the sampling gap
+    if cfg.sim.mode == "point-mass" and newly.any():
+        s_ = np.linspace(0.0, 1.0, 401)[:, None, None, None, None]
+        d0 = old.pred_pos[:, None] - old.prey_pos[:, :, None]          # (B, N, P, 2)
+        d1 = new.pred_pos[:, None] - new.prey_pos[:, :, None]
+        gap = norm(d1 - d0) / 400
+        dmin = norm(d0 + s_ * (d1 - d0)).min(axis=0)                    # (B, N, P)
+        b, k = np.nonzero(newly)
+        assert (dmin[b, k].min(axis=-1) <= cfg.prey.r_kill + gap[b, k].max(axis=-1)
+                + 1e-9).all(), "a kill with no predator within r_kill"
+        killer = new.killer[b, k]
+        assert (dmin[b, k, killer] <= cfg.prey.r_kill + gap[b, k, killer] + 1e-9).all(), \
+            "a kill credited to a predator that was not within r_kill"
+    if cfg.sim.mode == "point-mass":
+        # agents move exactly with their desired velocity (MODEL.md §2)
+        moved = new.pos[run_] - old.pos[run_]
+        np.testing.assert_allclose(moved, cfg.sim.dt * new.vel_cmd[run_], rtol=0,
+                                   atol=1e-9 * (1 + np.abs(old.pos).max()))
+    # a prey that escapes this step ends it outside the arena
+    esc = new.escaped & ~old.escaped
+    assert (np.abs(new.prey_pos[esc]).max(axis=-1) > cfg.sim.arena).all()
+    # predators target only prey in play when they decide (escaped prey are invisible)
+    t = new.target
+    b, l = np.nonzero(t >= 0)
+    assert old_play[b, t[b, l]].all(), "a predator targets a prey out of play"
+    b, l = np.nonzero(new.trap >= 0)
+    assert old_play[b, new.trap[b, l]].all(), "a predator traps a prey out of play"
+    # the episode ends as soon as it is resolved: a running episode is not resolved
+    food = np.asarray(cfg.food.position)
+    in_play = new.alive & ~new.escaped
+    resolved = (~in_play.any(axis=1)
+                & (norm(new.pred_pos - new.home) <= cfg.sim.home_tol).all(axis=1)
+                & (~new.alive | (norm(new.prey_pos - food) <= cfg.sim.food_tol)).all(axis=1))
+    assert not (resolved & ~new.done).any(), "a resolved episode kept running"
 
 
 def assert_states_equal(a: State, b: State, where: str = "") -> None:
