@@ -25,8 +25,8 @@ TOL = 0.005 + 1e-6      # positions are stored in whole centimetres
 
 
 def chromium_path():
-    path = shutil.which("chromium") or "/usr/bin/chromium"
-    assert shutil.os.path.exists(path), "Debian's chromium is missing: run scripts/install-browser.sh"
+    path = shutil.which("chromium")
+    assert path, "Debian's chromium is missing: run scripts/install-browser.sh"
     return path
 
 

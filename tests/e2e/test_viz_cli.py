@@ -7,7 +7,6 @@ import pty
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -208,7 +207,8 @@ def test_run_shows_a_progress_bar_on_a_terminal_and_no_plots(tmp_path):
     code, err = run_on_a_terminal("run", *SHORT, "--no-plots", "--out", str(tmp_path / "a"))
     assert code == 0, err
     assert "run [" in err and "100%" in err
-    assert not (tmp_path / "a" / "figures").exists() and not (tmp_path / "a" / "frames.png").exists()
+    assert not (tmp_path / "a" / "figures").exists()
+    assert not (tmp_path / "a" / "frames.png").exists()
     assert (tmp_path / "a" / "trajectory.npz").is_file()
 
 
