@@ -106,6 +106,12 @@ def test_state_and_state_space():
     st = env.core.st
     np.testing.assert_array_equal(s[:2], st.pos[0, 0].astype(np.float32))
     np.testing.assert_array_equal(s[7 * 6:7 * 6 + 2], st.pos[0, 6].astype(np.float32))
+    for _ in range(30):
+        env.step({})
+        s = env.state()
+        assert s in env.state_space and np.isfinite(s).all()
+    in_play = s[6:7 * 6:7]
+    np.testing.assert_array_equal(in_play, env.core.st.alive[0] & ~env.core.st.escaped[0])
 
 
 def test_infos_carry_builtin_action_and_state():
