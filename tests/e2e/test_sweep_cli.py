@@ -1,5 +1,6 @@
 """`baitball sweep` and `baitball report` from the command line."""
 
+import json
 import os
 import select
 import subprocess
@@ -98,6 +99,17 @@ def test_sweep_then_report(tmp_path):
     assert table["kill_ratio"].iloc[0] == pytest.approx((runs["killed"] / 16).mean())
     png = (out / "report" / "predators.count.png").read_bytes()
     assert png[:4] == b"\x89PNG"
+
+    # any row is one `baitball run` away: same config keys, same seed, same figures
+    row = runs.iloc[3]
+    res = baitball("run", "--seed", row["seed"], "--set", "sim.mode=point-mass", "--set",
+                   "sim.t_max=20", "--set", f"predators.count={row['predators.count']}",
+                   "--out", tmp_path / "one")
+    assert res.returncode == 0, res.stderr
+    one = json.loads((tmp_path / "one" / "summary.json").read_text())
+    for key in ("killed", "escaped", "t_end", "attacks", "min_prey_distance"):
+        assert one[key] == row[key]
+    assert one["kill_times"] == json.loads(row["kill_times"])
 
 
 def read_pty(fd, proc):

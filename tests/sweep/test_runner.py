@@ -73,9 +73,10 @@ def test_rows_equal_direct_simulations(spec, tmp_path):
     assert (out / PARQUET).exists()
 
 
-def test_batching_and_workers_do_not_change_rows(spec, tmp_path):
+def test_batching_does_not_change_rows(spec, tmp_path):
+    # (a process pool against direct simulations: tests/e2e/test_sweep_dask.py)
     run_sweep(spec, tmp_path / "a", workers=1, batch=1, quiet=True)
-    run_sweep(spec, tmp_path / "b", workers=2, batch=2, quiet=True)
+    run_sweep(spec, tmp_path / "b", workers=1, batch=2, quiet=True)
     assert read_rows(tmp_path / "a") == read_rows(tmp_path / "b")
 
 

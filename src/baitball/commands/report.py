@@ -8,8 +8,8 @@ from ..cli import UsageError
 from ._common import input_dir, output_dir
 
 NAME = "report"
-HELP = ("summarise a sweep directory: kill ratio, escape ratio, time to resolution and "
-        "attacks per kill (mean, 95%% CI) against each swept key, as a table and plots")
+HELP = ("summarise a sweep directory: mean and 95 percent interval of kill ratio, escape "
+        "ratio, time to resolution and attacks per kill against each swept key")
 
 
 def _bins(text: str) -> int:

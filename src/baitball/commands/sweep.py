@@ -31,7 +31,7 @@ def add_arguments(p):
     p.add_argument("--workers", type=_positive, metavar="N",
                    help="local processes or LocalCluster workers (default: one per core)")
     p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (implies dask)")
+                   help="a running Dask scheduler, tcp://HOST:PORT (implies dask)")
     p.add_argument("--resume", action="store_true",
                    help="finish the sweep in DIR, skipping the runs already in its table")
     p.add_argument("--keep-runs", action="store_true",
