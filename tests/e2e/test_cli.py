@@ -78,13 +78,16 @@ def test_resolved_config_reloads_to_the_same_run(paper_run, tmp_path):
     (["--seed", "-1"], "--seed"),
 ])
 def test_bad_input_is_one_line_and_leaves_outputs_alone(paper_run, args, needle):
-    before = {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in paper_run.iterdir()}
+    def snapshot():
+        return {p: (p.read_bytes(), p.stat().st_mtime_ns)
+                for p in sorted(paper_run.rglob("*")) if p.is_file()}
+
+    before = snapshot()
     r = bb("run", "--out", str(paper_run), *args)
     assert r.returncode != 0
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0] and "Traceback" not in r.stderr
-    after = {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in paper_run.iterdir()}
-    assert after == before
+    assert snapshot() == before
 
 
 def test_malformed_config_file(tmp_path):
