@@ -25,12 +25,13 @@ Only :mod:`baitball.engine` imports this module, and only for a fast backend.
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 
 try:
     import numba
-    from numba import njit, prange
+    from numba import njit
 except ImportError:  # pragma: no cover - reported by engine.init
     numba = None
 
@@ -42,7 +43,7 @@ _TWO_PI = 2.0 * math.pi
 #: Prey counts from which neighbours are found with cell lists rather than all pairs.
 #: Either way the neighbour lists are the same, sorted by index: only the cost differs.
 CELL_THRESHOLD = 64
-#: Batch sizes from which the kernels run episodes on several threads.
+#: Episodes per thread below which a batch runs on one thread.
 PARALLEL_THRESHOLD = 8
 
 # indices of the float parameters in ``prm``
@@ -197,8 +198,25 @@ if numba is not None:
         return x0, y0, cs, nx, ny, start, items
 
     @njit(cache=True)
-    def _candidates(use_cells, include, grid, px, py, rad, buf):
-        """Included points possibly within ``rad`` of (px, py), ascending; their count."""
+    def _sort_small(a, n):
+        # insertion sort of a[:n] in place: the cells' runs are already ascending
+        if n > 64:
+            a[:n] = np.sort(a[:n])
+            return
+        for i in range(1, n):
+            v = a[i]
+            j = i - 1
+            while j >= 0 and a[j] > v:
+                a[j + 1] = a[j]
+                j -= 1
+            a[j + 1] = v
+
+    @njit(cache=True)
+    def _candidates(use_cells, include, grid, x, px, py, rad, buf, ordered=True):
+        """Included points possibly within ``rad`` of (px, py), ascending; their count.
+
+        A superset (the radius is padded): callers test the exact distance.
+        """
         if not use_cells:
             cnt = 0
             for i in range(include.shape[0]):
@@ -208,6 +226,7 @@ if numba is not None:
             return cnt
         x0, y0, cs, nx, ny, start, items = grid
         pad = rad * (1.0 + 1e-9) + 1e-12
+        pad2 = pad * pad
         ia = max(int(math.floor((px - pad - x0) / cs)), 0)
         ib = min(int(math.floor((px + pad - x0) / cs)), nx - 1)
         ja = max(int(math.floor((py - pad - y0) / cs)), 0)
@@ -217,10 +236,14 @@ if numba is not None:
             for i in range(ia, ib + 1):
                 c = i + nx * j
                 for q in range(start[c], start[c + 1]):
-                    buf[cnt] = items[q]
-                    cnt += 1
-        if cnt > 1:
-            buf[:cnt] = np.sort(buf[:cnt])
+                    i_ = items[q]
+                    if include[i_]:
+                        dx, dy = x[i_, 0] - px, x[i_, 1] - py
+                        if dx * dx + dy * dy <= pad2:
+                            buf[cnt] = i_
+                            cnt += 1
+        if ordered:
+            _sort_small(buf, cnt)
         return cnt
 
     @njit(cache=True)
@@ -232,41 +255,43 @@ if numba is not None:
     @njit(cache=True)
     def _prey_pairs(use_cells, grid, x, alive, R):
         """CSR of the pairs (k, l) of living prey with ||x_l - x_k|| <= R, k included,
-        sorted by k then l: ptr, idx, dx, dy, dist (``dx = x_l - x_k``)."""
+        sorted by k then l: ptr, idx, dx, dy, dist (``dx = x_l - x_k``).
+
+        The relation is symmetric: each l, ascending, appends itself to the rows of its
+        neighbours k, so every row comes out sorted with no sort (two sweeps: count,
+        fill).
+        """
         N = x.shape[0]
         ptr = np.zeros(N + 1, dtype=np.int64)
-        cap = 16 * N + 16
-        idx = np.empty(cap, dtype=np.int64)
-        ddx = np.empty(cap)
-        ddy = np.empty(cap)
-        dd = np.empty(cap)
         buf = np.empty(N, dtype=np.int64)
-        m = 0
-        for k in range(N):
-            if alive[k]:
-                cnt = _candidates(use_cells, alive, grid, x[k, 0], x[k, 1], R, buf)
-                if m + cnt > cap:
-                    cap = 2 * (m + cnt)
-                    idx2, dx2, dy2, d2 = (np.empty(cap, dtype=np.int64), np.empty(cap),
-                                          np.empty(cap), np.empty(cap))
-                    idx2[:m] = idx[:m]
-                    dx2[:m] = ddx[:m]
-                    dy2[:m] = ddy[:m]
-                    d2[:m] = dd[:m]
-                    idx, ddx, ddy, dd = idx2, dx2, dy2, d2
+        idx = np.empty(0, dtype=np.int64)
+        ddx, ddy, dd = np.empty(0), np.empty(0), np.empty(0)
+        fill = ptr[:-1].copy()
+        for sweep in range(2):
+            if sweep == 1:
+                for k in range(N):
+                    ptr[k + 1] += ptr[k]
+                m = ptr[N]
+                idx = np.empty(m, dtype=np.int64)
+                ddx, ddy, dd = np.empty(m), np.empty(m), np.empty(m)
+                fill = ptr[:-1].copy()
+            for l in range(N):
+                if not alive[l]:
+                    continue
+                cnt = _candidates(use_cells, alive, grid, x, x[l, 0], x[l, 1], R, buf, False)
                 for j in range(cnt):
-                    l = buf[j]
+                    k = buf[j]
                     dx = x[l, 0] - x[k, 0]
                     dy = x[l, 1] - x[k, 1]
                     d = math.sqrt(dx * dx + dy * dy)
                     if d <= R:
-                        idx[m] = l
-                        ddx[m] = dx
-                        ddy[m] = dy
-                        dd[m] = d
-                        m += 1
-            ptr[k + 1] = m
-        return ptr, idx[:m], ddx[:m], ddy[:m], dd[:m]
+                        if sweep == 0:
+                            ptr[k + 1] += 1
+                        else:
+                            q = fill[k]
+                            idx[q], ddx[q], ddy[q], dd[q] = l, dx, dy, d
+                            fill[k] = q + 1
+        return ptr, idx, ddx, ddy, dd
 
     @njit(cache=True)
     def _weights(rule, n_k, n_l, total_k):
@@ -281,86 +306,77 @@ if numba is not None:
 
     @njit(cache=True)
     def _sense(use_cells, grid, x, active, xp, r_d, r_sense):
-        """Per predator, the active prey it is detected by (d < r_d) or sees (d <= r_sense).
+        """Per predator, the active prey it sees (d <= r_sense) or is detected by
+        (d < r_d): CSR by predator, prey ascending, flags 1 seen, 2 detects; and the
+        number of detections.
 
-        Returns CSR by predator of the seen prey (ascending), with a detect flag, and
-        the count of detections.
+        With cells, the predators go in a grid of their own and each prey, ascending,
+        pushes itself onto the lists of the predators near it (two passes).
         """
         N, P = x.shape[0], xp.shape[0]
         rad = max(r_d, r_sense)
-        buf = np.empty(N, dtype=np.int64)
         ptr = np.zeros(P + 1, dtype=np.int64)
-        cap = 64
-        idx = np.empty(cap, dtype=np.int64)
-        flags = np.empty(cap, dtype=np.int8)  # 1 visible, 2 detects, 3 both
-        m = 0
+        everyone = np.ones(P, dtype=np.bool_)
+        pgrid = _grid(use_cells, xp, everyone, rad)
+        buf = np.empty(P, dtype=np.int64)
         n_det = 0
-        for p in range(P):
-            cnt = _candidates(use_cells, active, grid, xp[p, 0], xp[p, 1], rad, buf)
-            if m + cnt > cap:
-                cap = 2 * (m + cnt)
-                i2, f2 = np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int8)
-                i2[:m] = idx[:m]
-                f2[:m] = flags[:m]
-                idx, flags = i2, f2
-            for j in range(cnt):
-                n = buf[j]
-                dx = xp[p, 0] - x[n, 0]
-                dy = xp[p, 1] - x[n, 1]
-                d = math.sqrt(dx * dx + dy * dy)
-                f = 0
-                if d <= r_sense:
-                    f += 1
-                if d < r_d:
-                    f += 2
-                    n_det += 1
-                if f:
-                    idx[m] = n
-                    flags[m] = f
-                    m += 1
-            ptr[p + 1] = m
-        return ptr, idx[:m], flags[:m], n_det
+        idx = np.empty(0, dtype=np.int64)
+        flags = np.empty(0, dtype=np.int8)
+        fill = ptr[:-1].copy()
+        for sweep in range(2):
+            if sweep == 1:
+                for p in range(P):
+                    ptr[p + 1] += ptr[p]
+                idx = np.empty(ptr[P], dtype=np.int64)
+                flags = np.empty(ptr[P], dtype=np.int8)
+                fill = ptr[:-1].copy()
+            for n in range(N):
+                if not active[n]:
+                    continue
+                cnt = _candidates(use_cells, everyone, pgrid, xp, x[n, 0], x[n, 1], rad, buf,
+                                  False)
+                for j in range(cnt):
+                    p = buf[j]
+                    dx = xp[p, 0] - x[n, 0]
+                    dy = xp[p, 1] - x[n, 1]
+                    d = math.sqrt(dx * dx + dy * dy)
+                    f = 0
+                    if d <= r_sense:
+                        f += 1
+                    if d < r_d:
+                        f += 2
+                    if f:
+                        if sweep == 0:
+                            ptr[p + 1] += 1
+                            n_det += f >> 1
+                        else:
+                            q = fill[p]
+                            idx[q], flags[q] = n, f
+                            fill[p] = q + 1
+        return ptr, idx, flags, n_det
 
     @njit(cache=True)
-    def _count_near(use_cells, grid, x, active, xp, rad):
-        """Number of (k, p) pairs with active prey k within ``rad`` of predator p."""
-        N, P = x.shape[0], xp.shape[0]
-        buf = np.empty(N, dtype=np.int64)
-        total = 0
-        for p in range(P):
-            cnt = _candidates(use_cells, active, grid, xp[p, 0], xp[p, 1], rad, buf)
-            for j in range(cnt):
-                n = buf[j]
-                dx = xp[p, 0] - x[n, 0]
-                dy = xp[p, 1] - x[n, 1]
-                if math.sqrt(dx * dx + dy * dy) <= rad:
-                    total += 1
-        return total
+    def _find(a, lo, hi, v):
+        # position of v in the ascending a[lo:hi], -1 if absent
+        j = lo + np.searchsorted(a[lo:hi], v)
+        return j if j < hi and a[j] == v else -1
 
-    @njit(cache=True, parallel=False)
-    def _phase1(pos, alive, escaped, N, prm, use_cells, out):
-        """Sparse backend, before the draws: per episode (detections, seen pairs,
-        bound on new alarms)."""
-        B = pos.shape[0]
-        for b in range(B):
-            x, xp = pos[b, :N], pos[b, N:]
-            active = alive[b] & ~escaped[b]
-            grid = _grid(use_cells, x, alive[b], prm[F_RNB])
-            ptr, idx, flags, n_det = _sense(use_cells, grid, x, active, xp, prm[F_RD],
-                                            prm[F_RSENSE])
-            n_vis = 0
-            for j in range(idx.shape[0]):
-                if flags[j] & 1:
-                    n_vis += 1
-            out[b, 0] = n_det
-            out[b, 1] = n_vis
-            out[b, 2] = _count_near(use_cells, grid, x, active, xp, prm[F_RD] + prm[F_RC])
+    @njit(cache=True)
+    def _structures(use_cells, prm, x, alive, escaped, xp):
+        """The neighbour lists of one episode: prey pairs within max(r_c, r) and the
+        prey each predator sees or is detected by (see _prey_pairs, _sense)."""
+        act = alive & ~escaped
+        grid = _grid(use_cells, x, alive, prm[F_RNB])
+        ptr, idx, pdx, pdy, pd_ = _prey_pairs(use_cells, grid, x, alive, prm[F_RNB])
+        sptr, sidx, sflag, n_det = _sense(use_cells, grid, x, act, xp, prm[F_RD],
+                                          prm[F_RSENSE])
+        return ptr, idx, pdx, pdy, pd_, sptr, sidx, sflag, n_det
 
     # --- decide: sense, estimate, behave (engine.decide) --------------------------------
 
     @njit(cache=True)
-    def _decide_one(b, dense, use_cells, prm, iprm, noise, noff, N, P,
-                    pos, vel, alive, escaped, t, st_w, st_vg, al_pos, al_ttl, al_key,
+    def _decide_one(b, dense, prm, iprm, noise, noff, N, P,
+                    ptr, idx, pdx, pdy, pd_, sptr, sidx, sflag, n_det, pos, vel, alive, escaped, t, st_w, st_vg, al_pos, al_ttl, al_key,
                     mode, t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks,
                     o_w, o_vg, o_al_pos, o_al_ttl, o_al_key, o_mode, o_t_entered, o_c2,
                     o_target, o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_v, o_count):
@@ -386,8 +402,6 @@ if numba is not None:
         o_u, o_tie = o_d + P, o_d + 3 * P
 
         # --- prey: neighbourhoods N_k and the combination weights A (§4.2) ----------
-        grid = _grid(use_cells, x, alive[b], prm[F_RNB])
-        ptr, idx, pdx, pdy, pd_ = _prey_pairs(use_cells, grid, x, alive[b], prm[F_RNB])
         r_c = prm[F_RC]
         nk = np.zeros(N)      # n_k = |N_k| (k included) over members
         for k in range(N):
@@ -466,8 +480,6 @@ if numba is not None:
             o_vg[b, k, 0], o_vg[b, k, 1] = s2, s3
 
         # --- prey: threats with a one-hop alarm (§4.6) --------------------------------
-        sptr, sidx, sflag, n_det = _sense(use_cells, grid, x, act, xp, prm[F_RD],
-                                          prm[F_RSENSE])
         # detections by prey: CSR by l of the predators p it detects, ascending p
         dptr = np.zeros(N + 1, dtype=np.int64)
         for j in range(sidx.shape[0]):
@@ -769,11 +781,9 @@ if numba is not None:
             trap_gone = tr >= 0 and not act[max(tr, 0)]
             # prey_g of the trapped outlier (inf if unseen)
             tg = np.inf
-            ti = max(tr, 0)
-            for j in range(vptr[p], vptr[p + 1]):
-                if vn[j] == ti:
-                    tg = vg_[j]
-                    break
+            j = _find(vn, vptr[p], vptr[p + 1], max(tr, 0))
+            if j >= 0:
+                tg = vg_[j]
             nw = 0 if (attack_done and old != 4) else old
             if nw == 2 and (trap_gone or (dw and tg <= r_g)):
                 nw = 1
@@ -808,12 +818,10 @@ if numba is not None:
             trapper = 0
             for p in range(P):
                 if new[p] == 1 and dwell[p]:
-                    for j in range(vptr[p], vptr[p + 1]):
-                        if vn[j] == prey_star:
-                            if vg_[j] > r_g and vd_[j] <= lim and vd_[j] < dbest:
-                                dbest = vd_[j]
-                                trapper = p
-                            break
+                    j = _find(vn, vptr[p], vptr[p + 1], prey_star)
+                    if j >= 0 and vg_[j] > r_g and vd_[j] <= lim and vd_[j] < dbest:
+                        dbest = vd_[j]
+                        trapper = p
             new[trapper] = 2
             trp[trapper] = prey_star
         # S1 -> S3 by turns: nobody traps or attacks, every predator on a closed ring
@@ -957,17 +965,21 @@ if numba is not None:
             vy = prm[F_LAMP] * vdy + spy + prm[F_GSEP] * sy
             o_v[b, N + p, 0], o_v[b, N + p, 1] = _clip(vx, vy, prm[F_VMAXP])
 
-    @njit(cache=True, parallel=True)
-    def _decide_par(dense, use_cells, prm, iprm, noise, noff, N, P, done, *arrays):
-        for b in prange(done.shape[0]):
+    @njit(cache=True, nogil=True)
+    def _decide_range(b0, b1, dense, use_cells, prm, iprm, noise, noff, N, P, done, *arrays):
+        pos, alive, escaped = arrays[0], arrays[2], arrays[3]
+        for b in range(b0, b1):
             if not done[b]:
-                _decide_one(b, dense, use_cells, prm, iprm, noise, noff, N, P, *arrays)
+                ptr, idx, pdx, pdy, pd_, sptr, sidx, sflag, n_det = _structures(
+                    use_cells, prm, pos[b, :N], alive[b], escaped[b], pos[b, N:])
+                _decide_one(b, dense, prm, iprm, noise, noff, N, P, ptr, idx, pdx, pdy, pd_,
+                            sptr, sidx, sflag, n_det, *arrays)
 
     @njit(cache=True)
-    def _decide_ser(dense, use_cells, prm, iprm, noise, noff, N, P, done, *arrays):
-        for b in range(done.shape[0]):
-            if not done[b]:
-                _decide_one(b, dense, use_cells, prm, iprm, noise, noff, N, P, *arrays)
+    def _decide_with(b, prm, iprm, noise, noff, N, P, ptr, idx, pdx, pdy, pd_, sptr, sidx,
+                     sflag, n_det, *arrays):
+        _decide_one(b, False, prm, iprm, noise, noff, N, P, ptr, idx, pdx, pdy, pd_, sptr,
+                    sidx, sflag, n_det, *arrays)
 
     # --- advance: move, kills, events (engine.advance) ----------------------------------
 
@@ -1039,7 +1051,7 @@ if numba is not None:
         rad = prm[F_RKILL] + prm[F_REACH] * 1.000001 + 1e-9
         m = 0
         for p in range(P):
-            cnt = _candidates(use_cells, active[b], grid, pos[b, N + p, 0], pos[b, N + p, 1],
+            cnt = _candidates(use_cells, active[b], grid, x0, pos[b, N + p, 0], pos[b, N + p, 1],
                               rad, buf)
             if m + cnt > cap:
                 cap = 2 * (m + cnt)
@@ -1174,15 +1186,9 @@ if numba is not None:
         else:
             o_end[b] = RUNNING
 
-    @njit(cache=True, parallel=True)
-    def _advance_par(unicycle, use_cells, prm, iprm, N, P, done, *arrays):
-        for b in prange(done.shape[0]):
-            if not done[b]:
-                _advance_one(b, unicycle, use_cells, prm, iprm, N, P, *arrays)
-
-    @njit(cache=True)
-    def _advance_ser(unicycle, use_cells, prm, iprm, N, P, done, *arrays):
-        for b in range(done.shape[0]):
+    @njit(cache=True, nogil=True)
+    def _advance_range(b0, b1, unicycle, use_cells, prm, iprm, N, P, done, *arrays):
+        for b in range(b0, b1):
             if not done[b]:
                 _advance_one(b, unicycle, use_cells, prm, iprm, N, P, *arrays)
 
@@ -1191,6 +1197,35 @@ if numba is not None:
 
 _MEMORY = ("w", "vg", "alarm_pos", "alarm_ttl", "alarm_key", "mode", "t_entered", "c2",
            "target", "trap", "wp", "vw", "xg", "rr", "attacks")
+
+
+def _threads() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+#: Threads the kernels run a batch on (episodes are independent; results do not depend
+#: on it). Default: the cores this process may use.
+THREADS = _threads()
+_POOL: list = []
+
+
+def _run(kernel, B, *args):
+    """``kernel(b0, b1, *args)`` over the batch, in THREADS slices for large batches."""
+    n = min(THREADS, B // PARALLEL_THRESHOLD) if B >= PARALLEL_THRESHOLD else 1
+    if n <= 1:
+        kernel(0, B, *args)
+        return
+    if not _POOL or _POOL[0]._max_workers < n:
+        from concurrent.futures import ThreadPoolExecutor
+        _POOL[:] = [ThreadPoolExecutor(max_workers=n)]
+    cuts = np.linspace(0, B, n + 1).astype(int)
+    futures = [_POOL[0].submit(kernel, int(cuts[i]), int(cuts[i + 1]), *args)
+               for i in range(n)]
+    for f in futures:
+        f.result()
 
 
 def _draw(eng, sizes):
@@ -1218,12 +1253,19 @@ def decide(eng, st):
         al_key = np.full((B, 1), -1, dtype=np.int64)
         cap = 1
     else:
-        counts = np.zeros((B, 3), dtype=np.int64)
-        _phase1(st.pos, st.alive, st.escaped, N, prm, use_cells, counts)
-        sizes = 2 * N + 4 * P + 2 * counts[:, 0] + 2 * counts[:, 1]
-        flat, noff = _draw(eng, np.where(st.done, 0, sizes))
+        # the neighbour lists first: they fix how many normals each episode draws
+        structs, sizes, bound = [None] * B, np.zeros(B, dtype=np.int64), np.zeros(B, np.int64)
+        for b in np.flatnonzero(~st.done):
+            S = _structures(use_cells, prm, st.pos[b, :N], st.alive[b], st.escaped[b],
+                            st.pos[b, N:])
+            ptr, sidx, sflag = S[0], S[6], S[7]
+            structs[b] = S
+            sizes[b] = 2 * N + 4 * P + 2 * S[8] + 2 * int(np.count_nonzero(sflag & 1))
+            # k hears p only through a neighbour l that detects p
+            bound[b] = int(np.diff(ptr)[sidx[(sflag & 2) > 0]].sum())
+        flat, noff = _draw(eng, sizes)
         n_old = (st.alarm_key >= 0).sum(axis=1)
-        cap = max(int((n_old + counts[:, 2]).max()), 1)
+        cap = max(int((n_old + bound).max()), 1)
         al_pos, al_ttl = np.zeros((B, cap, 2)), np.zeros((B, cap))
         al_key = np.full((B, cap), -1, dtype=np.int64)
         old_cap = st.alarm_key.shape[1]
@@ -1237,17 +1279,20 @@ def decide(eng, st):
                attacks=st.attacks.copy())
     v = np.zeros((B, N + P, 2))
     count = np.zeros(B, dtype=np.int64)
-    fn = _decide_par if B >= PARALLEL_THRESHOLD else _decide_ser
     mem = [out[k] for k in _MEMORY]
     if dense:  # the (B, N, P) memory seen as (B, N * P) entries, as the sparse list
         mem[2], mem[3] = al_pos.reshape(B, N * P, 2), al_ttl.reshape(B, N * P)
         old = (st.alarm_pos.reshape(B, N * P, 2), st.alarm_ttl.reshape(B, N * P), al_key)
     else:
         old = (st.alarm_pos, st.alarm_ttl, st.alarm_key)
-    fn(dense, use_cells, prm, iprm, flat, noff, N, P, st.done,
-       st.pos, st.vel, st.alive, st.escaped, st.t, st.w, st.vg, *old,
-       st.mode, st.t_entered, st.c2, st.target, st.trap,
-       st.wp, st.vw, st.xg, st.home, st.kills, st.rr, st.attacks, *mem, v, count)
+    arrays = (st.pos, st.vel, st.alive, st.escaped, st.t, st.w, st.vg, *old, st.mode,
+              st.t_entered, st.c2, st.target, st.trap, st.wp, st.vw, st.xg, st.home, st.kills,
+              st.rr, st.attacks, *mem, v, count)
+    if dense:
+        _run(_decide_range, B, dense, use_cells, prm, iprm, flat, noff, N, P, st.done, *arrays)
+    else:
+        for b in np.flatnonzero(~st.done):
+            _decide_with(int(b), prm, iprm, flat, noff, N, P, *structs[b], *arrays)
     if dense:
         del out["alarm_key"]
     else:
@@ -1292,9 +1337,8 @@ def advance(eng, st, dec, actions=None):
         "pos", "theta", "theta_d", "err_pos", "err_head", "track_sq", "track_n", "alive",
         "escaped", "kill_time", "killer", "escape_time", "end_reason")}
     kills = st.kills.copy()
-    fn = _advance_par if B >= PARALLEL_THRESHOLD else _advance_ser
-    fn(unicycle, N > CELL_THRESHOLD, prm, iprm, N, P, st.done, st.pos, st.theta, st.theta_d,
-       st.alive, st.escaped, dec.active, v_cmd, movable, v_d, head, raw_mask, raw_u, has_raw,
+    _run(_advance_range, B, unicycle, N > CELL_THRESHOLD, prm, iprm, N, P, st.done, st.pos,
+       st.theta, st.theta_d, st.alive, st.escaped, dec.active, v_cmd, movable, v_d, head, raw_mask, raw_u, has_raw,
        st.home, st.track_sq, st.track_n, st.kill_time, st.killer, st.escape_time, t_new,
        o["pos"], o["theta"], o["theta_d"], o["err_pos"], o["err_head"], o["track_sq"],
        o["track_n"], o["alive"], o["escaped"], o["kill_time"], o["killer"],

@@ -17,8 +17,20 @@ from .models.predators import STATE_NAMES
 from .state import END_REASONS, State
 
 
+#: Agent counts from which the closest pair is found with a KD-tree, not all N^2 pairs.
+KDTREE_FROM = 2000
+
+
 def _min_pair_distance(pos: np.ndarray, mask: np.ndarray) -> np.ndarray:
     """(B,) least distance between two masked agents (inf if fewer than two)."""
+    if pos.shape[1] >= KDTREE_FROM:  # large swarms: O(N log N), no N x N array
+        from scipy.spatial import cKDTree
+        out = np.full(pos.shape[0], np.inf)
+        for b in range(pos.shape[0]):
+            pts = pos[b, mask[b]]
+            if len(pts) > 1:
+                out[b] = cKDTree(pts).query(pts, k=2)[0][:, 1].min()
+        return out
     _, d = differences(pos, pos)
     n = pos.shape[1]
     pair = mask[:, :, None] & mask[:, None, :] & ~np.eye(n, dtype=bool)

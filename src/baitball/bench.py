@@ -1,0 +1,416 @@
+"""Benchmarks: steps per second of the paper scenario, of batches and of large swarms,
+side by side with the simulators a user would pick instead (VMAS, MPE2).
+
+Every case runs in a fresh Python process (``python -m baitball.bench --case JSON``), so
+its ``peak_rss_mb`` is its own and no case warms the next one's caches; a case first runs
+once untimed (compiled kernels load from numba's cache, or compile), then ``repeats``
+timed times, and reports the median. Peers are imported only here, and only when the
+optional extra ``[bench]`` is installed.
+
+Rows (one JSON object a line) carry ``case, mode, backend, n_prey, n_predators, batch,
+steps, steps_per_s, agent_steps_per_s, wall_s, peak_rss_mb``; peer rows add ``peer`` and
+``ratio`` = baitball's agent-steps/s over the peer's at the same agent counts and batch.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import statistics
+import subprocess
+import sys
+import time
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+PAPER_N, PAPER_P = 16, 6
+
+
+@dataclass(frozen=True)
+class ScaleScenario:
+    """Layout of the scale cases: the paper's school density on a larger arena.
+
+    Attributes
+    ----------
+    spacing : float
+        Prey grid spacing [m], the paper's 0.8 (same school density).
+    gap : float
+        Distance from the school's edge to the predators' grid centre [m]; the paper's
+        predators start about 10 m from the school.
+    food_gap : float
+        Distance from the school's edge to the food [m].
+    pred_spacing : float
+        Predator grid spacing [m], the paper's 2.0.
+    margin : float
+        Room between the outermost start position and the arena's edge [m].
+    """
+
+    spacing: float = 0.8
+    gap: float = 10.0
+    food_gap: float = 6.0
+    pred_spacing: float = 2.0
+    margin: float = 5.0
+
+    def overrides(self, n_prey: int, n_pred: int, mode: str) -> list[str]:
+        """``--set`` items of a scale case: school at the origin, predators to its right,
+        food above, the arena the smallest square (at least the paper's) that holds them."""
+        half = self.spacing * (math.ceil(math.sqrt(n_prey)) - 1) / 2
+        p_half = self.pred_spacing * (math.ceil(math.sqrt(n_pred)) - 1) / 2
+        px = half + self.gap
+        arena = max(10.0, px + p_half + self.margin, half + self.food_gap + self.margin)
+        return [f"sim.mode={mode}", f"prey.count={n_prey}", f"predators.count={n_pred}",
+                "prey.start.center=[0.0, 0.0]", f"prey.start.spacing={self.spacing}",
+                "prey.start.cols=null", f"predators.start.center=[{px}, 0.0]",
+                f"predators.start.spacing={self.pred_spacing}", "predators.start.cols=null",
+                f"food.position=[0.0, {half + self.food_gap}]", f"sim.arena={arena}"]
+
+
+def plan(quick: bool = False, peers: bool = True, repeats: int = 3) -> list[dict]:
+    """The cases of ``baitball bench`` (``quick``: each small enough for CI)."""
+    r = 1 if quick else repeats
+    cases = []
+    for mode in ("point-mass", "unicycle"):
+        for backend in ("reference", "fast"):
+            cases.append(dict(case="paper", mode=mode, backend=backend, repeats=r,
+                              max_steps=40 if quick else None))
+    for B in ((1, 4, 16) if quick else (1, 64, 1024)):
+        for mode in ("point-mass", "unicycle"):
+            steps = 5 if quick else (300 if B == 1 else 100 if B == 64 else 30)
+            cases.append(dict(case="batch", mode=mode, backend="fast", batch=B, steps=steps,
+                              repeats=r))
+    if not quick:
+        cases.append(dict(case="batch", mode="point-mass", backend="reference", batch=64,
+                          steps=20, repeats=r))
+    sizes = ((200, 4, 3), (400, 4, 3), (800, 8, 3)) if quick else \
+        ((1_000, 10, 50), (10_000, 100, 20), (100_000, 100, 5))
+    for n, p, steps in sizes:
+        for mode in ("point-mass",) if quick or n > 10_000 else ("point-mass", "unicycle"):
+            cases.append(dict(case="scale", mode=mode, backend="sparse", n_prey=n,
+                              n_predators=p, steps=steps, repeats=1 if n > 10_000 else r))
+    if peers:
+        for B in ((1, 4) if quick else (1, 64, 1024)):
+            steps = 3 if quick else (100 if B == 1 else 30 if B == 64 else 10)
+            cases.append(dict(case="peer", peer="vmas", batch=B, steps=steps, repeats=r))
+        cases.append(dict(case="peer", peer="mpe2", batch=1, steps=5 if quick else 200,
+                          repeats=r))
+    return cases
+
+
+def peers_available() -> dict[str, bool]:
+    """Which peers are installed (without importing them)."""
+    import importlib.util
+    return {name: importlib.util.find_spec(name) is not None for name in ("vmas", "mpe2")}
+
+
+# --- running one case (in the child process) --------------------------------------------
+
+def _peak_rss_mb() -> float:
+    import resource
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def _row(spec: dict, n: int, p: int, B: int, steps: int, walls: list[float], **extra) -> dict:
+    wall = statistics.median(walls)
+    row = dict(case=spec["case"], mode=spec.get("mode"), backend=spec.get("backend"),
+               n_prey=n, n_predators=p, batch=B, steps=steps,
+               steps_per_s=steps / wall, agent_steps_per_s=steps * B * (n + p) / wall,
+               wall_s=wall, peak_rss_mb=_peak_rss_mb(), repeats=len(walls),
+               wall_s_all=walls)
+    row.update(extra)
+    return row
+
+
+def _paper(spec):
+    from .config import load_config
+    from .engine import init, step
+    cfg = load_config("paper", overrides=[f"sim.mode={spec['mode']}"])
+    cap = spec.get("max_steps") or 10 ** 9
+
+    def episode():
+        t0 = time.perf_counter()
+        eng, st = init(cfg, [0], backend=spec["backend"])
+        n = 0
+        while not st.done.all() and n < cap:
+            st = step(eng, st)
+            n += 1
+        return time.perf_counter() - t0, n
+
+    t0 = time.perf_counter()
+    episode() if spec["backend"] != "reference" else None  # load (or compile) the kernels
+    warm = time.perf_counter() - t0
+    runs = [episode() for _ in range(spec["repeats"])]
+    return _row(spec, PAPER_N, PAPER_P, 1, runs[0][1], [w for w, _ in runs], warmup_s=warm,
+                note="init + whole episode, seed 0" if cap > 10 ** 8 else "first steps")
+
+
+def _batch(spec):
+    from .config import load_config
+    from .engine import init, step
+    cfg = load_config("paper", overrides=[f"sim.mode={spec['mode']}"])
+    B, K = spec["batch"], spec["steps"]
+    seeds = list(range(B))
+    if spec["backend"] != "reference":
+        eng, st = init(cfg, seeds[:1], backend=spec["backend"])
+        step(eng, step(eng, st))
+        if B > 1:  # the threaded path too
+            eng, st = init(cfg, seeds, backend=spec["backend"])
+            step(eng, st)
+    walls = []
+    for _ in range(spec["repeats"]):
+        eng, st = init(cfg, seeds, backend=spec["backend"])
+        t0 = time.perf_counter()
+        for _ in range(K):
+            st = step(eng, st)
+        walls.append(time.perf_counter() - t0)
+    return _row(spec, PAPER_N, PAPER_P, B, K, walls, note=f"first {K} steps of seeds 0..{B - 1}")
+
+
+def scale_check(cfg, states) -> dict:
+    """Validity figures of a scale run: summary, no NaN, counts, speeds within limits."""
+    from .metrics import Monitor, summary
+    mon = Monitor(cfg, states[0])
+    vmax = 0.0
+    pr, pd, veh = cfg.prey, cfg.predators, cfg.vehicle
+    N = states[0].n_prey
+    margin = veh.u1_margin if cfg.sim.mode == "unicycle" else 1.0
+    speed_ok, finite = True, True
+    for old, new in zip(states, states[1:]):
+        mon.update(old, new)
+        sp = np.sqrt((new.vel ** 2).sum(axis=-1))
+        vmax = max(vmax, float(sp.max()))
+        speed_ok &= bool((sp[:, :N] <= margin * pr.v_max + 1e-9).all()
+                         and (sp[:, N:] <= margin * pd.v_max + 1e-9).all())
+        finite &= all(np.isfinite(new.__dict__[k]).all() for k in
+                      ("pos", "theta", "vel", "w", "vg", "xg", "wp", "vw"))
+    s = summary(cfg, states[-1], mon, 0, 0)
+    counts = s["killed"] + s["escaped"] + s["alive"] == N
+    json.dumps(s, allow_nan=False)  # no NaN in the summary
+    return dict(valid=bool(finite and counts and speed_ok), killed=s["killed"],
+                escaped=s["escaped"], alive=s["alive"], max_speed=vmax,
+                min_prey_distance=s["min_prey_distance"])
+
+
+def _scale(spec):
+    from .config import load_config
+    from .engine import init, step
+    n, p, K = spec["n_prey"], spec["n_predators"], spec["steps"]
+    cfg = load_config("paper", overrides=ScaleScenario().overrides(n, p, spec["mode"]))
+    small = load_config("paper", overrides=ScaleScenario().overrides(100, 4, spec["mode"]))
+    eng, st = init(small, [0], backend=spec["backend"])  # load the kernels
+    step(eng, step(eng, st))
+    walls, t_init = [], []
+    for _ in range(spec["repeats"]):
+        t0 = time.perf_counter()
+        eng, st = init(cfg, [0], backend=spec["backend"])
+        t1 = time.perf_counter()
+        states = [st]
+        for _ in range(K):
+            states.append(step(eng, states[-1]))
+        walls.append(time.perf_counter() - t1)
+        t_init.append(t1 - t0)
+        if len(walls) < spec["repeats"]:
+            del states
+    row = _row(spec, n, p, 1, K, walls, init_s=statistics.median(t_init),
+               ms_per_step=1e3 * statistics.median(walls) / K,
+               arena=cfg.sim.arena, note=f"first {K} steps, seed 0, school spacing 0.8")
+    row["peak_rss_mb"] = _peak_rss_mb()
+    row.update(scale_check(cfg, states))
+    return row
+
+
+def _vmas(spec):
+    import torch
+    import vmas
+    B, K = spec["batch"], spec["steps"]
+    env = vmas.make_env("simple_tag", num_envs=B, device="cpu", continuous_actions=True,
+                        seed=0, num_good_agents=PAPER_N, num_adversaries=PAPER_P,
+                        num_landmarks=0)
+    env.reset()
+    actions = env.get_random_actions()
+    for _ in range(2):
+        env.step(actions)
+    walls = []
+    for _ in range(spec["repeats"]):
+        t0 = time.perf_counter()
+        for _ in range(K):
+            env.step(actions)
+        walls.append(time.perf_counter() - t0)
+    return _row(spec, PAPER_N, PAPER_P, B, K, walls, mode="holonomic", backend="torch-cpu",
+                peer="VMAS simple_tag", peer_version=vmas.__version__,
+                torch_threads=torch.get_num_threads(),
+                note="env.step with fixed random actions, 16 good agents v 6 adversaries, "
+                     "no landmarks")
+
+
+def _mpe2(spec):
+    from importlib.metadata import version
+
+    from mpe2 import simple_tag_v3
+    K = spec["steps"]
+    env = simple_tag_v3.parallel_env(num_good=PAPER_N, num_adversaries=PAPER_P,
+                                     num_obstacles=0, max_cycles=10 ** 9,
+                                     continuous_actions=True)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    actions = {a: rng.uniform(0.0, 1.0, env.action_space(a).shape).astype(np.float32)
+               for a in env.agents}
+    env.step(actions)
+    walls = []
+    for _ in range(spec["repeats"]):
+        env.reset(seed=0)
+        t0 = time.perf_counter()
+        for _ in range(K):
+            env.step(actions)
+        walls.append(time.perf_counter() - t0)
+    return _row(spec, PAPER_N, PAPER_P, 1, K, walls, mode="point-mass", backend="numpy",
+                peer="MPE2 simple_tag", peer_version=version("mpe2"),
+                note="parallel_env.step with fixed actions, 16 good v 6 adversaries, "
+                     "no obstacles")
+
+
+def run_case(spec: dict) -> dict:
+    """Run one case in this process and return its row."""
+    fn = {"paper": _paper, "batch": _batch, "scale": _scale}.get(spec["case"])
+    if fn is None:
+        fn = {"vmas": _vmas, "mpe2": _mpe2}[spec["peer"]]
+    return fn(spec)
+
+
+def run_isolated(spec: dict, timeout: float = 1800) -> dict:
+    """Run one case in a fresh interpreter; a failure becomes a row with ``error``."""
+    cmd = [sys.executable, "-m", "baitball.bench", "--case", json.dumps(spec)]
+    try:
+        res = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return dict(spec, error=f"timed out after {timeout:.0f} s")
+    lines = [ln for ln in res.stdout.splitlines() if ln.startswith("{")]
+    if res.returncode != 0 or not lines:
+        err = (res.stderr.strip().splitlines() or ["no output"])[-1]
+        return dict(spec, error=err)
+    return json.loads(lines[-1])
+
+
+# --- the whole run ----------------------------------------------------------------------
+
+def add_ratios(rows: list[dict]) -> None:
+    """Give each peer row ``ratio`` = baitball / peer agent-steps/s at the same batch
+    (baitball's point-mass ``batch`` row; ``ratio_unicycle`` against its unicycle row)."""
+    ours = {(r["mode"], r["batch"]): r for r in rows
+            if r.get("case") == "batch" and r.get("backend") == "fast" and "error" not in r}
+    for r in rows:
+        if r.get("case") != "peer" or "error" in r:
+            continue
+        for mode, key in (("point-mass", "ratio"), ("unicycle", "ratio_unicycle")):
+            o = ours.get((mode, r["batch"]))
+            r[key] = o["agent_steps_per_s"] / r["agent_steps_per_s"] if o else None
+
+
+def add_growth(rows: list[dict]) -> None:
+    """Cost per step against N on the scale rows: the exponent ``a`` of ``t ~ N^a``
+    between consecutive sizes, beside the exponent of ``N log N`` over the same span."""
+    for mode in ("point-mass", "unicycle"):
+        sc = sorted((r for r in rows if r.get("case") == "scale" and r.get("mode") == mode
+                     and "error" not in r), key=lambda r: r["n_prey"])
+        for a, b in zip(sc, sc[1:]):
+            ratio = b["n_prey"] / a["n_prey"]
+            b["growth_exponent"] = math.log(b["ms_per_step"] / a["ms_per_step"]) / math.log(ratio)
+            b["nlogn_exponent"] = math.log(b["n_prey"] * math.log(b["n_prey"])
+                                           / (a["n_prey"] * math.log(a["n_prey"]))) / math.log(ratio)
+
+
+_COLS = [("case", "{:<6}"), ("mode", "{:<10}"), ("backend", "{:<9}"), ("n_prey", "{:>7}"),
+         ("n_predators", "{:>4}"), ("batch", "{:>5}"), ("steps", "{:>5}"),
+         ("steps_per_s", "{:>10.1f}"), ("agent_steps_per_s", "{:>12.0f}"),
+         ("wall_s", "{:>8.3f}"), ("peak_rss_mb", "{:>7.0f}"), ("peer", "{:<16}"),
+         ("ratio", "{:>7.1f}")]
+_HEAD = ["case", "mode", "backend", "N", "P", "B", "steps", "steps/s", "agent-steps/s",
+         "wall s", "RSS MB", "peer", "ratio"]
+
+
+def format_row(r: dict) -> str:
+    if "error" in r:
+        what = r.get("peer") or r.get("mode")
+        return f"{r['case']:<6} {what:<10} ERROR: {r['error']}"
+    out = []
+    for (key, fmt), head in zip(_COLS, _HEAD):
+        v = r.get(key)
+        width = int("".join(c for c in fmt.split(":")[1] if c.isdigit() or c == ".")
+                    .split(".")[0] or 0)
+        out.append(" " * width if v is None else fmt.format(v))
+    line = " ".join(out)
+    if r.get("case") == "scale":
+        line += f"  {r['ms_per_step']:.1f} ms/step, valid={r['valid']}"
+        if "growth_exponent" in r:
+            line += f", N^{r['growth_exponent']:.2f} (N log N: ^{r['nlogn_exponent']:.2f})"
+    if r.get("ratio_unicycle") is not None:
+        line += f"  (unicycle ratio {r['ratio_unicycle']:.1f})"
+    return line
+
+
+def header() -> str:
+    widths = []
+    for key, fmt in _COLS:
+        spec = fmt.split(":")[1].rstrip("}")
+        digits = "".join(c for c in spec if c.isdigit() or c == ".").split(".")[0]
+        widths.append(int(digits or 0))
+    return " ".join(h.ljust(w) if "<" in f else h.rjust(w)
+                    for h, w, (_, f) in zip(_HEAD, widths, _COLS))
+
+
+def machine() -> dict:
+    """What the figures were measured on."""
+    import os
+    import platform
+    cpu = platform.processor()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next(ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    from . import kernels
+    return dict(cpu=cpu, cores=os.cpu_count(), kernel_threads=kernels.THREADS,
+                python=platform.python_version(), numpy=np.__version__,
+                numba=getattr(kernels.numba, "__version__", None))
+
+
+def run(quick: bool = False, peers: bool = True, repeats: int = 3, echo=print) -> list[dict]:
+    """Run every case (peers when installed), print the table, return the rows."""
+    have = peers_available()
+    cases = plan(quick, peers, repeats)
+    skipped = sorted({c["peer"] for c in cases if c["case"] == "peer" and not have[c["peer"]]})
+    cases = [c for c in cases if c["case"] != "peer" or have[c["peer"]]]
+    echo(header())
+    rows = []
+    for spec in cases:
+        row = run_isolated(spec)
+        rows.append(row)
+        echo(format_row(row))
+    add_ratios(rows)
+    add_growth(rows)
+    echo("")
+    for r in rows:
+        if r.get("case") in ("peer", "scale") and "error" not in r:
+            echo(format_row(r))
+    if skipped:
+        echo(f"peers not installed: {', '.join(skipped)} (pip install 'baitball[bench]')")
+    echo(f"figures: median of {1 if quick else repeats} timed repeats after one untimed run, "
+         "each case in a fresh process; the machine may be shared, so expect noise")
+    return rows
+
+
+def _child() -> int:
+    import argparse
+    ap = argparse.ArgumentParser(prog="python -m baitball.bench")
+    ap.add_argument("--case", required=True, help="JSON case spec")
+    spec = json.loads(ap.parse_args().case)
+    print(json.dumps(run_case(spec)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(_child())
+
+
+__all__ = ["ScaleScenario", "plan", "run", "run_case", "run_isolated", "add_ratios",
+           "add_growth", "format_row", "machine", "scale_check", "asdict"]

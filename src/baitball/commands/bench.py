@@ -1,0 +1,43 @@
+"""``baitball bench``: speed and scale, side by side with the peers (docs/performance.md)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..cli import UsageError
+
+NAME = "bench"
+HELP = "measure steps per second: paper episode, batches, large swarms and peers"
+
+
+def add_arguments(p):
+    p.add_argument("--quick", action="store_true",
+                   help="every case, small enough for CI (seconds, not minutes)")
+    p.add_argument("--json", metavar="FILE",
+                   help="also write the rows to FILE, one JSON object a line")
+    p.add_argument("--repeats", type=int, default=3, metavar="N",
+                   help="timed repeats per case; the median is reported (default 3)")
+    p.add_argument("--no-peers", action="store_true",
+                   help="skip VMAS and MPE2 even when installed")
+
+
+def main(args) -> int:
+    from .. import bench
+    from ..recorder import atomic_write
+    if args.repeats < 1:
+        raise UsageError(f"--repeats: must be >= 1, got {args.repeats}")
+    out = None
+    if args.json:
+        out = Path(args.json)
+        if out.is_dir():
+            raise UsageError(f"--json {out}: is a directory")
+        if not out.parent.exists():
+            raise UsageError(f"--json {out}: no directory {out.parent}")
+    rows = bench.run(quick=args.quick, peers=not args.no_peers, repeats=args.repeats)
+    if out is not None:
+        import json
+        meta = dict(case="machine", **bench.machine())
+        text = "".join(json.dumps(r) + "\n" for r in [meta, *rows])
+        atomic_write(out, text.encode())
+        print(f"rows -> {out}")
+    return 1 if any("error" in r for r in rows) else 0

@@ -1,0 +1,179 @@
+"""The fast backends against the reference engine, and a smoke test of ``baitball bench``.
+
+The compiled kernels must reproduce the reference numpy engine bit for bit (same State,
+every step): on the paper scenario in both modes, in batches (threaded), with the cell
+lists forced on, with external actions; the sparse backend, whose noise stream differs,
+must reproduce it with every noise scale at zero, and give valid figures at scale.
+
+Cost: the first use compiles the kernels (about a minute on a 2-core machine, once per
+checkout: numba caches them); then about 40 s, most of it ``bench --quick``.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from baitball import kernels
+from baitball.bench import ScaleScenario, scale_check
+from baitball.config import load_config
+from baitball.engine import Actions, advance, decide, init, step
+
+pytestmark = pytest.mark.skipif(kernels.numba is None, reason="numba not installed")
+
+ZERO_NOISE = ["prey.kappa=0", "prey.sigma_p=0", "predators.sigma_g=0",
+              "predators.sigma_d=0", "predators.sigma_u=0"]
+
+
+def _assert_same(a, b, where=""):
+    for k, va in a.arrays().items():
+        vb = getattr(b, k)
+        assert va.shape == vb.shape and va.dtype == vb.dtype, f"{k} {where}"
+        assert np.array_equal(va, vb, equal_nan=True), f"{k} differs {where}"
+
+
+def _episode(cfg, seeds, backend, max_steps=10 ** 6):
+    eng, st = init(cfg, seeds, backend=backend)
+    out = [st]
+    while not st.done.all() and len(out) <= max_steps:
+        st = step(eng, st)
+        out.append(st)
+    return out
+
+
+@pytest.mark.parametrize("mode", ["point-mass", "unicycle"])
+def test_fast_equals_reference_on_the_paper_episode(mode):
+    cfg = load_config("paper", overrides=[f"sim.mode={mode}"])
+    ref = _episode(cfg, [0], "reference")
+    fast = _episode(cfg, [0], "fast")
+    assert ref[-1].done.all() and len(ref) == len(fast)
+    for i, (a, b) in enumerate(zip(ref, fast)):
+        _assert_same(a, b, f"at step {i}")
+
+
+def test_fast_batch_equals_singles_and_uses_threads(monkeypatch):
+    monkeypatch.setattr(kernels, "THREADS", 2)
+    cfg = load_config("paper", overrides=["sim.mode=unicycle"])
+    seeds = list(range(16))  # 16 episodes: two threads of 8
+    eng, st = init(cfg, seeds, backend="fast")
+    singles = [init(cfg, [s], backend="fast") for s in seeds]
+    for _ in range(40):
+        st = step(eng, st)
+        singles = [(e, step(e, s)) for e, s in singles]
+    for b, (_, s) in enumerate(singles):
+        _assert_same(st.row(b), s, f"episode {b}")
+
+
+def test_cell_lists_give_the_all_pairs_result(monkeypatch):
+    monkeypatch.setattr(kernels, "CELL_THRESHOLD", 0)
+    cfg = load_config("paper", overrides=["sim.mode=point-mass"])
+    ref = _episode(cfg, [1], "reference", max_steps=250)
+    fast = _episode(cfg, [1], "fast", max_steps=250)
+    for i, (a, b) in enumerate(zip(ref, fast)):
+        _assert_same(a, b, f"at step {i}")
+
+
+def test_decide_and_advance_with_actions_match(monkeypatch):
+    for mode, kind in (("unicycle", "inputs"), ("point-mass", "velocity")):
+        cfg = load_config("paper", overrides=[f"sim.mode={mode}", "controller.kind=kanayama"])
+        rng = np.random.default_rng(7)
+        (er, sr), (ef, sf) = init(cfg, [3, 4], "reference"), init(cfg, [3, 4], "fast")
+        M = cfg.prey.count + cfg.predators.count
+        for _ in range(60):
+            mask = rng.random((2, M)) < 0.3
+            cmd = rng.uniform(-1.5, 1.5, (2, M, 2))
+            act = Actions(mask, **{kind: cmd})
+            dr, df = decide(er, sr), decide(ef, sf)
+            np.testing.assert_array_equal(dr.v_cmd, df.v_cmd)
+            sr, sf = advance(er, sr, dr, act), advance(ef, sf, df, act)
+            _assert_same(sr, sf, mode)
+
+
+def _live_alarms(st, P):
+    """(B, N, P) remaining life of the live alarms, from either layout."""
+    B, N = st.alive.shape
+    if st.alarm_key is None:
+        ttl = st.alarm_ttl
+    else:
+        ttl = np.zeros((B, N * P))
+        for b in range(B):
+            v = st.alarm_key[b] >= 0
+            ttl[b, st.alarm_key[b][v]] = st.alarm_ttl[b][v]
+        ttl = ttl.reshape(B, N, P)
+    return np.where(ttl > 1e-9, ttl, 0.0)
+
+
+@pytest.mark.parametrize("cells", [False, True])
+def test_sparse_without_noise_equals_reference(monkeypatch, cells):
+    if cells:
+        monkeypatch.setattr(kernels, "CELL_THRESHOLD", 0)
+    cfg = load_config("paper", overrides=["sim.mode=point-mass", *ZERO_NOISE])
+    ref = _episode(cfg, [0, 1], "reference")
+    sp = _episode(cfg, [0, 1], "sparse")
+    assert len(ref) == len(sp)
+    P = cfg.predators.count
+    for i, (a, b) in enumerate(zip(ref, sp)):
+        for k, va in a.arrays().items():
+            if not k.startswith("alarm"):
+                assert np.array_equal(va, getattr(b, k), equal_nan=True), f"{k} at step {i}"
+        np.testing.assert_array_equal(_live_alarms(a, P), _live_alarms(b, P))
+
+
+def test_sparse_scale_case_is_valid_and_has_no_dense_arrays():
+    n, p = 1500, 12
+    cfg = load_config("paper", overrides=ScaleScenario().overrides(n, p, "unicycle"))
+    eng, st = init(cfg, [5], backend="sparse")
+    states = [st]
+    for _ in range(8):
+        states.append(step(eng, states[-1]))
+    for s in states:
+        assert max(a.size for a in s.arrays().values()) < n * p
+    check = scale_check(cfg, states)
+    assert check["valid"], check
+    assert check["killed"] + check["escaped"] + check["alive"] == n
+    # the school keeps the paper's density: nearest neighbours about 0.8 apart
+    assert 0.3 < check["min_prey_distance"] <= 0.8 + 4 * cfg.prey.start.jitter
+
+
+def test_scale_scenario_fits_the_school_in_the_arena():
+    for n, p in ((1_000, 10), (100_000, 100)):
+        cfg = load_config("paper", overrides=ScaleScenario().overrides(n, p, "point-mass"))
+        from baitball.geometry import grid_positions
+        x = grid_positions(n, cfg.prey.start.center, cfg.prey.start.spacing)
+        xp = grid_positions(p, cfg.predators.start.center, cfg.predators.start.spacing)
+        a = cfg.sim.arena
+        assert np.abs(x).max() < a and np.abs(xp).max() < a
+        assert np.abs(cfg.food.position).max() < a
+        assert cfg.prey.start.spacing == load_config("paper").prey.start.spacing
+
+
+def test_bench_quick_smoke(tmp_path):
+    out = tmp_path / "rows.jsonl"
+    res = subprocess.run([sys.executable, "-m", "baitball.cli", "bench", "--quick", "--json",
+                          str(out)], capture_output=True, text=True, timeout=900)
+    assert res.returncode == 0, res.stdout + res.stderr
+    rows = [json.loads(line) for line in out.read_text().splitlines()]
+    assert rows[0]["case"] == "machine"
+    rows = rows[1:]
+    need = {"case", "mode", "n_prey", "n_predators", "batch", "steps", "steps_per_s",
+            "agent_steps_per_s", "wall_s", "peak_rss_mb"}
+    for r in rows:
+        assert "error" not in r, r
+        assert need <= set(r), r
+        assert r["steps_per_s"] > 0 and r["peak_rss_mb"] > 0
+        assert r["agent_steps_per_s"] == pytest.approx(
+            r["steps_per_s"] * r["batch"] * (r["n_prey"] + r["n_predators"]))
+    cases = {(r["case"], r.get("mode"), r.get("backend")) for r in rows}
+    for mode in ("point-mass", "unicycle"):
+        assert ("paper", mode, "fast") in cases and ("paper", mode, "reference") in cases
+    assert {r["batch"] for r in rows if r["case"] == "batch"} == {1, 4, 16}
+    scale = [r for r in rows if r["case"] == "scale"]
+    assert len(scale) == 3 and all(r["valid"] for r in scale)
+    for r in rows:
+        if r["case"] == "peer":
+            assert r["peer"] and r["ratio"] > 0
+    assert "steps/s" in res.stdout
