@@ -64,12 +64,14 @@ def dask_cluster(tmp: Path, n_workers: int = 2):
         start("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
               "--scheduler-file", sched_file, name="scheduler")
         deadline = time.monotonic() + 60
-        while not sched_file.exists():
+        address = None
+        while address is None:
             assert time.monotonic() < deadline, "the scheduler did not start"
             assert procs[0].poll() is None, (tmp / "scheduler.log").read_text()
-            time.sleep(0.1)
-        time.sleep(0.2)  # written before it is complete? read it once it parses
-        address = json.loads(sched_file.read_text())["address"]
+            try:
+                address = json.loads(sched_file.read_text())["address"]
+            except (FileNotFoundError, ValueError, KeyError):  # not there, or half written
+                time.sleep(0.1)
         assert address.startswith("tcp://127.0.0.1:")
         workers = [start("worker", "--scheduler-file", sched_file, "--nthreads", "1",
                          "--no-nanny", "--no-dashboard", "--host", "127.0.0.1",

@@ -211,7 +211,8 @@ def plot_key(table, key: str, path: Path, title: str = "") -> None:
         m = t[col].to_numpy(dtype=float)
         lo, hi = t[f"{col}_lo"].to_numpy(dtype=float), t[f"{col}_hi"].to_numpy(dtype=float)
         err = np.vstack([np.where(np.isfinite(lo), m - lo, 0), np.where(np.isfinite(hi), hi - m, 0)])
-        ax.errorbar(xs, m, yerr=err, fmt="o-", color=color, capsize=4, lw=1.5, ms=5)
+        ax.errorbar(xs, m, yerr=err, fmt="o-" if numeric else "o", color=color, capsize=4,
+                    lw=1.5, ms=5)  # categories: no line between them
         if not np.isfinite(m).any():
             ax.text(0.5, 0.5, "no run resolved before t_max" if col == "time_to_resolution"
                     else "no kill", transform=ax.transAxes, ha="center", va="center",
@@ -222,6 +223,7 @@ def plot_key(table, key: str, path: Path, title: str = "") -> None:
         ax.grid(alpha=0.3)
         if not numeric:
             ax.set_xticks(xs, list(t["value"]), rotation=20)
+            ax.set_xlim(-0.5, len(xs) - 0.5)
         if col.endswith("_ratio"):
             ax.set_ylim(-0.03, 1.03)
     fig.suptitle(title or f"{key}: mean and 95% CI over runs")

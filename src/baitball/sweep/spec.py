@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from ..config import Config, ConfigError, load_config, to_dict, validate
+from ..config import Config, ConfigError, load_config, preset_names, to_dict, validate
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -298,14 +298,23 @@ def _base_config(path: Path, base: Any) -> dict[str, Any]:
         mapping = sets
     else:
         raise ConfigError(f"{where}.set: expected {{key: value}} or a list of 'key=value'")
+    if preset is not None and preset not in preset_names():
+        raise ConfigError(f"{where}.preset: {preset!r}: unknown preset "
+                          f"(known: {', '.join(preset_names())})")
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError(f"{where}.set: {item!r}: expected key=value")
     try:
         data = to_dict(load_config(preset, cfg_path, overrides))
-        for key, value in mapping.items():
-            _check_key(f"{where}.set", key, data)
-            data = _merge(data, _nest(key, value))
-        return to_dict(validate(data))
     except ConfigError as exc:
         raise ConfigError(f"{where}: {exc}") from None
+    for key, value in mapping.items():
+        _check_key(f"{where}.set", key, data)
+        data = _merge(data, _nest(key, value))
+    try:
+        return to_dict(validate(data))
+    except ConfigError as exc:
+        raise ConfigError(f"{where}.set: {exc}") from None
 
 
 def parse_spec(path: str | Path) -> Spec:
@@ -323,7 +332,7 @@ def parse_spec(path: str | Path) -> Spec:
         raise ConfigError(f"{path}: {extra[0]}: unknown key (known: {', '.join(SPEC_KEYS)})")
     if "seeds" not in data:
         raise ConfigError(f"{path}: seeds: missing (how many runs per point)")
-    seeds = _count(f"{path}: seeds", data["seeds"], 1)
+    seeds = _count(f"{path}: seeds (runs per point)", data["seeds"], 1)
     root = _count(f"{path}: root_seed", data.get("root_seed", 0), 0)
     common = data.get("common_seeds", False)
     if not isinstance(common, bool):
