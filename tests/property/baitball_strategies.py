@@ -285,16 +285,16 @@ def check_step(cfg: Config, old: State, new: State) -> None:
     # point-mass mode both move on straight segments; sample the relative motion finely
     # (a reference apart from the engine's closed form), allowing the sampling gap
     if cfg.sim.mode == "point-mass" and newly.any():
-        s_ = np.linspace(0.0, 1.0, 401)[:, None, None, None, None]
-        d0 = old.pred_pos[:, None] - old.prey_pos[:, :, None]          # (B, N, P, 2)
-        d1 = new.pred_pos[:, None] - new.prey_pos[:, :, None]
-        gap = norm(d1 - d0) / 400
-        dmin = norm(d0 + s_ * (d1 - d0)).min(axis=0)                    # (B, N, P)
         b, k = np.nonzero(newly)
-        assert (dmin[b, k].min(axis=-1) <= cfg.prey.r_kill + gap[b, k].max(axis=-1)
-                + 1e-9).all(), "a kill with no predator within r_kill"
-        killer = new.killer[b, k]
-        assert (dmin[b, k, killer] <= cfg.prey.r_kill + gap[b, k, killer] + 1e-9).all(), \
+        s_ = np.linspace(0.0, 1.0, 401)[:, None, None, None]
+        d0 = old.pred_pos[b] - old.prey_pos[b, k][:, None]              # (K, P, 2)
+        d1 = new.pred_pos[b] - new.prey_pos[b, k][:, None]
+        gap = norm(d1 - d0) / 400
+        dmin = norm(d0 + s_ * (d1 - d0)).min(axis=0)                    # (K, P)
+        slack = cfg.prey.r_kill + gap + 1e-9
+        assert (dmin <= slack).any(axis=-1).all(), "a kill with no predator within r_kill"
+        i, killer = np.arange(len(b)), new.killer[b, k]
+        assert (dmin[i, killer] <= slack[i, killer]).all(), \
             "a kill credited to a predator that was not within r_kill"
     if cfg.sim.mode == "point-mass":
         # agents move exactly with their desired velocity (MODEL.md §2)
