@@ -3,7 +3,7 @@
 Each test builds the corner case, checks every step with the invariants of the
 property suite (:func:`baitball_strategies.check_state`, ``check_step``) and then
 the behaviour the model prescribes for it, from MODEL.md or a closed form.
-Cost: about 10 s in all.
+Cost: about 15 s in all on two shared cores.
 """
 
 from __future__ import annotations
