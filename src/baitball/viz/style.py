@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
+import io
 from pathlib import Path
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-from ..recorder import _file_mode
+from ..recorder import atomic_write
 
 #: Predator state colours, indexed by state (S0, S1, S2, S3, RETURN).
 STATE_COLORS = ("#1f77b4", "#2ca02c", "#ff7f0e", "#d62728", "#7f7f7f")
@@ -47,22 +46,13 @@ def save_figure(fig, path) -> None:
 
     A reader never sees a half-written figure.
     """
-    path = os.fspath(path)
-    directory = os.path.dirname(os.path.abspath(path))
-    suffix = os.path.splitext(path)[1]
-    fmt = suffix[1:].lower() or "png"
+    path = Path(path)
+    fmt = path.suffix[1:].lower() or "png"
     FigureCanvasAgg(fig)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=suffix, dir=directory)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            # Fixed metadata: the same run gives the same bytes (no creation date).
-            fig.savefig(fh, format=fmt, dpi=110, metadata=_NO_DATE.get(fmt))
-        os.chmod(tmp, _file_mode())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    buf = io.BytesIO()
+    # Fixed metadata: the same run gives the same bytes (no creation date).
+    fig.savefig(buf, format=fmt, dpi=110, metadata=_NO_DATE.get(fmt))
+    atomic_write(path, buf.getvalue())
 
 
 def save_figures(fig, stem, formats=DEFAULT_FORMATS) -> list[Path]:
