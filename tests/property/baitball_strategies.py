@@ -25,9 +25,9 @@ from baitball.geometry import norm
 from baitball.models.predators import RETURN, S2, S3
 from baitball.state import RESOLVED, RUNNING, T_MAX, State
 
-#: Examples per test in the ``baitball-ci`` profile (see conftest.py). Measured on two
-#: shared cores the whole suite takes about 1.5-2 minutes.
-BUDGET = {"invariants": 60, "summary": 15, "determinism": 12, "batch": 12}
+#: Examples per test in the ``baitball-ci`` profile (see conftest.py): the suite takes
+#: about 45 s on two quiet cores, up to 2.5 minutes when they are shared and loaded.
+BUDGET = {"invariants": 100, "summary": 20, "determinism": 15, "batch": 15}
 
 #: Longest episode drawn, in steps of ``dt`` (``DT_MIN <= dt <= 0.5``).
 MAX_STEPS_DRAWN = 300
