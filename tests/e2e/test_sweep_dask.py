@@ -62,6 +62,7 @@ def dask_cluster(tmp: Path, n_workers: int = 2):
 
     try:
         start("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+              "--dashboard-address", "127.0.0.1:0",
               "--scheduler-file", sched_file, name="scheduler")
         deadline = time.monotonic() + 60
         address = None
@@ -74,7 +75,8 @@ def dask_cluster(tmp: Path, n_workers: int = 2):
                 time.sleep(0.1)
         assert address.startswith("tcp://127.0.0.1:")
         workers = [start("worker", "--scheduler-file", sched_file, "--nthreads", "1",
-                         "--no-nanny", "--no-dashboard", "--host", "127.0.0.1",
+                         "--no-nanny", "--no-dashboard", "--dashboard-address",
+                         "127.0.0.1:0", "--host", "127.0.0.1",
                          "--name", f"w{i}", "--memory-limit", "0", name=f"w{i}")
                    for i in range(n_workers)]
         with Client(address, timeout="30s") as c:
@@ -163,7 +165,7 @@ def test_worker_killed_mid_sweep(spec_file, reference, tmp_path):
     out = tmp_path / "sweep"
     with dask_cluster(tmp_path) as (address, workers):
         proc = subprocess.Popen([str(BIN / "baitball"), "sweep", str(spec_file), "--out",
-                                 str(out), "--scheduler", address, "--batch", "1",
+                                 str(out), "--scheduler", address, "--batch", "3",
                                  "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                 text=True)
         try:

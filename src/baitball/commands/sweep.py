@@ -63,7 +63,8 @@ def main(args) -> int:
         print(f"baitball sweep: failed: {exc} (finished runs are kept; --resume goes on)",
               file=__import__("sys").stderr)
         return 1
-    rate = f", {res.new / res.elapsed:.1f} run/s" if res.new and res.elapsed > 0 else ""
+    rate = f", {res.new / res.elapsed:.1f} run/s, {res.cpu:.1f} CPU s" \
+        if res.new and res.elapsed > 0 else ""
     print(f"{res.done}/{res.total} runs ({res.new} new in {res.elapsed:.1f} s{rate}, "
           f"{res.backend}) -> {out}")
     return 0

@@ -64,12 +64,14 @@ class Task:
         return f"point {self.point}, run{'s' if a != b else ''} {a}{f'-{b}' if a != b else ''}"
 
 
-Payload = list  # [(summary dict, trajectory dict or None), ...] in the order of task.runs
+#: (CPU seconds the batch took on its worker, [(summary, trajectory or None), ...] in the
+#: order of task.runs)
+Payload = tuple
 OnDone = Callable[[Task, Payload], None]
 
 
 def run_chunk(config: dict[str, Any], seeds: list[int], record: bool) -> Payload:
-    """Simulate one batch (runs on a worker): ``[(summary, trajectory), ...]``.
+    """Simulate one batch (runs on a worker): ``(cpu_s, [(summary, trajectory), ...])``.
 
     The configuration travels as plain data and is validated here, so a worker needs
     only baitball itself, at the version that wrote the summaries' ``version``.
@@ -77,8 +79,9 @@ def run_chunk(config: dict[str, Any], seeds: list[int], record: bool) -> Payload
     from ..config import validate
     from ..recorder import simulate
 
+    t0 = time.thread_time()  # this thread's CPU: a Dask worker may run several
     runs = simulate(validate(config), list(seeds), record=record)
-    return [(r.summary, r.trajectory) for r in runs]
+    return time.thread_time() - t0, [(r.summary, r.trajectory) for r in runs]
 
 
 # -- local processes --------------------------------------------------------------------
@@ -208,7 +211,9 @@ class DaskBackend:
         else:
             self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
                                         processes=True, host="127.0.0.1",
-                                        dashboard_address=None, silence_logs=logging.ERROR)
+                                        # its HTTP server always starts: loopback, any port
+                                        dashboard_address="127.0.0.1:0",
+                                        silence_logs=logging.ERROR)
             self.client = Client(self.cluster, set_as_default=False)
         return self
 

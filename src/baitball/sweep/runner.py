@@ -34,6 +34,7 @@ class Outcome:
     new: int         # runs it finished
     elapsed: float   # wall-clock seconds of the runs
     backend: str
+    cpu: float = 0.0  # CPU seconds the accepted batches took on their workers
 
     @property
     def done(self) -> int:
@@ -169,13 +170,14 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
             bar = Progress(len(runs), before, stream=stream,
                            enabled=False if quiet else None)
             width = max(6, len(str(len(runs) - 1)))
-            new = 0
+            new, cpu = 0, 0.0
 
-            def on_done(task: Task, payload: list) -> None:
-                nonlocal new
+            def on_done(task: Task, payload: tuple) -> None:
+                nonlocal new, cpu
                 point = spec.points[task.point]
                 rows = []
-                for rs, (summary, traj) in zip(task.runs, payload, strict=True):
+                cpu_s, results = payload
+                for rs, (summary, traj) in zip(task.runs, results, strict=True):
                     if summary.get("seed") != rs.seed:
                         raise SweepError(f"run {rs.index}: got seed {summary.get('seed')}, "
                                          f"expected {rs.seed}")
@@ -189,6 +191,7 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
                                          summary))
                 added = journal.append(rows)
                 new += added
+                cpu += cpu_s
                 bar.update(added)
 
             t0 = time.perf_counter()
@@ -205,4 +208,4 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
             export_parquet(out)
         except ImportError:  # pragma: no cover - pandas/pyarrow are in the sweep extra
             print("note: pandas/pyarrow missing, runs.parquet not written", file=sys.stderr)
-    return Outcome(len(runs), before, new, elapsed, desc)
+    return Outcome(len(runs), before, new, elapsed, desc, cpu)
