@@ -1,4 +1,4 @@
-"""Where a step's time goes, per backend: ``python benchmarks/profile.py``.
+"""Where a step's time goes, per backend: ``python benchmarks/breakdown.py``.
 
 cProfile over a run of steps; a compiled kernel shows as one call, so the table splits
 each step into kernel time, noise draws and the Python/numpy around them.

@@ -92,8 +92,9 @@ def plan(quick: bool = False, peers: bool = True, repeats: int = 3) -> list[dict
         for B in ((1, 4) if quick else (1, 64, 1024)):
             steps = 3 if quick else (100 if B == 1 else 30 if B == 64 else 10)
             cases.append(dict(case="peer", peer="vmas", batch=B, steps=steps, repeats=r))
-        cases.append(dict(case="peer", peer="mpe2", batch=1, steps=5 if quick else 200,
-                          repeats=r))
+        for api in ("parallel", "aec"):
+            cases.append(dict(case="peer", peer="mpe2", api=api, batch=1,
+                              steps=5 if quick else 200, repeats=r))
     return cases
 
 
@@ -248,25 +249,36 @@ def _mpe2(spec):
 
     from mpe2 import simple_tag_v3
     K = spec["steps"]
-    env = simple_tag_v3.parallel_env(num_good=PAPER_N, num_adversaries=PAPER_P,
-                                     num_obstacles=0, max_cycles=10 ** 9,
-                                     continuous_actions=True)
+    kw = dict(num_good=PAPER_N, num_adversaries=PAPER_P, num_obstacles=0,
+              max_cycles=10 ** 9, continuous_actions=True)
+    aec = spec.get("api") == "aec"
+    env = simple_tag_v3.env(**kw) if aec else simple_tag_v3.parallel_env(**kw)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
     actions = {a: rng.uniform(0.0, 1.0, env.action_space(a).shape).astype(np.float32)
                for a in env.agents}
-    env.step(actions)
+
+    def cycle():
+        # one step of every agent: parallel_env.step once, or env.step once per agent
+        if aec:
+            for _ in range(len(actions)):
+                env.step(actions[env.agent_selection])
+        else:
+            env.step(actions)
+
+    cycle()
     walls = []
     for _ in range(spec["repeats"]):
         env.reset(seed=0)
         t0 = time.perf_counter()
         for _ in range(K):
-            env.step(actions)
+            cycle()
         walls.append(time.perf_counter() - t0)
+    how = "env.step once per agent (AEC)" if aec else "parallel_env.step"
     return _row(spec, PAPER_N, PAPER_P, 1, K, walls, mode="point-mass", backend="numpy",
-                peer="MPE2 simple_tag", peer_version=version("mpe2"),
-                note="parallel_env.step with fixed actions, 16 good v 6 adversaries, "
-                     "no obstacles")
+                peer=f"MPE2 simple_tag ({spec.get('api', 'parallel')})",
+                peer_version=version("mpe2"),
+                note=f"{how} with fixed actions, 16 good v 6 adversaries, no obstacles")
 
 
 def run_case(spec: dict) -> dict:
@@ -306,23 +318,30 @@ def add_ratios(rows: list[dict]) -> None:
             r[key] = o["agent_steps_per_s"] / r["agent_steps_per_s"] if o else None
 
 
+def _exponents(a: dict, b: dict) -> tuple[float, float]:
+    ratio = b["n_prey"] / a["n_prey"]
+    grow = math.log(b["ms_per_step"] / a["ms_per_step"]) / math.log(ratio)
+    nlogn = math.log(b["n_prey"] * math.log(b["n_prey"])
+                     / (a["n_prey"] * math.log(a["n_prey"]))) / math.log(ratio)
+    return grow, nlogn
+
+
 def add_growth(rows: list[dict]) -> None:
     """Cost per step against N on the scale rows: the exponent ``a`` of ``t ~ N^a``
-    between consecutive sizes, beside the exponent of ``N log N`` over the same span."""
+    from the previous size (``growth_exponent``) and from the smallest
+    (``growth_exponent_total``), beside the exponents of ``N log N`` over the same spans."""
     for mode in ("point-mass", "unicycle"):
         sc = sorted((r for r in rows if r.get("case") == "scale" and r.get("mode") == mode
                      and "error" not in r), key=lambda r: r["n_prey"])
         for a, b in zip(sc, sc[1:]):
-            ratio = b["n_prey"] / a["n_prey"]
-            b["growth_exponent"] = math.log(b["ms_per_step"] / a["ms_per_step"]) / math.log(ratio)
-            b["nlogn_exponent"] = math.log(b["n_prey"] * math.log(b["n_prey"])
-                                           / (a["n_prey"] * math.log(a["n_prey"]))) / math.log(ratio)
+            b["growth_exponent"], b["nlogn_exponent"] = _exponents(a, b)
+            b["growth_exponent_total"], b["nlogn_exponent_total"] = _exponents(sc[0], b)
 
 
 _COLS = [("case", "{:<6}"), ("mode", "{:<10}"), ("backend", "{:<9}"), ("n_prey", "{:>7}"),
          ("n_predators", "{:>4}"), ("batch", "{:>5}"), ("steps", "{:>5}"),
          ("steps_per_s", "{:>10.1f}"), ("agent_steps_per_s", "{:>12.0f}"),
-         ("wall_s", "{:>8.3f}"), ("peak_rss_mb", "{:>7.0f}"), ("peer", "{:<16}"),
+         ("wall_s", "{:>8.3f}"), ("peak_rss_mb", "{:>7.0f}"), ("peer", "{:<26}"),
          ("ratio", "{:>7.1f}")]
 _HEAD = ["case", "mode", "backend", "N", "P", "B", "steps", "steps/s", "agent-steps/s",
          "wall s", "RSS MB", "peer", "ratio"]
@@ -342,7 +361,9 @@ def format_row(r: dict) -> str:
     if r.get("case") == "scale":
         line += f"  {r['ms_per_step']:.1f} ms/step, valid={r['valid']}"
         if "growth_exponent" in r:
-            line += f", N^{r['growth_exponent']:.2f} (N log N: ^{r['nlogn_exponent']:.2f})"
+            line += (f", N^{r['growth_exponent']:.2f} from the last size (N log N: "
+                     f"^{r['nlogn_exponent']:.2f}), N^{r['growth_exponent_total']:.2f} from "
+                     f"the first (^{r['nlogn_exponent_total']:.2f})")
     if r.get("ratio_unicycle") is not None:
         line += f"  (unicycle ratio {r['ratio_unicycle']:.1f})"
     return line
