@@ -155,3 +155,21 @@ def test_tasks_cover_every_run_once(spec):
     assert all(len({r.point for r in t.runs}) == 1 and len(t.runs) <= 3 for t in tasks)
     assert all(t.config["predators"]["count"] == spec.points[t.point].values["predators.count"]
                for t in tasks)
+
+
+def test_columns_that_vary_by_point(tmp_path):
+    """Unicycle rows carry tracking columns point-mass rows lack; both tables keep them."""
+    p = tmp_path / "modes.yaml"
+    p.write_text("base: {set: {sim.t_max: 3}}\ngrid: {sim.mode: [point-mass, unicycle]}\n"
+                 "seeds: 1\n")
+    out = tmp_path / "sweep"
+    run_sweep(parse_spec(p), out, workers=1, quiet=True)
+    pm, uni = read_rows(out)
+    assert pm["sim.mode"] == "point-mass" and pm["tracking_rms"] is None
+    assert "tracking_rms.prey.position" not in pm
+    assert uni["tracking_rms.prey.position"] >= 0 and "tracking_rms" not in uni
+    import pandas as pd
+
+    df = pd.read_parquet(out / PARQUET)
+    assert list(df["sim.mode"]) == ["point-mass", "unicycle"]
+    assert df["tracking_rms.prey.position"].isna().tolist() == [True, False]

@@ -29,7 +29,8 @@ def add_arguments(p):
     p.add_argument("--backend", choices=("local", "dask"), default=None,
                    help="local: a process pool (default); dask: a Dask distributed cluster")
     p.add_argument("--workers", type=_positive, metavar="N",
-                   help="local processes or LocalCluster workers (default: one per core)")
+                   help="local processes or LocalCluster workers (default: one per core; "
+                        "a --scheduler brings its own workers)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="a running Dask scheduler, tcp://HOST:PORT (implies dask)")
     p.add_argument("--resume", action="store_true",

@@ -204,8 +204,11 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
             elapsed = time.perf_counter() - t0
             desc = be.describe()
     if len(journal.done) == len(runs):
-        try:
+        try:  # a convenience copy: the table itself is runs.jsonl
             export_parquet(out)
         except ImportError:  # pragma: no cover - pandas/pyarrow are in the sweep extra
             print("note: pandas/pyarrow missing, runs.parquet not written", file=sys.stderr)
+        except (TypeError, ValueError) as exc:  # e.g. a swept key of mixed types
+            print(f"note: runs.parquet not written ({type(exc).__name__}: {exc})",
+                  file=sys.stderr)
     return Outcome(len(runs), before, new, elapsed, desc, cpu)
