@@ -95,6 +95,9 @@ def plan(quick: bool = False, peers: bool = True, repeats: int = 3) -> list[dict
         for api in ("parallel", "aec"):
             cases.append(dict(case="peer", peer="mpe2", api=api, batch=1,
                               steps=5 if quick else 200, repeats=r))
+    if quick:  # one timed run each
+        for c in cases:
+            c["min_s"] = 0.0
     return cases
 
 
@@ -109,6 +112,21 @@ def peers_available() -> dict[str, bool]:
 def _peak_rss_mb() -> float:
     import resource
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+#: Timed repeats go on until they add up to this many seconds (at most MAX_REPEATS): one
+#: paper episode takes 0.05 s, too short for a median of 3 on a shared machine.
+MIN_TIMED_S = 1.0
+MAX_REPEATS = 25
+
+
+def _repeat(fn, spec: dict) -> list:
+    """Results of ``fn() -> (wall_s, ...)``, at least ``spec["repeats"]`` of them."""
+    out = [fn() for _ in range(spec["repeats"])]
+    least = spec.get("min_s", MIN_TIMED_S)
+    while sum(r[0] for r in out) < least and len(out) < MAX_REPEATS:
+        out.append(fn())
+    return out
 
 
 def _row(spec: dict, n: int, p: int, B: int, steps: int, walls: list[float], **extra) -> dict:
@@ -140,7 +158,7 @@ def _paper(spec):
     t0 = time.perf_counter()
     episode() if spec["backend"] != "reference" else None  # load (or compile) the kernels
     warm = time.perf_counter() - t0
-    runs = [episode() for _ in range(spec["repeats"])]
+    runs = _repeat(episode, spec)
     return _row(spec, PAPER_N, PAPER_P, 1, runs[0][1], [w for w, _ in runs], warmup_s=warm,
                 note="init + whole episode, seed 0" if cap > 10 ** 8 else "first steps")
 
@@ -157,13 +175,14 @@ def _batch(spec):
         if B > 1:  # the threaded path too
             eng, st = init(cfg, seeds, backend=spec["backend"])
             step(eng, st)
-    walls = []
-    for _ in range(spec["repeats"]):
+    def run():
         eng, st = init(cfg, seeds, backend=spec["backend"])
         t0 = time.perf_counter()
         for _ in range(K):
             st = step(eng, st)
-        walls.append(time.perf_counter() - t0)
+        return (time.perf_counter() - t0,)
+
+    walls = [w for w, in _repeat(run, spec)]
     return _row(spec, PAPER_N, PAPER_P, B, K, walls, note=f"first {K} steps of seeds 0..{B - 1}")
 
 
@@ -231,12 +250,13 @@ def _vmas(spec):
     actions = env.get_random_actions()
     for _ in range(2):
         env.step(actions)
-    walls = []
-    for _ in range(spec["repeats"]):
+    def run():
         t0 = time.perf_counter()
         for _ in range(K):
             env.step(actions)
-        walls.append(time.perf_counter() - t0)
+        return (time.perf_counter() - t0,)
+
+    walls = [w for w, in _repeat(run, spec)]
     return _row(spec, PAPER_N, PAPER_P, B, K, walls, mode="holonomic", backend="torch-cpu",
                 peer="VMAS simple_tag", peer_version=vmas.__version__,
                 torch_threads=torch.get_num_threads(),
@@ -267,13 +287,14 @@ def _mpe2(spec):
             env.step(actions)
 
     cycle()
-    walls = []
-    for _ in range(spec["repeats"]):
+    def run():
         env.reset(seed=0)
         t0 = time.perf_counter()
         for _ in range(K):
             cycle()
-        walls.append(time.perf_counter() - t0)
+        return (time.perf_counter() - t0,)
+
+    walls = [w for w, in _repeat(run, spec)]
     how = "env.step once per agent (AEC)" if aec else "parallel_env.step"
     return _row(spec, PAPER_N, PAPER_P, 1, K, walls, mode="point-mass", backend="numpy",
                 peer=f"MPE2 simple_tag ({spec.get('api', 'parallel')})",
@@ -415,8 +436,9 @@ def run(quick: bool = False, peers: bool = True, repeats: int = 3, echo=print) -
             echo(format_row(r))
     if skipped:
         echo(f"peers not installed: {', '.join(skipped)} (pip install 'baitball[bench]')")
-    echo(f"figures: median of {1 if quick else repeats} timed repeats after one untimed run, "
-         "each case in a fresh process; the machine may be shared, so expect noise")
+    echo(f"figures: median of at least {1 if quick else repeats} timed repeats (more until "
+         f"they add up to {MIN_TIMED_S:g} s) after one untimed run, each case in a fresh "
+         "process; on a shared machine expect noise")
     return rows
 
 

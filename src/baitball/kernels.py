@@ -255,17 +255,18 @@ if numba is not None:
     @njit(cache=True)
     def _prey_pairs(use_cells, grid, x, alive, R):
         """CSR of the pairs (k, l) of living prey with ||x_l - x_k|| <= R, k included,
-        sorted by k then l: ptr, idx, dx, dy, dist (``dx = x_l - x_k``).
+        sorted by k then l: ptr, idx, dist.
 
         The relation is symmetric: each l, ascending, appends itself to the rows of its
         neighbours k, so every row comes out sorted with no sort (two sweeps: count,
         fill).
         """
         N = x.shape[0]
+        R2 = R * R * (1.0 + 1e-9)
         ptr = np.zeros(N + 1, dtype=np.int64)
         buf = np.empty(N, dtype=np.int64)
         idx = np.empty(0, dtype=np.int64)
-        ddx, ddy, dd = np.empty(0), np.empty(0), np.empty(0)
+        dd = np.empty(0)
         fill = ptr[:-1].copy()
         for sweep in range(2):
             if sweep == 1:
@@ -273,25 +274,41 @@ if numba is not None:
                     ptr[k + 1] += ptr[k]
                 m = ptr[N]
                 idx = np.empty(m, dtype=np.int64)
-                ddx, ddy, dd = np.empty(m), np.empty(m), np.empty(m)
+                dd = np.empty(m)
                 fill = ptr[:-1].copy()
             for l in range(N):
                 if not alive[l]:
                     continue
-                cnt = _candidates(use_cells, alive, grid, x, x[l, 0], x[l, 1], R, buf, False)
+                if use_cells:  # the cells around l, read in place
+                    x0, y0, cs, nx, ny, start, items = grid
+                    pad = R * (1.0 + 1e-9) + 1e-12
+                    ia = max(int(math.floor((x[l, 0] - pad - x0) / cs)), 0)
+                    ib = min(int(math.floor((x[l, 0] + pad - x0) / cs)), nx - 1)
+                    ja = max(int(math.floor((x[l, 1] - pad - y0) / cs)), 0)
+                    jb = min(int(math.floor((x[l, 1] + pad - y0) / cs)), ny - 1)
+                    cnt = 0
+                    for jc in range(ja, jb + 1):
+                        for q in range(start[ia + nx * jc], start[ib + nx * jc + 1]):
+                            buf[cnt] = items[q]
+                            cnt += 1
+                else:
+                    cnt = _candidates(False, alive, grid, x, 0.0, 0.0, R, buf, False)
                 for j in range(cnt):
                     k = buf[j]
                     dx = x[l, 0] - x[k, 0]
                     dy = x[l, 1] - x[k, 1]
-                    d = math.sqrt(dx * dx + dy * dy)
+                    s2 = dx * dx + dy * dy
+                    if s2 > R2:  # surely out: spare the sqrt (the test below is exact)
+                        continue
+                    d = math.sqrt(s2)
                     if d <= R:
                         if sweep == 0:
                             ptr[k + 1] += 1
                         else:
                             q = fill[k]
-                            idx[q], ddx[q], ddy[q], dd[q] = l, dx, dy, d
+                            idx[q], dd[q] = l, d
                             fill[k] = q + 1
-        return ptr, idx, ddx, ddy, dd
+        return ptr, idx, dd
 
     @njit(cache=True)
     def _weights(rule, n_k, n_l, total_k):
@@ -315,6 +332,7 @@ if numba is not None:
         """
         N, P = x.shape[0], xp.shape[0]
         rad = max(r_d, r_sense)
+        rad2 = rad * rad * (1.0 + 1e-9)
         ptr = np.zeros(P + 1, dtype=np.int64)
         everyone = np.ones(P, dtype=np.bool_)
         pgrid = _grid(use_cells, xp, everyone, rad)
@@ -339,7 +357,10 @@ if numba is not None:
                     p = buf[j]
                     dx = xp[p, 0] - x[n, 0]
                     dy = xp[p, 1] - x[n, 1]
-                    d = math.sqrt(dx * dx + dy * dy)
+                    s2 = dx * dx + dy * dy
+                    if s2 > rad2:
+                        continue
+                    d = math.sqrt(s2)
                     f = 0
                     if d <= r_sense:
                         f += 1
@@ -367,16 +388,17 @@ if numba is not None:
         prey each predator sees or is detected by (see _prey_pairs, _sense)."""
         act = alive & ~escaped
         grid = _grid(use_cells, x, alive, prm[F_RNB])
-        ptr, idx, pdx, pdy, pd_ = _prey_pairs(use_cells, grid, x, alive, prm[F_RNB])
+        ptr, idx, pd_ = _prey_pairs(use_cells, grid, x, alive, prm[F_RNB])
         sptr, sidx, sflag, n_det = _sense(use_cells, grid, x, act, xp, prm[F_RD],
                                           prm[F_RSENSE])
-        return ptr, idx, pdx, pdy, pd_, sptr, sidx, sflag, n_det
+        return ptr, idx, pd_, sptr, sidx, sflag, n_det
 
     # --- decide: sense, estimate, behave (engine.decide) --------------------------------
 
     @njit(cache=True)
     def _decide_one(b, dense, prm, iprm, noise, noff, N, P,
-                    ptr, idx, pdx, pdy, pd_, sptr, sidx, sflag, n_det, pos, vel, alive, escaped, t, st_w, st_vg, al_pos, al_ttl, al_key,
+                    ptr, idx, pd_, sptr, sidx, sflag, n_det,
+                    pos, vel, alive, escaped, t, st_w, st_vg, al_pos, al_ttl, al_key,
                     mode, t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks,
                     o_w, o_vg, o_al_pos, o_al_ttl, o_al_key, o_mode, o_t_entered, o_c2,
                     o_target, o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_v, o_count):
@@ -621,7 +643,9 @@ if numba is not None:
                 if l == k:
                     continue
                 d = pd_[q]
-                ux, uy = (pdx[q] / d, pdy[q] / d) if d > 0 else (0.0, 0.0)
+                # u(x_l - x_k), the difference recomputed as _prey_pairs did
+                dx, dy = x[l, 0] - x[k, 0], x[l, 1] - x[k, 1]
+                ux, uy = (dx / d, dy / d) if d > 0 else (0.0, 0.0)
                 if d < r:
                     vx_, vy_ = _tie(k, l) if d == 0 else (ux, uy)
                     sx += (r - d) * vx_
@@ -970,15 +994,15 @@ if numba is not None:
         pos, alive, escaped = arrays[0], arrays[2], arrays[3]
         for b in range(b0, b1):
             if not done[b]:
-                ptr, idx, pdx, pdy, pd_, sptr, sidx, sflag, n_det = _structures(
+                ptr, idx, pd_, sptr, sidx, sflag, n_det = _structures(
                     use_cells, prm, pos[b, :N], alive[b], escaped[b], pos[b, N:])
-                _decide_one(b, dense, prm, iprm, noise, noff, N, P, ptr, idx, pdx, pdy, pd_,
+                _decide_one(b, dense, prm, iprm, noise, noff, N, P, ptr, idx, pd_,
                             sptr, sidx, sflag, n_det, *arrays)
 
     @njit(cache=True)
-    def _decide_with(b, prm, iprm, noise, noff, N, P, ptr, idx, pdx, pdy, pd_, sptr, sidx,
+    def _decide_with(b, prm, iprm, noise, noff, N, P, ptr, idx, pd_, sptr, sidx,
                      sflag, n_det, *arrays):
-        _decide_one(b, False, prm, iprm, noise, noff, N, P, ptr, idx, pdx, pdy, pd_, sptr,
+        _decide_one(b, False, prm, iprm, noise, noff, N, P, ptr, idx, pd_, sptr,
                     sidx, sflag, n_det, *arrays)
 
     # --- advance: move, kills, events (engine.advance) ----------------------------------
@@ -1051,8 +1075,8 @@ if numba is not None:
         rad = prm[F_RKILL] + prm[F_REACH] * 1.000001 + 1e-9
         m = 0
         for p in range(P):
-            cnt = _candidates(use_cells, active[b], grid, x0, pos[b, N + p, 0], pos[b, N + p, 1],
-                              rad, buf)
+            cnt = _candidates(use_cells, active[b], grid, x0, pos[b, N + p, 0],
+                              pos[b, N + p, 1], rad, buf)
             if m + cnt > cap:
                 cap = 2 * (m + cnt)
                 c2_ = np.empty(cap, dtype=np.int64)
@@ -1258,9 +1282,9 @@ def decide(eng, st):
         for b in np.flatnonzero(~st.done):
             S = _structures(use_cells, prm, st.pos[b, :N], st.alive[b], st.escaped[b],
                             st.pos[b, N:])
-            ptr, sidx, sflag = S[0], S[6], S[7]
+            ptr, sidx, sflag = S[0], S[4], S[5]
             structs[b] = S
-            sizes[b] = 2 * N + 4 * P + 2 * S[8] + 2 * int(np.count_nonzero(sflag & 1))
+            sizes[b] = 2 * N + 4 * P + 2 * S[6] + 2 * int(np.count_nonzero(sflag & 1))
             # k hears p only through a neighbour l that detects p
             bound[b] = int(np.diff(ptr)[sidx[(sflag & 2) > 0]].sum())
         flat, noff = _draw(eng, sizes)
@@ -1338,11 +1362,11 @@ def advance(eng, st, dec, actions=None):
         "escaped", "kill_time", "killer", "escape_time", "end_reason")}
     kills = st.kills.copy()
     _run(_advance_range, B, unicycle, N > CELL_THRESHOLD, prm, iprm, N, P, st.done, st.pos,
-       st.theta, st.theta_d, st.alive, st.escaped, dec.active, v_cmd, movable, v_d, head, raw_mask, raw_u, has_raw,
-       st.home, st.track_sq, st.track_n, st.kill_time, st.killer, st.escape_time, t_new,
-       o["pos"], o["theta"], o["theta_d"], o["err_pos"], o["err_head"], o["track_sq"],
-       o["track_n"], o["alive"], o["escaped"], o["kill_time"], o["killer"],
-       o["escape_time"], kills, o["end_reason"])
+         st.theta, st.theta_d, st.alive, st.escaped, dec.active, v_cmd, movable, v_d, head,
+         raw_mask, raw_u, has_raw, st.home, st.track_sq, st.track_n, st.kill_time, st.killer,
+         st.escape_time, t_new, o["pos"], o["theta"], o["theta_d"], o["err_pos"],
+         o["err_head"], o["track_sq"], o["track_n"], o["alive"], o["escaped"],
+         o["kill_time"], o["killer"], o["escape_time"], kills, o["end_reason"])
     run = ~st.done
     if not unicycle:  # heading of the velocity, numpy's arctan2 (engine._move_point_mass)
         speed = np.sqrt(v_cmd[..., 0] * v_cmd[..., 0] + v_cmd[..., 1] * v_cmd[..., 1])
