@@ -27,7 +27,8 @@ from baitball.state import RESOLVED, RUNNING, T_MAX, State
 
 #: Examples per test in the ``baitball-ci`` profile (see conftest.py): the suite takes
 #: about 45 s on two quiet cores, up to 2.5 minutes when they are shared and loaded.
-BUDGET = {"invariants": 100, "summary": 20, "determinism": 15, "batch": 15}
+BUDGET = {"invariants": 100, "summary": 20, "determinism": 15, "batch": 15,
+          "fast": 20, "sparse": 60, "sparse_batch": 30}
 
 #: Longest episode drawn, in steps of ``dt`` (``DT_MIN <= dt <= 0.5``).
 MAX_STEPS_DRAWN = 300
@@ -165,9 +166,10 @@ def max_steps(cfg: Config) -> int:
     return math.ceil(cfg.sim.t_max / cfg.sim.dt - 1e-9)
 
 
-def run(cfg: Config, seeds_: list[int], check: bool = True) -> list[State]:
+def run(cfg: Config, seeds_: list[int], check: bool = True,
+        backend: str = "reference") -> list[State]:
     """Drive the engine to the end, checking every state; returns all states."""
-    eng, st_ = init(cfg, seeds_)
+    eng, st_ = init(cfg, seeds_, backend=backend)
     states = [st_]
     if check:
         check_state(cfg, st_, first=True)
@@ -216,7 +218,16 @@ def check_state(cfg: Config, s: State, first: bool = False) -> None:
     assert ((s.trap >= -1) & (s.trap < N)).all()
     assert (s.target[s.mode == RETURN] == -1).all()
     assert np.isin(s.c2, (-1.0, 1.0)).all()
-    assert ((s.alarm_ttl >= 0) & (s.alarm_ttl <= cfg.prey.t_alarm + 1e-12)).all()
+    if s.alarm_key is None:
+        ttl = s.alarm_ttl
+    else:  # backend "sparse": the alarm memory as a list of entries k * P + p
+        used = s.alarm_key >= 0
+        ttl = s.alarm_ttl[used]
+        assert (s.alarm_key < N * P).all()
+        for b in range(B):
+            keys = s.alarm_key[b][used[b]]
+            assert (np.diff(keys) > 0).all(), "alarm entries not unique and ascending"
+    assert ((ttl >= 0) & (ttl <= cfg.prey.t_alarm + 1e-12)).all()
     assert np.array_equal(s.rr, s.attacks)
     # headings in the principal range (atan2 may give +pi, the integrator wraps to -pi)
     for name in ("theta", "theta_d"):
@@ -256,10 +267,17 @@ def check_state(cfg: Config, s: State, first: bool = False) -> None:
 def check_step(cfg: Config, old: State, new: State) -> None:
     """Invariants between consecutive states."""
     # finished episodes are frozen
+    sparse = new.alarm_key is not None
     for name, a in old.arrays().items():
+        if sparse and name.startswith("alarm"):
+            continue  # a list whose capacity follows the batch: compared as entries below
         b = getattr(new, name)
         assert np.array_equal(a[old.done], b[old.done], equal_nan=a.dtype.kind == "f"), \
             f"finished episode changed State.{name}"
+    if sparse:
+        for b in np.flatnonzero(old.done):
+            assert _alarm_entries(old, b) == _alarm_entries(new, b), \
+                "finished episode changed its alarm memory"
     run_ = ~old.done
     assert (new.steps[run_] == old.steps[run_] + 1).all()
     # killed and escaped prey stay so, and their times do not change
@@ -319,10 +337,26 @@ def check_step(cfg: Config, old: State, new: State) -> None:
     assert not (resolved & ~new.done).any(), "a resolved episode kept running"
 
 
+def _alarm_entries(s: State, b: int) -> dict:
+    """Episode ``b``'s sparse alarm memory as {k * P + p: (position, life)}."""
+    keys = s.alarm_key[b]
+    return {int(k): (tuple(s.alarm_pos[b, i]), float(s.alarm_ttl[b, i]))
+            for i, k in enumerate(keys) if k >= 0}
+
+
 def assert_states_equal(a: State, b: State, where: str = "") -> None:
-    """Bit-for-bit equality of two states (NaN equal to NaN)."""
+    """Bit-for-bit equality of two states (NaN equal to NaN); a sparse alarm memory is
+    compared entry by entry (its capacity follows the batch)."""
     assert a.n_prey == b.n_prey
+    sparse = a.alarm_key is not None
+    assert sparse == (b.alarm_key is not None)
+    if sparse:
+        assert a.batch == b.batch
+        for r in range(a.batch):
+            assert _alarm_entries(a, r) == _alarm_entries(b, r), f"{where}alarm memory differs"
     for name, x in a.arrays().items():
+        if sparse and name.startswith("alarm"):
+            continue
         y = getattr(b, name)
         assert x.dtype == y.dtype and x.shape == y.shape, f"{where}State.{name} shape/dtype"
         assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), \
