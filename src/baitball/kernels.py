@@ -1258,7 +1258,8 @@ def _draw(eng, sizes):
     off[1:] = np.cumsum(sizes)
     flat = np.empty(int(off[-1]))
     for b, g in enumerate(eng.rngs):
-        flat[off[b]:off[b + 1]] = g.standard_normal(int(sizes[b]))
+        if sizes[b]:
+            g.standard_normal(out=flat[off[b]:off[b + 1]])
     return flat, off[:-1]
 
 
@@ -1270,8 +1271,12 @@ def decide(eng, st):
     use_cells = N > CELL_THRESHOLD
     prm, iprm = eng._params
     if dense:
+        # eng.normals(total), the reference layout, drawn in place (no stack)
         total = 2 * N + 4 * N * P + 4 * P
-        flat = eng.normals(total).reshape(-1)
+        flat = np.empty((B, total))
+        for b, g in enumerate(eng.rngs):
+            g.standard_normal(out=flat[b])
+        flat = flat.reshape(-1)
         noff = np.arange(B, dtype=np.int64) * total
         al_pos, al_ttl = st.alarm_pos.copy(), st.alarm_ttl.copy()
         al_key = np.full((B, 1), -1, dtype=np.int64)
