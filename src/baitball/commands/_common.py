@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -23,14 +24,26 @@ def config_from_args(args: argparse.Namespace) -> Config:
     return load_config(args.preset, args.config, args.overrides)
 
 
-def seed_type(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return value
+def number(kind=float, minimum: float = 0.0, strict: bool = True):
+    """An argparse type: a finite ``kind`` above ``minimum`` (or at least it, if not strict)."""
+    word = "an integer" if kind is int else "a number"
+    bound = f"> {minimum:g}" if strict else f">= {minimum:g}"
+
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be {word}, got {text!r}") from None
+        if not math.isfinite(value) or value < minimum or (strict and value == minimum):
+            raise argparse.ArgumentTypeError(f"must be {bound}, got {text}")
+        return value
+
+    return parse
+
+
+positive_int = number(int, 1, strict=False)
+positive_float = number(float, 0.0)
+seed_type = number(int, 0, strict=False)
 
 
 def output_dir(path: str | os.PathLike) -> Path:

@@ -2,54 +2,31 @@
 
 from __future__ import annotations
 
-import argparse
-import math
 from pathlib import Path
 
 from ..cli import UsageError
 from ..progress import progress_bar
+from ._common import number, positive_float, positive_int
 
 NAME = "animate"
 HELP = "write an animation of a run directory (GIF through Pillow, MP4 through imageio-ffmpeg)"
-
-
-def _positive(kind):
-    def parse(text):
-        try:
-            v = kind(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
-        if not math.isfinite(v) or v <= 0:
-            raise argparse.ArgumentTypeError(f"must be positive, got {text}")
-        return v
-    return parse
-
-
-def _nonneg(text):
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
-    if not math.isfinite(v) or v < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
-    return v
 
 
 def add_arguments(p):
     p.add_argument("run_dir", metavar="RUN_DIR", help="a run directory (baitball run --out)")
     p.add_argument("--format", choices=("gif", "mp4"), default=None,
                    help="gif or mp4 (default: from --out's suffix, else gif)")
-    p.add_argument("--fps", type=_positive(int), default=10,
+    p.add_argument("--fps", type=positive_int, default=10,
                    help="frames per second of the clip (default 10; GIF at most 50)")
-    p.add_argument("--speed", type=_positive(float), default=4.0,
+    p.add_argument("--speed", type=positive_float, default=4.0,
                    help="simulated seconds per second of clip (default 4)")
-    p.add_argument("--start", type=_nonneg, default=0.0, help="first simulated time [s]")
-    p.add_argument("--end", type=_positive(float), default=None,
+    p.add_argument("--start", type=number(float, 0.0, strict=False), default=0.0, help="first simulated time [s]")
+    p.add_argument("--end", type=positive_float, default=None,
                    help="last simulated time [s] (default: the end of the run)")
-    p.add_argument("--size", type=_positive(int), default=640,
+    p.add_argument("--size", type=positive_int, default=640,
                    help="width and height in pixels, rounded up to a multiple of 16 "
                    "(default 640)")
-    p.add_argument("--trail", type=_nonneg, default=4.0, help="trail length [s] (default 4)")
+    p.add_argument("--trail", type=number(float, 0.0, strict=False), default=4.0, help="trail length [s] (default 4)")
     p.add_argument("--out", metavar="FILE", default=None,
                    help="output file (default RUN_DIR/hunt.gif or RUN_DIR/hunt.mp4)")
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")

@@ -5,30 +5,18 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..cli import UsageError
-from ._common import input_dir, output_dir
+from ._common import input_dir, output_dir, positive_int
 
 NAME = "report"
 HELP = ("summarise a sweep directory: mean and 95 percent interval of kill ratio, escape "
         "ratio, time to resolution and attacks per kill against each swept key")
 
 
-def _bins(text: str) -> int:
-    import argparse
-
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
-    return value
-
-
 def add_arguments(p):
     p.add_argument("dir", metavar="DIR", help="a sweep directory (baitball sweep --out)")
     p.add_argument("--out", metavar="DIR", help="where report.csv and plots go "
                    "(default DIR/report)")
-    p.add_argument("--bins", type=_bins, default=5,
+    p.add_argument("--bins", type=positive_int, default=5,
                    help="quantile bins of a randomly drawn key (default 5)")
     p.add_argument("--no-plots", action="store_true", help="table and CSV only")
 

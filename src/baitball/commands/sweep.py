@@ -2,24 +2,13 @@
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 from ..cli import UsageError
-from ._common import output_dir
+from ._common import output_dir, positive_int
 
 NAME = "sweep"
 HELP = "run a parameter sweep (grid and/or random ranges x seeds) locally or on Dask"
-
-
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
-    return value
 
 
 def add_arguments(p):
@@ -28,7 +17,7 @@ def add_arguments(p):
                    help="sweep directory (default out/sweeps/<spec name>)")
     p.add_argument("--backend", choices=("local", "dask"), default=None,
                    help="local: a process pool (default); dask: a Dask distributed cluster")
-    p.add_argument("--workers", type=_positive, metavar="N",
+    p.add_argument("--workers", type=positive_int, metavar="N",
                    help="local processes or LocalCluster workers (default: one per core; "
                         "a --scheduler brings its own workers)")
     p.add_argument("--scheduler", metavar="ADDRESS",
@@ -37,7 +26,7 @@ def add_arguments(p):
                    help="finish the sweep in DIR, skipping the runs already in its table")
     p.add_argument("--keep-runs", action="store_true",
                    help="also write each run's summary.json, trajectory.npz and config.yaml")
-    p.add_argument("--batch", type=_positive, metavar="N",
+    p.add_argument("--batch", type=positive_int, metavar="N",
                    help="episodes per simulate call (default: automatic, at most 64); "
                         "results do not depend on it")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -10,30 +10,19 @@ import numpy as np
 from ..models.control import CONTROLLERS
 from ..recorder import atomic_write
 from ..tracking import KEYS, simulate_tracking
-from ._common import output_dir
+from ._common import output_dir, positive_float
 
 NAME = "track"
 HELP = ("the paper's single-UAV tracking case: tracking.csv and tracking.png "
         "(--controller all: one table per law, Fig. 2 side by side)")
 
 
-def _positive(text: str) -> float:
-    import argparse
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
-    if not np.isfinite(v) or v <= 0:
-        raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text}")
-    return v
-
-
 def add_arguments(p):
     p.add_argument("--controller", choices=sorted(CONTROLLERS) + ["all"], default="paper",
                    help="tracking law (default: paper); 'all' runs every law and draws "
                    "Fig. 2 for each side by side")
-    p.add_argument("--t-end", type=_positive, default=30.0, help="duration [s] (default 30)")
-    p.add_argument("--dt", type=_positive, default=0.01, help="control step [s] (default 0.01)")
+    p.add_argument("--t-end", type=positive_float, default=30.0, help="duration [s] (default 30)")
+    p.add_argument("--dt", type=positive_float, default=0.01, help="control step [s] (default 0.01)")
     p.add_argument("--out", default="out/track", metavar="DIR",
                    help="output directory (default out/track)")
 
