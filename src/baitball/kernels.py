@@ -1271,9 +1271,12 @@ def decide(eng, st):
     use_cells = N > CELL_THRESHOLD
     prm, iprm = eng._params
     if dense:
-        # eng.normals(total), the reference layout, drawn in place by the threads below
+        # eng.normals(total), the reference layout, drawn in place (no stack); here, not in
+        # the worker threads: their Python loops would queue for the GIL
         total = 2 * N + 4 * N * P + 4 * P
         rows = np.empty((B, total))
+        for b, g in enumerate(eng.rngs):
+            g.standard_normal(out=rows[b])
         flat = rows.reshape(-1)
         noff = np.arange(B, dtype=np.int64) * total
         al_pos, al_ttl = st.alarm_pos.copy(), st.alarm_ttl.copy()
@@ -1316,14 +1319,7 @@ def decide(eng, st):
               st.t_entered, st.c2, st.target, st.trap, st.wp, st.vw, st.xg, st.home, st.kills,
               st.rr, st.attacks, *mem, v, count)
     if dense:
-        def draw_and_decide(b0, b1, *args):
-            # each episode's one draw call, then its decision; numpy draws without the GIL
-            for b in range(b0, b1):
-                eng.rngs[b].standard_normal(out=rows[b])
-            _decide_range(b0, b1, *args)
-
-        _run(draw_and_decide, B, dense, use_cells, prm, iprm, flat, noff, N, P, st.done,
-             *arrays)
+        _run(_decide_range, B, dense, use_cells, prm, iprm, flat, noff, N, P, st.done, *arrays)
     else:
         for b in np.flatnonzero(~st.done):
             _decide_with(int(b), prm, iprm, flat, noff, N, P, *structs[b], *arrays)
