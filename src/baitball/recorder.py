@@ -111,7 +111,8 @@ class Run:
 
 
 def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
-             progress: Callable[[float], None] | None = None) -> list[Run]:
+             progress: Callable[[float], None] | None = None,
+             backend: str = "reference") -> list[Run]:
     """Run a batch of episodes to their end, one per seed.
 
     Parameters
@@ -124,13 +125,16 @@ def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
         Keep one frame per step (False for sweeps: only the summaries).
     progress : callable, optional
         Called with the fraction of simulated time done, after every step.
+    backend : {"reference", "fast", "sparse"}
+        How steps are computed (:func:`baitball.engine.init`); ``fast`` gives the
+        reference results bit for bit.
 
     Returns
     -------
     list of Run, in the order of ``seeds``.
     """
     seeds = [seeds] if np.isscalar(seeds) else list(seeds)
-    eng, st = init(cfg, seeds)
+    eng, st = init(cfg, seeds, backend=backend)
     mon = Monitor(cfg, st)
     frames = [_frame(cfg, st)] if record else None
     while not st.done.all():

@@ -173,3 +173,8 @@ def test_columns_that_vary_by_point(tmp_path):
     df = pd.read_parquet(out / PARQUET)
     assert list(df["sim.mode"]) == ["point-mass", "unicycle"]
     assert df["tracking_rms.prey.position"].isna().tolist() == [True, False]
+
+
+def test_compiled_engine_gives_the_same_rows(spec, tmp_path):
+    run_sweep(spec, tmp_path / "fast", workers=1, quiet=True, engine="fast")
+    assert read_rows(tmp_path / "fast") == expected_rows(spec)

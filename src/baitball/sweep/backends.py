@@ -54,6 +54,7 @@ class Task:
     config: dict[str, Any]
     runs: tuple[RunSpec, ...]
     record: bool
+    engine: str = "reference"
 
     @property
     def seeds(self) -> list[int]:
@@ -70,7 +71,8 @@ Payload = tuple
 OnDone = Callable[[Task, Payload], None]
 
 
-def run_chunk(config: dict[str, Any], seeds: list[int], record: bool) -> Payload:
+def run_chunk(config: dict[str, Any], seeds: list[int], record: bool,
+              engine: str = "reference") -> Payload:
     """Simulate one batch (runs on a worker): ``(cpu_s, [(summary, trajectory), ...])``.
 
     The configuration travels as plain data and is validated here, so a worker needs
@@ -80,7 +82,7 @@ def run_chunk(config: dict[str, Any], seeds: list[int], record: bool) -> Payload
     from ..recorder import simulate
 
     t0 = time.thread_time()  # this thread's CPU: a Dask worker may run several
-    runs = simulate(validate(config), list(seeds), record=record)
+    runs = simulate(validate(config), list(seeds), record=record, backend=engine)
     return time.thread_time() - t0, [(r.summary, r.trajectory) for r in runs]
 
 
@@ -146,7 +148,7 @@ class LocalBackend:
         if self.workers == 1:  # no pool: the same code, in this process
             for t in tasks:
                 try:
-                    payload = run_chunk(t.config, t.seeds, t.record)
+                    payload = run_chunk(t.config, t.seeds, t.record, t.engine)
                 except Exception as exc:
                     raise SweepError(f"{t.describe()}: {type(exc).__name__}: {exc}") from None
                 on_done(t, payload)
@@ -158,7 +160,7 @@ class LocalBackend:
                                      mp_context=mp.get_context("spawn"),
                                      initializer=_worker_init, initargs=(os.getpid(),))
             try:
-                futs = {ex.submit(run_chunk, t.config, t.seeds, t.record): t
+                futs = {ex.submit(run_chunk, t.config, t.seeds, t.record, t.engine): t
                         for t in pending.values()}
                 while futs:
                     finished, _ = wait(futs, return_when=FIRST_COMPLETED)
@@ -238,7 +240,7 @@ class DaskBackend:
         token = uuid.uuid4().hex[:10]
 
         def submit(t: Task, attempt: int):
-            return self.client.submit(run_chunk, t.config, t.seeds, t.record,
+            return self.client.submit(run_chunk, t.config, t.seeds, t.record, t.engine,
                                       key=f"baitball-sweep-{token}-{t.id}-{attempt}",
                                       retries=TASK_RETRIES)
 

@@ -93,7 +93,8 @@ def batch_size(n_runs: int, slots: int, record: bool, batch: int | None = None) 
     return max(1, min(cap, math.ceil(n_runs / (2 * max(1, slots)))))
 
 
-def make_tasks(spec: Spec, runs: list[RunSpec], size: int, record: bool) -> list[Task]:
+def make_tasks(spec: Spec, runs: list[RunSpec], size: int, record: bool,
+               engine: str = "reference") -> list[Task]:
     """Split each point's remaining runs into near-equal batches of at most ``size``."""
     by_point: dict[int, list[RunSpec]] = {}
     for r in runs:
@@ -106,7 +107,7 @@ def make_tasks(spec: Spec, runs: list[RunSpec], size: int, record: bool) -> list
         start = 0
         for j in range(n):
             stop = start + q + (j < rem)
-            tasks.append(Task(len(tasks), p, config, tuple(rs[start:stop]), record))
+            tasks.append(Task(len(tasks), p, config, tuple(rs[start:stop]), record, engine))
             start = stop
     return tasks
 
@@ -114,7 +115,7 @@ def make_tasks(spec: Spec, runs: list[RunSpec], size: int, record: bool) -> list
 def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int | None = None,
               scheduler: str | None = None, resume: bool = False, keep_runs: bool = False,
               batch: int | None = None, quiet: bool = False,
-              stream: TextIO | None = None) -> Outcome:
+              stream: TextIO | None = None, engine: str = "reference") -> Outcome:
     """Run every run of ``spec`` not yet in ``out``'s table.
 
     Parameters
@@ -136,6 +137,8 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
         Runs per simulate call (default: :func:`batch_size`); results do not depend on it.
     quiet : bool
         No progress bar.
+    engine : {"reference", "fast"}
+        The engine backend of every batch; ``fast`` gives the same rows bit for bit.
 
     Raises
     ------
@@ -166,7 +169,7 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
             before = len(journal.done)
             todo = [r for r in runs if r.index not in journal.done]
             size = batch_size(len(todo), be.slots, keep_runs, batch)
-            tasks = make_tasks(spec, todo, size, keep_runs)
+            tasks = make_tasks(spec, todo, size, keep_runs, engine)
             bar = Progress(len(runs), before, stream=stream,
                            enabled=False if quiet else None)
             width = max(6, len(str(len(runs) - 1)))
