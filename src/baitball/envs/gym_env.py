@@ -20,6 +20,7 @@ import gymnasium
 import numpy as np
 
 from .core import HuntCore, StepOut, build_config, check_seed, next_episode_seed, split_options
+from .render import Rendering
 from .observations import ObsSpec
 
 
@@ -84,7 +85,7 @@ def make_core(config, learners, preset, action_mode, k_prey, k_predators, obs_ra
     return HuntCore(cfg, learners, action_mode, ObsSpec(k_prey, k_predators, obs_radius), rewards)
 
 
-class HuntEnv(gymnasium.Env):
+class HuntEnv(Rendering, gymnasium.Env):
     """Gymnasium environment of the hunt (see the module docstring).
 
     Takes the arguments of :class:`~baitball.envs.parallel.HuntParallelEnv`.
@@ -106,7 +107,6 @@ class HuntEnv(gymnasium.Env):
         self.learners = list(self.core.names)
         self.render_mode = render_mode
         self.observation_space, self.action_space = team_spaces(self.core)
-        self._renderer = None
 
     def _out(self, show):
         info = {k: v[0] for k, v in team_info(self.core, show).items()}
@@ -133,17 +133,8 @@ class HuntEnv(gymnasium.Env):
 
     def render(self):
         """An (H, W, 3) uint8 frame with ``render_mode="rgb_array"``; else None."""
-        if self.render_mode is None:
-            gymnasium.logger.warn("render() without render_mode: pass render_mode='rgb_array'")
-            return None
-        if self.core.st is None:
-            raise RuntimeError("render() before reset()")
-        if self._renderer is None:
-            from .render import Renderer
-            self._renderer = Renderer()
-        return self._renderer.frame(self.cfg, self.core.st, 0, self.core.vehicles)
+        frames = self._frames([0])
+        return None if frames is None else frames[0]
 
     def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        self._close_renderer()

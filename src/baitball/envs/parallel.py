@@ -18,10 +18,11 @@ from pettingzoo import ParallelEnv
 
 from .core import (REASONS, HuntCore, build_config, check_seed, new_generator, next_episode_seed,
                    split_options)
+from .render import Rendering
 from .observations import ObsSpec, state_bounds
 
 
-class HuntParallelEnv(ParallelEnv):
+class HuntParallelEnv(Rendering, ParallelEnv):
     """PettingZoo parallel environment: learners against the paper's policies.
 
     Parameters
@@ -74,7 +75,6 @@ class HuntParallelEnv(ParallelEnv):
         s_low, s_high = state_bounds(cfg)
         self.state_space = gymnasium.spaces.Box(s_low, s_high, dtype=np.float32)
         self.np_random: np.random.Generator | None = None
-        self._renderer = None
 
     # -- spaces (the same object every call, as PettingZoo requires) -----------------
     def observation_space(self, agent: str) -> gymnasium.spaces.Box:
@@ -166,20 +166,11 @@ class HuntParallelEnv(ParallelEnv):
 
     def render(self):
         """An (H, W, 3) uint8 frame with ``render_mode="rgb_array"``; else None."""
-        if self.render_mode is None:
-            gymnasium.logger.warn("render() without render_mode: pass render_mode='rgb_array'")
-            return None
-        if self.core.st is None:
-            raise RuntimeError("render() before reset()")
-        if self._renderer is None:
-            from .render import Renderer
-            self._renderer = Renderer()
-        return self._renderer.frame(self.cfg, self.core.st, 0, self.core.vehicles)
+        frames = self._frames([0])
+        return None if frames is None else frames[0]
 
     def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        self._close_renderer()
 
 
 def parallel_env(config=None, learners="predators", **options) -> HuntParallelEnv:

@@ -66,3 +66,27 @@ class Renderer:
 
     def close(self) -> None:
         self.fig.clear()
+
+
+class Rendering:
+    """``render`` and ``close`` of the environments, over their ``core`` and ``cfg``."""
+
+    _renderer: "Renderer | None" = None
+
+    def _frames(self, rows) -> list | None:
+        """(H, W, 3) uint8 frames of episodes ``rows``; None without a render mode."""
+        if self.render_mode is None:
+            import gymnasium
+            gymnasium.logger.warn("render() without render_mode: pass render_mode='rgb_array'")
+            return None
+        if self.core.st is None:
+            raise RuntimeError("render() before reset()")
+        if self._renderer is None:
+            self._renderer = Renderer()
+        return [self._renderer.frame(self.cfg, self.core.st, b, self.core.vehicles)
+                for b in rows]
+
+    def _close_renderer(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

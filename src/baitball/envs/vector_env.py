@@ -18,16 +18,16 @@ when the learners follow ``infos["builtin_action"]``.
 
 from __future__ import annotations
 
-import gymnasium
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .core import check_seed, new_generator, next_episode_seed
+from .render import Rendering
 from .gym_env import make_core, team_actions, team_info, team_observation, team_result, team_spaces
 
 
-class HuntVectorEnv(VectorEnv):
+class HuntVectorEnv(Rendering, VectorEnv):
     """``num_envs`` hunts in one engine batch (see the module docstring).
 
     Takes the arguments of :class:`~baitball.envs.gym_env.HuntEnv` and ``num_envs``.
@@ -54,7 +54,6 @@ class HuntVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
-        self._renderer = None
 
     def _infos(self, show) -> dict:
         info = team_info(self.core, show)
@@ -100,18 +99,8 @@ class HuntVectorEnv(VectorEnv):
 
     def render(self):
         """A tuple of (H, W, 3) uint8 frames, one per episode."""
-        if self.render_mode is None:
-            gymnasium.logger.warn("render() without render_mode: pass render_mode='rgb_array'")
-            return None
-        if self.core.st is None:
-            raise RuntimeError("render() before reset()")
-        if self._renderer is None:
-            from .render import Renderer
-            self._renderer = Renderer()
-        return tuple(self._renderer.frame(self.cfg, self.core.st, b, self.core.vehicles)
-                     for b in range(self.num_envs))
+        frames = self._frames(range(self.num_envs))
+        return None if frames is None else tuple(frames)
 
     def close_extras(self, **kwargs) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        self._close_renderer()
