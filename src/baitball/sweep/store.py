@@ -211,8 +211,6 @@ def export_parquet(out: Path) -> Path:
     """Write ``runs.parquet`` (list-valued figures as JSON text) from the journal."""
     import io
 
-    import pandas as pd
-
     df = read_runs(out)
     for col in df.columns:
         if df[col].dtype == object and df[col].map(lambda v: isinstance(v, (list, dict))).any():
