@@ -247,10 +247,15 @@ _UniqueKeyLoader.add_constructor("tag:yaml.org,2002:map", _unique_map)
 MAX_CONFIG_BYTES = 1 << 20
 
 
-def _read_mapping(path: Path) -> dict[str, Any]:
-    """Read a YAML or TOML file into a mapping (safe loaders only)."""
+def read_mapping(path: Path, kind: str = "config file") -> dict[str, Any]:
+    """Read a YAML or TOML ``kind`` of file into a mapping (safe loaders only).
+
+    Refuses, with one line naming the file, what is not a small regular UTF-8 file of a
+    non-empty mapping; YAML keys given twice in one mapping are refused too.
+    """
+    path = Path(path)
     if path.is_dir():
-        raise ConfigError(f"{path}: is a directory, not a config file")
+        raise ConfigError(f"{path}: is a directory, not a {kind}")
     if path.exists() and not path.is_file():
         # a device or a pipe (/dev/zero, a FIFO) would be read for ever
         raise ConfigError(f"{path}: not a regular file")
@@ -262,7 +267,7 @@ def _read_mapping(path: Path) -> dict[str, Any]:
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
     if len(raw) > MAX_CONFIG_BYTES:
-        raise ConfigError(f"{path}: too large for a config file (over {MAX_CONFIG_BYTES} bytes)")
+        raise ConfigError(f"{path}: too large for a {kind} (over {MAX_CONFIG_BYTES} bytes)")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
@@ -283,17 +288,18 @@ def _read_mapping(path: Path) -> dict[str, Any]:
             raise ConfigError(f"{path}: malformed YAML{where}{why}") from None
     if data is None or data == {}:
         # also a TOML file or a YAML file of comments only: most likely the wrong file
-        raise ConfigError(f"{path}: empty config file")
+        raise ConfigError(f"{path}: empty {kind}")
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: must hold a mapping of sections, got {type(data).__name__}")
     return data
 
 
-def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+def merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    """``over`` merged into a copy of ``base``, nested mappings key by key."""
     out = dict(base)
     for k, v in over.items():
         if isinstance(v, dict) and isinstance(out.get(k), dict):
-            out[k] = _merge(out[k], v)
+            out[k] = merge(out[k], v)
         else:
             out[k] = v
     return out
@@ -372,12 +378,12 @@ def load_config(preset: str | None = "paper", path: str | Path | None = None,
         if preset not in preset_names():
             raise ConfigError(f"--preset {preset!r}: unknown preset (known: "
                               f"{', '.join(preset_names())})")
-        data = _read_mapping(PRESETS_DIR / f"{preset}.yaml")
+        data = read_mapping(PRESETS_DIR / f"{preset}.yaml")
     if path is not None:
-        data = _merge(data, _read_mapping(Path(path)))
+        data = merge(data, read_mapping(Path(path)))
     for item in overrides:
         keys, value = parse_override(item)
-        data = _merge(data, _nest(keys, value))
+        data = merge(data, _nest(keys, value))
     return validate(data)
 
 

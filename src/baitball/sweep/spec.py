@@ -37,20 +37,14 @@ import copy
 import itertools
 import json
 import math
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
-from ..config import Config, ConfigError, load_config, preset_names, to_dict, validate
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
+from ..config import (Config, ConfigError, load_config, merge, preset_names, read_mapping, to_dict,
+                      validate)
 
 SPEC_KEYS = ("description", "base", "grid", "random", "seeds", "root_seed", "common_seeds")
 BASE_KEYS = ("preset", "config", "set")
@@ -142,32 +136,7 @@ def _sample_rng(root: int, j: int) -> np.random.Generator:
 # -- reading ----------------------------------------------------------------------------
 
 def _read(path: Path) -> dict[str, Any]:
-    if path.is_dir():
-        raise ConfigError(f"{path}: is a directory, not a sweep spec")
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: no such file") from None
-    except UnicodeDecodeError:
-        raise ConfigError(f"{path}: not a text file (invalid UTF-8)") from None
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
-    if path.suffix.lower() == ".toml":
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"{path}: malformed TOML ({exc})") from None
-    else:
-        try:
-            data = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            where = f" at line {mark.line + 1}" if mark is not None else ""
-            raise ConfigError(f"{path}: malformed YAML{where}") from None
-    if data is None:
-        raise ConfigError(f"{path}: empty sweep spec")
-    if not isinstance(data, dict):
-        raise ConfigError(f"{path}: a sweep spec is a mapping, got {type(data).__name__}")
+    data = read_mapping(path, "sweep spec")
     try:  # the spec goes into manifest.json verbatim
         return json.loads(json.dumps(data, allow_nan=False))
     except (TypeError, ValueError) as exc:
@@ -252,14 +221,6 @@ def _nest(key: str, value: Any) -> dict[str, Any]:
     return value
 
 
-def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
-    out = dict(base)
-    for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) \
-            else v
-    return out
-
-
 def _check_key(where: str, key: str, base: dict[str, Any]) -> None:
     """A swept key must name a field of the configuration."""
     node: Any = base
@@ -310,7 +271,7 @@ def _base_config(path: Path, base: Any) -> dict[str, Any]:
         raise ConfigError(f"{where}: {exc}") from None
     for key, value in mapping.items():
         _check_key(f"{where}.set", key, data)
-        data = _merge(data, _nest(key, value))
+        data = merge(data, _nest(key, value))
     try:
         return to_dict(validate(data))
     except ConfigError as exc:
@@ -397,7 +358,7 @@ def _points(spec: Spec, path: Path) -> list[Point]:
             values = dict(zip(spec.grid, combo)) | drawn
             data = spec.base
             for key, value in values.items():
-                data = _merge(data, _nest(key, value))
+                data = merge(data, _nest(key, value))
             try:
                 cfg = validate(data)
             except ConfigError as exc:
