@@ -99,8 +99,7 @@ class HuntEnv(Rendering, gymnasium.Env):
                  action_mode: str = "velocity", k_prey: int = 4, k_predators: int = 3,
                  obs_radius: float | None = None, rewards=None, render_mode: str | None = None,
                  **overrides):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode: must be None or 'rgb_array', got {render_mode!r}")
+        self._check_render_mode(render_mode)
         self.core = make_core(config, learners, preset, action_mode, k_prey, k_predators,
                               obs_radius, rewards, overrides)
         self.cfg = self.core.cfg

@@ -73,6 +73,10 @@ class Rendering:
 
     _renderer: "Renderer | None" = None
 
+    def _check_render_mode(self, render_mode) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode: must be None or 'rgb_array', got {render_mode!r}")
+
     def _frames(self, rows) -> list | None:
         """(H, W, 3) uint8 frames of episodes ``rows``; None without a render mode."""
         if self.render_mode is None:

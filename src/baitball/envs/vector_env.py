@@ -42,8 +42,7 @@ class HuntVectorEnv(Rendering, VectorEnv):
                  render_mode: str | None = None, **overrides):
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs: must be an integer >= 1, got {num_envs!r}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode: must be None or 'rgb_array', got {render_mode!r}")
+        self._check_render_mode(render_mode)
         self.core = make_core(config, learners, preset, action_mode, k_prey, k_predators,
                               obs_radius, rewards, overrides)
         self.cfg = self.core.cfg
