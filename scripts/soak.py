@@ -65,8 +65,8 @@ def _status_kb(field: str) -> int:
 def _respawn(eng, st, rows, seeds, cfg, backend):
     """Replace episode rows ``rows`` by fresh starts seeded ``seeds``."""
     fresh_eng, fresh = init(cfg, seeds, backend=backend)
+    eng.adopt(rows, fresh_eng, range(len(rows)))
     for j, b in enumerate(rows):
-        eng.rngs[b] = fresh_eng.rngs[j]
         for name, a in st.arrays().items():
             a[b] = getattr(fresh, name)[j]
     return st

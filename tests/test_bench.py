@@ -68,6 +68,36 @@ def test_fast_batch_equals_singles_and_uses_threads(monkeypatch):
         _assert_same(st.row(b), s, f"episode {b}")
 
 
+@pytest.mark.parametrize("backend", ["reference", "fast", "sparse"])
+@pytest.mark.parametrize("mode", ["point-mass", "unicycle"])
+def test_stepping_into_out_equals_stepping(backend, mode):
+    # two states in turn; the batch's episodes end at different steps, so finished
+    # rows are carried over while others run
+    cfg = load_config("paper", overrides=[f"sim.mode={mode}", "sim.t_max=60"])
+    seeds = [0, 1, 2]
+    want = _episode(cfg, seeds, backend)
+    eng, st = init(cfg, seeds, backend=backend)
+    spare = st.copy()
+    ends = set()
+    for i, w in enumerate(want[1:], 1):
+        st, spare = step(eng, st, out=spare), st
+        _assert_same(w, st, f"at step {i}")
+        ends.add(int(st.done.sum()))
+    assert len(ends) > 2  # some finished before others
+    with pytest.raises(ValueError, match="share"):
+        step(eng, st, out=st)
+
+
+def test_fast_batch_with_finished_episodes_equals_reference():
+    cfg = load_config("paper", overrides=["sim.mode=point-mass"])
+    seeds = list(range(4))
+    ref, fast = _episode(cfg, seeds, "reference"), _episode(cfg, seeds, "fast")
+    assert len(ref) == len(fast)
+    assert len(set(ref[-1].steps.tolist())) > 1  # they ended at different steps
+    for i, (a, b) in enumerate(zip(ref, fast)):
+        _assert_same(a, b, f"at step {i}")
+
+
 def test_cell_lists_give_the_all_pairs_result(monkeypatch):
     monkeypatch.setattr(kernels, "CELL_THRESHOLD", 0)
     cfg = load_config("paper", overrides=["sim.mode=point-mass"])

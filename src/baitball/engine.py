@@ -30,7 +30,14 @@ def episode_rng(seed: int) -> np.random.Generator:
 
 @dataclass
 class Engine:
-    """A configuration bound to a batch of episode generators."""
+    """A configuration bound to a batch of episode generators.
+
+    The reference backend draws from ``rngs``. The compiled backends draw the same
+    numbers inside their kernels from ``streams``, a ``(B, 4)`` array of the generators'
+    PCG64 states (:mod:`baitball.streams`), taken from ``rngs`` when the engine is made:
+    from then on ``streams`` is where the episodes' generators are, and ``rngs`` are not
+    advanced. Use :meth:`adopt` to hand an episode another episode's generator.
+    """
 
     cfg: Config
     rngs: list[np.random.Generator]
@@ -41,12 +48,14 @@ class Engine:
     def __post_init__(self):
         if self.backend not in BACKENDS:
             raise ValueError(f"backend {self.backend!r}: expected one of {BACKENDS}")
+        self.streams = None
         if self.backend != "reference":
             from . import kernels
             if kernels.numba is None:
                 raise ValueError(f"backend {self.backend!r} needs numba: "
                                  "pip install 'baitball[fast]'")
             self._params = kernels.params(self.cfg)
+            self.streams = kernels.streams.states(self.rngs)
 
     @property
     def n_prey(self) -> int:
@@ -57,8 +66,24 @@ class Engine:
         return self.cfg.predators.count
 
     def normals(self, size: int) -> np.ndarray:
-        """(B, size) standard normals, one call per episode."""
-        return np.stack([g.standard_normal(size) for g in self.rngs])
+        """(B, size) standard normals, ``size`` from each episode's generator."""
+        if self.streams is None:
+            return np.stack([g.standard_normal(size) for g in self.rngs])
+        from .streams import fill_rows
+        out = np.empty((len(self.rngs), size))
+        fill_rows(self.streams, out)
+        return out
+
+    def adopt(self, rows, other: "Engine", other_rows) -> None:
+        """Episodes ``rows`` go on with the generators of ``other``'s ``other_rows``.
+
+        For respawning finished episodes in place: ``other`` is a fresh ``init`` of the
+        new seeds on the same backend.
+        """
+        for b, j in zip(rows, other_rows):
+            self.rngs[b] = other.rngs[j]
+            if self.streams is not None:
+                self.streams[b] = other.streams[j]
 
     def _noise(self) -> dict[str, np.ndarray]:
         N, P = self.n_prey, self.n_pred
@@ -161,17 +186,30 @@ class Decision:
     active: np.ndarray
 
 
-def step(eng: Engine, st: State, actions: Actions | None = None) -> State:
+def step(eng: Engine, st: State, actions: Actions | None = None,
+         out: State | None = None) -> State:
     """Advance every running episode of the batch by one navigation step ``dt``.
 
     ``actions`` lets some vehicles follow external commands (learning interfaces);
     the rest follow MODEL.md's behaviours. Same as ``advance(eng, st, decide(eng, st),
     actions)``.
+
+    ``out``, another State of the same batch (``st.copy()``), receives the result and is
+    returned: the compiled backends write into its arrays instead of allocating new ones
+    (the reference backend replaces them). Two states stepped in turn,
+    ``a, b = step(eng, a, out=b), a``, allocate nothing per step. ``out`` must not share
+    arrays with ``st``; its old values are lost.
     """
+    if out is not None and (out is st or out.pos is st.pos):
+        raise ValueError("out must not share arrays with st")
     if eng.backend != "reference":
         from . import kernels
-        return kernels.step(eng, st, actions)
-    return advance(eng, st, decide(eng, st), actions)
+        return kernels.step(eng, st, actions, out)
+    new = advance(eng, st, decide(eng, st), actions)
+    if out is None:
+        return new
+    out.__dict__.update(new.__dict__)
+    return out
 
 
 def decide(eng: Engine, st: State) -> Decision:

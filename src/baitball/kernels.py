@@ -32,9 +32,12 @@ import numpy as np
 try:
     import numba
     from numba import njit
+
+    from . import streams
 except ImportError:  # pragma: no cover - reported by engine.init
     numba = None
 
+from .engine import Decision
 from .state import RESOLVED, RUNNING, T_MAX, State
 
 _TINY = 1e-9
@@ -396,7 +399,7 @@ if numba is not None:
     # --- decide: sense, estimate, behave (engine.decide) --------------------------------
 
     @njit(cache=True)
-    def _decide_one(b, dense, prm, iprm, noise, noff, N, P,
+    def _decide_one(b, dense, prm, iprm, noise, base, N, P,
                     ptr, idx, pd_, sptr, sidx, sflag, n_det,
                     pos, vel, alive, escaped, t, st_w, st_vg, al_pos, al_ttl, al_key,
                     mode, t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks,
@@ -414,7 +417,6 @@ if numba is not None:
         member = np.empty(N, dtype=np.bool_)
         for k in range(N):
             member[k] = act[k] if hunting else alive[b, k]
-        base = noff[b]
         if dense:
             o_food, o_thr, o_meas = base, base + 2 * N, base + 2 * N + 2 * N * P
             o_d = base + 2 * N + 4 * N * P
@@ -990,19 +992,23 @@ if numba is not None:
             o_v[b, N + p, 0], o_v[b, N + p, 1] = _clip(vx, vy, prm[F_VMAXP])
 
     @njit(cache=True, nogil=True)
-    def _decide_range(b0, b1, dense, use_cells, prm, iprm, noise, noff, N, P, done, *arrays):
+    def _decide_range(b0, b1, use_cells, prm, iprm, rng, N, P, done, *arrays):
+        # the dense backend: each episode draws the reference's noise layout, in its
+        # own stream, then decides
         pos, alive, escaped = arrays[0], arrays[2], arrays[3]
+        noise = np.empty(2 * N + 4 * N * P + 4 * P)
         for b in range(b0, b1):
             if not done[b]:
+                streams.fill(rng, b, noise, 0, noise.shape[0])
                 ptr, idx, pd_, sptr, sidx, sflag, n_det = _structures(
                     use_cells, prm, pos[b, :N], alive[b], escaped[b], pos[b, N:])
-                _decide_one(b, dense, prm, iprm, noise, noff, N, P, ptr, idx, pd_,
+                _decide_one(b, True, prm, iprm, noise, 0, N, P, ptr, idx, pd_,
                             sptr, sidx, sflag, n_det, *arrays)
 
     @njit(cache=True)
     def _decide_with(b, prm, iprm, noise, noff, N, P, ptr, idx, pd_, sptr, sidx,
                      sflag, n_det, *arrays):
-        _decide_one(b, False, prm, iprm, noise, noff, N, P, ptr, idx, pd_, sptr,
+        _decide_one(b, False, prm, iprm, noise, noff[b], N, P, ptr, idx, pd_, sptr,
                     sidx, sflag, n_det, *arrays)
 
     # --- advance: move, kills, events (engine.advance) ----------------------------------
@@ -1058,13 +1064,16 @@ if numba is not None:
 
     @njit(cache=True)
     def _advance_one(b, unicycle, use_cells, prm, iprm, N, P, pos, theta, theta_d_prev,
-                     alive, escaped, active, v_cmd, movable, v_d, head, raw_mask, raw_u,
-                     has_raw, home, track_sq, track_n, kill_time, killer, escape_time, t_new,
-                     o_pos, o_theta, o_theta_d, o_err_pos, o_err_head, o_track_sq,
+                     alive, escaped, active, v_cmd, v_d, head, raw_mask, raw_u,
+                     has_raw, home, track_sq, track_n, kill_time, killer, escape_time,
+                     steps, o_pos, o_theta, o_theta_d, o_err_pos, o_err_head, o_track_sq,
                      o_track_n, o_alive, o_escaped, o_kill_time, o_killer, o_escape_time,
-                     o_kills, o_end):
+                     o_kills, o_end, o_done, o_t, o_steps, o_vel, o_vel_cmd, o_turn):
         M = N + P
         dt = prm[F_DT]
+        movable = np.empty(M, dtype=np.bool_)  # dead prey stay put
+        for i in range(M):
+            movable[i] = i >= N or alive[b, i]
         x0 = pos[b, :N]
         # kill candidates: active prey within reach of each predator over the step
         grid = _grid(use_cells, x0, active[b], prm[F_RNB])
@@ -1097,6 +1106,11 @@ if numba is not None:
                 o_pos[b, i, 0] = pos[b, i, 0] + dt * vx
                 o_pos[b, i, 1] = pos[b, i, 1] + dt * vy
                 o_err_pos[b, i], o_err_head[b, i] = 0.0, 0.0
+                o_track_sq[b, i, 0], o_track_sq[b, i, 1] = track_sq[b, i, 0], track_sq[b, i, 1]
+                o_track_n[b, i] = track_n[b, i]
+                # the heading turns to the velocity's (numpy's arctan2, after the kernel)
+                o_theta[b, i] = theta[b, i]
+                o_turn[b, i] = math.sqrt(vx * vx + vy * vy) > prm[F_VEPS]
             for p in range(P):
                 for j in range(cptr[p], cptr[p + 1]):
                     n = cn[j]
@@ -1140,13 +1154,13 @@ if numba is not None:
                     u1max = prm[F_U1P] if prey else prm[F_U1Q]
                     u1 = min(max(u1, 0.0), u1max)
                     u2 = min(max(u2, -om), om)
-                    if not movable[b, i]:
+                    if not movable[i]:
                         u1, u2 = 0.0, 0.0
                     if iprm[I_INTEG] == 0:
                         nxt[i, 0], nxt[i, 1], nxt[i, 2] = _arc(cur[i, 0], cur[i, 1], th, u1, u2, h)
                     else:
                         nxt[i, 0], nxt[i, 1], nxt[i, 2] = _rk4(cur[i, 0], cur[i, 1], th, u1, u2, h)
-                    if movable[b, i]:
+                    if movable[i]:
                         sq[i, 0] += x_e * x_e + y_e * y_e
                         sq[i, 1] += th_e * th_e
                 for p in range(P):
@@ -1163,7 +1177,7 @@ if numba is not None:
                 o_err_head[b, i] = math.sqrt(sq[i, 1] / nsub)
                 o_track_sq[b, i, 0] = track_sq[b, i, 0] + sq[i, 0]
                 o_track_sq[b, i, 1] = track_sq[b, i, 1] + sq[i, 1]
-                o_track_n[b, i] = track_n[b, i] + (float(nsub) if movable[b, i] else 0.0)
+                o_track_n[b, i] = track_n[b, i] + (float(nsub) if movable[i] else 0.0)
         # --- kills (§4.7): least distance along the path, first predator on ties -----
         best = np.full(N, np.inf)
         who = np.zeros(N, dtype=np.int64)
@@ -1175,7 +1189,8 @@ if numba is not None:
                     who[n] = p
         for p in range(P):
             o_kills[b, p] = 0
-        tn = t_new[b]
+        # np.round((steps + 1) * dt, 10): no drift from summing dt (engine.advance)
+        tn = np.rint((steps[b] + 1) * dt * 1e10) / 1e10
         arena = prm[F_ARENA]
         any_active = False
         food_ok = True
@@ -1209,6 +1224,13 @@ if numba is not None:
             o_end[b] = T_MAX
         else:
             o_end[b] = RUNNING
+        o_done[b] = o_end[b] != RUNNING
+        o_t[b] = tn
+        o_steps[b] = steps[b] + 1
+        for i in range(M):
+            for c in range(2):
+                o_vel[b, i, c] = (o_pos[b, i, c] - pos[b, i, c]) / dt
+                o_vel_cmd[b, i, c] = v_cmd[b, i, c]
 
     @njit(cache=True, nogil=True)
     def _advance_range(b0, b1, unicycle, use_cells, prm, iprm, N, P, done, *arrays):
@@ -1216,11 +1238,32 @@ if numba is not None:
             if not done[b]:
                 _advance_one(b, unicycle, use_cells, prm, iprm, N, P, *arrays)
 
+    @njit(cache=True, nogil=True)
+    def _step_range(b0, b1, use_cells, prm, iprm, rng, N, P, done, active, *arrays):
+        # decide then advance: the point-mass step needs no numpy in between (its
+        # heading, numpy's arctan2, is set afterwards). arrays: _decided + _moved
+        alive, escaped = arrays[2], arrays[3]
+        _decide_range(b0, b1, use_cells, prm, iprm, rng, N, P, done, *arrays[:_N_DECIDED])
+        for b in range(b0, b1):
+            for k in range(N):
+                active[b, k] = alive[b, k] and not escaped[b, k]
+        _advance_range(b0, b1, False, use_cells, prm, iprm, N, P, done,
+                       *arrays[_N_DECIDED:])
+
 
 # --- Python side ------------------------------------------------------------------------
 
+# the behaviours' State fields, in the order of _decide_one's outputs
 _MEMORY = ("w", "vg", "alarm_pos", "alarm_ttl", "alarm_key", "mode", "t_entered", "c2",
            "target", "trap", "wp", "vw", "xg", "rr", "attacks")
+# the State fields advance writes, in the order of _advance_one's outputs
+_MOVED = ("pos", "theta", "theta_d", "err_pos", "err_head", "track_sq", "track_n", "alive",
+          "escaped", "kill_time", "killer", "escape_time", "kills", "end_reason", "done", "t",
+          "steps", "vel", "vel_cmd")
+_N_DECIDED = 39  # len(_decided(...)), the first of _step_range's arrays
+# placeholders for the arguments a kernel does not read in this configuration
+_NO_KEY, _NO_COUNT = np.full((1, 1), -1, dtype=np.int64), np.zeros(1, dtype=np.int64)
+_NO_MASK, _NO_RAW, _NO_2D = np.zeros((1, 1), dtype=bool), np.zeros((1, 1, 2)), np.zeros((1, 1))
 
 
 def _threads() -> int:
@@ -1252,98 +1295,121 @@ def _run(kernel, B, *args):
         f.result()
 
 
+if numba is not None:
+
+    @njit(cache=True)
+    def _fill_ragged(rng, flat, off):
+        for b in range(off.shape[0] - 1):
+            streams.fill(rng, b, flat, off[b], off[b + 1] - off[b])
+
+
 def _draw(eng, sizes):
-    """One draw call per episode, of its own size; the flat array and the offsets."""
+    """``sizes[b]`` normals from each episode's stream; the flat array and the offsets."""
     off = np.zeros(len(sizes) + 1, dtype=np.int64)
     off[1:] = np.cumsum(sizes)
     flat = np.empty(int(off[-1]))
-    for b, g in enumerate(eng.rngs):
-        if sizes[b]:
-            g.standard_normal(out=flat[off[b]:off[b + 1]])
+    _fill_ragged(eng.streams, flat, off)
     return flat, off[:-1]
 
 
-def decide(eng, st):
-    """``engine.decide`` of the fast backends; returns an ``engine.Decision``."""
-    from .engine import Decision
+def _freeze(done, new: dict, old: State) -> None:
+    """Finished episodes keep their rows: the kernels skip them."""
+    if done.any():
+        rows = np.flatnonzero(done)
+        for name, a in new.items():
+            a[rows] = getattr(old, name)[rows]
+
+
+def _outputs(st: State, names, out: State | None) -> dict:
+    """Arrays for the fields ``names`` of the next state: ``out``'s, or new ones."""
+    if out is None:
+        d = st.__dict__
+        return {k: np.empty_like(d[k]) for k in names}
+    d = out.__dict__
+    return {k: d[k] for k in names}
+
+
+def _result(st: State, moved: dict, memory: dict, out: State | None) -> State:
+    if out is None:
+        return State(n_prey=st.n_prey, home=st.home, **moved, **memory)
+    if st.alarm_key is not None:  # a resized sparse alarm list
+        out.alarm_pos, out.alarm_ttl = memory["alarm_pos"], memory["alarm_ttl"]
+        out.alarm_key = memory["alarm_key"]
+    out.home = st.home
+    return out
+
+
+def _decided(st, mem, v, alarm, old, count):
+    """The arguments of _decide_one after the neighbour structures."""
+    return (st.pos, st.vel, st.alive, st.escaped, st.t, st.w, st.vg, *old, st.mode,
+            st.t_entered, st.c2, st.target, st.trap, st.wp, st.vw, st.xg, st.home, st.kills,
+            st.rr, st.attacks, mem["w"], mem["vg"], *alarm, *(mem[k] for k in _MEMORY[5:]),
+            v, count)
+
+
+def _dense_alarm(st, mem):
+    """The (B, N, P) alarm memory seen as (B, N * P) entries, as the sparse list."""
+    (B, N, P), ap, at = st.alarm_ttl.shape, mem["alarm_pos"], mem["alarm_ttl"]
+    return ((ap.reshape(B, N * P, 2), at.reshape(B, N * P), _NO_KEY),
+            (st.alarm_pos.reshape(B, N * P, 2), st.alarm_ttl.reshape(B, N * P), _NO_KEY))
+
+
+def decide(eng, st, out=None):
+    """``engine.decide`` of the compiled backends; returns an ``engine.Decision``.
+
+    The behaviours' memory goes into ``out``'s arrays when given (see ``step``).
+    """
     N, (B, P) = st.n_prey, st.mode.shape
     dense = eng.backend == "fast"
     use_cells = N > CELL_THRESHOLD
     prm, iprm = eng._params
-    if dense:
-        # eng.normals(total), the reference layout, drawn in place (no stack); here, not in
-        # the worker threads: their Python loops would queue for the GIL
-        total = 2 * N + 4 * N * P + 4 * P
-        rows = np.empty((B, total))
-        for b, g in enumerate(eng.rngs):
-            g.standard_normal(out=rows[b])
-        flat = rows.reshape(-1)
-        noff = np.arange(B, dtype=np.int64) * total
-        al_pos, al_ttl = st.alarm_pos.copy(), st.alarm_ttl.copy()
-        al_key = np.full((B, 1), -1, dtype=np.int64)
-        cap = 1
-    else:
-        # the neighbour lists first: they fix how many normals each episode draws
-        structs, sizes, bound = [None] * B, np.zeros(B, dtype=np.int64), np.zeros(B, np.int64)
-        for b in np.flatnonzero(~st.done):
-            S = _structures(use_cells, prm, st.pos[b, :N], st.alive[b], st.escaped[b],
-                            st.pos[b, N:])
-            ptr, sidx, sflag = S[0], S[4], S[5]
-            structs[b] = S
-            sizes[b] = 2 * N + 4 * P + 2 * S[6] + 2 * int(np.count_nonzero(sflag & 1))
-            # k hears p only through a neighbour l that detects p
-            bound[b] = int(np.diff(ptr)[sidx[(sflag & 2) > 0]].sum())
-        flat, noff = _draw(eng, sizes)
-        n_old = (st.alarm_key >= 0).sum(axis=1)
-        cap = max(int((n_old + bound).max()), 1)
-        al_pos, al_ttl = np.zeros((B, cap, 2)), np.zeros((B, cap))
-        al_key = np.full((B, cap), -1, dtype=np.int64)
-        old_cap = st.alarm_key.shape[1]
-        keep = min(cap, old_cap)  # done episodes keep their memory
-        al_pos[:, :keep], al_ttl[:, :keep] = st.alarm_pos[:, :keep], st.alarm_ttl[:, :keep]
-        al_key[:, :keep] = st.alarm_key[:, :keep]
-    out = dict(w=st.w.copy(), vg=st.vg.copy(), alarm_pos=al_pos, alarm_ttl=al_ttl,
-               alarm_key=al_key, mode=st.mode.copy(), t_entered=st.t_entered.copy(),
-               c2=st.c2.copy(), target=st.target.copy(), trap=st.trap.copy(),
-               wp=st.wp.copy(), vw=st.vw.copy(), xg=st.xg.copy(), rr=st.rr.copy(),
-               attacks=st.attacks.copy())
+    mem = _outputs(st, _MEMORY[5:] + _MEMORY[:4 if dense else 2], out)
     v = np.zeros((B, N + P, 2))
+    if dense:
+        alarm, old = _dense_alarm(st, mem)
+        _run(_decide_range, B, use_cells, prm, iprm, eng.streams, N, P, st.done,
+             *_decided(st, mem, v, alarm, old, _NO_COUNT))
+        _freeze(st.done, mem, st)
+        return Decision(mem, v, st.alive & ~st.escaped)
+    # the neighbour lists first: they fix how many normals each episode draws
+    structs, sizes, bound = [None] * B, np.zeros(B, dtype=np.int64), np.zeros(B, np.int64)
+    for b in np.flatnonzero(~st.done):
+        S = _structures(use_cells, prm, st.pos[b, :N], st.alive[b], st.escaped[b],
+                        st.pos[b, N:])
+        ptr, sidx, sflag = S[0], S[4], S[5]
+        structs[b] = S
+        sizes[b] = 2 * N + 4 * P + 2 * S[6] + 2 * int(np.count_nonzero(sflag & 1))
+        # k hears p only through a neighbour l that detects p
+        bound[b] = int(np.diff(ptr)[sidx[(sflag & 2) > 0]].sum())
+    flat, noff = _draw(eng, sizes)
+    n_old = (st.alarm_key >= 0).sum(axis=1)
+    cap = max(int((n_old + bound).max()), 1)
+    alarm = (np.zeros((B, cap, 2)), np.zeros((B, cap)), np.full((B, cap), -1, dtype=np.int64))
+    keep = min(cap, st.alarm_key.shape[1])  # done episodes keep their memory
+    for a, o in zip(alarm, (st.alarm_pos, st.alarm_ttl, st.alarm_key)):
+        a[:, :keep] = o[:, :keep]
     count = np.zeros(B, dtype=np.int64)
-    mem = [out[k] for k in _MEMORY]
-    if dense:  # the (B, N, P) memory seen as (B, N * P) entries, as the sparse list
-        mem[2], mem[3] = al_pos.reshape(B, N * P, 2), al_ttl.reshape(B, N * P)
-        old = (st.alarm_pos.reshape(B, N * P, 2), st.alarm_ttl.reshape(B, N * P), al_key)
-    else:
-        old = (st.alarm_pos, st.alarm_ttl, st.alarm_key)
-    arrays = (st.pos, st.vel, st.alive, st.escaped, st.t, st.w, st.vg, *old, st.mode,
-              st.t_entered, st.c2, st.target, st.trap, st.wp, st.vw, st.xg, st.home, st.kills,
-              st.rr, st.attacks, *mem, v, count)
-    if dense:
-        _run(_decide_range, B, dense, use_cells, prm, iprm, flat, noff, N, P, st.done, *arrays)
-    else:
-        for b in np.flatnonzero(~st.done):
-            _decide_with(int(b), prm, iprm, flat, noff, N, P, *structs[b], *arrays)
-    if dense:
-        del out["alarm_key"]
-    else:
-        n = max(int(count.max()), int((st.alarm_key[st.done] >= 0).sum(axis=1).max(initial=0)), 1)
-        for k in ("alarm_pos", "alarm_ttl", "alarm_key"):
-            out[k] = np.ascontiguousarray(out[k][:, :n])
-    return Decision(out, v, st.alive & ~st.escaped)
+    arrays = _decided(st, mem, v, alarm, (st.alarm_pos, st.alarm_ttl, st.alarm_key), count)
+    for b in np.flatnonzero(~st.done):
+        _decide_with(int(b), prm, iprm, flat, noff, N, P, *structs[b], *arrays)
+    _freeze(st.done, mem, st)
+    n = max(int(count.max()), int((st.alarm_key[st.done] >= 0).sum(axis=1).max(initial=0)), 1)
+    for k, a in zip(("alarm_pos", "alarm_ttl", "alarm_key"), alarm):
+        mem[k] = np.ascontiguousarray(a[:, :n])
+    return Decision(mem, v, st.alive & ~st.escaped)
 
 
-def advance(eng, st, dec, actions=None):
-    """``engine.advance`` of the fast backends."""
-    from .geometry import clip_norm
+def advance(eng, st, dec, actions=None, out=None):
+    """``engine.advance`` of the compiled backends (into ``out``'s arrays when given)."""
     cfg = eng.cfg
-    sim, pr, pd = cfg.sim, cfg.prey, cfg.predators
+    sim = cfg.sim
     N, (B, P) = st.n_prey, st.mode.shape
     prm, iprm = eng._params
-    v_cmd = dec.v_cmd
-    raw_mask = np.zeros((1, 1), dtype=bool)
-    raw_u = np.zeros((1, 1, 2))
-    has_raw = False
+    v_cmd = dec.v_cmd  # zero for dead prey (decide)
+    raw_mask, raw_u, has_raw = _NO_MASK, _NO_RAW, False
     if actions is not None:
+        from .geometry import clip_norm
+        pr, pd = cfg.prey, cfg.predators
         v_max = np.where(np.arange(N + P) < N, pr.v_max, pd.v_max)[None, :]
         if actions.velocity is not None:
             v_ext = clip_norm(np.asarray(actions.velocity, dtype=float), v_max)
@@ -1354,45 +1420,57 @@ def advance(eng, st, dec, actions=None):
             raw_mask = np.ascontiguousarray(actions.mask, dtype=bool)
             raw_u = np.ascontiguousarray(actions.inputs, dtype=float)
             has_raw = True
-    movable = np.concatenate([st.alive, np.ones((B, P), dtype=bool)], axis=1)
-    v_cmd = np.where(movable[..., None], v_cmd, 0.0)
+        movable = np.concatenate([st.alive, np.ones((B, P), dtype=bool)], axis=1)
+        v_cmd = np.where(movable[..., None], v_cmd, 0.0)
     unicycle = sim.mode == "unicycle"
+    turn = _NO_MASK
     if unicycle:  # numpy's hypot and arctan2, as control.reference_from_velocity
         v_d = np.hypot(v_cmd[..., 0], v_cmd[..., 1])
         head = np.arctan2(v_cmd[..., 1], v_cmd[..., 0])
     else:
-        v_d = head = np.zeros((1, 1))
-    t_new = np.round((st.steps + 1) * sim.dt, 10)
-    o = {k: getattr(st, k).copy() for k in (
-        "pos", "theta", "theta_d", "err_pos", "err_head", "track_sq", "track_n", "alive",
-        "escaped", "kill_time", "killer", "escape_time", "end_reason")}
-    kills = st.kills.copy()
-    _run(_advance_range, B, unicycle, N > CELL_THRESHOLD, prm, iprm, N, P, st.done, st.pos,
-         st.theta, st.theta_d, st.alive, st.escaped, dec.active, v_cmd, movable, v_d, head,
-         raw_mask, raw_u, has_raw, st.home, st.track_sq, st.track_n, st.kill_time, st.killer,
-         st.escape_time, t_new, o["pos"], o["theta"], o["theta_d"], o["err_pos"],
-         o["err_head"], o["track_sq"], o["track_n"], o["alive"], o["escaped"],
-         o["kill_time"], o["killer"], o["escape_time"], kills, o["end_reason"])
-    run = ~st.done
+        v_d = head = _NO_2D
+        turn = np.zeros(st.theta.shape, dtype=bool)
+    o = _outputs(st, _MOVED, out)
+    _run(_advance_range, B, unicycle, N > CELL_THRESHOLD, prm, iprm, N, P, st.done,
+         *_moved(st, dec.active, v_cmd, v_d, head, raw_mask, raw_u, has_raw, o, turn))
+    return _finish(st, o, turn, unicycle, dec.memory, out)
+
+
+def _moved(st, active, v_cmd, v_d, head, raw_mask, raw_u, has_raw, o, turn):
+    """The arguments of _advance_one after the sizes."""
+    return (st.pos, st.theta, st.theta_d, st.alive, st.escaped, active, v_cmd, v_d, head,
+            raw_mask, raw_u, has_raw, st.home, st.track_sq, st.track_n, st.kill_time,
+            st.killer, st.escape_time, st.steps, *o.values(), turn)
+
+
+def _finish(st, o, turn, unicycle, memory, out):
     if not unicycle:  # heading of the velocity, numpy's arctan2 (engine._move_point_mass)
-        speed = np.sqrt(v_cmd[..., 0] * v_cmd[..., 0] + v_cmd[..., 1] * v_cmd[..., 1])
-        theta = np.where(speed > sim.v_eps, np.arctan2(v_cmd[..., 1], v_cmd[..., 0]),
-                         st.theta)
-        o["theta"] = np.where(run[:, None], theta, st.theta)
-        o["theta_d"] = o["theta"]
-    end = o.pop("end_reason")
-    r2 = run[:, None, None]
-    new = State(
-        n_prey=N, t=np.where(run, t_new, st.t), steps=st.steps + run, done=end != RUNNING,
-        end_reason=end, vel=np.where(r2, (o["pos"] - st.pos) / sim.dt, st.vel),
-        vel_cmd=np.where(r2, v_cmd, st.vel_cmd), home=st.home,
-        kills=np.where(run[:, None], kills, st.kills), **o, **dec.memory)
-    return new
+        vc = o["vel_cmd"]
+        np.copyto(o["theta"], np.arctan2(vc[..., 1], vc[..., 0]), where=turn)
+    _freeze(st.done, o, st)
+    if not unicycle:
+        np.copyto(o["theta_d"], o["theta"])
+    return _result(st, o, memory, out)
 
 
-def step(eng, st, actions=None):
-    """``engine.step`` of the fast backends."""
-    return advance(eng, st, decide(eng, st), actions)
+def step(eng, st, actions=None, out=None):
+    """``engine.step`` of the compiled backends."""
+    if eng.backend == "sparse" or actions is not None or eng.cfg.sim.mode == "unicycle":
+        return advance(eng, st, decide(eng, st, out), actions, out)
+    # point-mass, dense: one kernel call for the whole step
+    N, (B, P) = st.n_prey, st.mode.shape
+    prm, iprm = eng._params
+    mem = _outputs(st, _MEMORY[5:] + _MEMORY[:4], out)
+    o = _outputs(st, _MOVED, out)
+    alarm, old = _dense_alarm(st, mem)
+    active = np.empty((B, N), dtype=bool)
+    turn = np.zeros(st.theta.shape, dtype=bool)
+    v = o["vel_cmd"]
+    _run(_step_range, B, N > CELL_THRESHOLD, prm, iprm, eng.streams, N, P, st.done, active,
+         *_decided(st, mem, v, alarm, old, _NO_COUNT),
+         *_moved(st, active, v, _NO_2D, _NO_2D, _NO_MASK, _NO_RAW, False, o, turn))
+    _freeze(st.done, mem, st)
+    return _finish(st, o, turn, False, mem, out)
 
 
 if numba is not None:

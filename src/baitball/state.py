@@ -124,6 +124,10 @@ class State:
             out[name] = np.where(m, a, getattr(other, name))
         return State(n_prey=self.n_prey, **out)
 
+    def copy(self) -> "State":
+        """A deep copy (every array copied)."""
+        return State(n_prey=self.n_prey, **{k: a.copy() for k, a in self.arrays().items()})
+
     def row(self, b: int) -> "State":
         """Episode ``b`` as a batch of one (copies)."""
         return State(n_prey=self.n_prey,

@@ -231,8 +231,7 @@ class HuntCore:
     def _restart_rows(self, rows: np.ndarray, seeds) -> None:
         """Replace episodes ``rows`` by new ones (the caller decides afterwards)."""
         eng1, st1 = engine.init(self.cfg, [int(s) for s in seeds])
-        for i, b in enumerate(rows):
-            self.eng.rngs[b] = eng1.rngs[i]
+        self.eng.adopt(rows, eng1, range(len(rows)))
         for name, a in self.st.arrays().items():
             a[rows] = getattr(st1, name)
         self.seeds[rows] = seeds
