@@ -149,9 +149,9 @@ def _paper(spec):
     def episode():
         t0 = time.perf_counter()
         eng, st = init(cfg, [0], backend=spec["backend"])
-        n = 0
+        spare, n = st.copy(), 0
         while not st.done.all() and n < cap:
-            st = step(eng, st)
+            st, spare = step(eng, st, out=spare), st
             n += 1
         return time.perf_counter() - t0, n
 
@@ -177,9 +177,10 @@ def _batch(spec):
             step(eng, st)
     def run():
         eng, st = init(cfg, seeds, backend=spec["backend"])
+        spare = st.copy()
         t0 = time.perf_counter()
         for _ in range(K):
-            st = step(eng, st)
+            st, spare = step(eng, st, out=spare), st
         return (time.perf_counter() - t0,)
 
     walls = [w for w, in _repeat(run, spec)]

@@ -137,10 +137,11 @@ def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
     eng, st = init(cfg, seeds, backend=backend)
     mon = Monitor(cfg, st)
     frames = [_frame(cfg, st)] if record else None
+    spare = st.copy()  # two states in turn: no allocation per step
     while not st.done.all():
-        new = step(eng, st)
+        new = step(eng, st, out=spare)
         mon.update(st, new)
-        st = new
+        st, spare = new, st
         if record:
             frames.append(_frame(cfg, st))
         if progress is not None:
