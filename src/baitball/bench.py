@@ -360,6 +360,51 @@ def add_growth(rows: list[dict]) -> None:
             b["growth_exponent_total"], b["nlogn_exponent_total"] = _exponents(sc[0], b)
 
 
+def _find(rows, **match):
+    for r in rows:
+        if "error" not in r and all(r.get(k) == v for k, v in match.items()):
+            return r
+    return None
+
+
+def targets(rows: list[dict]) -> list[dict]:
+    """The issue's targets against the rows of a full run: one row each with ``target``,
+    ``value``, ``need`` and ``met`` (None when a row it needs is missing)."""
+    out = []
+
+    def add(name, value, need, ok):
+        out.append(dict(case="target", target=name, value=value, need=need,
+                        met=None if value is None else bool(ok(value, need))))
+
+    ge, le = (lambda v, n: v >= n), (lambda v, n: v <= n)
+    for mode, need in (("point-mass", 5000), ("unicycle", 2000)):
+        r = _find(rows, case="paper", mode=mode, backend="fast")
+        add(f"paper episode, {mode}, steps/s", r and r["steps_per_s"], need, ge)
+    vmas = _find(rows, case="peer", peer="VMAS simple_tag", batch=1024)
+    add("B = 1024, point-mass agent-steps/s over VMAS simple_tag's", vmas and vmas["ratio"],
+        20, ge)
+    for api in ("parallel", "aec"):
+        r = _find(rows, case="peer", peer=f"MPE2 simple_tag ({api})")
+        add(f"B = 1, point-mass agent-steps/s over MPE2 simple_tag's ({api})",
+            r and r["ratio"], 100, ge)
+    for mode in ("point-mass", "unicycle"):
+        r = _find(rows, case="scale", mode=mode, n_prey=10_000)
+        add(f"10,000 prey + 100 predators, {mode}, steps/s", r and r["steps_per_s"], 20, ge)
+    r = _find(rows, case="scale", mode="point-mass", n_prey=100_000)
+    add("100,000 prey, peak RSS MB", r and r["peak_rss_mb"], 2048, le)
+    if r is not None and "growth_exponent_total" in r:
+        add("cost per step from 1,000 to 100,000 prey: exponent of N (N log N's)",
+            r["growth_exponent_total"], round(r["nlogn_exponent_total"], 3), le)
+    return out
+
+
+def format_target(t: dict) -> str:
+    met = {True: "met", False: "MISSED", None: "not measured"}[t["met"]]
+    value = "-" if t["value"] is None else f"{t['value']:,.2f}"
+    sign = "<=" if "RSS" in t["target"] or "exponent" in t["target"] else ">="
+    return f"  {met:<12} {t['target']}: {value} (need {sign} {t['need']:,})"
+
+
 _COLS = [("case", "{:<6}"), ("mode", "{:<10}"), ("backend", "{:<9}"), ("n_prey", "{:>7}"),
          ("n_predators", "{:>4}"), ("batch", "{:>5}"), ("steps", "{:>5}"),
          ("steps_per_s", "{:>10.1f}"), ("agent_steps_per_s", "{:>12.0f}"),
@@ -437,6 +482,12 @@ def run(quick: bool = False, peers: bool = True, repeats: int = 3, echo=print) -
             echo(format_row(r))
     if skipped:
         echo(f"peers not installed: {', '.join(skipped)} (pip install 'baitball[bench]')")
+    if not quick:
+        goals = targets(rows)
+        echo("targets:")
+        for t in goals:
+            echo(format_target(t))
+        rows.extend(goals)
     echo(f"figures: median of at least {1 if quick else repeats} timed repeats (more until "
          f"they add up to {MIN_TIMED_S:g} s) after one untimed run, each case in a fresh "
          "process; on a shared machine expect noise")
@@ -457,4 +508,5 @@ if __name__ == "__main__":
 
 
 __all__ = ["ScaleScenario", "plan", "run", "run_case", "run_isolated", "add_ratios",
-           "add_growth", "format_row", "machine", "scale_check", "asdict"]
+           "add_growth", "targets", "format_row", "format_target", "machine", "scale_check",
+           "asdict"]
