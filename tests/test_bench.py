@@ -218,3 +218,28 @@ def test_bench_quick_smoke(tmp_path):
         if r["case"] == "peer":
             assert r["peer"] and r["ratio"] > 0
     assert "steps/s" in res.stdout
+
+
+def test_targets_read_the_rows():
+    from baitball.bench import format_target, targets
+    rows = [dict(case="paper", mode="point-mass", backend="fast", steps_per_s=6000.0),
+            dict(case="paper", mode="unicycle", backend="fast", steps_per_s=1500.0),
+            dict(case="peer", peer="VMAS simple_tag", batch=1024, ratio=25.0),
+            dict(case="peer", peer="MPE2 simple_tag (parallel)", batch=1, ratio=99.0),
+            dict(case="peer", peer="MPE2 simple_tag (aec)", batch=1, error="boom"),
+            dict(case="scale", mode="point-mass", n_prey=10_000, steps_per_s=20.0),
+            dict(case="scale", mode="point-mass", n_prey=100_000, peak_rss_mb=400.0,
+                 growth_exponent_total=1.2, nlogn_exponent_total=1.11)]
+    got = {t["target"]: t["met"] for t in targets(rows)}
+    assert got == {
+        "paper episode, point-mass, steps/s": True,
+        "paper episode, unicycle, steps/s": False,
+        "B = 1024, point-mass agent-steps/s over VMAS simple_tag's": True,
+        "B = 1, point-mass agent-steps/s over MPE2 simple_tag's (parallel)": False,
+        "B = 1, point-mass agent-steps/s over MPE2 simple_tag's (aec)": None,
+        "10,000 prey + 100 predators, point-mass, steps/s": True,
+        "10,000 prey + 100 predators, unicycle, steps/s": None,
+        "100,000 prey, peak RSS MB": True,
+        "cost per step from 1,000 to 100,000 prey: exponent of N (N log N's)": False}
+    lines = [format_target(t) for t in targets(rows)]
+    assert lines[1].split()[0] == "MISSED" and "not measured" in lines[4]
