@@ -243,3 +243,16 @@ def test_targets_read_the_rows():
         "cost per step from 1,000 to 100,000 prey: exponent of N (N log N's)": False}
     lines = [format_target(t) for t in targets(rows)]
     assert lines[1].split()[0] == "MISSED" and "not measured" in lines[4]
+
+
+def test_fused_step_reads_decideds_arguments_where_it_expects_them():
+    # kernels._step_range picks pos, alive, escaped, home and v out of _decided by index
+    cfg = load_config("paper", overrides=["sim.mode=point-mass"])
+    _, st = init(cfg, [0], backend="fast")
+    mem = {k: getattr(st, k).copy() for k in kernels._MEMORY if k != "alarm_key"}
+    v = np.zeros_like(st.vel)
+    alarm, old = kernels._dense_alarm(st, mem)
+    args = kernels._decided(st, mem, v, alarm, old, kernels._NO_COUNT)
+    assert len(args) == kernels._N_DECIDED
+    got = [args[i] for i in (0, 2, 3, 18, 37)]
+    assert all(a is b for a, b in zip(got, (st.pos, st.alive, st.escaped, st.home, v)))

@@ -55,6 +55,7 @@ class Engine:
                 raise ValueError(f"backend {self.backend!r} needs numba: "
                                  "pip install 'baitball[fast]'")
             self._params = kernels.params(self.cfg)
+            self._kernels = kernels
             self.streams = kernels.streams.states(self.rngs)
 
     @property
@@ -203,8 +204,7 @@ def step(eng: Engine, st: State, actions: Actions | None = None,
     if out is not None and (out is st or out.pos is st.pos):
         raise ValueError("out must not share arrays with st")
     if eng.backend != "reference":
-        from . import kernels
-        return kernels.step(eng, st, actions, out)
+        return eng._kernels.step(eng, st, actions, out)
     new = advance(eng, st, decide(eng, st), actions)
     if out is None:
         return new

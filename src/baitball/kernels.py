@@ -1241,16 +1241,21 @@ if numba is not None:
                 _advance_one(b, unicycle, use_cells, prm, iprm, N, P, *arrays)
 
     @njit(cache=True, nogil=True)
-    def _step_range(b0, b1, use_cells, prm, iprm, rng, N, P, done, active, *arrays):
+    def _step_range(b0, b1, use_cells, prm, iprm, rng, N, P, done, *arrays):
         # decide then advance: the point-mass step needs no numpy in between (its
-        # heading, numpy's arctan2, is set afterwards). arrays: _decided + _moved
-        alive, escaped = arrays[2], arrays[3]
-        _decide_range(b0, b1, use_cells, prm, iprm, rng, N, P, done, *arrays[:_N_DECIDED])
+        # heading, numpy's arctan2, is set afterwards). arrays: _decided(...), then
+        # _advance_one's arguments that _decided does not hold (kernels.step)
+        dec, rest = arrays[:_N_DECIDED], arrays[_N_DECIDED:]
+        pos, alive, escaped, home, v = dec[0], dec[2], dec[3], dec[18], dec[37]
+        _decide_range(b0, b1, use_cells, prm, iprm, rng, N, P, done, *dec)
+        active = np.empty(alive.shape, dtype=np.bool_)
         for b in range(b0, b1):
             for k in range(N):
                 active[b, k] = alive[b, k] and not escaped[b, k]
-        _advance_range(b0, b1, False, use_cells, prm, iprm, N, P, done,
-                       *arrays[_N_DECIDED:])
+        z2, zm, zr = np.zeros((1, 1)), np.zeros((1, 1), dtype=np.bool_), np.zeros((1, 1, 2))
+        _advance_range(b0, b1, False, use_cells, prm, iprm, N, P, done, pos, rest[0],
+                       rest[1], alive, escaped, active, v, z2, z2, zm, zr, False, home,
+                       *rest[2:])
 
 
 # --- Python side ------------------------------------------------------------------------
@@ -1374,8 +1379,9 @@ def _decided(st, mem, v, alarm, old, count):
     """The arguments of _decide_one after the neighbour structures."""
     return (st.pos, st.vel, st.alive, st.escaped, st.t, st.w, st.vg, *old, st.mode,
             st.t_entered, st.c2, st.target, st.trap, st.wp, st.vw, st.xg, st.home, st.kills,
-            st.rr, st.attacks, mem["w"], mem["vg"], *alarm, *(mem[k] for k in _MEMORY[5:]),
-            v, count)
+            st.rr, st.attacks, mem["w"], mem["vg"], *alarm, mem["mode"], mem["t_entered"],
+            mem["c2"], mem["target"], mem["trap"], mem["wp"], mem["vw"], mem["xg"], mem["rr"],
+            mem["attacks"], v, count)
 
 
 def _dense_alarm(st, mem):
@@ -1484,6 +1490,14 @@ def _finish(st, o, turn, unicycle, memory, out):
     return _result(st, o, memory, out)
 
 
+def _scratch(eng, st):
+    """The engine's (B, M) bool work array (its running rows rewritten every step)."""
+    s = getattr(eng, "_work", None)
+    if s is None or s.shape != st.theta.shape:
+        s = eng._work = np.empty(st.theta.shape, dtype=bool)
+    return s
+
+
 def step(eng, st, actions=None, out=None):
     """``engine.step`` of the compiled backends."""
     if eng.backend == "sparse" or actions is not None or eng.cfg.sim.mode == "unicycle":
@@ -1494,12 +1508,11 @@ def step(eng, st, actions=None, out=None):
     mem = _outputs(st, _MEMORY[5:] + _MEMORY[:4], out)
     o = _outputs(st, _MOVED, out)
     alarm, old = _dense_alarm(st, mem)
-    active = np.empty((B, N), dtype=bool)
-    turn = np.zeros(st.theta.shape, dtype=bool)
-    v = o["vel_cmd"]
-    _run(_step_range, B, N > CELL_THRESHOLD, prm, iprm, eng.streams, N, P, st.done, active,
-         *_decided(st, mem, v, alarm, old, _NO_COUNT),
-         *_moved(st, active, v, _NO_2D, _NO_2D, _NO_MASK, _NO_RAW, False, o, turn))
+    turn = _scratch(eng, st)
+    _run(_step_range, B, N > CELL_THRESHOLD, prm, iprm, eng.streams, N, P, st.done,
+         *_decided(st, mem, o["vel_cmd"], alarm, old, _NO_COUNT), st.theta, st.theta_d,
+         st.track_sq, st.track_n, st.kill_time, st.killer, st.escape_time, st.steps,
+         *o.values(), turn)
     _freeze(st.done, mem, st)
     return _finish(st, o, turn, False, mem, out)
 
