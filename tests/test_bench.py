@@ -153,17 +153,6 @@ def test_sparse_without_noise_equals_reference(monkeypatch, cells):
         np.testing.assert_array_equal(_live_alarms(a, P), _live_alarms(b, P))
 
 
-def test_sparse_pairs_on_two_threads_equal_one(monkeypatch):
-    cfg = load_config("paper", overrides=ScaleScenario().overrides(300, 6, "unicycle"))
-    monkeypatch.setattr(kernels, "THREADS", 1)
-    one = _episode(cfg, [2], "sparse", max_steps=30)
-    monkeypatch.setattr(kernels, "THREADS", 2)
-    monkeypatch.setattr(kernels, "SPLIT_THRESHOLD", 0)
-    two = _episode(cfg, [2], "sparse", max_steps=30)
-    for i, (a, b) in enumerate(zip(one, two)):
-        _assert_same(a, b, f"at step {i}")
-
-
 def test_sparse_scale_case_is_valid_and_has_no_dense_arrays():
     n, p = 1500, 12
     cfg = load_config("paper", overrides=ScaleScenario().overrides(n, p, "unicycle"))

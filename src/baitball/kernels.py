@@ -48,8 +48,6 @@ _TWO_PI = 2.0 * math.pi
 CELL_THRESHOLD = 64
 #: Episodes per thread below which a batch runs on one thread.
 PARALLEL_THRESHOLD = 8
-#: Prey counts from which a sparse episode finds its neighbours on two threads.
-SPLIT_THRESHOLD = 2048
 
 # indices of the float parameters in ``prm``
 (F_DT, F_RC, F_RNB, F_SQK, F_MU, F_NU, F_R, F_LAM, F_BETA, F_GAM, F_VMAX, F_RD, F_SIGP,
@@ -257,45 +255,6 @@ if numba is not None:
             return _cells(x, include, cs)
         return 0.0, 0.0, 1.0, 1, 1, np.zeros(2, dtype=np.int64), np.zeros(1, dtype=np.int64)
 
-    @njit(cache=True, nogil=True)
-    def _pairs_sweep(use_cells, grid, x, alive, R, l0, l1, fill, idx, dd):
-        """One sweep of _prey_pairs over l in [l0, l1): each l appends itself to the rows
-        of its neighbours k at ``fill[k]`` (advanced); ``idx`` empty: count only."""
-        N = x.shape[0]
-        R2 = R * R * (1.0 + 1e-9)
-        counting = idx.shape[0] == 0
-        buf = np.empty(N, dtype=np.int64)
-        for l in range(l0, l1):
-            if not alive[l]:
-                continue
-            if use_cells:  # the cells around l, read in place
-                x0, y0, cs, nx, ny, start, items = grid
-                pad = R * (1.0 + 1e-9) + 1e-12
-                ia = max(int(math.floor((x[l, 0] - pad - x0) / cs)), 0)
-                ib = min(int(math.floor((x[l, 0] + pad - x0) / cs)), nx - 1)
-                ja = max(int(math.floor((x[l, 1] - pad - y0) / cs)), 0)
-                jb = min(int(math.floor((x[l, 1] + pad - y0) / cs)), ny - 1)
-                cnt = 0
-                for jc in range(ja, jb + 1):
-                    for q in range(start[ia + nx * jc], start[ib + nx * jc + 1]):
-                        buf[cnt] = items[q]
-                        cnt += 1
-            else:
-                cnt = _candidates(False, alive, grid, x, 0.0, 0.0, R, buf, False)
-            for j in range(cnt):
-                k = buf[j]
-                dx = x[l, 0] - x[k, 0]
-                dy = x[l, 1] - x[k, 1]
-                s2 = dx * dx + dy * dy
-                if s2 > R2:  # surely out: spare the sqrt (the test below is exact)
-                    continue
-                d = math.sqrt(s2)
-                if d <= R:
-                    q = fill[k]
-                    if not counting:
-                        idx[q], dd[q] = l, d
-                    fill[k] = q + 1
-
     @njit(cache=True)
     def _prey_pairs(use_cells, grid, x, alive, R):
         """CSR of the pairs (k, l) of living prey with ||x_l - x_k|| <= R, k included,
@@ -306,13 +265,52 @@ if numba is not None:
         fill).
         """
         N = x.shape[0]
+        R2 = R * R * (1.0 + 1e-9)
         ptr = np.zeros(N + 1, dtype=np.int64)
-        _pairs_sweep(use_cells, grid, x, alive, R, 0, N, ptr[1:], np.empty(0, dtype=np.int64),
-                     np.empty(0))
-        for k in range(N):
-            ptr[k + 1] += ptr[k]
-        idx, dd = np.empty(ptr[N], dtype=np.int64), np.empty(ptr[N])
-        _pairs_sweep(use_cells, grid, x, alive, R, 0, N, ptr[:-1].copy(), idx, dd)
+        buf = np.empty(N, dtype=np.int64)
+        idx = np.empty(0, dtype=np.int64)
+        dd = np.empty(0)
+        fill = ptr[:-1].copy()
+        for sweep in range(2):
+            if sweep == 1:
+                for k in range(N):
+                    ptr[k + 1] += ptr[k]
+                m = ptr[N]
+                idx = np.empty(m, dtype=np.int64)
+                dd = np.empty(m)
+                fill = ptr[:-1].copy()
+            for l in range(N):
+                if not alive[l]:
+                    continue
+                if use_cells:  # the cells around l, read in place
+                    x0, y0, cs, nx, ny, start, items = grid
+                    pad = R * (1.0 + 1e-9) + 1e-12
+                    ia = max(int(math.floor((x[l, 0] - pad - x0) / cs)), 0)
+                    ib = min(int(math.floor((x[l, 0] + pad - x0) / cs)), nx - 1)
+                    ja = max(int(math.floor((x[l, 1] - pad - y0) / cs)), 0)
+                    jb = min(int(math.floor((x[l, 1] + pad - y0) / cs)), ny - 1)
+                    cnt = 0
+                    for jc in range(ja, jb + 1):
+                        for q in range(start[ia + nx * jc], start[ib + nx * jc + 1]):
+                            buf[cnt] = items[q]
+                            cnt += 1
+                else:
+                    cnt = _candidates(False, alive, grid, x, 0.0, 0.0, R, buf, False)
+                for j in range(cnt):
+                    k = buf[j]
+                    dx = x[l, 0] - x[k, 0]
+                    dy = x[l, 1] - x[k, 1]
+                    s2 = dx * dx + dy * dy
+                    if s2 > R2:  # surely out: spare the sqrt (the test below is exact)
+                        continue
+                    d = math.sqrt(s2)
+                    if d <= R:
+                        if sweep == 0:
+                            ptr[k + 1] += 1
+                        else:
+                            q = fill[k]
+                            idx[q], dd[q] = l, d
+                            fill[k] = q + 1
         return ptr, idx, dd
 
     @njit(cache=True)
@@ -326,7 +324,7 @@ if numba is not None:
 
     # --- sensing (shared by both phases of the sparse backend) --------------------------
 
-    @njit(cache=True, nogil=True)
+    @njit(cache=True)
     def _sense(use_cells, grid, x, active, xp, r_d, r_sense):
         """Per predator, the active prey it sees (d <= r_sense) or is detected by
         (d < r_d): CSR by predator, prey ascending, flags 1 seen, 2 detects; and the
@@ -1271,7 +1269,6 @@ _N_DECIDED = 39  # len(_decided(...)), the first of _step_range's arrays
 # placeholders for the arguments a kernel does not read in this configuration
 _NO_KEY, _NO_COUNT = np.full((1, 1), -1, dtype=np.int64), np.zeros(1, dtype=np.int64)
 _NO_MASK, _NO_RAW, _NO_2D = np.zeros((1, 1), dtype=bool), np.zeros((1, 1, 2)), np.zeros((1, 1))
-_NO_IDX, _NO_DD = np.zeros(0, dtype=np.int64), np.zeros(0)
 
 
 def _threads() -> int:
@@ -1287,48 +1284,20 @@ THREADS = _threads()
 _POOL: list = []
 
 
-def _pool(n):
-    if not _POOL or _POOL[0]._max_workers < n:
-        from concurrent.futures import ThreadPoolExecutor
-        _POOL[:] = [ThreadPoolExecutor(max_workers=n)]
-    return _POOL[0]
-
-
 def _run(kernel, B, *args):
     """``kernel(b0, b1, *args)`` over the batch, in THREADS slices for large batches."""
     n = min(THREADS, B // PARALLEL_THRESHOLD) if B >= PARALLEL_THRESHOLD else 1
     if n <= 1:
         kernel(0, B, *args)
         return
+    if not _POOL or _POOL[0]._max_workers < n:
+        from concurrent.futures import ThreadPoolExecutor
+        _POOL[:] = [ThreadPoolExecutor(max_workers=n)]
     cuts = np.linspace(0, B, n + 1).astype(int)
-    futures = [_pool(n).submit(kernel, int(cuts[i]), int(cuts[i + 1]), *args)
+    futures = [_POOL[0].submit(kernel, int(cuts[i]), int(cuts[i + 1]), *args)
                for i in range(n)]
     for f in futures:
         f.result()
-
-
-def _sparse_structures(use_cells, prm, x, alive, escaped, xp):
-    """``_structures`` of one sparse episode; a large swarm takes three threads on two
-    cores: the sensing, and the prey pairs of l < N/2 and of l >= N/2 (the second fill
-    each row after the first, so the rows stay sorted)."""
-    N = x.shape[0]
-    if THREADS < 2 or N < SPLIT_THRESHOLD:
-        return _structures(use_cells, prm, x, alive, escaped, xp)
-    R, h, pool = prm[F_RNB], N // 2, _pool(2)
-    grid = _grid(use_cells, x, alive, R)
-    sense = pool.submit(_sense, use_cells, grid, x, alive & ~escaped, xp, prm[F_RD],
-                        prm[F_RSENSE])
-    c1, c2 = np.zeros(N, dtype=np.int64), np.zeros(N, dtype=np.int64)
-    job = pool.submit(_pairs_sweep, use_cells, grid, x, alive, R, h, N, c2, _NO_IDX, _NO_DD)
-    _pairs_sweep(use_cells, grid, x, alive, R, 0, h, c1, _NO_IDX, _NO_DD)
-    job.result()
-    ptr = np.zeros(N + 1, dtype=np.int64)
-    np.cumsum(c1 + c2, out=ptr[1:])
-    idx, dd = np.empty(ptr[N], dtype=np.int64), np.empty(ptr[N])
-    job = pool.submit(_pairs_sweep, use_cells, grid, x, alive, R, h, N, ptr[:-1] + c1, idx, dd)
-    _pairs_sweep(use_cells, grid, x, alive, R, 0, h, ptr[:-1].copy(), idx, dd)
-    job.result()
-    return (ptr, idx, dd, *sense.result())
 
 
 if numba is not None:
@@ -1411,8 +1380,8 @@ def decide(eng, st, out=None):
     # the neighbour lists first: they fix how many normals each episode draws
     structs, sizes, bound = [None] * B, np.zeros(B, dtype=np.int64), np.zeros(B, np.int64)
     for b in np.flatnonzero(~st.done):
-        S = _sparse_structures(use_cells, prm, st.pos[b, :N], st.alive[b], st.escaped[b],
-                               st.pos[b, N:])
+        S = _structures(use_cells, prm, st.pos[b, :N], st.alive[b], st.escaped[b],
+                        st.pos[b, N:])
         ptr, sidx, sflag = S[0], S[4], S[5]
         structs[b] = S
         sizes[b] = 2 * N + 4 * P + 2 * S[6] + 2 * int(np.count_nonzero(sflag & 1))
