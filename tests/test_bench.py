@@ -153,6 +153,18 @@ def test_sparse_without_noise_equals_reference(monkeypatch, cells):
         np.testing.assert_array_equal(_live_alarms(a, P), _live_alarms(b, P))
 
 
+def test_sparse_verlet_lists_change_nothing(monkeypatch):
+    # no lists, the default skin, and a skin so thin the lists are remade every step
+    cfg = load_config("paper", overrides=ScaleScenario().overrides(300, 6, "unicycle"))
+    runs = []
+    for skin in (0.0, kernels.VERLET_SKIN, 0.05):
+        monkeypatch.setattr(kernels, "VERLET_SKIN", skin)
+        runs.append(_episode(cfg, [2], "sparse", max_steps=40))
+    for other in runs[1:]:
+        for i, (a, b) in enumerate(zip(runs[0], other)):
+            _assert_same(a, b, f"at step {i}")
+
+
 def test_sparse_scale_case_is_valid_and_has_no_dense_arrays():
     n, p = 1500, 12
     cfg = load_config("paper", overrides=ScaleScenario().overrides(n, p, "unicycle"))

@@ -396,6 +396,44 @@ if numba is not None:
                                           prm[F_RSENSE])
         return ptr, idx, pd_, sptr, sidx, sflag, n_det
 
+    @njit(cache=True)
+    def _structures_listed(use_cells, prm, x, alive, escaped, xp, vptr, vidx):
+        """_structures with the prey pairs filtered from a Verlet list (the same CSR)."""
+        N, R = x.shape[0], prm[F_RNB]
+        R2 = R * R * (1.0 + 1e-9)
+        ptr = np.zeros(N + 1, dtype=np.int64)
+        idx, dd = np.empty(vidx.shape[0], dtype=np.int64), np.empty(vidx.shape[0])
+        m = 0
+        for k in range(N):
+            if alive[k]:
+                for q in range(vptr[k], vptr[k + 1]):  # ascending l, as _prey_pairs
+                    l = vidx[q]
+                    if not alive[l]:
+                        continue
+                    dx = x[l, 0] - x[k, 0]
+                    dy = x[l, 1] - x[k, 1]
+                    s2 = dx * dx + dy * dy
+                    if s2 > R2:
+                        continue
+                    d = math.sqrt(s2)
+                    if d <= R:
+                        idx[m], dd[m] = l, d
+                        m += 1
+            ptr[k + 1] = m
+        grid = _grid(use_cells, x, alive, R)
+        sptr, sidx, sflag, n_det = _sense(use_cells, grid, x, alive & ~escaped, xp, prm[F_RD],
+                                          prm[F_RSENSE])
+        return ptr, idx[:m].copy(), dd[:m].copy(), sptr, sidx, sflag, n_det
+
+    @njit(cache=True)
+    def _moved_far(x, x0, r):
+        # has some point moved more than r since x0?
+        for i in range(x.shape[0]):
+            dx, dy = x[i, 0] - x0[i, 0], x[i, 1] - x0[i, 1]
+            if dx * dx + dy * dy > r * r:
+                return True
+        return False
+
     # --- decide: sense, estimate, behave (engine.decide) --------------------------------
 
     @njit(cache=True)
@@ -1308,6 +1346,27 @@ if numba is not None:
             streams.fill(rng, b, flat, off[b], off[b + 1] - off[b])
 
 
+#: Skin [m] of the sparse backend's prey neighbour lists: the pairs within max(r_c, r) +
+#: skin, of all prey, are listed once and filtered every step until some prey has moved
+#: skin / 2 from where the list was made (Verlet lists; 0 turns them off). The pairs in
+#: range, and so the results, are the same either way.
+VERLET_SKIN = 1.0
+
+
+def _sparse_structures(eng, b, use_cells, prm, x, alive, escaped, xp):
+    """``_structures`` of episode ``b`` of a sparse engine, through its Verlet list."""
+    if VERLET_SKIN <= 0:
+        return _structures(use_cells, prm, x, alive, escaped, xp)
+    lists = eng.__dict__.setdefault("_verlet", {})
+    v = lists.get(b)
+    if v is None or v[0].shape != x.shape or v[3] != VERLET_SKIN \
+            or _moved_far(x, v[0], VERLET_SKIN / 2):
+        R, everyone = prm[F_RNB] + VERLET_SKIN, np.ones(x.shape[0], dtype=bool)
+        ptr, idx, _ = _prey_pairs(use_cells, _grid(use_cells, x, everyone, R), x, everyone, R)
+        v = lists[b] = (x.copy(), ptr, idx, VERLET_SKIN)
+    return _structures_listed(use_cells, prm, x, alive, escaped, xp, v[1], v[2])
+
+
 def _draw(eng, sizes):
     """``sizes[b]`` normals from each episode's stream; the flat array and the offsets."""
     off = np.zeros(len(sizes) + 1, dtype=np.int64)
@@ -1380,8 +1439,8 @@ def decide(eng, st, out=None):
     # the neighbour lists first: they fix how many normals each episode draws
     structs, sizes, bound = [None] * B, np.zeros(B, dtype=np.int64), np.zeros(B, np.int64)
     for b in np.flatnonzero(~st.done):
-        S = _structures(use_cells, prm, st.pos[b, :N], st.alive[b], st.escaped[b],
-                        st.pos[b, N:])
+        S = _sparse_structures(eng, b, use_cells, prm, st.pos[b, :N], st.alive[b],
+                               st.escaped[b], st.pos[b, N:])
         ptr, sidx, sflag = S[0], S[4], S[5]
         structs[b] = S
         sizes[b] = 2 * N + 4 * P + 2 * S[6] + 2 * int(np.count_nonzero(sflag & 1))
