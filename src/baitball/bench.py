@@ -9,7 +9,9 @@ optional extra ``[bench]`` is installed.
 
 Rows (one JSON object a line) carry ``case, mode, backend, n_prey, n_predators, batch,
 steps, steps_per_s, agent_steps_per_s, wall_s, peak_rss_mb``; peer rows add ``peer`` and
-``ratio`` = baitball's agent-steps/s over the peer's at the same agent counts and batch.
+``ratio`` = baitball's agent-steps/s over the peer's at the same agent counts and batch,
+both timed in turns in the peer's process (``ours_agent_steps_per_s``), so that a change of
+load on a shared machine hits both sides of the ratio.
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 PAPER_N, PAPER_P = 16, 6
+#: Steps a batch case times, by batch size (``baitball bench`` without --quick).
+BATCH_STEPS = {1: 300, 64: 100, 1024: 30}
 
 
 @dataclass(frozen=True)
@@ -76,7 +80,7 @@ def plan(quick: bool = False, peers: bool = True, repeats: int = 3) -> list[dict
                               max_steps=40 if quick else None))
     for B in ((1, 4, 16) if quick else (1, 64, 1024)):
         for mode in ("point-mass", "unicycle"):
-            steps = 5 if quick else (300 if B == 1 else 100 if B == 64 else 30)
+            steps = 5 if quick else BATCH_STEPS[B]
             cases.append(dict(case="batch", mode=mode, backend="fast", batch=B, steps=steps,
                               repeats=r))
     if not quick:
@@ -91,10 +95,12 @@ def plan(quick: bool = False, peers: bool = True, repeats: int = 3) -> list[dict
     if peers:
         for B in ((1, 4) if quick else (1, 64, 1024)):
             steps = 3 if quick else (100 if B == 1 else 30 if B == 64 else 10)
-            cases.append(dict(case="peer", peer="vmas", batch=B, steps=steps, repeats=r))
+            cases.append(dict(case="peer", peer="vmas", batch=B, steps=steps, repeats=r,
+                              ours_steps=5 if quick else None))
         for api in ("parallel", "aec"):
             cases.append(dict(case="peer", peer="mpe2", api=api, batch=1,
-                              steps=5 if quick else 200, repeats=r))
+                              steps=5 if quick else 200, repeats=r,
+                              ours_steps=5 if quick else None))
     if quick:  # one timed run each
         for c in cases:
             c["min_s"] = 0.0
@@ -163,28 +169,59 @@ def _paper(spec):
                 note="init + whole episode, seed 0" if cap > 10 ** 8 else "first steps")
 
 
-def _batch(spec):
+def _batch_runner(mode: str, backend: str, B: int, K: int):
+    """``run() -> (wall_s,)``: the first K steps of paper episodes 0..B-1 (kernels loaded)."""
     from .config import load_config
     from .engine import init, step
-    cfg = load_config("paper", overrides=[f"sim.mode={spec['mode']}"])
-    B, K = spec["batch"], spec["steps"]
+    cfg = load_config("paper", overrides=[f"sim.mode={mode}"])
     seeds = list(range(B))
-    if spec["backend"] != "reference":
-        eng, st = init(cfg, seeds[:1], backend=spec["backend"])
+    if backend != "reference":
+        eng, st = init(cfg, seeds[:1], backend=backend)
         step(eng, step(eng, st))
         if B > 1:  # the threaded path too
-            eng, st = init(cfg, seeds, backend=spec["backend"])
+            eng, st = init(cfg, seeds, backend=backend)
             step(eng, st)
+
     def run():
-        eng, st = init(cfg, seeds, backend=spec["backend"])
+        eng, st = init(cfg, seeds, backend=backend)
         spare = st.copy()
         t0 = time.perf_counter()
         for _ in range(K):
             st, spare = step(eng, st, out=spare), st
         return (time.perf_counter() - t0,)
+    return run
 
+
+def _batch(spec):
+    B, K = spec["batch"], spec["steps"]
+    run = _batch_runner(spec["mode"], spec["backend"], B, K)
     walls = [w for w, in _repeat(run, spec)]
     return _row(spec, PAPER_N, PAPER_P, B, K, walls, note=f"first {K} steps of seeds 0..{B - 1}")
+
+
+def _side_by_side(spec, peer_run, row: dict) -> dict:
+    """Time baitball's batch case in turns with the peer's (same process, same minutes),
+    so that a change of load on a shared machine hits both; set the row's ratios."""
+    B = spec["batch"]
+    K = spec.get("ours_steps") or BATCH_STEPS.get(B, 30)
+    ours = {m: _batch_runner(m, "fast", B, K) for m in ("point-mass", "unicycle")}
+    walls = {"peer": [], "point-mass": [], "unicycle": []}
+    least = spec.get("min_s", MIN_TIMED_S)
+    while (len(walls["peer"]) < spec["repeats"]
+           or sum(walls["peer"]) < least and len(walls["peer"]) < MAX_REPEATS):
+        walls["peer"].append(peer_run()[0])
+        for m, run in ours.items():  # ours for a quarter of the peer's time, at least once
+            spent = 0.0
+            while spent == 0.0 or spent < walls["peer"][-1] / 4 and len(walls[m]) < 400:
+                walls[m].append(run()[0])
+                spent += walls[m][-1]
+    per_step = B * (PAPER_N + PAPER_P)
+    peer = spec["steps"] * per_step / statistics.median(walls["peer"])
+    got = {m: K * per_step / statistics.median(walls[m]) for m in ours}
+    return _row(spec, PAPER_N, PAPER_P, B, spec["steps"], walls["peer"], **row, ours_steps=K,
+                ours_agent_steps_per_s=got["point-mass"],
+                ours_unicycle_agent_steps_per_s=got["unicycle"],
+                ratio=got["point-mass"] / peer, ratio_unicycle=got["unicycle"] / peer)
 
 
 def scale_check(cfg, states) -> dict:
@@ -257,12 +294,11 @@ def _vmas(spec):
             env.step(actions)
         return (time.perf_counter() - t0,)
 
-    walls = [w for w, in _repeat(run, spec)]
-    return _row(spec, PAPER_N, PAPER_P, B, K, walls, mode="holonomic", backend="torch-cpu",
-                peer="VMAS simple_tag", peer_version=vmas.__version__,
-                torch_threads=torch.get_num_threads(),
-                note="env.step with fixed random actions, 16 good agents v 6 adversaries, "
-                     "no landmarks")
+    return _side_by_side(spec, run, dict(
+        mode="holonomic", backend="torch-cpu", peer="VMAS simple_tag",
+        peer_version=vmas.__version__, torch_threads=torch.get_num_threads(),
+        note="env.step with fixed random actions, 16 good agents v 6 adversaries, "
+             "no landmarks"))
 
 
 def _mpe2(spec):
@@ -295,12 +331,11 @@ def _mpe2(spec):
             cycle()
         return (time.perf_counter() - t0,)
 
-    walls = [w for w, in _repeat(run, spec)]
     how = "env.step once per agent (AEC)" if aec else "parallel_env.step"
-    return _row(spec, PAPER_N, PAPER_P, 1, K, walls, mode="point-mass", backend="numpy",
-                peer=f"MPE2 simple_tag ({spec.get('api', 'parallel')})",
-                peer_version=version("mpe2"),
-                note=f"{how} with fixed actions, 16 good v 6 adversaries, no obstacles")
+    return _side_by_side(spec, run, dict(
+        mode="point-mass", backend="numpy", peer=f"MPE2 simple_tag ({spec.get('api', 'parallel')})",
+        peer_version=version("mpe2"),
+        note=f"{how} with fixed actions, 16 good v 6 adversaries, no obstacles"))
 
 
 def run_case(spec: dict) -> dict:
@@ -328,12 +363,13 @@ def run_isolated(spec: dict, timeout: float = 1800) -> dict:
 # --- the whole run ----------------------------------------------------------------------
 
 def add_ratios(rows: list[dict]) -> None:
-    """Give each peer row ``ratio`` = baitball / peer agent-steps/s at the same batch
-    (baitball's point-mass ``batch`` row; ``ratio_unicycle`` against its unicycle row)."""
+    """Give each peer row without them ``ratio`` = baitball / peer agent-steps/s at the same
+    batch (baitball's point-mass ``batch`` row; ``ratio_unicycle`` its unicycle row). Peer
+    cases measure theirs side by side, which these rows keep."""
     ours = {(r["mode"], r["batch"]): r for r in rows
             if r.get("case") == "batch" and r.get("backend") == "fast" and "error" not in r}
     for r in rows:
-        if r.get("case") != "peer" or "error" in r:
+        if r.get("case") != "peer" or "error" in r or "ratio" in r:
             continue
         for mode, key in (("point-mass", "ratio"), ("unicycle", "ratio_unicycle")):
             o = ours.get((mode, r["batch"]))
