@@ -325,7 +325,7 @@ if numba is not None:
     # --- sensing (shared by both phases of the sparse backend) --------------------------
 
     @njit(cache=True)
-    def _sense(use_cells, grid, x, active, xp, r_d, r_sense):
+    def _sense(use_cells, x, active, xp, r_d, r_sense):
         """Per predator, the active prey it sees (d <= r_sense) or is detected by
         (d < r_d): CSR by predator, prey ascending, flags 1 seen, 2 detects; and the
         number of detections.
@@ -392,8 +392,7 @@ if numba is not None:
         act = alive & ~escaped
         grid = _grid(use_cells, x, alive, prm[F_RNB])
         ptr, idx, pd_ = _prey_pairs(use_cells, grid, x, alive, prm[F_RNB])
-        sptr, sidx, sflag, n_det = _sense(use_cells, grid, x, act, xp, prm[F_RD],
-                                          prm[F_RSENSE])
+        sptr, sidx, sflag, n_det = _sense(use_cells, x, act, xp, prm[F_RD], prm[F_RSENSE])
         return ptr, idx, pd_, sptr, sidx, sflag, n_det
 
     @njit(cache=True)
@@ -420,8 +419,7 @@ if numba is not None:
                         idx[m], dd[m] = l, d
                         m += 1
             ptr[k + 1] = m
-        grid = _grid(use_cells, x, alive, R)
-        sptr, sidx, sflag, n_det = _sense(use_cells, grid, x, alive & ~escaped, xp, prm[F_RD],
+        sptr, sidx, sflag, n_det = _sense(use_cells, x, alive & ~escaped, xp, prm[F_RD],
                                           prm[F_RSENSE])
         return ptr, idx[:m].copy(), dd[:m].copy(), sptr, sidx, sflag, n_det
 
