@@ -12,7 +12,9 @@ reference's order (MODEL.md symbols in the comments), so that
   detection, a measured prey for each visible prey) and keeps the alarm memory as a list
   (``State.alarm_key``), so nothing of size ``N x N`` or ``N x P`` is ever allocated. Its
   noise stream differs from the reference's (same distributions, other draws); with every
-  noise scale at zero it gives the reference results bit for bit too.
+  noise scale at zero it gives the reference results bit for bit too, unless a predator
+  settles its encircling direction by the coin (an even split of the other predators about
+  its line to x^g), which is drawn from the stream.
 
 Sums over neighbours run in ascending neighbour index, as numpy reduces a non-last axis,
 so a sparse sum equals the dense one. ``atan2`` and ``hypot`` are left to numpy between the
