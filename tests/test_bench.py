@@ -86,6 +86,9 @@ def test_stepping_into_out_equals_stepping(backend, mode):
     assert len(ends) > 2  # some finished before others
     with pytest.raises(ValueError, match="share"):
         step(eng, st, out=st)
+    _, other = init(cfg, seeds[:2], backend=backend)
+    with pytest.raises(ValueError, match="batch 2"):
+        step(eng, st, out=other)
 
 
 def test_fast_batch_with_finished_episodes_equals_reference():

@@ -201,8 +201,8 @@ def step(eng: Engine, st: State, actions: Actions | None = None,
     ``a, b = step(eng, a, out=b), a``, allocate nothing per step. ``out`` must not share
     arrays with ``st``; its old values are lost.
     """
-    if out is not None and (out is st or out.pos is st.pos):
-        raise ValueError("out must not share arrays with st")
+    if out is not None:
+        _check_out(eng, st, out)
     if eng.backend != "reference":
         return eng._kernels.step(eng, st, actions, out)
     new = advance(eng, st, decide(eng, st), actions)
@@ -210,6 +210,18 @@ def step(eng: Engine, st: State, actions: Actions | None = None,
         return new
     out.__dict__.update(new.__dict__)
     return out
+
+
+def _check_out(eng: Engine, st: State, out: State) -> None:
+    # the kernels write out's arrays unchecked: another shape would write past their ends
+    if out is st or out.pos is st.pos:
+        raise ValueError("out must not share arrays with st")
+    shapes = lambda s: (s.pos.shape, s.mode.shape,  # noqa: E731
+                        None if eng.backend == "sparse" else s.alarm_ttl.shape)
+    if shapes(out) != shapes(st):
+        raise ValueError(f"out: a state of batch {out.pos.shape[0]}, {out.n_prey} prey and "
+                         f"{out.mode.shape[1]} predators, not {st.pos.shape[0]}, "
+                         f"{st.n_prey} and {st.mode.shape[1]}")
 
 
 def decide(eng: Engine, st: State) -> Decision:
