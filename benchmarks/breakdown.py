@@ -17,12 +17,13 @@ from baitball.engine import init, step
 
 def profile(cfg, backend, seeds, steps, top=8):
     eng, st = init(cfg, seeds, backend=backend)
+    spare = st.copy()  # two states in turn, as simulate steps
     for _ in range(3):  # load the kernels
-        st = step(eng, st)
+        st, spare = step(eng, st, out=spare), st
     prof = cProfile.Profile()
     prof.enable()
     for _ in range(steps):
-        st = step(eng, st)
+        st, spare = step(eng, st, out=spare), st
     prof.disable()
     stats = pstats.Stats(prof)
     total = stats.total_tt
