@@ -21,7 +21,7 @@ import pytest
 from baitball import kernels
 from baitball.bench import ScaleScenario, scale_check
 from baitball.config import load_config
-from baitball.engine import Actions, advance, decide, init, step
+from baitball.engine import Actions, Runner, advance, decide, init, step
 
 pytestmark = pytest.mark.skipif(kernels.numba is None, reason="numba not installed")
 
@@ -89,6 +89,44 @@ def test_stepping_into_out_equals_stepping(backend, mode):
     _, other = init(cfg, seeds[:2], backend=backend)
     with pytest.raises(ValueError, match="batch 2"):
         step(eng, st, out=other)
+
+
+@pytest.mark.parametrize("backend", ["reference", "fast", "sparse"])
+@pytest.mark.parametrize("mode", ["point-mass", "unicycle"])
+def test_runner_equals_stepping(backend, mode):
+    cfg = load_config("paper", overrides=[f"sim.mode={mode}", "sim.t_max=60"])
+    seeds = [0, 1, 2]
+    want = _episode(cfg, seeds, backend)
+    eng, st = init(cfg, seeds, backend=backend)
+    run = Runner(eng, st)
+    previous = run.state
+    for i, w in enumerate(want[1:], 1):
+        got = run.step()
+        _assert_same(w, got, f"at step {i}")
+        _assert_same(want[i - 1], previous, f"the state before, at step {i}")
+        previous = got
+    assert len({int(s) for s in want[-1].steps}) > 1  # rows ended apart
+    # external actions take the general path, on the runner's states
+    M = cfg.prey.count + cfg.predators.count
+    act = Actions(np.zeros((3, M), dtype=bool))
+    eng2, st2 = init(cfg, seeds, backend=backend)
+    run2 = Runner(eng2, st2)
+    for i in range(5):
+        _assert_same(want[i + 1], run2.step(act if i % 2 else None), f"actions, step {i}")
+
+
+def test_packed_states_are_views_of_their_buffers():
+    cfg = load_config("paper", overrides=["sim.mode=point-mass"])
+    eng, st = init(cfg, [3, 4], backend="fast")
+    bufs, packed = kernels.pack(st)
+    _assert_same(st, packed)
+    for (dtype, names), buf in zip(kernels.PACKED, bufs):
+        assert buf.dtype == dtype
+        assert sum(getattr(packed, k).size for k in names) == buf.size
+        for k in names:
+            assert np.shares_memory(getattr(packed, k), buf), k
+    names = [k for _, group in kernels.PACKED for k in group]
+    assert sorted(names) == sorted(st.arrays())  # every field of a dense state
 
 
 def test_fast_batch_with_finished_episodes_equals_reference():

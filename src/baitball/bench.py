@@ -148,16 +148,15 @@ def _row(spec: dict, n: int, p: int, B: int, steps: int, walls: list[float], **e
 
 def _paper(spec):
     from .config import load_config
-    from .engine import init, step
+    from .engine import Runner, init
     cfg = load_config("paper", overrides=[f"sim.mode={spec['mode']}"])
     cap = spec.get("max_steps") or 10 ** 9
 
     def episode():
         t0 = time.perf_counter()
-        eng, st = init(cfg, [0], backend=spec["backend"])
-        spare, n = st.copy(), 0
-        while not st.done.all() and n < cap:
-            st, spare = step(eng, st, out=spare), st
+        run, n = Runner(*init(cfg, [0], backend=spec["backend"])), 0
+        while not run.state.done.all() and n < cap:
+            run.step()
             n += 1
         return time.perf_counter() - t0, n
 
@@ -172,22 +171,20 @@ def _paper(spec):
 def _batch_runner(mode: str, backend: str, B: int, K: int):
     """``run() -> (wall_s,)``: the first K steps of paper episodes 0..B-1 (kernels loaded)."""
     from .config import load_config
-    from .engine import init, step
+    from .engine import Runner, init
     cfg = load_config("paper", overrides=[f"sim.mode={mode}"])
     seeds = list(range(B))
-    if backend != "reference":
-        eng, st = init(cfg, seeds[:1], backend=backend)
-        step(eng, step(eng, st))
-        if B > 1:  # the threaded path too
-            eng, st = init(cfg, seeds, backend=backend)
-            step(eng, st)
+    if backend != "reference":  # load the kernels, the threaded path too
+        for batch in {1, B}:
+            warm = Runner(*init(cfg, seeds[:batch], backend=backend))
+            warm.step()
+            warm.step()
 
     def run():
-        eng, st = init(cfg, seeds, backend=backend)
-        spare = st.copy()
+        runner = Runner(*init(cfg, seeds, backend=backend))
         t0 = time.perf_counter()
         for _ in range(K):
-            st, spare = step(eng, st, out=spare), st
+            runner.step()
         return (time.perf_counter() - t0,)
     return run
 

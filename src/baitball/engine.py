@@ -212,6 +212,40 @@ def step(eng: Engine, st: State, actions: Actions | None = None,
     return out
 
 
+class Runner:
+    """Steps a batch with no allocation, in two states of its own taken in turn.
+
+    ``run = Runner(eng, st)`` copies ``st``; each ``run.step(actions=None)`` advances the
+    batch one step and returns the new state, ``run.state``. A returned state is the
+    runner's: it stays valid until the step after next overwrites it (``copy()`` it to
+    keep it longer), and its fields are read or written in place, never reassigned. On the
+    ``fast`` backend in point-mass mode each state's fields are views of one buffer per
+    dtype, so a step's kernel call carries eight arrays instead of 77; otherwise a step is
+    ``step(eng, state, actions, out=spare)``. The results are ``step``'s, bit for bit.
+    """
+
+    def __init__(self, eng: Engine, st: State):
+        self.eng = eng
+        self._packed = eng.backend == "fast" and eng.cfg.sim.mode == "point-mass"
+        if self._packed:
+            (self._bufs, self.state), (self._spare_bufs, self._spare) = \
+                eng._kernels.pack(st), eng._kernels.pack(st)
+        else:
+            self.state, self._spare = st.copy(), st.copy()
+
+    def step(self, actions: Actions | None = None) -> State:
+        """Advance the batch one step; the new state (also ``self.state``)."""
+        if self._packed and actions is None:
+            self.eng._kernels.step_packed(self.eng, self.state, self._spare, self._bufs,
+                                          self._spare_bufs)
+        else:
+            step(self.eng, self.state, actions, out=self._spare)
+        if self._packed:
+            self._bufs, self._spare_bufs = self._spare_bufs, self._bufs
+        self.state, self._spare = self._spare, self.state
+        return self.state
+
+
 def _check_out(eng: Engine, st: State, out: State) -> None:
     # the kernels write out's arrays unchecked: another shape would write past their ends
     if out is st or out.pos is st.pos:

@@ -1293,6 +1293,99 @@ if numba is not None:
                        rest[1], alive, escaped, active, v, z2, z2, zm, zr, False, home,
                        *rest[2:])
 
+    # --- packed states: each field a view of one buffer per dtype (engine.Runner) ------
+
+    @njit(cache=True)
+    def _unpack(f, i, c, s, B, N, P):
+        """The fields of a packed state (kernels.PACKED order), as views of its buffers."""
+        M = N + P
+        o = 0
+        t = f[o:o + B]
+        o += B
+        pos = f[o:o + B * M * 2].reshape((B, M, 2))
+        o += B * M * 2
+        theta = f[o:o + B * M].reshape((B, M))
+        o += B * M
+        vel = f[o:o + B * M * 2].reshape((B, M, 2))
+        o += B * M * 2
+        vel_cmd = f[o:o + B * M * 2].reshape((B, M, 2))
+        o += B * M * 2
+        theta_d = f[o:o + B * M].reshape((B, M))
+        o += B * M
+        err_pos = f[o:o + B * M].reshape((B, M))
+        o += B * M
+        err_head = f[o:o + B * M].reshape((B, M))
+        o += B * M
+        track_sq = f[o:o + B * M * 2].reshape((B, M, 2))
+        o += B * M * 2
+        track_n = f[o:o + B * M].reshape((B, M))
+        o += B * M
+        kill_time = f[o:o + B * N].reshape((B, N))
+        o += B * N
+        escape_time = f[o:o + B * N].reshape((B, N))
+        o += B * N
+        w = f[o:o + B * N * 2].reshape((B, N, 2))
+        o += B * N * 2
+        vg = f[o:o + B * N * 2].reshape((B, N, 2))
+        o += B * N * 2
+        alarm_pos = f[o:o + B * N * P * 2].reshape((B, N * P, 2))  # entries k * P + p
+        o += B * N * P * 2
+        alarm_ttl = f[o:o + B * N * P].reshape((B, N * P))
+        o += B * N * P
+        t_entered = f[o:o + B * P].reshape((B, P))
+        o += B * P
+        c2 = f[o:o + B * P].reshape((B, P))
+        o += B * P
+        wp = f[o:o + B * P * 2].reshape((B, P, 2))
+        o += B * P * 2
+        vw = f[o:o + B * P * 2].reshape((B, P, 2))
+        o += B * P * 2
+        xg = f[o:o + B * P * 2].reshape((B, P, 2))
+        o += B * P * 2
+        home = f[o:o + B * P * 2].reshape((B, P, 2))
+        steps, rr, attacks = i[0:B], i[B:2 * B], i[2 * B:3 * B]
+        o = 3 * B
+        killer = i[o:o + B * N].reshape((B, N))
+        o += B * N
+        target = i[o:o + B * P].reshape((B, P))
+        o += B * P
+        trap = i[o:o + B * P].reshape((B, P))
+        o += B * P
+        kills = i[o:o + B * P].reshape((B, P))
+        done = c[0:B]
+        alive = c[B:B + B * N].reshape((B, N))
+        escaped = c[B + B * N:B + 2 * B * N].reshape((B, N))
+        end_reason = s[0:B]
+        mode = s[B:B + B * P].reshape((B, P))
+        return (t, pos, theta, vel, vel_cmd, theta_d, err_pos, err_head, track_sq, track_n,
+                kill_time, escape_time, w, vg, alarm_pos, alarm_ttl, t_entered, c2, wp, vw,
+                xg, home, steps, rr, attacks, killer, target, trap, kills, done, alive,
+                escaped, end_reason, mode)
+
+    @njit(cache=True, nogil=True)
+    def _step_packed(b0, b1, use_cells, prm, iprm, rng, B, N, P, fa, ia, ca, sa, fb, ib, cb,
+                     sb, turn):
+        # _step_range on packed states: eight buffers through the dispatcher, not 77 arrays
+        (t, pos, theta, vel, vel_cmd, theta_d, err_pos, err_head, track_sq, track_n,
+         kill_time, escape_time, w, vg, alarm_pos, alarm_ttl, t_entered, c2, wp, vw, xg,
+         home, steps, rr, attacks, killer, target, trap, kills, done, alive, escaped,
+         end_reason, mode) = _unpack(fa, ia, ca, sa, B, N, P)
+        (o_t, o_pos, o_theta, o_vel, o_vel_cmd, o_theta_d, o_err_pos, o_err_head, o_track_sq,
+         o_track_n, o_kill_time, o_escape_time, o_w, o_vg, o_alarm_pos, o_alarm_ttl,
+         o_t_entered, o_c2, o_wp, o_vw, o_xg, o_home, o_steps, o_rr, o_attacks, o_killer,
+         o_target, o_trap, o_kills, o_done, o_alive, o_escaped, o_end_reason,
+         o_mode) = _unpack(fb, ib, cb, sb, B, N, P)
+        no_key, no_count = np.full((1, 1), -1, dtype=np.int64), np.zeros(1, dtype=np.int64)
+        _step_range(b0, b1, use_cells, prm, iprm, rng, N, P, done,
+                    pos, vel, alive, escaped, t, w, vg, alarm_pos, alarm_ttl, no_key, mode,
+                    t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks,
+                    o_w, o_vg, o_alarm_pos, o_alarm_ttl, no_key, o_mode, o_t_entered, o_c2,
+                    o_target, o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_vel_cmd, no_count,
+                    theta, theta_d, track_sq, track_n, kill_time, killer, escape_time, steps,
+                    o_pos, o_theta, o_theta_d, o_err_pos, o_err_head, o_track_sq, o_track_n,
+                    o_alive, o_escaped, o_kill_time, o_killer, o_escape_time, o_kills,
+                    o_end_reason, o_done, o_t, o_steps, o_vel, o_vel_cmd, turn)
+
 
 # --- Python side ------------------------------------------------------------------------
 
@@ -1516,6 +1609,48 @@ def _finish(st, o, turn, unicycle, memory, out):
     if not unicycle:
         np.copyto(o["theta_d"], o["theta"])
     return _result(st, o, memory, out)
+
+
+#: The fields of a packed state by buffer, in the order of _unpack.
+PACKED = (
+    (np.float64, ("t", "pos", "theta", "vel", "vel_cmd", "theta_d", "err_pos", "err_head",
+                  "track_sq", "track_n", "kill_time", "escape_time", "w", "vg", "alarm_pos",
+                  "alarm_ttl", "t_entered", "c2", "wp", "vw", "xg", "home")),
+    (np.int64, ("steps", "rr", "attacks", "killer", "target", "trap", "kills")),
+    (np.bool_, ("done", "alive", "escaped")),
+    (np.int8, ("end_reason", "mode")))
+
+
+def pack(st: State) -> tuple[tuple, State]:
+    """A copy of a dense state whose fields are views of one buffer per dtype; the
+    buffers. ``step_packed`` hands a kernel the buffers instead of the 77 arrays."""
+    bufs, views = [], {}
+    for dtype, names in PACKED:
+        arrays = [getattr(st, k) for k in names]
+        buf = np.empty(sum(a.size for a in arrays), dtype=dtype)
+        o = 0
+        for k, a in zip(names, arrays):
+            views[k] = buf[o:o + a.size].reshape(a.shape)
+            views[k][...] = a
+            o += a.size
+        bufs.append(buf)
+    return tuple(bufs), State(n_prey=st.n_prey, **views)
+
+
+def step_packed(eng, st: State, out: State, bufs: tuple, out_bufs: tuple) -> State:
+    """A point-mass ``step`` of the fast backend from the packed ``st`` into the packed
+    ``out`` (``pack``; their fields not reassigned since)."""
+    N, (B, P) = st.n_prey, st.mode.shape
+    prm, iprm = eng._params
+    turn = _scratch(eng, st)
+    _run(_step_packed, B, N > CELL_THRESHOLD, prm, iprm, eng.streams, B, N, P, *bufs,
+         *out_bufs, turn)
+    vc = out.vel_cmd  # the heading, numpy's arctan2 (engine._move_point_mass)
+    np.copyto(out.theta, np.arctan2(vc[..., 1], vc[..., 0]), where=turn)
+    if st.done.any():
+        _freeze(st.done, {k: getattr(out, k) for _, names in PACKED for k in names}, st)
+    np.copyto(out.theta_d, out.theta)
+    return out
 
 
 def _scratch(eng, st):

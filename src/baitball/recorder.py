@@ -58,7 +58,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from .config import Config, dump_yaml
-from .engine import init, step
+from .engine import Runner, init
 from .geometry import norm
 from .metrics import Monitor, summary
 from .state import State
@@ -137,11 +137,11 @@ def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
     eng, st = init(cfg, seeds, backend=backend)
     mon = Monitor(cfg, st)
     frames = [_frame(cfg, st)] if record else None
-    spare = st.copy()  # two states in turn: no allocation per step
+    run = Runner(eng, st)  # two states in turn: no allocation per step
+    st = run.state
     while not st.done.all():
-        new = step(eng, st, out=spare)
-        mon.update(st, new)
-        st, spare = new, st
+        old, st = st, run.step()
+        mon.update(old, st)
         if record:
             frames.append(_frame(cfg, st))
         if progress is not None:
