@@ -11,6 +11,7 @@ checkout: numba caches them); then about 40 s, most of it ``bench --quick``.
 
 from __future__ import annotations
 
+import functools
 import json
 import subprocess
 import sys
@@ -68,14 +69,19 @@ def test_fast_batch_equals_singles_and_uses_threads(monkeypatch):
         _assert_same(st.row(b), s, f"episode {b}")
 
 
+@functools.lru_cache(maxsize=None)
+def _ending_apart(backend, mode):
+    """Three paper episodes, stepped plainly; they end at different steps."""
+    cfg = load_config("paper", overrides=[f"sim.mode={mode}", "sim.t_max=60"])
+    return cfg, [0, 1, 2], _episode(cfg, [0, 1, 2], backend)
+
+
 @pytest.mark.parametrize("backend", ["reference", "fast", "sparse"])
 @pytest.mark.parametrize("mode", ["point-mass", "unicycle"])
 def test_stepping_into_out_equals_stepping(backend, mode):
     # two states in turn; the batch's episodes end at different steps, so finished
     # rows are carried over while others run
-    cfg = load_config("paper", overrides=[f"sim.mode={mode}", "sim.t_max=60"])
-    seeds = [0, 1, 2]
-    want = _episode(cfg, seeds, backend)
+    cfg, seeds, want = _ending_apart(backend, mode)
     eng, st = init(cfg, seeds, backend=backend)
     spare = st.copy()
     ends = set()
@@ -94,9 +100,7 @@ def test_stepping_into_out_equals_stepping(backend, mode):
 @pytest.mark.parametrize("backend", ["reference", "fast", "sparse"])
 @pytest.mark.parametrize("mode", ["point-mass", "unicycle"])
 def test_runner_equals_stepping(backend, mode):
-    cfg = load_config("paper", overrides=[f"sim.mode={mode}", "sim.t_max=60"])
-    seeds = [0, 1, 2]
-    want = _episode(cfg, seeds, backend)
+    cfg, seeds, want = _ending_apart(backend, mode)
     eng, st = init(cfg, seeds, backend=backend)
     run = Runner(eng, st)
     previous = run.state
@@ -118,7 +122,7 @@ def test_runner_equals_stepping(backend, mode):
 def test_packed_states_are_views_of_their_buffers():
     cfg = load_config("paper", overrides=["sim.mode=point-mass"])
     eng, st = init(cfg, [3, 4], backend="fast")
-    bufs, packed = kernels.pack(st)
+    (bufs, _), packed = kernels.pack(st)
     _assert_same(st, packed)
     for (dtype, names), buf in zip(kernels.PACKED, bufs):
         assert buf.dtype == dtype

@@ -133,8 +133,7 @@ def init(cfg: Config, seeds: list[int] | int, backend: str = "reference") -> tup
         kills=np.zeros((B, P), dtype=np.int64), rr=np.zeros(B, dtype=np.int64),
         attacks=np.zeros(B, dtype=np.int64))
     if sparse:
-        from . import kernels
-        return eng, kernels.init_sparse(eng, st)
+        return eng, eng._kernels.init_sparse(eng, st)
     # initial estimates: the first measurements (MODEL.md §4.2, §5.2)
     first = eng.normals(2 * N + 2 * P * N)
     st.w = estimation.noisy_target(food, x, pr.kappa, first[:, : 2 * N].reshape(B, N, 2))
@@ -228,7 +227,7 @@ class Runner:
         self.eng = eng
         self._packed = eng.backend == "fast" and eng.cfg.sim.mode == "point-mass"
         if self._packed:
-            (self._bufs, self.state), (self._spare_bufs, self._spare) = \
+            (self._packs, self.state), (self._spare_packs, self._spare) = \
                 eng._kernels.pack(st), eng._kernels.pack(st)
         else:
             self.state, self._spare = st.copy(), st.copy()
@@ -236,12 +235,12 @@ class Runner:
     def step(self, actions: Actions | None = None) -> State:
         """Advance the batch one step; the new state (also ``self.state``)."""
         if self._packed and actions is None:
-            self.eng._kernels.step_packed(self.eng, self.state, self._spare, self._bufs,
-                                          self._spare_bufs)
+            self.eng._kernels.step_packed(self.eng, self.state, self._spare, self._packs,
+                                          self._spare_packs)
         else:
             step(self.eng, self.state, actions, out=self._spare)
         if self._packed:
-            self._bufs, self._spare_bufs = self._spare_bufs, self._bufs
+            self._packs, self._spare_packs = self._spare_packs, self._packs
         self.state, self._spare = self._spare, self.state
         return self.state
 
@@ -261,8 +260,7 @@ def _check_out(eng: Engine, st: State, out: State) -> None:
 def decide(eng: Engine, st: State) -> Decision:
     """Sense, estimate and behave: the desired velocity of every vehicle (one noise draw)."""
     if eng.backend != "reference":
-        from . import kernels
-        return kernels.decide(eng, st)
+        return eng._kernels.decide(eng, st)
     cfg = eng.cfg
     pr, pd, sim = cfg.prey, cfg.predators, cfg.sim
     dt = sim.dt
@@ -361,13 +359,31 @@ def decide(eng: Engine, st: State) -> Decision:
     return Decision(memory, np.concatenate([v_prey, v_pred], axis=1), active)
 
 
+def external_commands(cfg: Config, st: State, v_cmd: np.ndarray, actions: Actions | None):
+    """The desired velocities with ``actions``' velocities in (clipped to each group's
+    ``v_max``), and the raw unicycle inputs ``(mask, inputs)`` or None."""
+    if actions is None:
+        return v_cmd, None
+    N, P = st.n_prey, st.mode.shape[1]
+    raw = None
+    if actions.velocity is not None:
+        v_max = np.where(np.arange(N + P) < N, cfg.prey.v_max, cfg.predators.v_max)[None, :]
+        v_ext = clip_norm(np.asarray(actions.velocity, dtype=float), v_max)
+        v_cmd = np.where(actions.mask[..., None], v_ext, v_cmd)
+    if actions.inputs is not None:
+        if cfg.sim.mode != "unicycle":
+            raise ValueError("raw unicycle inputs need sim.mode = unicycle")
+        raw = (np.ascontiguousarray(actions.mask, dtype=bool),
+               np.ascontiguousarray(actions.inputs, dtype=float))
+    return v_cmd, raw
+
+
 def advance(eng: Engine, st: State, dec: Decision, actions: Actions | None = None) -> State:
     """Move every vehicle by its decided (or external) command and apply the events."""
     if eng.backend != "reference":
-        from . import kernels
-        return kernels.advance(eng, st, dec, actions)
+        return eng._kernels.advance(eng, st, dec, actions)
     cfg = eng.cfg
-    pr, pd, sim = cfg.prey, cfg.predators, cfg.sim
+    pr, sim = cfg.prey, cfg.sim
     dt, N = sim.dt, st.n_prey
     B, P = st.mode.shape
     rows = np.arange(B)
@@ -375,17 +391,7 @@ def advance(eng: Engine, st: State, dec: Decision, actions: Actions | None = Non
     active = dec.active
 
     # --- move and detect kills (§1-3, §4.7) ---------------------------------------
-    v_cmd = dec.v_cmd
-    raw = None
-    if actions is not None:
-        v_max = np.where(np.arange(N + P) < N, pr.v_max, pd.v_max)[None, :]
-        if actions.velocity is not None:
-            v_ext = clip_norm(np.asarray(actions.velocity, dtype=float), v_max)
-            v_cmd = np.where(actions.mask[..., None], v_ext, v_cmd)
-        if actions.inputs is not None:
-            if sim.mode != "unicycle":
-                raise ValueError("raw unicycle inputs need sim.mode = unicycle")
-            raw = (actions.mask, np.asarray(actions.inputs, dtype=float))
+    v_cmd, raw = external_commands(cfg, st, dec.v_cmd, actions)
     movable = np.concatenate([st.alive, np.ones((B, P), dtype=bool)], axis=1)
     v_cmd = np.where(movable[..., None], v_cmd, 0.0)
     if sim.mode == "unicycle":

@@ -39,7 +39,7 @@ try:
 except ImportError:  # pragma: no cover - reported by engine.init
     numba = None
 
-from .engine import Decision
+from .engine import Decision, external_commands
 from .state import RESOLVED, RUNNING, T_MAX, State
 
 _TINY = 1e-9
@@ -1296,67 +1296,52 @@ if numba is not None:
     # --- packed states: each field a view of one buffer per dtype (engine.Runner) ------
 
     @njit(cache=True)
+    def _cut(buf, o, shape):
+        # the next field of a buffer: a view of ``shape`` at offset o, and the next offset
+        n = 1
+        for d in shape:
+            n *= d
+        return buf[o:o + n].reshape(shape), o + n
+
+    @njit(cache=True)
     def _unpack(f, i, c, s, B, N, P):
-        """The fields of a packed state (kernels.PACKED order), as views of its buffers."""
+        """The fields of a packed state (kernels.PACKED order), as views of its buffers;
+        the alarm memory as (B, N * P) entries ``k * P + p``, as the kernels read it."""
         M = N + P
-        o = 0
-        t = f[o:o + B]
-        o += B
-        pos = f[o:o + B * M * 2].reshape((B, M, 2))
-        o += B * M * 2
-        theta = f[o:o + B * M].reshape((B, M))
-        o += B * M
-        vel = f[o:o + B * M * 2].reshape((B, M, 2))
-        o += B * M * 2
-        vel_cmd = f[o:o + B * M * 2].reshape((B, M, 2))
-        o += B * M * 2
-        theta_d = f[o:o + B * M].reshape((B, M))
-        o += B * M
-        err_pos = f[o:o + B * M].reshape((B, M))
-        o += B * M
-        err_head = f[o:o + B * M].reshape((B, M))
-        o += B * M
-        track_sq = f[o:o + B * M * 2].reshape((B, M, 2))
-        o += B * M * 2
-        track_n = f[o:o + B * M].reshape((B, M))
-        o += B * M
-        kill_time = f[o:o + B * N].reshape((B, N))
-        o += B * N
-        escape_time = f[o:o + B * N].reshape((B, N))
-        o += B * N
-        w = f[o:o + B * N * 2].reshape((B, N, 2))
-        o += B * N * 2
-        vg = f[o:o + B * N * 2].reshape((B, N, 2))
-        o += B * N * 2
-        alarm_pos = f[o:o + B * N * P * 2].reshape((B, N * P, 2))  # entries k * P + p
-        o += B * N * P * 2
-        alarm_ttl = f[o:o + B * N * P].reshape((B, N * P))
-        o += B * N * P
-        t_entered = f[o:o + B * P].reshape((B, P))
-        o += B * P
-        c2 = f[o:o + B * P].reshape((B, P))
-        o += B * P
-        wp = f[o:o + B * P * 2].reshape((B, P, 2))
-        o += B * P * 2
-        vw = f[o:o + B * P * 2].reshape((B, P, 2))
-        o += B * P * 2
-        xg = f[o:o + B * P * 2].reshape((B, P, 2))
-        o += B * P * 2
-        home = f[o:o + B * P * 2].reshape((B, P, 2))
-        steps, rr, attacks = i[0:B], i[B:2 * B], i[2 * B:3 * B]
-        o = 3 * B
-        killer = i[o:o + B * N].reshape((B, N))
-        o += B * N
-        target = i[o:o + B * P].reshape((B, P))
-        o += B * P
-        trap = i[o:o + B * P].reshape((B, P))
-        o += B * P
-        kills = i[o:o + B * P].reshape((B, P))
-        done = c[0:B]
-        alive = c[B:B + B * N].reshape((B, N))
-        escaped = c[B + B * N:B + 2 * B * N].reshape((B, N))
-        end_reason = s[0:B]
-        mode = s[B:B + B * P].reshape((B, P))
+        t, o = _cut(f, 0, (B,))
+        pos, o = _cut(f, o, (B, M, 2))
+        theta, o = _cut(f, o, (B, M))
+        vel, o = _cut(f, o, (B, M, 2))
+        vel_cmd, o = _cut(f, o, (B, M, 2))
+        theta_d, o = _cut(f, o, (B, M))
+        err_pos, o = _cut(f, o, (B, M))
+        err_head, o = _cut(f, o, (B, M))
+        track_sq, o = _cut(f, o, (B, M, 2))
+        track_n, o = _cut(f, o, (B, M))
+        kill_time, o = _cut(f, o, (B, N))
+        escape_time, o = _cut(f, o, (B, N))
+        w, o = _cut(f, o, (B, N, 2))
+        vg, o = _cut(f, o, (B, N, 2))
+        alarm_pos, o = _cut(f, o, (B, N * P, 2))
+        alarm_ttl, o = _cut(f, o, (B, N * P))
+        t_entered, o = _cut(f, o, (B, P))
+        c2, o = _cut(f, o, (B, P))
+        wp, o = _cut(f, o, (B, P, 2))
+        vw, o = _cut(f, o, (B, P, 2))
+        xg, o = _cut(f, o, (B, P, 2))
+        home, o = _cut(f, o, (B, P, 2))
+        steps, o = _cut(i, 0, (B,))
+        rr, o = _cut(i, o, (B,))
+        attacks, o = _cut(i, o, (B,))
+        killer, o = _cut(i, o, (B, N))
+        target, o = _cut(i, o, (B, P))
+        trap, o = _cut(i, o, (B, P))
+        kills, o = _cut(i, o, (B, P))
+        done, o = _cut(c, 0, (B,))
+        alive, o = _cut(c, o, (B, N))
+        escaped, o = _cut(c, o, (B, N))
+        end_reason, o = _cut(s, 0, (B,))
+        mode, o = _cut(s, o, (B, P))
         return (t, pos, theta, vel, vel_cmd, theta_d, err_pos, err_head, track_sq, track_n,
                 kill_time, escape_time, w, vg, alarm_pos, alarm_ttl, t_entered, c2, wp, vw,
                 xg, home, steps, rr, attacks, killer, target, trap, kills, done, alive,
@@ -1563,21 +1548,9 @@ def advance(eng, st, dec, actions=None, out=None):
     sim = cfg.sim
     N, (B, P) = st.n_prey, st.mode.shape
     prm, iprm = eng._params
-    v_cmd = dec.v_cmd  # zero for dead prey (decide)
-    raw_mask, raw_u, has_raw = _NO_MASK, _NO_RAW, False
+    v_cmd, raw = external_commands(cfg, st, dec.v_cmd, actions)  # dead prey: 0 (decide)
+    raw_mask, raw_u, has_raw = (_NO_MASK, _NO_RAW, False) if raw is None else (*raw, True)
     if actions is not None:
-        from .geometry import clip_norm
-        pr, pd = cfg.prey, cfg.predators
-        v_max = np.where(np.arange(N + P) < N, pr.v_max, pd.v_max)[None, :]
-        if actions.velocity is not None:
-            v_ext = clip_norm(np.asarray(actions.velocity, dtype=float), v_max)
-            v_cmd = np.where(actions.mask[..., None], v_ext, v_cmd)
-        if actions.inputs is not None:
-            if sim.mode != "unicycle":
-                raise ValueError("raw unicycle inputs need sim.mode = unicycle")
-            raw_mask = np.ascontiguousarray(actions.mask, dtype=bool)
-            raw_u = np.ascontiguousarray(actions.inputs, dtype=float)
-            has_raw = True
         movable = np.concatenate([st.alive, np.ones((B, P), dtype=bool)], axis=1)
         v_cmd = np.where(movable[..., None], v_cmd, 0.0)
     unicycle = sim.mode == "unicycle"
@@ -1591,7 +1564,8 @@ def advance(eng, st, dec, actions=None, out=None):
     o = _outputs(st, _MOVED, out)
     _run(_advance_range, B, unicycle, N > CELL_THRESHOLD, prm, iprm, N, P, st.done,
          *_moved(st, dec.active, v_cmd, v_d, head, raw_mask, raw_u, has_raw, o, turn))
-    return _finish(st, o, turn, unicycle, dec.memory, out)
+    _finish(st, o, turn, unicycle)
+    return _result(st, o, dec.memory, out)
 
 
 def _moved(st, active, v_cmd, v_d, head, raw_mask, raw_u, has_raw, o, turn):
@@ -1601,14 +1575,14 @@ def _moved(st, active, v_cmd, v_d, head, raw_mask, raw_u, has_raw, o, turn):
             st.killer, st.escape_time, st.steps, *o.values(), turn)
 
 
-def _finish(st, o, turn, unicycle, memory, out):
+def _finish(st, fields, turn, unicycle):
+    """After the kernels: the point-mass headings, and the finished rows of ``fields``."""
     if not unicycle:  # heading of the velocity, numpy's arctan2 (engine._move_point_mass)
-        vc = o["vel_cmd"]
-        np.copyto(o["theta"], np.arctan2(vc[..., 1], vc[..., 0]), where=turn)
-    _freeze(st.done, o, st)
+        vc = fields["vel_cmd"]
+        np.copyto(fields["theta"], np.arctan2(vc[..., 1], vc[..., 0]), where=turn)
+    _freeze(st.done, fields, st)
     if not unicycle:
-        np.copyto(o["theta_d"], o["theta"])
-    return _result(st, o, memory, out)
+        np.copyto(fields["theta_d"], fields["theta"])
 
 
 #: The fields of a packed state by buffer, in the order of _unpack.
@@ -1622,8 +1596,8 @@ PACKED = (
 
 
 def pack(st: State) -> tuple[tuple, State]:
-    """A copy of a dense state whose fields are views of one buffer per dtype; the
-    buffers. ``step_packed`` hands a kernel the buffers instead of the 77 arrays."""
+    """A copy of a dense state whose fields are views of one buffer per dtype, and
+    ``(buffers, fields)``: ``step_packed`` hands a kernel the buffers, not 77 arrays."""
     bufs, views = [], {}
     for dtype, names in PACKED:
         arrays = [getattr(st, k) for k in names]
@@ -1634,22 +1608,18 @@ def pack(st: State) -> tuple[tuple, State]:
             views[k][...] = a
             o += a.size
         bufs.append(buf)
-    return tuple(bufs), State(n_prey=st.n_prey, **views)
+    return (tuple(bufs), views), State(n_prey=st.n_prey, **views)
 
 
-def step_packed(eng, st: State, out: State, bufs: tuple, out_bufs: tuple) -> State:
+def step_packed(eng, st: State, out: State, packed: tuple, out_packed: tuple) -> State:
     """A point-mass ``step`` of the fast backend from the packed ``st`` into the packed
-    ``out`` (``pack``; their fields not reassigned since)."""
+    ``out`` (``pack``'s; their fields not reassigned since)."""
     N, (B, P) = st.n_prey, st.mode.shape
     prm, iprm = eng._params
     turn = _scratch(eng, st)
-    _run(_step_packed, B, N > CELL_THRESHOLD, prm, iprm, eng.streams, B, N, P, *bufs,
-         *out_bufs, turn)
-    vc = out.vel_cmd  # the heading, numpy's arctan2 (engine._move_point_mass)
-    np.copyto(out.theta, np.arctan2(vc[..., 1], vc[..., 0]), where=turn)
-    if st.done.any():
-        _freeze(st.done, {k: getattr(out, k) for _, names in PACKED for k in names}, st)
-    np.copyto(out.theta_d, out.theta)
+    _run(_step_packed, B, N > CELL_THRESHOLD, prm, iprm, eng.streams, B, N, P, *packed[0],
+         *out_packed[0], turn)
+    _finish(st, out_packed[1], turn, False)
     return out
 
 
@@ -1677,7 +1647,8 @@ def step(eng, st, actions=None, out=None):
          st.track_sq, st.track_n, st.kill_time, st.killer, st.escape_time, st.steps,
          *o.values(), turn)
     _freeze(st.done, mem, st)
-    return _finish(st, o, turn, False, mem, out)
+    _finish(st, o, turn, False)
+    return _result(st, o, mem, out)
 
 
 if numba is not None:
