@@ -1,0 +1,77 @@
+"""The golden cases: configurations, seeds and how a run is fingerprinted.
+
+A fingerprint is the sha256 of every State field (the alarm memory aside: it is the
+engine's internal layout, and what it holds reaches the other fields one step later)
+after every step, chained over the episode, plus the same digest at a few checkpoints so
+a mismatch says when the runs parted. ``generate.py`` writes ``golden.json`` from these;
+``test_golden.py`` checks the engine against it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+
+import numpy as np
+
+from baitball.config import load_config
+
+SEEDS = list(range(10))
+CHECKPOINTS = (1, 2, 5, 10, 20, 50, 100, 200, 400)
+#: name -> overrides of the paper preset; each run for every seed in SEEDS
+CASES = {
+    "unicycle": [],
+    "point-mass": ["sim.mode=point-mass"],
+    "paper-law": ["controller.kind=paper"],
+    "kanayama": ["controller.kind=kanayama"],
+    "mixed-laws": ["controller.kind=kanayama", "controller.kind_predators=paper"],
+    "rk4": ["vehicle.integrator=rk4"],
+    "prey-uniform": ["sim.mode=point-mass", "prey.weights=uniform"],
+    "prey-relative-degree": ["sim.mode=point-mass", "prey.weights=relative-degree"],
+    "pred-uniform": ["sim.mode=point-mass", "predators.weights=uniform"],
+    "pred-relative-degree": ["sim.mode=point-mass", "predators.weights=relative-degree"],
+    "eq3": ["sim.mode=point-mass", "predators.estimator=eq3"],
+    "c3-printed": ["sim.mode=point-mass", "predators.c3_rule=printed"],
+    "c3-printed-unicycle": ["predators.c3_rule=printed"],
+}
+#: batches of 16 in one call, one fingerprint per row
+BATCHES = {"batch-point-mass": ["sim.mode=point-mass"], "batch-unicycle": []}
+BATCH_SEEDS = list(range(100, 116))
+#: State fields left out of the fingerprint (see the module docstring)
+INTERNAL = ("alarm_pos", "alarm_ttl", "alarm_key")
+
+
+def config(overrides):
+    return load_config("paper", overrides=list(overrides))
+
+
+def _digest(st, b) -> bytes:
+    h = hashlib.sha256()
+    for name, a in sorted(st.arrays().items()):
+        if name not in INTERNAL:
+            h.update(name.encode())
+            h.update(np.ascontiguousarray(a[b]).tobytes())
+    return h.digest()
+
+
+def fingerprints(init, step, cfg, seeds, **kw):
+    """Run ``seeds`` as one batch to the end; one fingerprint dict per seed."""
+    eng, st = init(cfg, seeds, **kw)
+    B = len(seeds)
+    chain = [hashlib.sha256(_digest(st, b)) for b in range(B)]
+    marks = [{} for _ in range(B)]
+    while not st.done.all():
+        was = st.done.copy()
+        st = step(eng, st)
+        for b in np.flatnonzero(~was):
+            d = _digest(st, b)
+            chain[b].update(d)
+            n = int(st.steps[b])
+            if n in CHECKPOINTS:
+                marks[b][str(n)] = d.hex()[:16]
+    out = []
+    for b in range(B):
+        out.append({"steps": int(st.steps[b]), "killed": int((~st.alive[b]).sum()),
+                    "escaped": int(st.escaped[b].sum()), "t_end": float(st.t[b]),
+                    "attacks": int(st.attacks[b]), "chain": chain[b].hexdigest(),
+                    "checkpoints": marks[b]})
+    return out

@@ -1,0 +1,40 @@
+"""The engine against the golden fingerprints (cases.py, golden.json).
+
+Each case's seeds run as one batch, so the batch-equals-singles promise is checked on
+the way: a fingerprint is one episode's, whatever batch it ran in.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from cases import BATCH_SEEDS, BATCHES, CASES, SEEDS, config, fingerprints
+
+from baitball.engine import init, step
+
+GOLDEN = json.loads((Path(__file__).parent / "golden.json").read_text())
+
+
+def _compare(name, rows, seeds):
+    for s, got in zip(seeds, rows):
+        want = GOLDEN[name][str(s)]
+        if got["chain"] != want["chain"]:
+            parted = [c for c in sorted(want["checkpoints"], key=int)
+                      if got["checkpoints"].get(c) != want["checkpoints"][c]]
+            pytest.fail(f"{name}, seed {s}: trajectory differs (first checkpoint off: step "
+                        f"{parted[0] if parted else 'after the last'}); golden {want['killed']}"
+                        f" kills at t={want['t_end']}, now {got['killed']} at t={got['t_end']}")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(CASES))
+def test_cases_match_the_golden_runs(name):
+    _compare(name, fingerprints(init, step, config(CASES[name]), SEEDS), SEEDS)
+
+
+@pytest.mark.parametrize("name", list(BATCHES))
+def test_batches_of_16_match_the_golden_runs(name):
+    _compare(name, fingerprints(init, step, config(BATCHES[name]), BATCH_SEEDS), BATCH_SEEDS)
