@@ -39,7 +39,7 @@ def main() -> int:
     quick = "--quick" in sys.argv
     for mode in ("point-mass", "unicycle"):
         cfg = load_config("paper", overrides=[f"sim.mode={mode}"])
-        profile(cfg, "reference", [0], 20 if quick else 200)
+        profile(cfg, "fast", [0], 20 if quick else 200)
         profile(cfg, "fast", [0], 50 if quick else 500)
     cfg = load_config("paper", overrides=["sim.mode=point-mass"])
     profile(cfg, "fast", list(range(64 if quick else 1024)), 3 if quick else 20)

@@ -46,7 +46,7 @@ sys.path.insert(0, str(ROOT / "tests" / "property"))
 from baitball import __version__  # noqa: E402
 from baitball.config import load_config  # noqa: E402
 from baitball.engine import init, step  # noqa: E402
-from baitball.state import END_REASONS  # noqa: E402
+from baitball.engine.state import END_REASONS  # noqa: E402
 
 from baitball_strategies import check_state, check_step  # noqa: E402
 
@@ -198,7 +198,7 @@ def main(argv=None) -> int:
     p.add_argument("--rss-every", type=int, default=10_000, help="RSS sample period")
     p.add_argument("--rss-tolerance-mb", type=float, default=5.0,
                    help="largest RSS growth after warm-up still called flat")
-    p.add_argument("--backend", default="reference", help="engine backend (default reference)")
+    p.add_argument("--backend", default="fast", help="engine backend (default fast)")
     p.add_argument("--set", action="append", default=[], dest="overrides",
                    help="extra config override, e.g. sim.dt=0.2")
     p.add_argument("--doc", type=Path, default=ROOT / "docs" / "reliability.md")

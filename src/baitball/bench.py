@@ -75,17 +75,13 @@ def plan(quick: bool = False, peers: bool = True, repeats: int = 3) -> list[dict
     r = 1 if quick else repeats
     cases = []
     for mode in ("point-mass", "unicycle"):
-        for backend in ("reference", "fast"):
-            cases.append(dict(case="paper", mode=mode, backend=backend, repeats=r,
-                              max_steps=40 if quick else None))
+        cases.append(dict(case="paper", mode=mode, backend="fast", repeats=r,
+                          max_steps=40 if quick else None))
     for B in ((1, 4, 16) if quick else (1, 64, 1024)):
         for mode in ("point-mass", "unicycle"):
             steps = 5 if quick else BATCH_STEPS[B]
             cases.append(dict(case="batch", mode=mode, backend="fast", batch=B, steps=steps,
                               repeats=r))
-    if not quick:
-        cases.append(dict(case="batch", mode="point-mass", backend="reference", batch=64,
-                          steps=20, repeats=r))
     sizes = ((200, 4, 3), (400, 4, 3), (800, 8, 3)) if quick else \
         ((1_000, 10, 50), (10_000, 100, 20), (100_000, 100, 5))
     for n, p, steps in sizes:
@@ -161,7 +157,7 @@ def _paper(spec):
         return time.perf_counter() - t0, n
 
     t0 = time.perf_counter()
-    episode() if spec["backend"] != "reference" else None  # load (or compile) the kernels
+    episode()  # load (or compile) the kernels
     warm = time.perf_counter() - t0
     runs = _repeat(episode, spec)
     return _row(spec, PAPER_N, PAPER_P, 1, runs[0][1], [w for w, _ in runs], warmup_s=warm,
@@ -174,11 +170,10 @@ def _batch_runner(mode: str, backend: str, B: int, K: int):
     from .engine import Runner, init
     cfg = load_config("paper", overrides=[f"sim.mode={mode}"])
     seeds = list(range(B))
-    if backend != "reference":  # load the kernels, the threaded path too
-        for batch in {1, B}:
-            warm = Runner(*init(cfg, seeds[:batch], backend=backend))
-            warm.step()
-            warm.step()
+    for batch in {1, B}:  # load the kernels, the threaded path too
+        warm = Runner(*init(cfg, seeds[:batch], backend=backend))
+        warm.step()
+        warm.step()
 
     def run():
         runner = Runner(*init(cfg, seeds, backend=backend))
@@ -489,10 +484,12 @@ def machine() -> dict:
             cpu = next(ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name"))
     except (OSError, StopIteration):
         pass
-    from . import kernels
-    return dict(cpu=cpu, cores=os.cpu_count(), kernel_threads=kernels.THREADS,
+    import numba
+
+    from .engine import batch
+    return dict(cpu=cpu, cores=os.cpu_count(), kernel_threads=batch.THREADS,
                 python=platform.python_version(), numpy=np.__version__,
-                numba=getattr(kernels.numba, "__version__", None))
+                numba=numba.__version__)
 
 
 def run(quick: bool = False, peers: bool = True, repeats: int = 3, echo=print) -> list[dict]:

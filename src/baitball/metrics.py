@@ -14,7 +14,7 @@ from . import __version__
 from .config import Config
 from .geometry import differences, norm
 from .models.predators import STATE_NAMES
-from .state import END_REASONS, State
+from .engine.state import END_REASONS, State
 
 
 #: Agent counts from which the closest pair is found with a KD-tree, not all N^2 pairs.

@@ -61,7 +61,7 @@ from .config import Config, dump_yaml
 from .engine import Runner, init
 from .geometry import norm
 from .metrics import Monitor, summary
-from .state import State
+from .engine.state import State
 
 _FRAME = {  # npz key -> (state field, group)
     "prey_pos": ("pos", "prey"), "prey_theta": ("theta", "prey"),
@@ -112,7 +112,7 @@ class Run:
 
 def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
              progress: Callable[[float], None] | None = None,
-             backend: str = "reference") -> list[Run]:
+             backend: str = "fast") -> list[Run]:
     """Run a batch of episodes to their end, one per seed.
 
     Parameters
@@ -125,9 +125,8 @@ def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
         Keep one frame per step (False for sweeps: only the summaries).
     progress : callable, optional
         Called with the fraction of simulated time done, after every step.
-    backend : {"reference", "fast", "sparse"}
-        How steps are computed (:func:`baitball.engine.init`); ``fast`` gives the
-        reference results bit for bit.
+    backend : {"fast", "sparse"}
+        How neighbours are found and noise drawn (:func:`baitball.engine.init`).
 
     Returns
     -------

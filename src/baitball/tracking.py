@@ -15,8 +15,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from .config import Controller as ControllerConfig
 from .models.control import CONTROLLERS, tracking_error
-from .models.dynamics import integrate, saturate, wrap
+from .models.dynamics import METHODS, integrate, saturate
+from .models.vec import wrap
 
 __all__ = ["simulate_tracking", "lyapunov", "reference_circle", "KEYS"]
 
@@ -35,7 +37,7 @@ def _controller(kind):
 
 def _gains(kind, gains):
     ctrl = _controller(kind)
-    merged = ctrl.default_gains()
+    merged = ControllerConfig().gains(kind)
     if gains:
         unknown = set(gains) - set(ctrl.gains)
         if unknown:
@@ -65,7 +67,7 @@ def reference_circle(t, v_d, omega_d):
     t = np.asarray(t, dtype=float)
     half = 0.5 * omega_d * t
     chord = v_d * t * np.sinc(half / np.pi)
-    return chord * np.cos(half), chord * np.sin(half), wrap(omega_d * t)
+    return chord * np.cos(half), chord * np.sin(half), np.array([wrap(a) for a in omega_d * t])
 
 
 def simulate_tracking(
@@ -118,22 +120,25 @@ def simulate_tracking(
     # Initial vehicle pose from e0: theta = theta_r - theta_e and
     # pos_r - pos = R(theta) [x_e, y_e], inverting tracking_error.
     xe0, ye0, the0 = (float(e) for e in e0)
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; expected one of {METHODS}")
+    how = METHODS.index(method)
     theta = float(wrap(theta_r[0] - the0))
     c, s = np.cos(theta), np.sin(theta)
-    pos = np.array([x_r[0] - (c * xe0 - s * ye0), y_r[0] - (s * xe0 + c * ye0)])
+    x, y = x_r[0] - (c * xe0 - s * ye0), y_r[0] - (s * xe0 + c * ye0)
+    gains = tuple(g[k] for k in ctrl.gains)
 
     out = {k: np.empty(n + 1) for k in KEYS}
     out["t"], out["x_r"], out["y_r"], out["theta_r"] = t, x_r, y_r, theta_r
     for i in range(n + 1):
-        x_e, y_e, theta_e = tracking_error(pos, theta, (x_r[i], y_r[i]), theta_r[i])
-        u1, u2 = ctrl.law(x_e, y_e, theta_e, v_d, omega_d, **g)
+        x_e, y_e, theta_e = tracking_error(x, y, theta, x_r[i], y_r[i], theta_r[i])
+        u1, u2 = ctrl.law(x_e, y_e, theta_e, v_d, omega_d, *gains)
         u1, u2 = saturate(u1, u2, u1_max, omega_max)
         out["x_e"][i], out["y_e"][i], out["theta_e"][i] = x_e, y_e, theta_e
         out["u1"][i], out["u2"][i] = u1, u2
-        out["x"][i], out["y"][i], out["theta"][i] = pos[0], pos[1], theta
+        out["x"][i], out["y"][i], out["theta"][i] = x, y, theta
         if i < n:
-            pos, theta = integrate(pos, theta, u1, u2, dt, method=method)
-            theta = float(theta)
+            x, y, theta = integrate(how, x, y, theta, u1, u2, dt)
     return out
 
 
@@ -159,4 +164,6 @@ def lyapunov(kind, data, gains=None, *, v_d=0.5, omega_d=0.5):
         ``V0 + V2 = theta_e^2/2 + y_e^2/2 + chi^2/2``.
     """
     ctrl, g = _gains(kind, gains)
-    return ctrl.lyapunov(data["x_e"], data["y_e"], data["theta_e"], v_d, omega_d, **g)
+    gains = tuple(g[k] for k in ctrl.gains)
+    return np.array([ctrl.lyapunov(a, b, c, v_d, omega_d, *gains)
+                     for a, b, c in zip(data["x_e"], data["y_e"], data["theta_e"])])

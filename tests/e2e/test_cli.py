@@ -101,7 +101,7 @@ def _error_ode(t_eval, e0=(1.0, 0.8, 1.0), v_d=0.5, omega_d=0.5):
     """The paper's error dynamics (eq. 4) under its law (eqs. 5, 6, 10), exact 1/u2."""
     def f(t, e):
         x_e, y_e, th_e = e
-        u1, u2 = paper(x_e, y_e, th_e, v_d, omega_d, eps=0.0)
+        u1, u2 = paper(x_e, y_e, th_e, v_d, omega_d, 0.8, 0.5, 0.0)
         return [v_d * np.cos(th_e) + u2 * y_e - u1, v_d * np.sin(th_e) - u2 * x_e, omega_d - u2]
     sol = solve_ivp(f, (0, t_eval[-1]), e0, t_eval=t_eval, rtol=1e-10, atol=1e-12)
     return sol.y

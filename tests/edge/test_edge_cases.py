@@ -13,13 +13,25 @@ import pytest
 
 from baitball.config import ConfigError, load_config
 from baitball.engine import Actions, init, step
-from baitball.geometry import differences, norm, saturate_unit
-from baitball.models import control, prey as prm
-from baitball.models.dynamics import wrap
+from baitball.geometry import norm, saturate_unit
+from baitball.models import control, prey as prm, vec
 from baitball.models.predators import RETURN, S0, S1, S3
-from baitball.state import RESOLVED, T_MAX
+from baitball.engine.state import RESOLVED, T_MAX
 
 from baitball_strategies import check_state, check_step, run
+
+wrap = np.vectorize(vec.wrap)
+
+
+def _separation(x, r):
+    """s_k of every agent of ``x`` (n, 2), all of them neighbours of all."""
+    n = x.shape[0]
+    ptr = np.arange(0, n * n + 1, n)
+    idx = np.tile(np.arange(n), n)
+    dist = np.linalg.norm(x[idx] - np.repeat(x, n, axis=0), axis=1)
+    member = np.ones(n, dtype=np.bool_)
+    return np.array([prm.spacing_separation(k, x, ptr, idx, dist, member, r, 0.0)[2:]
+                     for k in range(n)])
 
 MODES = ["point-mass", "unicycle"]
 
@@ -130,9 +142,7 @@ def test_all_prey_starting_outside_the_arena(mode):
 def test_coincident_agents_are_pushed_apart(n):
     """u(0) has no direction: coincident bodies get opposite pushes of full strength
     ``r`` per pair (a fixed direction per pair), never NaN and never nothing."""
-    x = np.zeros((1, n, 2))
-    diff, dist = differences(x, x)
-    s = prm.separation(diff, dist, np.ones((1, n), dtype=bool), 1.0)[0]
+    s = _separation(np.zeros((n, 2)), 1.0)
     assert np.isfinite(s).all()
     np.testing.assert_allclose(s.sum(axis=0), 0.0, atol=1e-12)   # action = reaction
     assert (norm(s) > 0).all()
@@ -141,9 +151,7 @@ def test_coincident_agents_are_pushed_apart(n):
         np.testing.assert_allclose(s[0], -s[1])
     # two coincident, one apart: the usual term from the third, the tie-break between
     # the pair
-    x = np.array([[[0.0, 0.0], [0.0, 0.0], [0.5, 0.0]]])
-    diff, dist = differences(x, x)
-    s = prm.separation(diff, dist, np.ones((1, 3), dtype=bool), 1.0)[0]
+    s = _separation(np.array([[0.0, 0.0], [0.0, 0.0], [0.5, 0.0]]), 1.0)
     np.testing.assert_allclose(s[2], [1.0, 0.0])                    # 2 x 0.5 pushed +x
     np.testing.assert_allclose(s[0] + s[1], [-1.0, 0.0])
 
@@ -244,12 +252,12 @@ def test_u2_exactly_zero_in_the_paper_law(eps):
     theta_e = np.array([0.0, 0.25, -0.5])
     omega_d = -k1 * theta_e  # u2 = 0 exactly
     v_d = 0.7
-    u1, u2 = control.paper(x_e, y_e, theta_e, v_d, omega_d, k1=k1, k2=k2, eps=eps)
+    u1, u2 = np.vectorize(control.paper)(x_e, y_e, theta_e, v_d, omega_d, k1, k2, eps)
     np.testing.assert_array_equal(u2, 0.0)
     assert np.isfinite(u1).all()
     # psi = v_d sin(theta_e) * 0 + 0 * y_e = 0
     np.testing.assert_allclose(u1, v_d * np.cos(theta_e) + k2 * x_e, rtol=0, atol=1e-15)
-    V = control.lyapunov_paper(x_e, y_e, theta_e, v_d, omega_d, k1=k1, k2=k2, eps=eps)
+    V = np.vectorize(control.lyapunov_paper)(x_e, y_e, theta_e, v_d, omega_d, k1, k2, eps)
     assert np.isfinite(V).all()
 
 
@@ -281,10 +289,8 @@ def test_a_reference_with_zero_speed(kind):
     cfg = _cfg("sim.mode=unicycle", f"controller.kind={kind}", "sim.t_max=10")
     eng, st = init(cfg, [0])
     st.theta_d[:] = wrap(st.theta + 0.6)  # a pending turn
-    v_d, theta_d, omega_d = control.reference_from_velocity(np.zeros(st.pos.shape),
-                                                            st.theta_d, cfg.sim.dt,
-                                                            cfg.sim.v_eps)
-    np.testing.assert_array_equal(v_d, 0.0)
+    theta_d, omega_d = np.vectorize(control.reference_heading)(
+        0.0, 1.0, st.theta_d, cfg.sim.dt, cfg.sim.v_eps)
     np.testing.assert_array_equal(omega_d, 0.0)
     np.testing.assert_allclose(theta_d, st.theta_d, atol=1e-15)
     act = Actions(mask=np.ones(st.theta.shape, dtype=bool), velocity=np.zeros(st.pos.shape))

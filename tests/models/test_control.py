@@ -1,264 +1,345 @@
-"""Tracking errors, reference generation and the three tracking laws.
+"""Tracking errors, the reference heading and the three tracking laws (MODEL.md §2-3).
 
-Closed-loop properties are checked on the error dynamics of paper eq. (4)
-integrated by scipy, independently of the vehicle simulation.
+Closed-loop properties are checked on the error dynamics of paper eq. (4) integrated by
+scipy, independently of the vehicle simulation; one test flies the paper's single-UAV
+case with the vehicle kinematics and compares it with that solution.
 """
 
-import inspect
 import math
+from typing import get_args
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from baitball.models.control import (
-    CONTROLLERS,
-    jiang_nijmeijer,
-    kanayama,
-    paper,
-    reference_from_velocity,
-    reference_pose,
-    tracking_error,
-)
+from baitball.config import Config, ControllerKind
+from baitball.engine.params import option
+from baitball.models import control, dynamics
 
-V_D = OMEGA_D = 0.5  # paper section V
+PI = math.pi
+V_D = OMEGA_D = 0.5          # paper section V
 E0 = (1.0, 0.8, 1.0)
+CTRL = Config().controller
+KINDS = ("paper", "kanayama", "jiang-nijmeijer")
 
 
-def error_ode(law, gains, e0, t_end, v_d=V_D, omega_d=OMEGA_D, n=3001):
-    """Paper eq. (4) closed with ``law``, unsaturated; ``n=None``: solver steps."""
+def gains(kind, **over):
+    """The schema's default gains of ``kind``, in the schema's order."""
+    g = CTRL.gains(kind)
+    g.update(over)
+    return tuple(g.values())
+
+
+def error_ode(law, g, e0, t_end, v_d=V_D, omega_d=OMEGA_D, n=3001):
+    """Paper eq. (4) closed with ``law``, unsaturated; ``n=None``: the solver's steps."""
 
     def rhs(t, e):
         x_e, y_e, th_e = e
-        u1, u2 = law(x_e, y_e, th_e, v_d, omega_d, **gains)
-        return [
-            v_d * np.cos(th_e) + u2 * y_e - u1,
-            v_d * np.sin(th_e) - u2 * x_e,
-            omega_d - u2,
-        ]
+        u1, u2 = law(x_e, y_e, th_e, v_d, omega_d, *g)
+        return [v_d * math.cos(th_e) + u2 * y_e - u1,
+                v_d * math.sin(th_e) - u2 * x_e,
+                omega_d - u2]
 
     t = None if n is None else np.linspace(0.0, t_end, n)
     return solve_ivp(rhs, (0.0, t_end), e0, t_eval=t, rtol=1e-9, atol=1e-12)
 
 
-# ------------------------------------------------------------ tracking_error
+def eq4(law, g, e, v_d, omega_d):
+    x_e, y_e, th_e = e
+    u1, u2 = law(x_e, y_e, th_e, v_d, omega_d, *g)
+    return np.array([v_d * math.cos(th_e) + u2 * y_e - u1,
+                     v_d * math.sin(th_e) - u2 * x_e,
+                     omega_d - u2])
+
+
+# ------------------------------------------------------------------ schema codes
+
+
+def test_law_codes_follow_the_schema():
+    assert option("controller.kind", "paper") == control.PAPER
+    assert option("controller.kind", "kanayama") == control.KANAYAMA
+    assert option("controller.kind", "jiang-nijmeijer") == control.JIANG_NIJMEIJER
+    assert get_args(ControllerKind) == KINDS
+    assert option("controller.kind_predators", "kanayama") == control.KANAYAMA
+
+
+def test_registry_gain_names_in_the_schemas_order():
+    assert set(control.CONTROLLERS) == set(KINDS)
+    for kind in KINDS:
+        assert control.CONTROLLERS[kind].gains == tuple(CTRL.gains(kind))
+    assert control.CONTROLLERS["paper"].law is control.paper
+    assert control.CONTROLLERS["kanayama"].lyapunov is control.lyapunov_kanayama
+    assert control.CONTROLLERS["jiang-nijmeijer"].law is control.jiang_nijmeijer
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_law_dispatches_with_gains_in_order(kind):
+    code = option("controller.kind", kind)
+    fn = control.CONTROLLERS[kind].law
+    g = (0.7, 1.9, 0.3)
+    e = (0.3, -0.7, 0.4, 0.9, -0.2)
+    assert control.law(code, *g, *e) == fn(*e, *g)
+
+
+# ---------------------------------------------------------------- tracking_error
 
 
 def test_tracking_error_hand_cases():
-    # vehicle at the origin facing +x: errors are the world offsets
-    x_e, y_e, th_e = tracking_error([0.0, 0.0], 0.0, [1.0, 2.0], 0.3)
-    assert (x_e, y_e, th_e) == pytest.approx((1.0, 2.0, 0.3))
+    # facing +x from the origin: the errors are the world offsets
+    assert control.tracking_error(0.0, 0.0, 0.0, 1.0, 2.0, 0.3) == pytest.approx((1.0, 2.0, 0.3))
     # facing +y: the reference is 2 ahead and 1 to the right (negative y_e)
-    x_e, y_e, _ = tracking_error([0.0, 0.0], np.pi / 2, [1.0, 2.0], 0.0)
+    x_e, y_e, _ = control.tracking_error(0.0, 0.0, PI / 2, 1.0, 2.0, 0.0)
     assert (x_e, y_e) == pytest.approx((2.0, -1.0))
     # facing -x from (1, 1), reference at (0, 1): 1 ahead
-    x_e, y_e, th_e = tracking_error([1.0, 1.0], np.pi, [0.0, 1.0], np.pi)
-    assert (x_e, y_e, th_e) == pytest.approx((1.0, 0.0, 0.0), abs=1e-15)
+    e = control.tracking_error(1.0, 1.0, PI, 0.0, 1.0, PI)
+    assert e == pytest.approx((1.0, 0.0, 0.0), abs=1e-15)
 
 
-def test_tracking_error_theta_wrapped():
-    _, _, th_e = tracking_error([0.0, 0.0], -3.0, [0.0, 0.0], 3.0)
-    assert th_e == pytest.approx(6.0 - 2 * np.pi)
-    _, _, th_e = tracking_error(np.zeros((50, 2)), np.linspace(-9, 9, 50), np.zeros((50, 2)), 4.0)
-    assert np.all(th_e >= -np.pi) and np.all(th_e < np.pi)
+def test_tracking_error_heading_wrapped():
+    _, _, th_e = control.tracking_error(0.0, 0.0, -3.0, 0.0, 0.0, 3.0)
+    assert th_e == pytest.approx(6.0 - 2 * PI)
+    for th in np.linspace(-9, 9, 50):
+        _, _, th_e = control.tracking_error(0.0, 0.0, th, 0.0, 0.0, 4.0)
+        assert -PI <= th_e < PI
 
 
 def test_tracking_error_invariant_under_rigid_motion():
     rng = np.random.default_rng(3)
-    pos, pos_r = rng.normal(size=(2, 10, 2))
-    th, th_r = rng.uniform(-np.pi, np.pi, (2, 10))
-    e = tracking_error(pos, th, pos_r, th_r)
-    phi, shift = 1.1, np.array([3.0, -7.0])
-    rot = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
-    e2 = tracking_error(pos @ rot.T + shift, th + phi, pos_r @ rot.T + shift, th_r + phi)
-    for a, b in zip(e, e2):
-        np.testing.assert_allclose(np.cos(a), np.cos(b), atol=1e-12)
-        np.testing.assert_allclose(np.sin(a), np.sin(b), atol=1e-12)
-    # the distance is preserved by the change of frame
-    np.testing.assert_allclose(np.hypot(e[0], e[1]), np.linalg.norm(pos_r - pos, axis=-1))
+    phi, sx, sy = 1.1, 3.0, -7.0
+    c, s = math.cos(phi), math.sin(phi)
+    for _ in range(20):
+        (x, y), (xr, yr) = rng.normal(size=(2, 2))
+        th, thr = rng.uniform(-PI, PI, 2)
+        e = control.tracking_error(x, y, th, xr, yr, thr)
+        e2 = control.tracking_error(c * x - s * y + sx, s * x + c * y + sy, th + phi,
+                                    c * xr - s * yr + sx, s * xr + c * yr + sy, thr + phi)
+        assert e2[:2] == pytest.approx(e[:2], abs=1e-12)
+        assert math.cos(e2[2]) == pytest.approx(math.cos(e[2]), abs=1e-12)
+        assert math.sin(e2[2]) == pytest.approx(math.sin(e[2]), abs=1e-12)
+        # a change of frame keeps the distance
+        assert math.hypot(e[0], e[1]) == pytest.approx(math.hypot(xr - x, yr - y))
 
 
-# ------------------------------------------------------------------ reference
+# ------------------------------------------------------------- reference_heading
 
 
-def test_reference_from_velocity_heading_and_hold():
-    v = np.array([[1.0, 1.0], [0.0, 0.0], [1e-9, -1e-9], [0.0, -2.0]])
-    prev = np.array([0.5, 0.5, -1.0, 0.0])
-    v_d, th_d, om = reference_from_velocity(v, prev, 0.1, 1e-6)
-    np.testing.assert_allclose(v_d, [np.sqrt(2), 0.0, np.sqrt(2) * 1e-9, 2.0])
-    np.testing.assert_allclose(th_d, [np.pi / 4, 0.5, -1.0, -np.pi / 2])
-    np.testing.assert_allclose(om, [(np.pi / 4 - 0.5) / 0.1, 0.0, 0.0, -np.pi / 2 / 0.1])
+def test_reference_heading_follows_the_velocity():
+    th, om = control.reference_heading(math.sqrt(2), PI / 4, 0.5, 0.1, 1e-6)
+    assert th == PI / 4
+    assert om == pytest.approx((PI / 4 - 0.5) / 0.1)
+    th, om = control.reference_heading(2.0, -PI / 2, 0.0, 0.1, 1e-6)
+    assert th == -PI / 2 and om == pytest.approx(-PI / 2 / 0.1)
 
 
-def test_reference_omega_wraps_across_pi():
-    dt = 0.1
-    prev = np.pi - 0.1
-    v = [np.cos(-np.pi + 0.1), np.sin(-np.pi + 0.1)]  # 0.2 rad further ccw
-    _, th_d, om = reference_from_velocity(v, prev, dt, 1e-6)
-    assert th_d == pytest.approx(-np.pi + 0.1)
+def test_reference_heading_held_below_v_eps():
+    # below v_eps the heading of the velocity is ignored: theta_d held, omega_d = 0
+    assert control.reference_heading(0.0, 0.0, 0.5, 0.1, 1e-6) == (0.5, 0.0)
+    assert control.reference_heading(1e-9 * math.sqrt(2), -PI / 4, -1.0, 0.1, 1e-6) == (-1.0, 0.0)
+    # at v_eps exactly it turns
+    th, _ = control.reference_heading(1e-6, 2.0, -1.0, 0.1, 1e-6)
+    assert th == 2.0
+
+
+def test_reference_omega_the_short_way_across_pi():
+    dt, prev = 0.1, PI - 0.1
+    th, om = control.reference_heading(1.0, -PI + 0.1, prev, dt, 1e-6)  # 0.2 rad ccw
+    assert th == pytest.approx(-PI + 0.1)
     assert om == pytest.approx(0.2 / dt)
-    _, _, om = reference_from_velocity([np.cos(prev), np.sin(prev)], -np.pi + 0.1, dt, 1e-6)
+    _, om = control.reference_heading(1.0, prev, -PI + 0.1, dt, 1e-6)
     assert om == pytest.approx(-0.2 / dt)
+    # a heading given out of range is wrapped
+    th, _ = control.reference_heading(1.0, PI + 0.1, 0.0, dt, 1e-6)
+    assert th == pytest.approx(-PI + 0.1)
 
 
-def test_reference_pose_at_zero_and_straight():
-    pos0, th_d = np.array([1.0, -2.0]), 0.6
-    p, t = reference_pose(pos0, th_d, 0.8, 1.3, 0.0)
-    np.testing.assert_allclose(p, pos0)
-    assert t == pytest.approx(th_d)
-    p, t = reference_pose(pos0, th_d, 0.8, 0.0, 2.5)
-    np.testing.assert_allclose(p, pos0 + 0.8 * 2.5 * np.array([np.cos(th_d), np.sin(th_d)]))
-    assert t == pytest.approx(th_d)
+# ------------------------------------------------------------------ law formulas
 
-
-def test_reference_pose_on_circle():
-    pos0, th_d, v_d, om, s = np.array([0.0, 0.0]), 0.0, 0.5, 0.5, 2.0
-    p, t = reference_pose(pos0, th_d, v_d, om, s)
-    r = v_d / om
-    np.testing.assert_allclose(p, [r * np.sin(om * s), r * (1 - np.cos(om * s))], atol=1e-14)
-    assert t == pytest.approx(om * s)
-
-
-# ------------------------------------------------------------- law formulas
-
-POINT = dict(x_e=0.3, y_e=-0.7, theta_e=0.4, v_d=0.9, omega_d=-0.2)
+POINT = (0.3, -0.7, 0.4, 0.9, -0.2)   # x_e, y_e, theta_e, v_d, omega_d
 
 
 def test_paper_law_formula():
-    x, y, th, v, w = POINT.values()
+    x, y, th, v, w = POINT
     k1, k2 = 0.8, 0.5
     u2 = k1 * th + w
     psi = v * math.sin(th) / u2 + u2 * y
-    chi = x - psi
-    u1 = v * math.cos(th) - v * u2 * math.sin(th) + u2**2 * x + k2 * chi
-    assert paper(**POINT, eps=0.0) == pytest.approx((u1, u2), rel=1e-14)
+    u1 = v * math.cos(th) - v * u2 * math.sin(th) + u2 ** 2 * x + k2 * (x - psi)
+    assert control.paper(*POINT, k1, k2, 0.0) == pytest.approx((u1, u2), rel=1e-14)
     # the regularisation replaces 1/u2 by u2/(u2^2 + eps^2)
     eps = 0.05
-    psi = v * math.sin(th) * u2 / (u2**2 + eps**2) + u2 * y
-    u1 = v * math.cos(th) - v * u2 * math.sin(th) + u2**2 * x + k2 * (x - psi)
-    assert paper(**POINT) == pytest.approx((u1, u2), rel=1e-14)
+    psi = v * math.sin(th) * u2 / (u2 ** 2 + eps ** 2) + u2 * y
+    u1 = v * math.cos(th) - v * u2 * math.sin(th) + u2 ** 2 * x + k2 * (x - psi)
+    assert control.paper(*POINT, k1, k2, eps) == pytest.approx((u1, u2), rel=1e-14)
 
 
 def test_paper_paper_case_initial_input():
     # paper section V at t = 0: u2 = 1.3, psi = 0.5 sin(1)/1.3 + 1.04
     u2 = 1.3
     psi = 0.5 * math.sin(1.0) / u2 + u2 * 0.8
-    u1 = 0.5 * math.cos(1.0) - 0.5 * u2 * math.sin(1.0) + u2**2 * 1.0 + 0.5 * (1.0 - psi)
-    assert paper(1.0, 0.8, 1.0, 0.5, 0.5, eps=0.0) == pytest.approx((u1, u2))
+    u1 = 0.5 * math.cos(1.0) - 0.5 * u2 * math.sin(1.0) + u2 ** 2 * 1.0 + 0.5 * (1.0 - psi)
+    assert control.paper(1.0, 0.8, 1.0, 0.5, 0.5, 0.8, 0.5, 0.0) == pytest.approx((u1, u2))
 
 
 def test_paper_exact_law_at_zero_turn_rate_is_finite():
-    # u2 = k1 theta_e + omega_d = 0 exactly
-    u1, u2 = paper(0.2, 0.1, -0.625, 0.5, 0.5, eps=0.0)
-    assert u2 == 0.0 and np.isfinite(u1)
-    # regularised: |u2/(u2^2 + eps^2)| <= 1/(2 eps)
-    th = np.linspace(-1.0, 1.0, 2001)
-    u1, _ = paper(0.0, 0.0, th, 0.5, 0.5)
-    assert np.all(np.isfinite(u1)) and np.max(np.abs(u1)) < 10.0
+    # u2 = k1 theta_e + omega_d = 0 exactly: the exact law returns psi = u2 y_e = 0
+    u1, u2 = control.paper(0.2, 0.1, -0.625, 0.5, 0.5, 0.8, 0.5, 0.0)
+    assert u2 == 0.0
+    assert u1 == pytest.approx(0.5 * math.cos(-0.625) + 0.5 * 0.2)
+    # regularised: |u2/(u2^2 + eps^2)| <= 1/(2 eps), u1 stays bounded through u2 = 0
+    u1s = [control.paper(0.0, 0.0, th, 0.5, 0.5, 0.8, 0.5, 0.05)[0]
+           for th in np.linspace(-1.0, 1.0, 2001)]
+    assert np.all(np.isfinite(u1s)) and np.max(np.abs(u1s)) < 10.0
 
 
 def test_kanayama_formula():
-    x, y, th, v, w = POINT.values()
+    x, y, th, v, w = POINT
     u1 = v * math.cos(th) + 1.0 * x
-    u2 = w + v * (2.0 * y + 2.0 * math.sin(th))
-    assert kanayama(**POINT) == pytest.approx((u1, u2), rel=1e-14)
+    u2 = w + v * (2.0 * y + 3.0 * math.sin(th))
+    assert control.kanayama(*POINT, 1.0, 2.0, 3.0) == pytest.approx((u1, u2), rel=1e-14)
 
 
 def test_jiang_nijmeijer_formula():
-    x, y, th, v, w = POINT.values()
-    u1 = v * math.cos(th) + 1.0 * x
-    u2 = w + 2.0 * v * y * math.sin(th) / th + 2.0 * th
-    assert jiang_nijmeijer(**POINT) == pytest.approx((u1, u2), rel=1e-14)
+    x, y, th, v, w = POINT
+    u1 = v * math.cos(th) + 1.5 * x
+    u2 = w + 2.0 * v * y * math.sin(th) / th + 3.0 * th
+    assert control.jiang_nijmeijer(*POINT, 1.5, 2.0, 3.0) == pytest.approx((u1, u2), rel=1e-14)
     # sinc(0) = 1
-    _, u2 = jiang_nijmeijer(0.0, 0.5, 0.0, 1.0, 0.0)
+    _, u2 = control.jiang_nijmeijer(0.0, 0.5, 0.0, 1.0, 0.0, 1.0, 2.0, 2.0)
     assert u2 == pytest.approx(2.0 * 1.0 * 0.5)
 
 
-def test_laws_broadcast():
-    shape = (4, 6)
-    z = np.zeros(shape)
-    for ctrl in CONTROLLERS.values():
-        u1, u2 = ctrl.law(z, z, z, 0.5, 0.3)
-        assert u1.shape == shape and u2.shape == shape
-        np.testing.assert_allclose(u1, 0.5)
-        np.testing.assert_allclose(u2, 0.3)
-        assert ctrl.lyapunov(z, z, z, 0.5, 0.3).shape == shape
+@pytest.mark.parametrize("kind", KINDS)
+def test_laws_at_zero_error_fly_the_reference(kind):
+    assert control.CONTROLLERS[kind].law(0.0, 0.0, 0.0, 0.5, 0.3, *gains(kind)) == \
+        pytest.approx((0.5, 0.3), abs=1e-15)
 
 
-def test_registry_gain_names_match_signatures():
-    assert set(CONTROLLERS) == {"paper", "kanayama", "jiang-nijmeijer"}
-    for ctrl in CONTROLLERS.values():
-        for fn in (ctrl.law, ctrl.lyapunov):
-            params = inspect.signature(fn).parameters
-            assert list(params)[:5] == ["x_e", "y_e", "theta_e", "v_d", "omega_d"]
-            assert tuple(list(params)[5:]) == ctrl.gains
-        assert set(ctrl.default_gains()) == set(ctrl.gains)
-    assert CONTROLLERS["paper"].default_gains() == {"k1": 0.8, "k2": 0.5, "eps": 0.05}
+# ------------------------------------------------------------- Lyapunov functions
 
 
-def test_lyapunov_zero_at_origin_positive_elsewhere():
-    for ctrl in CONTROLLERS.values():
-        assert ctrl.lyapunov(0.0, 0.0, 0.0, V_D, OMEGA_D) == pytest.approx(0.0)
-        assert ctrl.lyapunov(*E0, V_D, OMEGA_D) > 0.0
+def test_lyapunov_formulas():
+    x, y, th, v, w = POINT
+    assert control.lyapunov_kanayama(*POINT, 1.0, 2.0, 3.0) == pytest.approx(
+        0.5 * (x * x + y * y) + (1 - math.cos(th)) / 2.0, rel=1e-14)
+    assert control.lyapunov_jiang_nijmeijer(*POINT, 1.0, 2.0, 3.0) == pytest.approx(
+        0.5 * (x * x + y * y) + th * th / 4.0, rel=1e-14)
+    k1, eps = 0.8, 0.05
+    u2 = k1 * th + w
+    chi = x - (v * math.sin(th) * u2 / (u2 ** 2 + eps ** 2) + u2 * y)
+    want = 0.5 * (th * th + y * y + chi * chi)
+    assert control.lyapunov_paper(*POINT, k1, 0.5, eps) == pytest.approx(want, rel=1e-14)
+    assert control.lyapunov_paper(*POINT, k1, 7.0, eps) == pytest.approx(want, rel=1e-14)
 
 
-# --------------------------------------------------------- closed-loop (eq. 4)
+@pytest.mark.parametrize("kind", KINDS)
+def test_lyapunov_zero_at_origin_positive_elsewhere(kind):
+    ctrl = control.CONTROLLERS[kind]
+    g = gains(kind)
+    assert ctrl.lyapunov(0.0, 0.0, 0.0, V_D, OMEGA_D, *g) == pytest.approx(0.0, abs=1e-15)
+    assert ctrl.lyapunov(*E0, V_D, OMEGA_D, *g) > 0.0
 
 
-@pytest.mark.parametrize("kind", sorted(CONTROLLERS))
-def test_error_dynamics_converge(kind):
-    ctrl = CONTROLLERS[kind]
-    sol = error_ode(ctrl.law, ctrl.default_gains(), E0, 40.0)
+@pytest.mark.parametrize("kind", ["kanayama", "jiang-nijmeijer"])
+def test_lyapunov_derivative_matches_its_closed_form(kind):
+    """``V'`` along eq. (4) by central differences against the docstring's closed form:
+    Kanayama ``-K_x x_e^2 - v_d (K_th/K_y) sin^2``, J-N ``-c1 x_e^2 - (c2/gamma) th^2``."""
+    ctrl = control.CONTROLLERS[kind]
+    g = (1.3, 2.2, 1.7)
+    rng = np.random.default_rng(4)
+    for _ in range(30):
+        e = np.array([rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-3, 3)])
+        v_d, omega_d = rng.uniform(0.1, 1.5), rng.uniform(-1, 1)
+        f = eq4(ctrl.law, g, e, v_d, omega_d)
+        s = 1e-6
+        vp = ctrl.lyapunov(*(e + s * f), v_d, omega_d, *g)
+        vm = ctrl.lyapunov(*(e - s * f), v_d, omega_d, *g)
+        dv = (vp - vm) / (2 * s)
+        x, _, th = e
+        if kind == "kanayama":
+            want = -g[0] * x * x - v_d * (g[2] / g[1]) * math.sin(th) ** 2
+        else:
+            want = -g[0] * x * x - (g[2] / g[1]) * th * th
+        assert dv == pytest.approx(want, rel=1e-6, abs=1e-8)
+        assert dv <= 1e-8
+
+
+# --------------------------------------------------------- closed loop (eq. 4)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_paper_case_error_dynamics_converge(kind):
+    sol = error_ode(control.CONTROLLERS[kind].law, gains(kind), E0, 40.0)
     assert sol.success
     assert np.max(np.abs(sol.y[:, -1])) < 1e-4
 
 
 @pytest.mark.parametrize("kind", ["kanayama", "jiang-nijmeijer"])
 def test_lyapunov_non_increasing_along_error_dynamics(kind):
-    ctrl = CONTROLLERS[kind]
-    g = ctrl.default_gains()
+    ctrl = control.CONTROLLERS[kind]
+    g = gains(kind)
     for e0 in (E0, (-1.0, 0.5, -2.0), (0.5, -1.5, 2.5)):
         sol = error_ode(ctrl.law, g, e0, 30.0, n=6001)
         assert sol.success
-        V = ctrl.lyapunov(*sol.y, V_D, OMEGA_D, **g)
+        V = np.array([ctrl.lyapunov(*e, V_D, OMEGA_D, *g) for e in sol.y.T])
         assert np.max(np.diff(V)) <= 1e-9
         assert V[-1] < 1e-3 * V[0]
 
 
 def test_paper_heading_lyapunov_non_increasing():
-    # Only V0 = theta_e^2/2 is guaranteed (eqs. 12-13 errata); V2 is not.
+    # only V0 = theta_e^2/2 is guaranteed (eqs. 12-13 errata)
     for e0 in (E0, (-0.5, 1.0, 0.7), (1.0, 0.8, -0.3)):
-        sol = error_ode(paper, {}, e0, 30.0, n=6001)
+        sol = error_ode(control.paper, gains("paper"), e0, 30.0, n=6001)
         assert sol.success
-        V0 = 0.5 * sol.y[2] ** 2
-        assert np.max(np.diff(V0)) <= 1e-9
+        assert np.max(np.diff(0.5 * sol.y[2] ** 2)) <= 1e-9
         # theta_e' = -k1 theta_e exactly
         np.testing.assert_allclose(sol.y[2], e0[2] * np.exp(-0.8 * sol.t), atol=1e-8)
 
 
 def test_paper_regularised_matches_exact_on_paper_case():
-    reg = error_ode(paper, {"eps": 0.05}, E0, 30.0)
-    exact = error_ode(paper, {"eps": 0.0}, E0, 30.0)
+    reg = error_ode(control.paper, gains("paper", eps=0.05), E0, 30.0)
+    exact = error_ode(control.paper, gains("paper", eps=0.0), E0, 30.0)
     assert reg.success and exact.success
     assert np.max(np.abs(reg.y - exact.y)) < 1e-3
 
 
 def test_paper_exact_law_singular_from_negative_heading_error():
-    """Documents the 1/u2 defect: u2 = 0.5 - 0.8 exp(-0.8 t) crosses zero."""
+    """The 1/u2 defect: u2 = 0.5 - 0.8 exp(-0.8 t) crosses zero at ln(1.6)/0.8."""
     e0 = (1.0, 0.8, -1.0)
 
     def u1_along(eps):
-        # at the solver's own steps, which crowd towards the singularity
-        sol = error_ode(paper, {"eps": eps}, e0, 30.0, n=None)
-        u1, _ = paper(*sol.y, V_D, OMEGA_D, eps=eps)
-        return sol, u1
+        sol = error_ode(control.paper, gains("paper", eps=eps), e0, 30.0, n=None)
+        g = gains("paper", eps=eps)
+        return sol, np.array([control.paper(*e, V_D, OMEGA_D, *g)[0] for e in sol.y.T])
 
     exact, u1_exact = u1_along(0.0)
     reg, u1_reg = u1_along(0.05)
     assert np.all(np.isfinite(u1_exact))
     assert np.max(np.abs(u1_exact)) > 100.0
-    # the exact ODE cannot be continued past the crossing time ln(1.6)/0.8
     assert exact.t[-1] < math.log(1.6) / 0.8 + 1e-3
     assert reg.success and np.max(np.abs(u1_reg)) < 5.0
     assert np.max(np.abs(reg.y[:, -1])) < 1e-4
 
+
+@pytest.mark.parametrize("kind, tol", [("paper", 3e-3), ("kanayama", 6e-3),
+                                       ("jiang-nijmeijer", 1e-2)])
+def test_single_uav_with_zero_order_hold_follows_eq4(kind, tol):
+    """The paper's case flown: vehicle and reference integrated by the exact arc, the
+    law held over dt = 0.01 (MODEL.md §3: within 2.2e-3, 4.1e-3, ~6e-3 of eq. 4)."""
+    law, g, dt, T = control.CONTROLLERS[kind].law, gains(kind), 0.01, 30.0
+    n = int(round(T / dt))
+    ref = (0.0, 0.0, 0.0)
+    xe, ye, te = E0
+    th = ref[2] - te
+    veh = (ref[0] - (math.cos(th) * xe - math.sin(th) * ye),
+           ref[1] - (math.sin(th) * xe + math.cos(th) * ye), th)
+    errs = []
+    for _ in range(n + 1):
+        e = control.tracking_error(*veh, *ref)
+        errs.append(e)
+        u1, u2 = law(*e, V_D, OMEGA_D, *g)
+        veh = dynamics.arc(*veh, u1, u2, dt)
+        ref = dynamics.arc(*ref, V_D, OMEGA_D, dt)
+    errs = np.array(errs)
+    assert errs[0] == pytest.approx(E0, abs=1e-15)
+    sol = error_ode(law, g, E0, T, n=n + 1)
+    assert np.max(np.abs(errs - sol.y.T)) < tol
+    assert np.max(np.abs(errs[int(20 / dt):])) < 1e-3

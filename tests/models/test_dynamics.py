@@ -1,147 +1,164 @@
-"""Unicycle kinematics against closed-form solutions."""
+"""Unicycle kinematics (MODEL.md §1) against the closed-form circle."""
+
+import math
+from typing import get_args
 
 import numpy as np
 import pytest
 
-from baitball.models.dynamics import integrate, saturate, wrap
+from baitball.config import Vehicle
+from baitball.engine.params import option
+from baitball.models import dynamics
+
+PI = math.pi
 
 
 def circle(x0, y0, th0, u1, u2, t):
     """Closed-form unicycle pose for constant u1, u2 != 0."""
-    x = x0 + (u1 / u2) * (np.sin(th0 + u2 * t) - np.sin(th0))
-    y = y0 - (u1 / u2) * (np.cos(th0 + u2 * t) - np.cos(th0))
+    x = x0 + (u1 / u2) * (math.sin(th0 + u2 * t) - math.sin(th0))
+    y = y0 - (u1 / u2) * (math.cos(th0 + u2 * t) - math.cos(th0))
     return x, y, th0 + u2 * t
 
 
 def same_angle(a, b, atol):
-    return np.allclose(np.cos(a), np.cos(b), atol=atol) and np.allclose(
-        np.sin(a), np.sin(b), atol=atol
-    )
+    return abs(math.cos(a) - math.cos(b)) <= atol and abs(math.sin(a) - math.sin(b)) <= atol
 
 
-# --------------------------------------------------------------------- wrap
+# ------------------------------------------------------------------ schema codes
 
 
-def test_wrap_range_and_identity():
-    rng = np.random.default_rng(0)
-    a = np.concatenate(
-        [
-            rng.uniform(-50, 50, 1000),
-            [np.pi, -np.pi, 3 * np.pi, -3 * np.pi, 0.0, -1e-17, 1e-17, 2 * np.pi],
-            np.nextafter(np.pi, 0) + np.array([0.0, -2 * np.pi]),
-            np.nextafter(-np.pi, 0) + np.array([0.0, 2 * np.pi, -2 * np.pi]),
-        ]
-    )
-    w = wrap(a)
-    assert np.all(w >= -np.pi) and np.all(w < np.pi)
-    assert same_angle(w, a, 1e-12)
+def test_integrator_codes_follow_the_schema():
+    assert option("vehicle.integrator", "arc") == dynamics.ARC
+    assert option("vehicle.integrator", "rk4") == dynamics.RK4
+    assert dynamics.METHODS == get_args(Vehicle.model_fields["integrator"].annotation)
 
 
-def test_wrap_values():
-    assert wrap(np.pi) == -np.pi
-    assert wrap(-np.pi) == -np.pi
-    assert wrap(0.5) == 0.5
-    assert wrap(2 * np.pi + 0.5) == pytest.approx(0.5)
-    assert wrap(-2 * np.pi - 0.5) == pytest.approx(-0.5)
-    assert wrap(np.zeros((2, 3))).shape == (2, 3)
+# ---------------------------------------------------------------------- saturate
 
 
-# ---------------------------------------------------------------- saturate
+@pytest.mark.parametrize("u1, u2, want", [
+    (-1.0, -9.0, (0.0, -3.0)),     # no reversing; turn rate at -omega_max
+    (0.0, -3.0, (0.0, -3.0)),
+    (0.5, 0.1, (0.5, 0.1)),        # inside: unchanged
+    (2.0, 3.0, (2.0, 3.0)),        # at the limits
+    (7.0, 4.0, (2.0, 3.0)),
+])
+def test_saturate_bounds(u1, u2, want):
+    assert dynamics.saturate(u1, u2, 2.0, 3.0) == want
 
 
-def test_saturate_bounds():
-    u1 = np.array([-1.0, 0.0, 0.5, 2.0, 7.0])
-    u2 = np.array([-9.0, -3.0, 0.1, 3.0, 4.0])
-    s1, s2 = saturate(u1, u2, 2.0, 3.0)
-    np.testing.assert_array_equal(s1, [0.0, 0.0, 0.5, 2.0, 2.0])
-    np.testing.assert_array_equal(s2, [-3.0, -3.0, 0.1, 3.0, 3.0])
+# --------------------------------------------------------------------------- arc
 
 
-def test_saturate_broadcasts_per_agent_limits():
-    u1 = np.full((4, 3), 5.0)
-    u2 = np.full((4, 3), -5.0)
-    s1, s2 = saturate(u1, u2, np.array([1.0, 2.0, 3.0]), np.array([0.5, 1.0, 1.5]))
-    np.testing.assert_array_equal(s1, np.broadcast_to([1.0, 2.0, 3.0], (4, 3)))
-    np.testing.assert_array_equal(s2, np.broadcast_to([-0.5, -1.0, -1.5], (4, 3)))
-
-
-# ---------------------------------------------------------------- integrate
-
-
-def test_arc_equals_closed_form_circle_batched():
+def test_arc_equals_closed_form_circle():
     rng = np.random.default_rng(1)
-    shape = (3, 4)
-    pos = rng.uniform(-5, 5, shape + (2,))
-    th = rng.uniform(-np.pi, np.pi, shape)
-    u1 = rng.uniform(0.1, 2.0, shape)
-    u2 = rng.choice([-1, 1], shape) * rng.uniform(0.2, 3.0, shape)
-    for h in (0.01, 0.7, 3.0):
-        p, t = integrate(pos, th, u1, u2, h, method="arc")
-        x, y, tt = circle(pos[..., 0], pos[..., 1], th, u1, u2, h)
-        assert p.shape == shape + (2,) and t.shape == shape
-        np.testing.assert_allclose(p[..., 0], x, atol=1e-12)
-        np.testing.assert_allclose(p[..., 1], y, atol=1e-12)
-        assert same_angle(t, tt, 1e-12)
-        assert np.all(t >= -np.pi) and np.all(t < np.pi)
+    for _ in range(60):
+        x0, y0 = rng.uniform(-5, 5, 2)
+        th0 = rng.uniform(-PI, PI)
+        u1 = rng.uniform(0.1, 2.0)
+        u2 = rng.choice([-1, 1]) * rng.uniform(0.2, 3.0)
+        for h in (0.01, 0.7, 3.0):
+            x, y, th = dynamics.arc(x0, y0, th0, u1, u2, h)
+            cx, cy, cth = circle(x0, y0, th0, u1, u2, h)
+            assert x == pytest.approx(cx, abs=1e-12)
+            assert y == pytest.approx(cy, abs=1e-12)
+            assert same_angle(th, cth, 1e-12)
+            assert -PI <= th < PI
 
 
 def test_arc_repeated_steps_stay_on_the_circle():
-    pos, th = np.array([0.3, -0.2]), 0.4
+    x, y, th = 0.3, -0.2, 0.4
     u1, u2, h = 0.5, 0.5, 0.1
     for _ in range(200):
-        pos, th = integrate(pos, th, u1, u2, h)
-    x, y, tt = circle(0.3, -0.2, 0.4, u1, u2, 200 * h)
-    np.testing.assert_allclose(pos, [x, y], atol=1e-11)
-    assert same_angle(th, tt, 1e-11)
+        x, y, th = dynamics.arc(x, y, th, u1, u2, h)
+    cx, cy, cth = circle(0.3, -0.2, 0.4, u1, u2, 200 * h)
+    assert (x, y) == pytest.approx((cx, cy), abs=1e-11)
+    assert same_angle(th, cth, 1e-11)
 
 
 @pytest.mark.parametrize("u2", [0.0, 1e-12, -1e-12, 1e-300])
 def test_arc_straight_line_and_tiny_turn_rate(u2):
-    pos, th, u1, h = np.array([1.0, 2.0]), 0.7, 1.5, 2.0
-    p, t = integrate(pos, th, u1, u2, h)
-    straight = pos + u1 * h * np.array([np.cos(th), np.sin(th)])
-    assert np.all(np.isfinite(p)) and np.isfinite(t)
-    # the deviation from the line is O(u1 h^2 u2), i.e. continuous in u2
-    np.testing.assert_allclose(p, straight, atol=1e-10)
-    assert t == pytest.approx(th + u2 * h, abs=1e-15)
+    x0, y0, th0, u1, h = 1.0, 2.0, 0.7, 1.5, 2.0
+    x, y, th = dynamics.arc(x0, y0, th0, u1, u2, h)
+    # the deviation from the line is O(u1 h^2 u2): continuous in u2
+    assert x == pytest.approx(x0 + u1 * h * math.cos(th0), abs=1e-10)
+    assert y == pytest.approx(y0 + u1 * h * math.sin(th0), abs=1e-10)
+    assert th == pytest.approx(th0 + u2 * h, abs=1e-15)
 
 
 def test_arc_is_continuous_through_zero_turn_rate():
-    u2 = np.linspace(-1e-6, 1e-6, 201)
-    p, _ = integrate(np.zeros(2), 0.3, 1.0, u2, 1.0)
+    pts = [dynamics.arc(0.0, 0.0, 0.3, 1.0, u2, 1.0) for u2 in np.linspace(-1e-6, 1e-6, 201)]
+    p = np.array(pts)[:, :2]
     assert np.all(np.isfinite(p))
     assert np.max(np.abs(np.diff(p, axis=0))) < 1e-8
 
 
-def test_rk4_agrees_with_arc():
+def test_arc_at_rest_and_turning_on_the_spot():
+    assert dynamics.arc(1.0, -2.0, 0.5, 0.0, 0.0, 0.1) == (1.0, -2.0, 0.5)
+    x, y, th = dynamics.arc(1.0, -2.0, 0.5, 0.0, 2.0, 0.1)
+    assert (x, y) == (1.0, -2.0)
+    assert th == pytest.approx(0.7, abs=1e-15)
+
+
+def test_arc_heading_wraps_to_half_open_interval():
+    # from just below pi, turning left by 0.2: lands at -pi + 0.1
+    _, _, th = dynamics.arc(0.0, 0.0, PI - 0.1, 1.0, 2.0, 0.1)
+    assert th == pytest.approx(-PI + 0.1, abs=1e-14)
+    # landing on pi exactly gives -pi
+    _, _, th = dynamics.arc(0.0, 0.0, PI - 0.5, 1.0, 0.5, 1.0)
+    assert -PI <= th < PI and same_angle(th, PI, 1e-15)
+
+
+# --------------------------------------------------------------------------- rk4
+
+
+def test_rk4_heading_is_exact_and_straight_line_exact():
+    x, y, th = dynamics.rk4(0.0, 0.0, 0.3, 1.0, 0.7, 0.1)
+    assert th == pytest.approx(0.37, abs=1e-15)
+    x, y, th = dynamics.rk4(1.0, 2.0, 0.7, 1.5, 0.0, 2.0)
+    assert (x, y) == pytest.approx((1.0 + 3.0 * math.cos(0.7), 2.0 + 3.0 * math.sin(0.7)),
+                                   abs=1e-14)
+    assert th == 0.7
+
+
+def test_rk4_agrees_with_arc_and_the_circle():
     rng = np.random.default_rng(2)
-    n = 5
-    pos0 = rng.uniform(-1, 1, (n, 2))
-    th0 = rng.uniform(-np.pi, np.pi, n)
-    u1 = rng.uniform(0.2, 1.5, n)
-    u2 = rng.uniform(-2.0, 2.0, n)
     h, steps = 1e-2, 500
-    pa, ta = pos0, th0
-    pr, tr = pos0, th0
-    for _ in range(steps):
-        pa, ta = integrate(pa, ta, u1, u2, h, method="arc")
-        pr, tr = integrate(pr, tr, u1, u2, h, method="rk4")
-    np.testing.assert_allclose(pr, pa, atol=1e-8)
-    assert same_angle(tr, ta, 1e-8)
-    # and both against the closed form
-    x, y, _ = circle(pos0[:, 0], pos0[:, 1], th0, u1, u2, h * steps)
-    np.testing.assert_allclose(pa, np.stack([x, y], -1), atol=1e-10)
+    for _ in range(5):
+        x0, y0 = rng.uniform(-1, 1, 2)
+        th0 = rng.uniform(-PI, PI)
+        u1 = rng.uniform(0.2, 1.5)
+        u2 = rng.uniform(-2.0, 2.0)
+        a = r = (x0, y0, th0)
+        for _ in range(steps):
+            a = dynamics.arc(*a, u1, u2, h)
+            r = dynamics.rk4(*r, u1, u2, h)
+        assert r[:2] == pytest.approx(a[:2], abs=1e-8)
+        assert same_angle(r[2], a[2], 1e-8)
+        cx, cy, _ = circle(x0, y0, th0, u1, u2, h * steps)
+        assert a[:2] == pytest.approx((cx, cy), abs=1e-10)
 
 
-def test_integrate_never_nan_and_broadcasts_scalars():
-    pos = np.zeros((2, 3, 2))
-    p, t = integrate(pos, 0.0, np.array([0.0, 1.0, 2.0]), 0.0, 0.1, method="rk4")
-    assert p.shape == (2, 3, 2) and t.shape == (2, 3)
-    for method in ("arc", "rk4"):
-        p, t = integrate(np.zeros(2), 0.0, 0.0, 0.0, 0.0, method=method)
-        assert np.all(np.isfinite(p)) and np.isfinite(t)
+def test_rk4_converges_at_fourth_order():
+    # global error over a fixed time shrinks 16x when h halves
+    x0, y0, th0, u1, u2, T = 0.2, -0.4, 0.9, 1.0, 2.5, 2.0
+    cx, cy, _ = circle(x0, y0, th0, u1, u2, T)
+    errs = []
+    for n in (10, 20, 40):
+        s = (x0, y0, th0)
+        for _ in range(n):
+            s = dynamics.rk4(*s, u1, u2, T / n)
+        errs.append(math.hypot(s[0] - cx, s[1] - cy))
+    assert errs[2] > 1e-12                      # not exact: a real order test
+    for e_h, e_half in zip(errs, errs[1:]):
+        assert 13.0 < e_h / e_half < 19.0, errs
 
 
-def test_unknown_method():
-    with pytest.raises(ValueError):
-        integrate(np.zeros(2), 0.0, 1.0, 0.0, 0.1, method="euler")
+# --------------------------------------------------------------------- integrate
+
+
+def test_integrate_dispatches_on_the_method_code():
+    args = (0.3, -1.2, 2.9, 0.8, -1.7, 0.05)
+    assert dynamics.integrate(dynamics.ARC, *args) == dynamics.arc(*args)
+    assert dynamics.integrate(dynamics.RK4, *args) == dynamics.rk4(*args)
+    assert dynamics.arc(*args) != dynamics.rk4(*args)

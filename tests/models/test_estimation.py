@@ -1,44 +1,63 @@
-"""Tests of the diffusion ATC / LMS estimators against independent references."""
-
-from __future__ import annotations
+"""Diffusion estimation (MODEL.md §4.1-4.3, §5.2-5.3): combination weights over CSR
+neighbour lists, ATC, the food measurement, and the node-of-interest LMS."""
 
 from fractions import Fraction
+
+import math
 
 import numpy as np
 import pytest
 
-from baitball.models.estimation import (
-    RULES,
-    atc_step,
-    combination_weights,
-    lms_init,
-    lms_step,
-    noisy_target,
-)
+from baitball.engine.params import option
+from baitball.models import estimation as est
+
+RULES = {"uniform": est.UNIFORM, "metropolis": est.METROPOLIS,
+         "relative-degree": est.RELATIVE_DEGREE}
+
 
 # ---------------------------------------------------------------- helpers
 
 
-def graph(n_nodes, edges, members=None):
-    """Adjacency (1, N, N) of an undirected graph; ``members`` default all."""
-    adj = np.zeros((n_nodes, n_nodes), dtype=bool)
-    members = range(n_nodes) if members is None else members
-    for k in members:
-        adj[k, k] = True
-    for k, l in edges:
-        adj[k, l] = adj[l, k] = True
-    return adj[None]
+def csr(pos, radius):
+    """Neighbour lists of ``pos`` (N, 2) within ``radius``: ``ptr``, ``idx`` (ascending,
+    ``k`` included) and ``dist``."""
+    pos = np.asarray(pos, dtype=np.float64)
+    N = pos.shape[0]
+    D = np.sqrt(((pos[:, None] - pos[None]) ** 2).sum(-1))
+    ptr, idx, dist = [0], [], []
+    for k in range(N):
+        for l in range(N):
+            if D[k, l] <= radius:
+                idx.append(l)
+                dist.append(D[k, l])
+        ptr.append(len(idx))
+    return (np.array(ptr, dtype=np.int64), np.array(idx, dtype=np.int64),
+            np.array(dist, dtype=np.float64))
 
 
-def reference_weights(adj, rule):
-    """Sayed's rules written node by node in exact rational arithmetic."""
-    n_nodes = adj.shape[0]
-    members = [k for k in range(n_nodes) if adj[k, k]]
-    nbrs = {k: [l for l in members if adj[l, k]] for k in members}
-    n = {k: len(nbrs[k]) for k in members}
-    A = [[Fraction(0)] * n_nodes for _ in range(n_nodes)]
-    for k in range(n_nodes):
-        if k not in members:
+def weights(rule, member, pos, radius, list_radius=None):
+    """``network_weights`` as a dense matrix ``A[l, k] = a_lk``."""
+    member = np.asarray(member, dtype=np.bool_)
+    ptr, idx, dist = csr(pos, radius if list_radius is None else list_radius)
+    a = np.full(idx.shape[0], np.nan)
+    est.network_weights(RULES[rule], member, ptr, idx, dist, radius, a)
+    N = member.shape[0]
+    A = np.zeros((N, N))
+    for k in range(N):
+        for q in range(ptr[k], ptr[k + 1]):
+            A[idx[q], k] = a[q]
+    return A, (ptr, idx, a)
+
+
+def reference_weights(adj, member, rule):
+    """Sayed's rules node by node in exact rational arithmetic; ``A[l, k]``."""
+    N = adj.shape[0]
+    nbrs = {k: [l for l in range(N) if member[l] and adj[l, k]] for k in range(N)
+            if member[k]}
+    n = {k: len(v) for k, v in nbrs.items()}
+    A = [[Fraction(0)] * N for _ in range(N)]
+    for k in range(N):
+        if not member[k]:
             A[k][k] = Fraction(1)
             continue
         for l in nbrs[k]:
@@ -53,73 +72,94 @@ def reference_weights(adj, rule):
     return np.array([[float(a) for a in row] for row in A])
 
 
-def random_graphs(rng, batch, n_nodes, radius, p_member=0.8):
-    """Random geometric graphs with some non-members, shape (B, N, N)."""
-    pos = rng.uniform(0.0, 3.0, (batch, n_nodes, 2))
-    dist = np.sqrt(((pos[:, :, None] - pos[:, None]) ** 2).sum(-1))
-    member = rng.uniform(size=(batch, n_nodes)) < p_member
-    return (dist <= radius) & member[:, :, None] & member[:, None, :]
-
-
-def connected_geometric_graph(rng, n_nodes, radius, side):
-    """Node positions and adjacency of a connected random geometric graph."""
+def connected_positions(rng, n_nodes, radius, side):
+    """Positions of a connected random geometric graph."""
     while True:
         pos = rng.uniform(0.0, side, (n_nodes, 2))
         adj = np.sqrt(((pos[:, None] - pos[None]) ** 2).sum(-1)) <= radius
         seen, front = {0}, [0]
         while front:
             for l in np.flatnonzero(adj[front.pop()]):
-                if l not in seen:
+                if int(l) not in seen:
                     seen.add(int(l))
                     front.append(int(l))
         if len(seen) == n_nodes:
-            return pos, adj
+            return pos
 
 
-# ---------------------------------------------------------------- combination weights
+# ---------------------------------------------------------------- schema codes
 
-PATH3 = graph(3, [(0, 1), (1, 2)])  # n = (2, 3, 2)
-STAR4 = graph(4, [(0, 1), (0, 2), (0, 3)])  # centre 0: n = (4, 2, 2, 2)
 
-HAND = {
+def test_codes_follow_the_schema():
+    for name, code in RULES.items():
+        assert option("prey.weights", name) == code
+        assert option("predators.weights", name) == code
+    assert option("predators.estimator", "q-lms") == est.Q_LMS
+    assert option("predators.estimator", "eq3") == est.EQ3
+
+
+# ---------------------------------------------------------------- weight rules
+
+
+def test_weight_formulas():
+    # n_k = 3, n_l = 5, total_k = 12
+    assert est.weight(est.UNIFORM, 3.0, 5.0, 12.0) == 1 / 3
+    assert est.weight(est.METROPOLIS, 3.0, 5.0, 12.0) == 1 / 5
+    assert est.weight(est.METROPOLIS, 5.0, 3.0, 12.0) == 1 / 5
+    assert est.weight(est.RELATIVE_DEGREE, 3.0, 5.0, 12.0) == 5 / 12
+
+
+def test_self_weight_formulas():
+    assert est.self_weight(est.METROPOLIS, 3.0, 12.0, 0.45) == pytest.approx(0.55)
+    assert est.self_weight(est.UNIFORM, 4.0, 12.0, 0.45) == 0.25
+    assert est.self_weight(est.RELATIVE_DEGREE, 3.0, 12.0, 0.45) == 3 / 12
+
+
+# path 0-1-2 (n = 2, 3, 2) and a star with centre 0 (n = 4, 2, 2, 2), radius 1.2
+PATH3 = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]
+STAR4 = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]]
+HAND = {  # A[l][k]
     ("uniform", "path"): [[1 / 2, 1 / 3, 0], [1 / 2, 1 / 3, 1 / 2], [0, 1 / 3, 1 / 2]],
     ("metropolis", "path"): [[2 / 3, 1 / 3, 0], [1 / 3, 1 / 3, 1 / 3], [0, 1 / 3, 2 / 3]],
     ("relative-degree", "path"): [[2 / 5, 2 / 7, 0], [3 / 5, 3 / 7, 3 / 5], [0, 2 / 7, 2 / 5]],
-    ("uniform", "star"): [
-        [1 / 4, 1 / 2, 1 / 2, 1 / 2],
-        [1 / 4, 1 / 2, 0, 0],
-        [1 / 4, 0, 1 / 2, 0],
-        [1 / 4, 0, 0, 1 / 2],
-    ],
-    ("metropolis", "star"): [
-        [1 / 4, 1 / 4, 1 / 4, 1 / 4],
-        [1 / 4, 3 / 4, 0, 0],
-        [1 / 4, 0, 3 / 4, 0],
-        [1 / 4, 0, 0, 3 / 4],
-    ],
-    ("relative-degree", "star"): [
-        [4 / 10, 4 / 6, 4 / 6, 4 / 6],
-        [2 / 10, 2 / 6, 0, 0],
-        [2 / 10, 0, 2 / 6, 0],
-        [2 / 10, 0, 0, 2 / 6],
-    ],
+    ("uniform", "star"): [[1 / 4, 1 / 2, 1 / 2, 1 / 2], [1 / 4, 1 / 2, 0, 0],
+                          [1 / 4, 0, 1 / 2, 0], [1 / 4, 0, 0, 1 / 2]],
+    ("metropolis", "star"): [[1 / 4, 1 / 4, 1 / 4, 1 / 4], [1 / 4, 3 / 4, 0, 0],
+                             [1 / 4, 0, 3 / 4, 0], [1 / 4, 0, 0, 3 / 4]],
+    ("relative-degree", "star"): [[4 / 10, 4 / 6, 4 / 6, 4 / 6], [2 / 10, 2 / 6, 0, 0],
+                                  [2 / 10, 0, 2 / 6, 0], [2 / 10, 0, 0, 2 / 6]],
 }
 
 
 @pytest.mark.parametrize("rule", RULES)
-@pytest.mark.parametrize("name, adj", [("path", PATH3), ("star", STAR4)])
-def test_rules_match_hand_computed_graphs(rule, name, adj):
-    A = combination_weights(adj, rule)
-    assert A.shape == adj.shape
-    np.testing.assert_allclose(A[0], HAND[(rule, name)], rtol=0, atol=1e-15)
+@pytest.mark.parametrize("name, pos", [("path", PATH3), ("star", STAR4)])
+def test_network_weights_of_hand_computed_graphs(rule, name, pos):
+    A, _ = weights(rule, [True] * len(pos), pos, 1.2)
+    np.testing.assert_allclose(A, HAND[(rule, name)], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(A.sum(axis=0), 1.0, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("name, pos", [("path", PATH3), ("star", STAR4)])
+def test_metropolis_weights_sum_to_one_and_are_symmetric(name, pos):
+    A, _ = weights("metropolis", [True] * len(pos), pos, 1.2)
+    np.testing.assert_allclose(A.sum(axis=0), 1.0, rtol=0, atol=1e-15)   # each node
+    np.testing.assert_array_equal(A, A.T)
+    np.testing.assert_allclose(A.sum(axis=1), 1.0, rtol=0, atol=1e-15)   # doubly stochastic
 
 
 @pytest.mark.parametrize("rule", RULES)
-def test_non_member_gets_unit_column_and_is_unused(rule):
-    # Path 0-1-2 plus node 3 that is not a member; a stale link 3-1 must be ignored.
-    adj = graph(4, [(0, 1), (1, 2)], members=[0, 1, 2])
-    adj[0, 3, 1] = adj[0, 1, 3] = True
-    A = combination_weights(adj, rule)[0]
+def test_links_beyond_the_radius_get_no_weight(rule):
+    # lists built to 2.5 (0-2 at distance 2 listed), linked only within 1.2: the path
+    A, (ptr, idx, a) = weights(rule, [True] * 3, PATH3, 1.2, list_radius=2.5)
+    assert idx.shape[0] == 9
+    np.testing.assert_allclose(A, HAND[(rule, "path")], rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("rule", RULES)
+def test_non_member_keeps_its_estimate_and_is_unused(rule):
+    # path 0-1-2 plus node 3 next to node 1 that is not a member
+    pos = PATH3 + [[1.0, 0.5]]
+    A, _ = weights(rule, [True, True, True, False], pos, 1.2)
     np.testing.assert_array_equal(A[:, 3], [0, 0, 0, 1])
     np.testing.assert_array_equal(A[3, :3], [0, 0, 0])
     np.testing.assert_allclose(A[:3, :3], HAND[(rule, "path")], rtol=0, atol=1e-15)
@@ -127,276 +167,214 @@ def test_non_member_gets_unit_column_and_is_unused(rule):
 
 @pytest.mark.parametrize("rule", RULES)
 def test_isolated_member_keeps_its_estimate(rule):
-    A = combination_weights(graph(3, [(0, 1)]), rule)[0]
+    A, _ = weights(rule, [True] * 3, [[0.0, 0.0], [1.0, 0.0], [5.0, 0.0]], 1.2)
     np.testing.assert_array_equal(A[:, 2], [0, 0, 1])
 
 
 @pytest.mark.parametrize("rule", RULES)
-def test_rules_on_random_graphs(rule):
+def test_network_weights_on_random_graphs(rule):
     rng = np.random.default_rng(7)
-    adj = random_graphs(rng, batch=12, n_nodes=9, radius=1.2)
-    A = combination_weights(adj, rule)
-    eye = np.eye(adj.shape[1], dtype=bool)
-    for b in range(adj.shape[0]):
-        np.testing.assert_allclose(A[b], reference_weights(adj[b], rule), rtol=0, atol=1e-15)
-        # Support only on neighbours (plus the unit diagonal of non-members).
-        assert np.all(A[b][~(adj[b] | eye)] == 0.0)
-    np.testing.assert_allclose(A.sum(axis=1), 1.0, rtol=0, atol=1e-14)
-    assert np.all(A >= 0.0)
-    if rule == "metropolis":
-        np.testing.assert_array_equal(A, A.transpose(0, 2, 1))
-        np.testing.assert_allclose(A.sum(axis=2), 1.0, rtol=0, atol=1e-14)
+    for _ in range(12):
+        pos = rng.uniform(0.0, 3.0, (9, 2))
+        member = rng.uniform(size=9) < 0.8
+        A, _ = weights(rule, member, pos, 1.2, list_radius=1.6)
+        adj = np.sqrt(((pos[:, None] - pos[None]) ** 2).sum(-1)) <= 1.2
+        np.testing.assert_allclose(A, reference_weights(adj, member, rule), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(A.sum(axis=0), 1.0, rtol=0, atol=1e-14)
+        assert np.all(A >= 0.0)
+        if rule == "metropolis":
+            np.testing.assert_array_equal(A, A.T)
 
 
-@pytest.mark.parametrize("rule", RULES)
-def test_weights_batch_equals_each_alone(rule):
-    rng = np.random.default_rng(11)
-    adj = random_graphs(rng, batch=7, n_nodes=13, radius=1.0)
-    A = combination_weights(adj, rule)
-    for b in range(adj.shape[0]):
-        assert np.array_equal(A[b : b + 1], combination_weights(adj[b : b + 1], rule))
+# ---------------------------------------------------------------- adapt, combine
 
 
-def test_weights_reject_bad_input():
-    with pytest.raises(ValueError):
-        combination_weights(PATH3, "max-degree")
-    with pytest.raises(ValueError):
-        combination_weights(PATH3[0], "uniform")
+def test_adapt_formula():
+    assert est.adapt(1.0, -2.0, 3.0, 2.0, 0.25) == (1.5, -1.0)
+    assert est.adapt(1.0, -2.0, 3.0, 2.0, 1.0) == (3.0, 2.0)
+    assert est.adapt(1.0, -2.0, 3.0, 2.0, 0.0) == (1.0, -2.0)
+
+
+def test_combine_is_the_weighted_sum_over_the_list():
+    ptr, idx, _ = csr(PATH3, 1.2)
+    a = np.array([0.6, 0.4, 0.2, 0.3, 0.5, 0.1, 0.9])   # rows: 0:{0,1} 1:{0,1,2} 2:{1,2}
+    psi = np.array([[1.0, 2.0], [3.0, -1.0], [-2.0, 5.0]])
+    assert est.combine(ptr, idx, a, psi, 0) == pytest.approx((0.6 + 1.2, 1.2 - 0.4))
+    assert est.combine(ptr, idx, a, psi, 1) == pytest.approx((0.2 + 0.9 - 1.0, 0.4 - 0.3 + 2.5))
+    assert est.combine(ptr, idx, a, psi, 2) == pytest.approx((0.3 - 1.8, -0.1 + 4.5))
+
+
+def test_combine_ignores_zero_weight_entries():
+    # a listed non-member's psi may be NaN; its zero weight must keep it out
+    pos = PATH3 + [[1.0, 0.5]]
+    A, (ptr, idx, a) = weights("metropolis", [True, True, True, False], pos, 1.2)
+    psi = np.arange(8.0).reshape(4, 2)
+    psi[3] = np.nan
+    for k in range(3):
+        got = est.combine(ptr, idx, a, psi, k)
+        assert np.all(np.isfinite(got))
+        assert got == pytest.approx(tuple(A[:3, k] @ psi[:3]), rel=1e-15)
 
 
 # ---------------------------------------------------------------- ATC
 
 
-def run_atc(A, x, w_o, kappa, mu, eps, keep_from):
-    """Run ATC from the first measurement; return MSD and mean estimate per row."""
-    w_o_b = np.broadcast_to(w_o, (A.shape[0], w_o.shape[-1]))
-    w = noisy_target(w_o_b, x, kappa, eps[0])
+def atc(rule_a, pos, food, x, kappa, mu, eps, keep_from):
+    """Run ATC from the first measurement; returns (MSD, mean estimate) over the tail.
+
+    ``rule_a``: a rule name, or None for no cooperation (``a_kk = 1``)."""
+    N = pos.shape[0]
+    if rule_a is None:
+        ptr, idx, _ = csr(pos, 1.5)
+        a = (idx == np.repeat(np.arange(N), np.diff(ptr))).astype(np.float64)
+    else:
+        _, (ptr, idx, a) = weights(rule_a, [True] * N, pos, 1.5)
+    sk = math.sqrt(kappa)
+    w = np.array([est.noisy_food(*food, *x[k], sk, *eps[0, k]) for k in range(N)])
+    psi = np.empty((N, 2))
     msd, mean = [], []
     for i in range(1, eps.shape[0]):
-        w = atc_step(w, noisy_target(w_o_b, x, kappa, eps[i]), A, mu)
+        for k in range(N):
+            q = est.noisy_food(food[0], food[1], x[k, 0], x[k, 1], sk, eps[i, k, 0],
+                               eps[i, k, 1])
+            psi[k] = est.adapt(w[k, 0], w[k, 1], q[0], q[1], mu)
+        w = np.array([est.combine(ptr, idx, a, psi, k) for k in range(N)])
         if i >= keep_from:
-            msd.append(((w - w_o) ** 2).sum(-1).mean(-1))
-            mean.append(w.mean(axis=1))
-    return np.mean(msd, axis=0), np.mean(mean, axis=0), w
+            msd.append(((w - food) ** 2).sum(-1).mean())
+            mean.append(w.mean(axis=0))
+    return np.mean(msd), np.mean(mean, axis=0)
 
 
 def test_atc_cooperation_beats_going_alone_under_noise():
     rng = np.random.default_rng(2024)
     n_nodes, n_iter = 20, 500
-    pos, adj = connected_geometric_graph(rng, n_nodes, radius=1.5, side=4.0)
-    x = pos - 8.0  # school ~ 12 m from the food: noise std ~ 1.7 m per axis
-    w_o = np.array([6.0, 6.0])
-    # Rows: the three rules, then no cooperation (A = I: each node alone).
-    A = np.stack([combination_weights(adj[None], r)[0] for r in RULES] + [np.eye(n_nodes)])
-    xb = np.broadcast_to(x, (A.shape[0], n_nodes, 2))
-    # Same draws for every row, so the rows differ only by A.
-    eps = np.broadcast_to(
-        rng.standard_normal((n_iter, 1, n_nodes, 2)), (n_iter, A.shape[0], n_nodes, 2)
-    )
-    msd, mean, _ = run_atc(A, xb, w_o, kappa=0.01, mu=0.5, eps=eps, keep_from=n_iter - 200)
-    ratio = msd[-1] / msd[:-1]
-    # Measured (rows in RULES order): MSD alone 1.94 m^2; ratios 6.6 (uniform),
-    # 5.5 (metropolis), 6.0 (relative-degree). Seeds 1-5 gave 4.7-7.2.
-    assert np.all(ratio >= 3.0), ratio
-    np.testing.assert_allclose(mean, np.broadcast_to(w_o, mean.shape), rtol=0, atol=0.1)
-    # Metropolis is doubly stochastic: combining keeps the node average, so it
-    # equals the average of the nodes going alone (up to rounding).
-    np.testing.assert_allclose(mean[RULES.index("metropolis")], mean[-1], rtol=0, atol=1e-9)
+    pos = connected_positions(rng, n_nodes, radius=1.5, side=4.0)
+    x = pos - 8.0                 # school ~ 12 m from the food: noise std ~ 1.7 m per axis
+    food = np.array([6.0, 6.0])
+    eps = rng.standard_normal((n_iter, n_nodes, 2))   # the same draws for every rule
+    alone_msd, alone_mean = atc(None, pos, food, x, 0.01, 0.5, eps, n_iter - 200)
+    for rule in RULES:
+        msd, mean = atc(rule, pos, food, x, 0.01, 0.5, eps, n_iter - 200)
+        # measured (docs/model.md §4): 5.5x (metropolis) to 6.6x (uniform)
+        assert alone_msd / msd >= 3.0, (rule, alone_msd / msd)
+        np.testing.assert_allclose(mean, food, rtol=0, atol=0.1)
+        if rule == "metropolis":
+            # doubly stochastic: combining keeps the node average, which then evolves
+            # exactly as the average of the nodes alone
+            np.testing.assert_allclose(mean, alone_mean, rtol=0, atol=1e-9)
 
 
 @pytest.mark.parametrize("rule", RULES)
 def test_atc_noise_free_converges_exactly(rule):
     rng = np.random.default_rng(5)
-    n_nodes = 20
-    pos, adj = connected_geometric_graph(rng, n_nodes, radius=1.5, side=4.0)
-    A = combination_weights(adj[None], rule)
-    w_o = np.array([6.0, 6.0])
-    w = rng.uniform(-10, 10, (1, n_nodes, 2))
-    q = np.broadcast_to(w_o, w.shape)
-    for _ in range(500):
-        w = atc_step(w, q, A, 0.5)
-    np.testing.assert_allclose(w, q, rtol=0, atol=1e-12)
-
-
-def test_unmeasured_nodes_do_not_adapt():
-    rng = np.random.default_rng(3)
-    B, N = 2, 5
-    w = rng.normal(size=(B, N, 2))
-    q = rng.normal(size=(B, N, 2))
-    measured = np.array([[True, False, True, False, True], [False, True, True, True, False]])
-    q[~measured] = np.nan  # never read
-    A = np.broadcast_to(np.eye(N), (B, N, N))  # combine is the identity: see psi
-    psi = atc_step(w, q, A, 0.3, has_measurement=measured)
-    np.testing.assert_array_equal(psi[~measured], w[~measured])
-    np.testing.assert_allclose(psi[measured], 0.7 * w[measured] + 0.3 * q[measured], rtol=1e-15)
-
-
-def test_atc_with_adaptation_weights_matches_loops():
-    rng = np.random.default_rng(8)
-    B, N, d = 3, 6, 2
-    adj = random_graphs(rng, B, N, radius=1.5, p_member=1.0)
-    A = combination_weights(adj, "metropolis")
-    C = combination_weights(adj, "uniform")
-    w = rng.normal(size=(B, N, d))
-    q = rng.normal(size=(B, N, d))
-    measured = rng.uniform(size=(B, N)) < 0.7
-    q[~measured] = np.nan
-    mu = rng.uniform(0.2, 0.8, (B, N))
-    got = atc_step(w, q, A, mu, has_measurement=measured, C=C)
-    want = np.zeros_like(w)
-    for b in range(B):
-        psi = w[b].copy()
+    N = 20
+    pos = connected_positions(rng, N, radius=1.5, side=4.0)
+    _, (ptr, idx, a) = weights(rule, [True] * N, pos, 1.5)
+    food = (6.0, 6.0)
+    w = rng.uniform(-10, 10, (N, 2))
+    psi = np.empty((N, 2))
+    for _ in range(300):
         for k in range(N):
-            if measured[b, k]:
-                s = sum(C[b, l, k] * (q[b, l] - w[b, k]) for l in range(N)
-                        if measured[b, l] and C[b, l, k] != 0)
-                psi[k] = w[b, k] + mu[b, k] * s
-        for k in range(N):
-            want[b, k] = sum(A[b, l, k] * psi[l] for l in range(N) if A[b, l, k] != 0)
-    np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-15)
+            psi[k] = est.adapt(w[k, 0], w[k, 1], *food, 0.5)
+        w = np.array([est.combine(ptr, idx, a, psi, k) for k in range(N)])
+    np.testing.assert_allclose(w, np.broadcast_to(food, w.shape), rtol=0, atol=1e-12)
 
 
-def test_atc_identity_C_equals_default():
-    rng = np.random.default_rng(9)
-    B, N = 2, 7
-    A = combination_weights(random_graphs(rng, B, N, 1.5), "relative-degree")
-    w, q = rng.normal(size=(2, B, N, 2))
-    measured = rng.uniform(size=(B, N)) < 0.6
-    C = np.broadcast_to(np.eye(N), (B, N, N))
-    assert np.array_equal(
-        atc_step(w, q, A, 0.5, measured), atc_step(w, q, A, 0.5, measured, C=C)
-    )
+# ---------------------------------------------------------------- measurements
 
 
-def test_atc_ignores_non_neighbour_values():
-    # A non-member's estimate may be NaN; it must not reach anyone.
-    adj = graph(4, [(0, 1), (1, 2)], members=[0, 1, 2])
-    A = combination_weights(adj, "metropolis")
-    w = np.arange(8.0).reshape(1, 4, 2)
-    w[0, 3] = np.nan
-    out = atc_step(w, w.copy(), A, 0.5)
-    assert np.all(np.isfinite(out[0, :3]))
-    np.testing.assert_allclose(out[0, :3], A[0, :3, :3].T @ w[0, :3], rtol=1e-15)
+def test_noisy_food_scale_grows_with_distance():
+    # food 5 m away, kappa = 0.04: q = w_o + 0.2 * 5 * eps
+    q = est.noisy_food(6.0, 6.0, 3.0, 2.0, 0.2, 0.5, -1.5)
+    assert q == pytest.approx((6.0 + 0.5, 6.0 - 1.5), rel=1e-15)
+    assert est.noisy_food(6.0, 6.0, 3.0, 2.0, 0.0, 0.5, -1.5) == (6.0, 6.0)
+    # at the food itself the measurement is exact
+    assert est.noisy_food(6.0, 6.0, 6.0, 6.0, 0.2, 0.5, -1.5) == (6.0, 6.0)
 
 
-# ---------------------------------------------------------------- LMS (eq. 3)
+def test_measure_target_noise_free_is_range_and_bearing():
+    d, ux, uy = est.measure_target(1.0, 1.0, 4.0, 5.0, 0.1, 0.05, 0.0, 0.0, 0.0)
+    assert d == 5.0
+    assert (ux, uy) == pytest.approx((0.6, 0.8), rel=1e-15)
+    # the measured position x^p + d u is the target: the estimate's reset
+    assert (1.0 + d * ux, 1.0 + d * uy) == pytest.approx((4.0, 5.0), rel=1e-15)
 
 
-def exact_range_bearing(w_o, x):
-    diff = w_o - x
-    d = np.sqrt((diff**2).sum(-1))
-    return d, diff / d[..., None]
+def test_measure_target_noise():
+    d, ux, uy = est.measure_target(1.0, 1.0, 4.0, 5.0, 0.1, 0.05, 2.0, 1.0, -3.0)
+    assert d == pytest.approx(5.0 + 0.2, rel=1e-15)
+    # direction: u((0.6, 0.8) + 0.05 (1, -3)) = u(0.65, 0.65)
+    assert (ux, uy) == pytest.approx((math.sqrt(0.5), math.sqrt(0.5)), rel=1e-15)
 
 
-def test_lms_error_along_u_shrinks_by_one_minus_nu():
+# ---------------------------------------------------------------- eq. 3 and q-LMS
+
+
+def exact_measurement(w_o, x):
+    d = math.hypot(w_o[0] - x[0], w_o[1] - x[1])
+    return d, (w_o[0] - x[0]) / d, (w_o[1] - x[1]) / d
+
+
+def test_eq3_error_along_u_shrinks_by_one_minus_nu_across_unchanged():
     rng = np.random.default_rng(4)
-    B, P, nu = 2, 3, 0.3
-    w_o = rng.uniform(-5, 5, (B, P, 2))
-    x = rng.uniform(-5, 5, (B, P, 2))
-    d, u = exact_range_bearing(w_o, x)
-    w0 = w_o + rng.normal(size=(B, P, 2))
-    u_perp = np.stack([-u[..., 1], u[..., 0]], axis=-1)
-    along0 = ((w0 - w_o) * u).sum(-1)
-    across0 = ((w0 - w_o) * u_perp).sum(-1)
-    w = w0
-    for i in range(1, 6):
-        w = lms_step(w, x, d, u, nu)
-        np.testing.assert_allclose(((w - w_o) * u).sum(-1), (1 - nu) ** i * along0,
-                                   rtol=1e-9, atol=1e-12)
-        np.testing.assert_allclose(((w - w_o) * u_perp).sum(-1), across0, rtol=1e-9, atol=1e-12)
+    nu = 0.3
+    for _ in range(6):
+        w_o, x = rng.uniform(-5, 5, (2, 2))
+        d, ux, uy = exact_measurement(w_o, x)
+        w0 = w_o + rng.normal(size=2)
+        along0 = (w0 - w_o) @ [ux, uy]
+        across0 = (w0 - w_o) @ [-uy, ux]
+        w = tuple(w0)
+        for i in range(1, 6):
+            w = est.lms_eq3(*w, *x, d, ux, uy, nu)
+            err = np.array(w) - w_o
+            assert err @ [ux, uy] == pytest.approx((1 - nu) ** i * along0, rel=1e-9, abs=1e-12)
+            assert err @ [-uy, ux] == pytest.approx(across0, rel=1e-9, abs=1e-12)
 
 
-def test_lms_converges_with_rotating_geometry():
-    w_o = np.array([[[1.0, -2.0], [4.0, 3.0]]])  # (B=1, P=2, 2)
-    w = w_o + np.array([[[3.0, -2.5], [-1.5, 2.0]]])
-    err = np.sqrt(((w - w_o) ** 2).sum(-1))
+def test_eq3_converges_to_a_fixed_target_with_rotating_geometry():
+    w_o = np.array([1.0, -2.0])
+    w = tuple(w_o + [3.0, -2.5])
+    err = math.hypot(*(np.array(w) - w_o))
     for i in range(300):
-        # Predators circling the target at 0.3 rad per step: each step sees
-        # the error from a new bearing. (At 0.1 rad per step the cross-range
-        # error still decays, but only to ~3e-2 after 300 steps.)
-        ang = 0.3 * i + np.array([0.0, 2.0])
-        x = w_o + 2.5 * np.stack([np.cos(ang), np.sin(ang)], -1)
-        d, u = exact_range_bearing(w_o, x)
-        w = lms_step(w, x, d, u, 0.5)
-        # I - nu u^T u is a contraction for 0 < nu < 2: the error never grows.
-        new_err = np.sqrt(((w - w_o) ** 2).sum(-1))
-        assert np.all(new_err <= err + 1e-15)
-        err = new_err
-    np.testing.assert_allclose(w, w_o, rtol=0, atol=1e-12)
+        # a predator circling the target at 0.3 rad per step: each step a new bearing
+        x = w_o + 2.5 * np.array([math.cos(0.3 * i), math.sin(0.3 * i)])
+        w = est.lms_eq3(*w, *x, *exact_measurement(w_o, x), 0.5)
+        # I - nu u u^T is a contraction for 0 < nu < 2: the error never grows
+        new = math.hypot(*(np.array(w) - w_o))
+        assert new <= err + 1e-15
+        err = new
+    assert w == pytest.approx(tuple(w_o), abs=1e-12)
 
 
-def test_lms_tracks_under_measurement_noise():
-    # The defaults of MODEL.md §5.3: range noise 0.1 m, direction noise 0.05.
+def test_eq3_tracks_under_measurement_noise():
+    # the defaults of MODEL.md §5.3: range noise 0.1 m, direction noise 0.05
     rng = np.random.default_rng(6)
-    w_o = np.array([[[1.0, -2.0]]])
-    w, errs = w_o + 3.0, []
+    w_o = (1.0, -2.0)
+    w, errs = (4.0, 1.0), []
     for i in range(400):
-        x = w_o + 2.5 * np.array([np.cos(0.1 * i), np.sin(0.1 * i)])
-        d, u = exact_range_bearing(w_o, x)
-        d = d + 0.1 * rng.standard_normal(d.shape)
-        u = u + 0.05 * rng.standard_normal(u.shape)
-        u = u / np.sqrt((u**2).sum(-1, keepdims=True))
-        w = lms_step(w, x, d, u, 0.5)
+        x = (w_o[0] + 2.5 * math.cos(0.1 * i), w_o[1] + 2.5 * math.sin(0.1 * i))
+        d, ux, uy = est.measure_target(*x, *w_o, 0.1, 0.05, *rng.standard_normal(3))
+        w = est.node_of_interest(est.EQ3, *w, *x, d, ux, uy, 0.5)
         if i >= 200:
-            errs.append(np.sqrt(((w - w_o) ** 2).sum()))
+            errs.append(math.hypot(w[0] - w_o[0], w[1] - w_o[1]))
     assert np.mean(errs) < 0.2
 
 
-def test_lms_init_recovers_target():
-    rng = np.random.default_rng(10)
-    w_o = rng.uniform(-8, 8, (3, 4, 2))
-    x = rng.uniform(-8, 8, (3, 4, 2))
-    d, u = exact_range_bearing(w_o, x)
-    np.testing.assert_allclose(lms_init(x, d, u), w_o, rtol=0, atol=1e-12)
+def test_q_lms_shrinks_the_whole_error_by_one_minus_nu():
+    # unlike eq. 3, the q-form corrects across the measured direction too
+    w_o, x = np.array([2.0, 1.0]), np.array([-1.0, 0.5])
+    d, ux, uy = exact_measurement(w_o, x)
+    e0 = np.array([0.7, -1.9])
+    w = tuple(w_o + e0)
+    for i in range(1, 8):
+        w = est.node_of_interest(est.Q_LMS, *w, *x, d, ux, uy, 0.4)
+        np.testing.assert_allclose(np.array(w) - w_o, 0.6 ** i * e0, rtol=1e-9, atol=1e-13)
 
 
-# ---------------------------------------------------------------- noisy target
-
-
-def test_noisy_target_scale():
-    rng = np.random.default_rng(12)
-    x = rng.uniform(-5, 5, (2, 6, 2))
-    w_o = np.array([[6.0, 6.0], [-1.0, 2.0]])
-    eps = rng.standard_normal(x.shape)
-    q = noisy_target(w_o, x, 0.04, eps)
-    dist = np.hypot(*(w_o[:, None, :] - x).transpose(2, 0, 1))
-    np.testing.assert_allclose(q, w_o[:, None, :] + 0.2 * dist[..., None] * eps, rtol=1e-14)
-    # A per-node target gives the same as a shared one; kappa = 0 is exact.
-    full = np.broadcast_to(w_o[:, None, :], x.shape)
-    assert np.array_equal(noisy_target(full, x, 0.04, eps), q)
-    assert np.array_equal(noisy_target(w_o, x, 0.0, eps), full)
-
-
-# ---------------------------------------------------------------- batch bit-identity
-
-
-def test_atc_step_batch_equals_each_row_alone():
-    rng = np.random.default_rng(13)
-    B, N = 6, 17
-    adj = random_graphs(rng, B, N, radius=1.1)
-    A = combination_weights(adj, "metropolis")
-    C = combination_weights(adj, "relative-degree")
-    w, q = rng.normal(scale=5.0, size=(2, B, N, 2))
-    measured = rng.uniform(size=(B, N)) < 0.8
-    mu = rng.uniform(0.1, 0.9, (B, N))
-    for kwargs in ({}, {"has_measurement": measured}, {"has_measurement": measured, "C": C}):
-        batch = atc_step(w, q, A, mu, **kwargs)
-        for b in range(B):
-            one = {k: v[b : b + 1] for k, v in kwargs.items()}
-            assert np.array_equal(batch[b : b + 1], atc_step(w[b : b + 1], q[b : b + 1],
-                                                             A[b : b + 1], mu[b : b + 1], **one))
-
-
-def test_lms_and_noise_batch_equal_each_row_alone():
-    rng = np.random.default_rng(14)
-    B, P = 5, 6
-    w, x, u = rng.normal(scale=4.0, size=(3, B, P, 2))
-    d = rng.uniform(0.5, 9.0, (B, P))
-    nu = rng.uniform(0.1, 0.9, (B, P))
-    eps = rng.standard_normal((B, P, 2))
-    batch_lms = lms_step(w, x, d, u, nu)
-    batch_q = noisy_target(w, x, 0.01, eps)
-    for b in range(B):
-        s = slice(b, b + 1)
-        assert np.array_equal(batch_lms[s], lms_step(w[s], x[s], d[s], u[s], nu[s]))
-        assert np.array_equal(batch_q[s], noisy_target(w[s], x[s], 0.01, eps[s]))
+def test_node_of_interest_dispatch():
+    args = (0.3, -1.0, 2.0, 2.0, 3.1, 0.6, -0.8, 0.5)
+    assert est.node_of_interest(est.EQ3, *args) == est.lms_eq3(*args)
+    w = est.node_of_interest(est.Q_LMS, *args)
+    # q = x^p + d u = (3.86, -0.48)
+    assert w == pytest.approx((0.3 + 0.5 * (3.86 - 0.3), -1.0 + 0.5 * (-0.48 + 1.0)), rel=1e-14)

@@ -1,159 +1,518 @@
-"""The predator state machine (MODEL.md §5.5) and Table I velocities, on constructed cases."""
+"""The predator state machine (MODEL.md §5.5, paper Table I) and the velocities of each
+state, one rule at a time on constructed cases."""
+
+import itertools
+import math
 
 import numpy as np
 import pytest
 
 from baitball.config import Predators
-from baitball.geometry import norm
+from baitball.engine.params import option
 from baitball.models import predators as pm
+from baitball.models.vec import tie_direction
 
 P = Predators()
-INF = np.inf
+INF = math.inf
+S0, S1, S2, S3, RETURN = pm.S0, pm.S1, pm.S2, pm.S3, pm.RETURN
+
+
+def u(v):
+    v = np.asarray(v, float)
+    return v / np.linalg.norm(v)
 
 
 def ring(n=6, r=P.r2, center=(0.0, 0.0)):
     a = 2 * np.pi * np.arange(n) / n
-    return np.stack([center[0] + r * np.cos(a), center[1] + r * np.sin(a)], -1)[None]
+    return np.stack([center[0] + r * np.cos(a), center[1] + r * np.sin(a)], -1)
 
 
-def call(mode, t=10.0, t_entered=0.0, xp=None, xg=None, prey_g=None, prey_d=None,
-         trap=None, target_gone=None, rr=0, visible_any=True, attacker_done=False, c2=None):
-    mode = np.asarray(mode, dtype=np.int8)[None]
-    Pn = mode.shape[1]
-    xp = ring(Pn) if xp is None else np.asarray(xp, float)[None]
-    xg = np.zeros((1, Pn, 2)) if xg is None else np.broadcast_to(np.asarray(xg, float), (1, Pn, 2))
-    prey_g = np.zeros((1, Pn, 1)) if prey_g is None else np.asarray(prey_g, float)[None]
-    prey_d = np.full_like(prey_g, 2.0) if prey_d is None else np.asarray(prey_d, float)[None]
-    dist_g = norm(xg - xp)
-    trap = np.full((1, Pn), -1) if trap is None else np.asarray(trap)[None]
-    gone = np.zeros((1, Pn), bool) if target_gone is None else np.asarray(target_gone)[None]
-    c2 = np.ones((1, Pn)) if c2 is None else np.asarray(c2, float)[None]
-    te = np.broadcast_to(np.asarray(t_entered, float), (1, Pn))
-    return pm.transition(mode, te, np.array([t]), P, dist_g, prey_g, prey_d, trap, gone, c2,
-                         np.ones((1, Pn)), np.array([rr]), np.array([visible_any]),
-                         np.array([attacker_done]), xp, xg)
+def lists(prey_g, prey_d):
+    """What each predator sees, from dense (P, N) distances (inf: unseen): ``vptr, vn,
+    vg, vd``."""
+    prey_g, prey_d = np.asarray(prey_g, float), np.asarray(prey_d, float)
+    vptr, vn, vg, vd = [0], [], [], []
+    for p in range(prey_g.shape[0]):
+        for n in range(prey_g.shape[1]):
+            if np.isfinite(prey_g[p, n]):
+                vn.append(n)
+                vg.append(prey_g[p, n])
+                vd.append(prey_d[p, n])
+        vptr.append(len(vn))
+    return (np.array(vptr, dtype=np.int64), np.array(vn or [0], dtype=np.int64),
+            np.array(vg or [0.0], dtype=np.float64), np.array(vd or [0.0], dtype=np.float64))
 
 
-def test_chase_to_encircle_at_r1_after_dwell():
-    xp = [[P.r1 - 0.1, 0.0], [P.r1 + 0.1, 0.0]]
-    tr = call([pm.S0, pm.S0], xp=xp)
-    assert tr.mode[0].tolist() == [pm.S1, pm.S0]
+def transition(old, dwelt=True, trap_gone=False, trapped_g=INF, attack_done=False,
+               dist_g=P.r2):
+    return pm.transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, P.r_g, P.r1,
+                         P.r_lost)
+
+
+# ------------------------------------------------------------------ schema codes
+
+
+def test_codes_follow_the_schema():
+    assert option("predators.c3_rule", "away") == pm.C3_AWAY
+    assert option("predators.c3_rule", "printed") == pm.C3_PRINTED
+    assert pm.STATE_NAMES[S0] == "S0" and pm.STATE_NAMES[RETURN] == "RETURN"
+    assert len({S0, S1, S2, S3, RETURN}) == 5
+
+
+# ------------------------------------------------------------------- attack_over
+
+
+def test_attack_over_kill_target_gone_or_timeout():
+    t_att = P.t_attack
+    assert pm.attack_over(S3, 1, False, 10.0, 9.0, t_att)
+    assert pm.attack_over(S3, 0, True, 10.0, 9.0, t_att)
+    assert not pm.attack_over(S3, 0, False, 10.0, 9.0, t_att)
+    assert pm.attack_over(S3, 0, False, 10.0 + t_att, 10.0, t_att)
+    assert pm.attack_over(S3, 0, False, 10.0 + t_att - 1e-12, 10.0, t_att)  # rounding
+    assert not pm.attack_over(S3, 0, False, 10.0 + t_att - 0.01, 10.0, t_att)
+    # only a running attack ends
+    for mode in (S0, S1, S2, RETURN):
+        assert not pm.attack_over(mode, 1, True, 100.0, 0.0, t_att)
+
+
+# -------------------------------------------------------------------- transition
+
+
+def test_s0_to_s1_within_r1_after_dwell():
+    assert transition(S0, dist_g=P.r1 - 0.1) == (S1, False)
+    assert transition(S0, dist_g=P.r1) == (S1, False)
+    assert transition(S0, dist_g=P.r1 + 0.1) == (S0, True)
     # not before the dwell time has passed
-    tr = call([pm.S0, pm.S0], xp=xp, t=10.0, t_entered=10.0 - 0.5 * P.t_dwell)
-    assert tr.mode[0].tolist() == [pm.S0, pm.S0]
+    assert transition(S0, dwelt=False, dist_g=P.r1 - 0.1) == (S0, False)
 
 
-def test_lost_school_sends_back_to_chase():
-    xp = [[P.r_lost + 0.5, 0.0], [P.r2, 0.0]]
-    tr = call([pm.S1, pm.S1], xp=xp)
-    assert tr.mode[0, 0] == pm.S0 and tr.mode[0, 1] == pm.S1
+@pytest.mark.parametrize("old", [S1, S2, S3])
+def test_end_of_attack_sends_everyone_to_s0_at_once(old):
+    # overriding the dwell time, and the new S0 does not go on to S1 in the same step
+    assert transition(old, dwelt=False, attack_done=True, dist_g=1.0) == (S0, False)
+    assert transition(old, dwelt=True, attack_done=True, dist_g=1.0, trapped_g=0.0) == \
+        (S0, False)
 
 
-def test_outlier_goes_to_nearest_free_predator():
-    # two prey: #0 in the school, #1 an outlier beyond r_g; predator 2 is nearest to it
-    Pn = 6
+def test_end_of_attack_leaves_return_alone():
+    assert transition(RETURN, attack_done=True, dist_g=1.0) == (RETURN, True)
+
+
+def test_s2_to_s1_when_the_outlier_is_back():
+    assert transition(S2, trapped_g=P.r_g - 0.5) == (S1, False)
+    assert transition(S2, trapped_g=P.r_g) == (S1, False)
+    assert transition(S2, trapped_g=P.r_g + 0.5) == (S2, True)
+    assert transition(S2, trapped_g=INF) == (S2, True)            # out of sight
+    assert transition(S2, dwelt=False, trapped_g=P.r_g - 0.5) == (S2, False)
+
+
+def test_s2_to_s1_when_the_outlier_is_gone_even_before_dwell():
+    assert transition(S2, dwelt=False, trap_gone=True, trapped_g=INF) == (S1, False)
+    assert transition(S2, dwelt=True, trap_gone=True, trapped_g=P.r_g + 3) == (S1, False)
+
+
+@pytest.mark.parametrize("old", [S1, S2, S3])
+def test_lost_school_sends_back_to_chase(old):
+    assert transition(old, dist_g=P.r_lost + 0.5, trapped_g=P.r_g + 1) == (S0, False)
+    assert transition(old, dist_g=P.r_lost, trapped_g=P.r_g + 1) == (old, True)
+    assert transition(old, dwelt=False, dist_g=P.r_lost + 0.5, trapped_g=P.r_g + 1) == \
+        (old, False)
+
+
+def test_lost_school_leaves_return_and_s0_alone():
+    assert transition(RETURN, dist_g=P.r_lost + 5) == (RETURN, True)
+    assert transition(S0, dist_g=P.r_lost + 5) == (S0, True)
+
+
+def test_one_transition_per_step_trap_gone_and_school_lost():
+    # S2 -> S1 fires; S1 -> S0 (lost) must wait for the next step
+    assert transition(S2, trap_gone=True, dist_g=P.r_lost + 1) == (S1, False)
+    assert transition(S1, dwelt=False, dist_g=P.r_lost + 1) == (S1, False)
+
+
+def test_at_most_one_transition_on_every_combination():
+    """Exhaustive: ``new`` is ``old`` or the target of one rule whose guard holds at
+    ``old`` (no chaining); a guard that holds makes a change; ``dwelt`` survives only
+    without a change."""
+    for old, dwelt, gone, tg, done, dg in itertools.product(
+            [S0, S1, S2, S3, RETURN], [False, True], [False, True],
+            [1.0, P.r_g + 1.0, INF], [False, True], [1.0, P.r1 + 0.5, P.r_lost + 1.0]):
+        targets = set()
+        if done and old in (S1, S2, S3):
+            targets.add(S0)
+        if old == S2 and (gone or (dwelt and tg <= P.r_g)):
+            targets.add(S1)
+        if old == S0 and dwelt and dg <= P.r1:
+            targets.add(S1)
+        if old in (S1, S2, S3) and dwelt and dg > P.r_lost:
+            targets.add(S0)
+        new, still = pm.transition(old, dwelt, gone, tg, done, dg, P.r_g, P.r1, P.r_lost)
+        case = (old, dwelt, gone, tg, done, dg)
+        if targets:
+            assert new in targets, case
+        else:
+            assert new == old, case
+        assert still == (dwelt and new == old), case
+
+
+# -------------------------------------------------------------- trapped_distance
+
+
+def test_trapped_distance_seen_and_unseen():
+    vptr, vn, vg, _ = lists([[0.5, INF, 3.5], [INF, 2.0, INF]], np.ones((2, 3)))
+    assert pm.trapped_distance(0, 2, vptr, vn, vg) == 3.5
+    assert pm.trapped_distance(0, 0, vptr, vn, vg) == 0.5
+    assert pm.trapped_distance(0, 1, vptr, vn, vg) == INF
+    assert pm.trapped_distance(1, 1, vptr, vn, vg) == 2.0
+    assert pm.trapped_distance(1, 2, vptr, vn, vg) == INF
+
+
+# ------------------------------------------------------------------ select_trap
+
+
+def select_trap(new, prey_g, prey_d, dwelt=None, trap=None):
+    new = np.array(new, dtype=np.int8)
+    Pn = new.shape[0]
+    dwelt = np.ones(Pn, np.bool_) if dwelt is None else np.array(dwelt, dtype=np.bool_)
+    trap = np.full(Pn, -1, dtype=np.int64) if trap is None else np.array(trap, np.int64)
+    prey_g = np.asarray(prey_g, float)
+    vptr, vn, vg, vd = lists(prey_g, prey_d)
+    pm.select_trap(new, dwelt, trap, vptr, vn, vg, vd, prey_g.shape[1], P.r_g, P.r2)
+    return new.tolist(), trap.tolist()
+
+
+def outlier_case(Pn=6):
+    # prey 0 in the school, prey 1 an outlier beyond r_g; predator 2 nearest to it,
+    # predator 4 too far (beyond 1.5 r2)
     prey_g = np.tile([0.5, P.r_g + 1.0], (Pn, 1))
     prey_d = np.tile([2.5, 1.4 * P.r2], (Pn, 1))
     prey_d[2, 1] = 1.0
-    prey_d[4, 1] = 1.6 * P.r2        # too far to trap
-    tr = call([pm.S1] * Pn, prey_g=prey_g, prey_d=prey_d)
-    assert tr.mode[0].tolist() == [1, 1, 2, 1, 1, 1]
-    assert tr.trap[0, 2] == 1 and (tr.trap[0, [0, 1, 3, 4, 5]] == -1).all()
-    # an outlier already trapped is not taken twice
-    mode = [pm.S1] * Pn
-    mode[2] = pm.S2
-    trap = [-1] * Pn
-    trap[2] = 1
-    tr = call(mode, prey_g=prey_g, prey_d=prey_d, trap=trap)
-    assert (tr.mode[0] == pm.S2).sum() == 1
+    prey_d[4, 1] = 1.6 * P.r2
+    return prey_g, prey_d
 
 
-def test_trap_ends_when_outlier_back_or_gone():
-    prey_g = np.array([[P.r_g - 0.5], [P.r_g + 1.0]])
-    tr = call([pm.S2, pm.S2], prey_g=prey_g, trap=[0, 0], xp=ring(2)[0])
-    assert tr.mode[0].tolist() == [pm.S1, pm.S2]
-    tr = call([pm.S2, pm.S2], prey_g=np.full((2, 1), P.r_g + 1.0), trap=[0, 0],
-              target_gone=[True, False], xp=ring(2)[0])
-    assert tr.mode[0].tolist() == [pm.S1, pm.S2]
-    assert tr.trap[0].tolist() == [-1, 0]
+def test_outlier_goes_to_its_nearest_free_predator():
+    new, trap = select_trap([S1] * 6, *outlier_case())
+    assert new == [S1, S1, S2, S1, S1, S1]
+    assert trap == [-1, -1, 1, -1, -1, -1]
+
+
+def test_the_farthest_outlier_goes_first_one_per_step():
+    prey_g = np.tile([0.5, P.r_g + 0.5, P.r_g + 1.5], (3, 1))
+    prey_d = np.tile([2.0, 1.0, 2.0], (3, 1))
+    prey_d[1, 2] = 1.5
+    new, trap = select_trap([S1] * 3, prey_g, prey_d)
+    assert new == [S1, S2, S1] and trap == [-1, 2, -1]
+
+
+def test_an_outlier_already_trapped_is_not_taken_twice():
+    prey_g, prey_d = outlier_case()
+    new, trap = select_trap([S1, S1, S2, S1, S1, S1], prey_g, prey_d,
+                            trap=[-1, -1, 1, -1, -1, -1])
+    assert new == [S1, S1, S2, S1, S1, S1] and trap == [-1, -1, 1, -1, -1, -1]
+    # with a second outlier, that one goes to its nearest free predator
+    prey_g = np.hstack([prey_g, np.full((6, 1), P.r_g + 0.2)])
+    prey_d = np.hstack([prey_d, np.full((6, 1), 3.0)])
+    prey_d[5, 2] = 2.0
+    new, trap = select_trap([S1, S1, S2, S1, S1, S1], prey_g, prey_d,
+                            trap=[-1, -1, 1, -1, -1, -1])
+    assert new == [S1, S1, S2, S1, S1, S2] and trap == [-1, -1, 1, -1, -1, 2]
+
+
+def test_only_dwelt_encircling_predators_trap():
+    prey_g, prey_d = outlier_case()
+    # the nearest (2) has not dwelt, and 3 is chasing: the next nearest free one, 0
+    prey_d[3, 1] = 0.5
+    prey_d[0, 1] = 1.2
+    new, trap = select_trap([S1, S1, S1, S0, S1, S1], prey_g, prey_d,
+                            dwelt=[True, True, False, True, True, True])
+    assert new == [S2, S1, S1, S0, S1, S1] and trap == [1, -1, -1, -1, -1, -1]
+
+
+def test_no_trap_without_a_reachable_outlier():
+    prey_g, prey_d = outlier_case()
+    # every predator beyond 1.5 r2 of the outlier
+    far = prey_d.copy()
+    far[:, 1] = 1.5 * P.r2 + 0.1
+    assert select_trap([S1] * 6, prey_g, far) == ([S1] * 6, [-1] * 6)
+    # the prey within r_g of x^g: no outlier
+    near = prey_g.copy()
+    near[:, 1] = P.r_g
+    assert select_trap([S1] * 6, near, prey_d) == ([S1] * 6, [-1] * 6)
+    # unseen by everyone
+    unseen = prey_g.copy()
+    unseen[:, 1] = INF
+    assert select_trap([S1] * 6, unseen, prey_d) == ([S1] * 6, [-1] * 6)
+
+
+# ------------------------------------------------------------------ attack_turn
+
+
+def attack_turn(new, dist_g=None, dwelt=None, rr=0, visible_any=True):
+    new = np.array(new, dtype=np.int8)
+    Pn = new.shape[0]
+    dist_g = np.full(Pn, P.r2) if dist_g is None else np.array(dist_g, dtype=np.float64)
+    dwelt = np.ones(Pn, np.bool_) if dwelt is None else np.array(dwelt, dtype=np.bool_)
+    return pm.attack_turn(new, dwelt, dist_g, rr, P.r2, P.ring_tol, visible_any)
 
 
 def test_attack_by_turns_on_a_closed_ring():
-    tr = call([pm.S1] * 6, rr=7)
-    assert tr.mode[0].tolist() == [1, 3, 1, 1, 1, 1]   # 7 % 6 = predator 1
-    assert tr.new_attack[0].sum() == 1 and tr.rr[0] == 8
-    # no attack while someone traps, or with the ring open
-    tr = call([pm.S1, pm.S2, pm.S1, pm.S1, pm.S1, pm.S1], prey_g=np.full((6, 1), P.r_g + 1),
-              trap=[-1, 0, -1, -1, -1, -1])
-    assert (tr.mode[0] != pm.S3).all()
-    xp = ring(6)[0].copy()
-    xp[3] *= (P.r2 + 1.5 * P.ring_tol) / P.r2
-    tr = call([pm.S1] * 6, xp=xp)
-    assert (tr.mode[0] != pm.S3).all() and tr.rr[0] == 0
+    assert attack_turn([S1] * 6, rr=7)
+    assert attack_turn([S1] * 6, dist_g=[P.r2 + P.ring_tol, P.r2 - P.ring_tol] * 3)
 
 
-def test_end_of_attack_regroups_everyone_at_once():
-    # S3 -> S0 for all, overriding the dwell time; the new S0 does not jump on to S1
-    tr = call([pm.S3, pm.S1, pm.S2, pm.S1], xp=ring(4)[0], t=10.0, t_entered=9.9,
-              attacker_done=True, trap=[-1, -1, 0, -1])
-    assert tr.mode[0].tolist() == [pm.S0] * 4
+def test_attack_needs_every_predator_on_the_ring():
+    for i in range(6):
+        d = np.full(6, P.r2)
+        d[i] = P.r2 + 1.5 * P.ring_tol
+        assert not attack_turn([S1] * 6, dist_g=d)
+        d[i] = P.r2 - 1.5 * P.ring_tol
+        assert not attack_turn([S1] * 6, dist_g=d)
 
 
-def test_no_prey_visible_means_return():
-    tr = call([pm.S0, pm.S1, pm.S3], xp=ring(3)[0], visible_any=False)
-    assert (tr.mode[0] == pm.RETURN).all()
+def test_attack_needs_every_predator_encircling():
+    for mode in (S0, S2, S3, RETURN):
+        for i in range(6):
+            new = [S1] * 6
+            new[i] = mode
+            assert not attack_turn(new)
 
 
-def test_c2_turns_towards_the_emptier_side():
-    # predator 0 faces x^g = origin from (0, -3); the others are on its left (x < 0)
-    xp = np.array([[[0.0, -3.0], [-2.0, -2.0], [-2.5, 0.5]]])
-    xg = np.zeros((1, 3, 2))
-    c2 = pm.encircle_direction(xp, xg, np.full((1, 3), -7.0))
-    assert c2[0, 0] == 1.0   # counter-clockwise from (0, -3) heads to +x, the empty side
-    # counter-clockwise velocity of Table I at (0, -3) points to +x indeed
-    on_orbit = np.array([[[0.0, -P.r2]]])
-    v = pm.desired_direction(np.array([[pm.S1]]), on_orbit, xg[:, :1], xg[:, :1],
-                             np.zeros((1, 1, 2)), np.array([[1.0]]), on_orbit, P, 0.1)
-    np.testing.assert_allclose(v[0, 0], [1.0, 0.0], atol=1e-12)
-    # tie: the drawn value is used
-    c2 = pm.encircle_direction(np.array([[[0.0, -3.0]]]), np.zeros((1, 1, 2)), np.full((1, 1), -1.0))
-    assert c2[0, 0] == -1.0
+def test_attack_needs_the_turns_predator_to_have_dwelt():
+    dwelt = [True] * 6
+    dwelt[7 % 6] = False
+    assert not attack_turn([S1] * 6, dwelt=dwelt, rr=7)
+    # the others' dwell does not matter
+    dwelt = [False] * 6
+    dwelt[7 % 6] = True
+    assert attack_turn([S1] * 6, dwelt=dwelt, rr=7)
 
 
-def _dir(mode, xp, xg=(0.0, 0.0), w=(0.0, 0.0), vw=(0.0, 0.0), c2=1.0, home=(0.0, 0.0)):
-    a = lambda v: np.asarray(v, float)[None, None]  # noqa: E731
-    return pm.desired_direction(np.array([[mode]]), a(xp), a(xg), a(w), a(vw),
-                                np.array([[c2]]), a(home), P, 0.1)[0, 0]
+def test_no_attack_without_visible_prey():
+    assert not attack_turn([S1] * 6, visible_any=False)
 
 
-def test_table1_directions():
-    np.testing.assert_allclose(_dir(pm.S0, (3.0, 4.0)), [-0.6, -0.8])
-    # S1 on the orbit: purely tangential, counter-clockwise for c2 = +1
-    np.testing.assert_allclose(_dir(pm.S1, (P.r2, 0.0)), [0.0, 1.0], atol=1e-12)
-    # S1 outside the orbit: the radial term pulls inward
-    assert _dir(pm.S1, (P.r2 + 1.0, 0.0))[0] < 0
-    # S3: intercept the predicted target w + dt v_w
-    np.testing.assert_allclose(_dir(pm.S3, (0.0, 0.0), w=(1.0, 0.0), vw=(0.0, 10.0)),
-                               np.array([1.0, 1.0]) / np.sqrt(2))
-    # RETURN: saturated, so it slows down near home
-    np.testing.assert_allclose(_dir(pm.RETURN, (0.2, 0.0)), [-0.2, 0.0])
+# ----------------------------------------------------------- encircle_direction
+
+
+def test_encircle_direction_turns_toward_the_emptier_side():
+    # predator 0 at (0, -3) faces x^g = origin (+y); the others are on its left (x < 0)
+    xp = np.array([[0.0, -3.0], [-2.0, -2.0], [-2.5, 0.5]])
+    assert pm.encircle_direction(0, xp, 0.0, 0.0, -1.0) == 1.0
+    # counter-clockwise about x^g from (0, -r2) heads to +x, the empty right-hand side
+    v = pm.encircle(0.0, -P.r2, 0.0, 0.0, 1.0, P.r2, P.k_rad)
+    np.testing.assert_allclose(v, [1.0, 0.0], atol=1e-15)
+    # mirrored: the others on its right, clockwise
+    assert pm.encircle_direction(0, xp * [-1, 1], 0.0, 0.0, 1.0) == -1.0
+
+
+def test_encircle_direction_tie_uses_the_draw():
+    alone = np.array([[0.0, -3.0]])
+    assert pm.encircle_direction(0, alone, 0.0, 0.0, -1.0) == -1.0
+    assert pm.encircle_direction(0, alone, 0.0, 0.0, 1.0) == 1.0
+    # one on each side, and one straight ahead (on the line: neither side)
+    xp = np.array([[0.0, -3.0], [-1.0, -1.0], [1.0, -1.0], [0.0, 2.0]])
+    assert pm.encircle_direction(0, xp, 0.0, 0.0, -1.0) == -1.0
+    assert pm.encircle_direction(0, xp, 0.0, 0.0, 1.0) == 1.0
+
+
+def test_encircle_direction_counts_each_side():
+    # predator 1 at (3, 0) faces -x; left is -y. Two below (left), one above (right)
+    xp = np.array([[1.0, -1.0], [3.0, 0.0], [2.0, -2.0], [0.0, 1.0]])
+    assert pm.encircle_direction(1, xp, 0.0, 0.0, -1.0) == 1.0
+    xp[3] = [0.0, -1.5]
+    assert pm.encircle_direction(1, xp, 0.0, 0.0, -1.0) == 1.0   # 3 left, 0 right
+    xp = np.array([[1.0, 1.0], [3.0, 0.0], [2.0, 2.0], [0.0, -1.0]])
+    assert pm.encircle_direction(1, xp, 0.0, 0.0, 1.0) == -1.0   # 1 left, 2 right
+
+
+# ------------------------------------------------------------------ select_target
+
+
+def test_select_target_by_state():
+    vn = np.array([2, 5, 7], dtype=np.int64)
+    vg = np.array([1.0, 4.0, 2.5])       # prey 5 farthest from x^g
+    vd = np.array([3.0, 2.0, 0.5])       # prey 7 nearest the predator
+    assert pm.select_target(S2, 9, 0, 3, vn, vg, vd) == 9     # the trapped outlier
+    assert pm.select_target(S3, -1, 0, 3, vn, vg, vd) == 7    # the nearest
+    for mode in (S0, S1):
+        assert pm.select_target(mode, -1, 0, 3, vn, vg, vd) == 5   # the farthest
+    assert pm.select_target(RETURN, -1, 0, 3, vn, vg, vd) == -1
+    for mode in (S0, S1, S2, S3):
+        assert pm.select_target(mode, 9, 1, 1, vn, vg, vd) == -1   # sees none
+
+
+def test_select_target_ties_and_slices():
+    vn = np.array([0, 2, 5, 7], dtype=np.int64)
+    vg = np.array([9.0, 3.0, 3.0, 1.0])
+    vd = np.array([0.1, 2.0, 2.0, 4.0])
+    # the slice [1:4] of another predator's entries; ties to the first listed
+    assert pm.select_target(S0, -1, 1, 4, vn, vg, vd) == 2
+    assert pm.select_target(S3, -1, 1, 4, vn, vg, vd) == 2
+
+
+# ------------------------------------------------------------- Table I directions
+
+
+def test_chase_points_at_the_centre():
+    np.testing.assert_allclose(pm.chase(3.0, 4.0, 0.0, 0.0), [-0.6, -0.8], rtol=1e-15)
+    assert pm.chase(1.0, 1.0, 1.0, 1.0) == (0.0, 0.0)
+
+
+@pytest.mark.parametrize("c2", [1.0, -1.0])
+def test_encircle_on_the_orbit_is_tangential(c2):
+    for a in np.linspace(-3, 3, 13):
+        p = P.r2 * np.array([math.cos(a), math.sin(a)])
+        v = pm.encircle(p[0], p[1], 0.0, 0.0, c2, P.r2, P.k_rad)
+        np.testing.assert_allclose(v, c2 * np.array([-math.sin(a), math.cos(a)]), atol=1e-14)
+
+
+def test_encircle_radial_term_closed_form():
+    for r in (P.r2 + 1.0, P.r2 - 1.0, 0.5):
+        v = pm.encircle(r, 0.0, 0.0, 0.0, 1.0, P.r2, P.k_rad)
+        np.testing.assert_allclose(v, u([P.k_rad * (P.r2 - r), 1.0]), rtol=1e-14)
+    assert pm.encircle(P.r2 + 1.0, 0.0, 0.0, 0.0, 1.0, P.r2, P.k_rad)[0] < 0   # pulled in
+    assert pm.encircle(P.r2 - 1.0, 0.0, 0.0, 0.0, 1.0, P.r2, P.k_rad)[0] > 0   # pushed out
+    # about an off-origin centre, clockwise
+    v = pm.encircle(1.0, 2.0 + P.r2, 1.0, 2.0, -1.0, P.r2, P.k_rad)
+    np.testing.assert_allclose(v, [1.0, 0.0], atol=1e-15)
+
+
+def test_attack_intercepts_the_predicted_target():
+    v = pm.attack(0.0, 0.0, 1.0, 0.0, 0.0, 10.0, 0.1)
+    np.testing.assert_allclose(v, u([1.0, 1.0]), rtol=1e-15)
+    np.testing.assert_allclose(pm.attack(1.0, 1.0, 4.0, 5.0, 0.0, 0.0, 0.1), [0.6, 0.8],
+                               rtol=1e-15)
+
+
+def test_go_home_is_a_saturated_approach():
+    np.testing.assert_allclose(pm.go_home(0.2, 0.0, 0.0, 0.0), [-0.2, 0.0], rtol=1e-15)
+    np.testing.assert_allclose(pm.go_home(3.0, 4.0, 0.0, 0.0), [-0.6, -0.8], rtol=1e-15)
+    assert pm.go_home(1.0, 1.0, 1.0, 1.0) == (0.0, 0.0)
+
+
+# ------------------------------------------------------------------ trap_outlier
+
+W = np.array([3.0, 0.0])    # the outlier; the school's x^g at the origin
+
+
+def trap_dir(xp, rule, w=W, g=(0.0, 0.0)):
+    return np.array(pm.trap_outlier(xp[0], xp[1], w[0], w[1], g[0], g[1], P.r3, rule))
+
+
+@pytest.mark.parametrize("rule", [pm.C3_AWAY, pm.C3_PRINTED])
+def test_trap_approaches_from_afar_and_backs_off_when_close(rule):
+    far = W + [0.0, 1.5 * P.r3 + 0.1]
+    np.testing.assert_allclose(trap_dir(far, rule), [0.0, -1.0], atol=1e-15)
+    close = W + [0.0, 0.9 * P.r3]
+    np.testing.assert_allclose(trap_dir(close, rule), [0.0, 1.0], atol=1e-15)
+    # at r3 and at 1.5 r3 it circles: tangential
+    for d in (P.r3, 1.5 * P.r3, 1.2 * P.r3):
+        v = trap_dir(W + [0.0, d], rule)
+        assert abs(v[1]) < 1e-15 and abs(abs(v[0]) - 1.0) < 1e-15
 
 
 @pytest.mark.parametrize("angle", [0.3, 1.5, 2.8, -0.7, -2.5])
-def test_trap_circles_the_short_way_to_the_far_side(angle):
-    # outlier w at (3, 0), school at the origin: the far side is the +x side of w
-    w = np.array([3.0, 0.0])
-    r = 1.2 * P.r3
-    xp = w + r * np.array([np.cos(np.pi - angle), np.sin(np.pi - angle)])
-    v = _dir(pm.S2, xp, xg=(0.0, 0.0), w=w)
-    rel = xp - w
-    ang_rate = (rel[0] * v[1] - rel[1] * v[0])
-    # the angle of rel (from the school side, pi) must move toward 0 (the far side):
-    # for rel above the x axis that is clockwise (negative rate), below counter-clockwise
-    assert np.sign(ang_rate) == -np.sign(rel[1])
+def test_trap_c3_away_circles_the_short_way_to_the_far_side(angle):
+    # seen from w the school is at angle pi, the far side at 0; the predator at pi - angle
+    rel = 1.2 * P.r3 * np.array([math.cos(math.pi - angle), math.sin(math.pi - angle)])
+    v = trap_dir(W + rel, pm.C3_AWAY)
+    rate = rel[0] * v[1] - rel[1] * v[0]          # angular rate about w
+    # above the axis the short way to 0 is clockwise, below counter-clockwise
+    assert np.sign(rate) == -np.sign(rel[1])
+    assert abs(rel @ v) < 1e-14                    # tangential
 
 
-def test_velocity_eq1_is_clipped():
-    v = pm.velocity(np.array([[[1.0, 0.0]]]), np.array([[[1.0, 0.0]]]), np.zeros((1, 1, 2)),
-                    np.array([[False]]), P)
-    np.testing.assert_allclose(v[0, 0], [P.v_max, 0.0])
+@pytest.mark.parametrize("angle", [0.3, 1.5, 2.8, -0.7, -2.5])
+def test_trap_c3_printed_is_table_one_sign_and_differs_from_away(angle):
+    rel = 1.2 * P.r3 * np.array([math.cos(math.pi - angle), math.sin(math.pi - angle)])
+    xp = W + rel
+    v = trap_dir(xp, pm.C3_PRINTED)
+    # Table I: c3 = sign((w - x^g)^T (x^p - w)^perp), v = c3 u((w - x^p)^perp)
+    c3 = np.sign((W - 0.0) @ np.array([-rel[1], rel[0]]))
+    z = W - xp
+    np.testing.assert_allclose(v, c3 * u([-z[1], z[0]]), atol=1e-15)
+    np.testing.assert_allclose(v, -trap_dir(xp, pm.C3_AWAY), atol=1e-15)
+    # it circles toward the school side (pi)
+    assert np.sign(rel[0] * v[1] - rel[1] * v[0]) == np.sign(rel[1])
+
+
+def test_trap_c3_rules_differ_for_an_outlier_off_axis():
+    rng = np.random.default_rng(5)
+    for _ in range(30):
+        w, g = rng.uniform(-4, 4, (2, 2))
+        xp = w + 1.2 * P.r3 * u(rng.normal(size=2))
+        a, b = trap_dir(xp, pm.C3_AWAY, w, g), trap_dir(xp, pm.C3_PRINTED, w, g)
+        np.testing.assert_allclose(a, -b, atol=1e-15)
+        assert np.linalg.norm(a) == pytest.approx(1.0)
+
+
+# ------------------------------------------------------------- desired_direction
+
+
+def test_desired_direction_dispatches_by_state():
+    px, py, gx, gy, wx, wy, vwx, vwy, hx, hy = 1.0, -2.0, 0.5, 0.3, 2.0, -1.5, 0.2, 0.4, \
+        4.0, -4.0
+    c2, dt = -1.0, 0.1
+
+    def dd(mode, rule=pm.C3_AWAY):
+        return pm.desired_direction(mode, px, py, gx, gy, wx, wy, vwx, vwy, hx, hy, c2,
+                                    P.r2, P.k_rad, P.r3, rule, dt)
+
+    assert dd(S0) == pm.chase(px, py, gx, gy)
+    assert dd(S1) == pm.encircle(px, py, gx, gy, c2, P.r2, P.k_rad)
+    for rule in (pm.C3_AWAY, pm.C3_PRINTED):
+        assert dd(S2, rule) == pm.trap_outlier(px, py, wx, wy, gx, gy, P.r3, rule)
+    assert dd(S3) == pm.attack(px, py, wx, wy, vwx, vwy, dt)
+    assert dd(RETURN) == pm.go_home(px, py, hx, hy)
+
+
+# ------------------------------------------------------- spacing, separation, velocity
+
+
+def pod(xp, p):
+    xp = np.asarray(xp, dtype=np.float64)
+    distp = np.sqrt(((xp[:, None] - xp[None]) ** 2).sum(-1))
+    return np.array(pm.pod_spacing_separation(p, xp, distp, P.r_p, P.r_sep))
+
+
+def test_pod_spacing_has_rest_length_r_p_and_is_averaged():
+    # neighbours at 1.0 (east) and 2.0 (north), one beyond r_p
+    out = pod([[0.0, 0.0], [1.0, 0.0], [0.0, 2.0], [-P.r_p - 0.1, 0.0]], 0)
+    want = ((1.0 - P.r_p) * np.array([1, 0]) + (2.0 - P.r_p) * np.array([0, 1])) / 2
+    np.testing.assert_allclose(out[:2], want, atol=1e-15)
+    # at the rest length: no spring
+    np.testing.assert_allclose(pod([[0.0, 0.0], [P.r_p, 0.0]], 0)[:2], 0.0, atol=1e-15)
+    np.testing.assert_array_equal(pod([[0.0, 0.0], [9.0, 0.0]], 0), 0.0)   # alone
+
+
+def test_pod_separation_is_summed_within_r_sep():
+    out = pod([[0.0, 0.0], [0.5, 0.0], [0.0, -0.3], [0.0, P.r_sep]], 0)
+    want = -((P.r_sep - 0.5) * np.array([1, 0]) + (P.r_sep - 0.3) * np.array([0, -1]))
+    np.testing.assert_allclose(out[2:], want, atol=1e-15)
+    one = pod([[0.0, 0.0], [0.5, 0.0]], 0)[2:]
+    three = pod([[0.0, 0.0]] + [[0.5, 0.0]] * 3, 0)[2:]
+    np.testing.assert_allclose(three, 3 * one, atol=1e-15)
+
+
+def test_pod_coincident_predators_use_the_tie_direction():
+    xp = np.zeros((3, 2))
+    for p in range(3):
+        out = pod(xp, p)
+        assert np.isfinite(out).all()
+        want = -sum(P.r_sep * np.array(tie_direction(p, l)) for l in range(3) if l != p)
+        np.testing.assert_allclose(out[2:], want, atol=1e-15)
+
+
+def test_velocity_eq1():
+    v = pm.velocity(1.0, 0.0, -0.5, 0.2, 0.1, 0.1, False, 0.5, 0.4, 3.0, 10.0)
+    np.testing.assert_allclose(v, [0.5 - 0.2 + 0.3, 0.08 + 0.3], rtol=1e-14)
+    # clipped
+    v = pm.velocity(1.0, 0.0, 1.0, 0.0, 0.0, 0.0, False, P.lambda_, P.gamma, P.gamma_sep,
+                    P.v_max)
+    np.testing.assert_allclose(v, [P.v_max, 0.0], rtol=1e-15)
+
+
+def test_velocity_going_home_drops_the_spring_keeps_separation():
+    v = pm.velocity(0.1, 0.0, -0.5, 0.2, 0.0, 0.1, True, 1.0, 0.4, 3.0, 10.0)
+    np.testing.assert_allclose(v, [0.1, 0.3], rtol=1e-14)

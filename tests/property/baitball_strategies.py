@@ -23,7 +23,7 @@ from baitball.config import Config, validate
 from baitball.engine import init, step
 from baitball.geometry import norm
 from baitball.models.predators import RETURN, S2, S3
-from baitball.state import RESOLVED, RUNNING, T_MAX, State
+from baitball.engine.state import RESOLVED, RUNNING, T_MAX, State
 
 #: Examples per test in the ``baitball-ci`` profile (see conftest.py): the suite takes
 #: about 45 s on two quiet cores, up to 2.5 minutes when they are shared and loaded.
@@ -167,7 +167,7 @@ def max_steps(cfg: Config) -> int:
 
 
 def run(cfg: Config, seeds_: list[int], check: bool = True,
-        backend: str = "reference") -> list[State]:
+        backend: str = "fast") -> list[State]:
     """Drive the engine to the end, checking every state; returns all states."""
     eng, st_ = init(cfg, seeds_, backend=backend)
     states = [st_]

@@ -1,8 +1,8 @@
-"""The compiled backends over drawn configurations (docs/performance.md, kernels.py).
+"""The sparse backend over drawn configurations (docs/performance.md).
 
-``fast`` promises the reference results bit for bit; ``sparse`` draws other noise but
-must keep every invariant, and a batch must equal its single runs. The first call
-compiles the kernels (cached on disk by numba afterwards).
+``sparse`` draws other noise than ``fast`` but must keep every invariant, and a batch
+must equal its single runs. The first call compiles the kernels (cached on disk by numba
+afterwards).
 """
 
 from __future__ import annotations
@@ -10,16 +10,6 @@ from __future__ import annotations
 from hypothesis import given, strategies as st
 
 from baitball_strategies import assert_states_equal, configs, profile, run, seeds
-
-
-@given(cfg=configs(), seed=seeds())
-@profile("fast")
-def test_fast_backend_equals_the_reference_bit_for_bit(cfg, seed):
-    ref = run(cfg, [seed], check=False)
-    fast = run(cfg, [seed], check=False, backend="fast")
-    assert len(ref) == len(fast)
-    for k, (a, b) in enumerate(zip(ref, fast)):
-        assert_states_equal(a, b, where=f"step {k}: ")
 
 
 @given(cfg=configs(), seed=seeds())

@@ -21,9 +21,6 @@ def add_arguments(p):
     p.add_argument("--no-plots", action="store_true",
                    help="write no figure (neither frames.png nor figures/)")
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
-    p.add_argument("--engine", choices=("reference", "fast"), default="reference",
-                   help="how steps are computed: the numpy reference (default) or the "
-                        "compiled kernels (numba, the same results bit for bit)")
 
 
 def main(args) -> int:
@@ -31,7 +28,7 @@ def main(args) -> int:
     out = output_dir(args.out)
     t0 = time.perf_counter()
     with progress_bar("run", quiet=args.quiet) as bar:
-        run = simulate(cfg, args.seed, progress=bar, backend=args.engine)[0]
+        run = simulate(cfg, args.seed, progress=bar)[0]
     wall = time.perf_counter() - t0
     write_run(run, out)
     if not args.no_plots:

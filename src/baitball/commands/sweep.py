@@ -29,9 +29,6 @@ def add_arguments(p):
     p.add_argument("--batch", type=positive_int, metavar="N",
                    help="episodes per simulate call (default: automatic, at most 64); "
                         "results do not depend on it")
-    p.add_argument("--engine", choices=("reference", "fast"), default="reference",
-                   help="how steps are computed: the numpy reference, or the compiled "
-                        "kernels (numba), which give the same rows bit for bit")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -49,8 +46,7 @@ def main(args) -> int:
     try:
         res = run_sweep(spec, out, backend=backend, workers=args.workers,
                         scheduler=args.scheduler, resume=args.resume,
-                        keep_runs=args.keep_runs, batch=args.batch, quiet=args.quiet,
-                        engine=args.engine)
+                        keep_runs=args.keep_runs, batch=args.batch, quiet=args.quiet)
     except StoreError as exc:
         raise UsageError(str(exc)) from None
     except SweepError as exc:

@@ -22,7 +22,7 @@ import numpy as np
 from .. import engine
 from ..config import Config, ConfigError, load_config, to_dict, validate
 from ..geometry import norm
-from ..state import RESOLVED, T_MAX, State
+from ..engine.state import RESOLVED, T_MAX, State
 from . import observations as obs_mod
 from .observations import ObsSpec
 from .rewards import RewardWeights, step_rewards

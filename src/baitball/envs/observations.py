@@ -41,7 +41,7 @@ import numpy as np
 
 from ..config import Config
 from ..geometry import norm
-from ..state import State
+from ..engine.state import State
 
 SELF = ("x", "y", "cos_theta", "sin_theta", "vx", "vy", "t_frac", "is_predator")
 NEIGHBOUR = ("dx", "dy", "dvx", "dvy", "present")

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..config import Config
-from ..state import State
+from ..engine.state import State
 
 
 class Renderer:

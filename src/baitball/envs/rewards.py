@@ -28,7 +28,7 @@ import numpy as np
 
 from ..config import Config
 from ..geometry import norm
-from ..state import State
+from ..engine.state import State
 
 
 @dataclass(frozen=True)

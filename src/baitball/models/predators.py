@@ -1,159 +1,289 @@
 """Predator behaviour: cooperative hunting by a state machine (paper Sec. III, Table I).
 
-MODEL.md §5. States per predator: S0 chase, S1 encircle, S2 trap, S3 attack and RETURN.
-All functions work on arrays with a leading batch axis ``(B, P, ...)``; the group
-coordination (who traps which outlier, whose turn it is to attack) is vectorised over
-the batch with no loop over predators.
+MODEL.md §5. States per predator: ``S0`` chase, ``S1`` encircle, ``S2`` trap, ``S3``
+attack and ``RETURN``. Each function is one rule of one episode's pod; what a predator
+sees comes as lists by predator (``vptr``; ``vn`` the prey, ascending, ``vg``/``vd``
+their measured distances from ``x^g_l`` and from ``x^p_l``).
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
+from numba import njit
 
-from ..geometry import cross, norm, perp, saturate_unit, unit, clip_norm
+from .vec import TINY, clip, norm, saturate_unit, tie_direction, unit
 
 S0, S1, S2, S3, RETURN = 0, 1, 2, 3, 4
 STATE_NAMES = ("S0", "S1", "S2", "S3", "RETURN")
+#: Trap circling sides, in the order of the schema's ``predators.c3_rule``.
+C3_AWAY, C3_PRINTED = 0, 1
 
 
-class Transition(NamedTuple):
-    """Result of :func:`transition`."""
-
-    mode: np.ndarray      # (B, P) int8, new state
-    entered: np.ndarray   # (B, P) bool, state changed this step
-    c2: np.ndarray        # (B, P) float, encircle direction (+1 counter-clockwise)
-    trap: np.ndarray      # (B, P) int, outlier trapped in S2, else -1
-    rr: np.ndarray        # (B,) int, round-robin pointer of the next attacker
-    new_attack: np.ndarray  # (B, P) bool, started an attack this step
+@njit(cache=True)
+def attack_over(mode, kills, target_gone, t, t_entered, t_attack):
+    """The running attack ends (MODEL.md §5.5): its predator killed, its target was
+    killed or escaped, or it has lasted ``t_attack``."""
+    return mode == S3 and (kills > 0 or target_gone or t - t_entered >= t_attack - TINY)
 
 
-def encircle_direction(xp: np.ndarray, xg: np.ndarray, tie: np.ndarray) -> np.ndarray:
-    """``c2`` of Table I: +1 (counter-clockwise) if the right-hand semicircle holds fewer
-    predators, facing ``x^g``; -1 if the left does; ``tie`` (+-1) otherwise.
-
-    Moving counter-clockwise about ``x^g`` heads to the predator's right, so each
-    predator moves toward its emptier side and the ring spreads.
-    """
-    facing = xg - xp                                     # (B, P, 2)
-    rel = xp[:, None, :, :] - xp[:, :, None, :]          # (B, l, j, 2): x_j - x_l
-    side = cross(facing[:, :, None, :], rel)             # > 0: j on l's left
-    left = (side > 0).sum(axis=-1)
-    right = (side < 0).sum(axis=-1)
-    return np.where(right < left, 1.0, np.where(left < right, -1.0, tie))
-
-
-def transition(mode, t_entered, t, p, dist_g, prey_g, prey_d, trap_target, target_gone,
-               c2, tie, rr, visible_any, attacker_done, xp, xg) -> Transition:
-    """One step of the state machine (MODEL.md §5.5).
+@njit(cache=True)
+def transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, r_g, r1, r_lost):
+    """The guarded transitions of one predator (MODEL.md §5.5), one per step at most.
 
     Parameters
     ----------
-    mode, t_entered : (B, P) current state and the time it was entered.
-    t : (B,) time now.
-    p : predator parameters (``r1, r2, r_g, r_lost, ring_tol, t_dwell``).
-    dist_g : (B, P) ``||x^g - x^p||``.
-    prey_g, prey_d : (B, P, N) measured distance of prey ``n`` from predator ``l``'s
-        ``x^g_l`` and from ``x^p_l``; ``inf`` where ``l`` does not see ``n``.
-    trap_target : (B, P) outlier trapped in S2, -1 if none.
-    target_gone : (B, P) bool, the predator's target was killed or escaped.
-    c2 : (B, P) encircle directions; ``tie`` (B, P) random +-1 for ties.
-    rr : (B,) round-robin pointer of the next attacker.
-    visible_any : (B,) bool, some prey is still visible to the group.
-    attacker_done : (B,) bool, the running attack ends now (kill, escape or timeout).
-    xp, xg : (B, P, 2) predator positions and centre-of-gravity estimates.
-    """
-    B, P = mode.shape
-    N = prey_g.shape[-1]
-    rows = np.arange(B)
-    old = mode
-    dwell = (t[:, None] - t_entered) >= p.t_dwell - 1e-9
-    trap = trap_target
-    trapped_g = np.take_along_axis(prey_g, np.maximum(trap, 0)[..., None], axis=2)[..., 0]
+    old : int
+        State at the start of the step.
+    dwelt : bool
+        It has been in ``old`` for ``t_dwell``.
+    trap_gone : bool
+        Its trapped outlier was killed or escaped.
+    trapped_g : float
+        Measured distance of the trapped outlier from ``x^g`` (inf if unseen).
+    attack_done : bool
+        The pod's running attack ends now.
+    dist_g : float
+        ``||x^g_l - x^p_l||``.
+    r_g, r1, r_lost : float
+        Outlier distance, encircle distance and the distance the school is lost at.
 
-    # S3 -> S0: the whole group re-chases at once, overriding the dwell time
-    new = np.where(attacker_done[:, None] & (old != RETURN), S0, old)
+    Returns
+    -------
+    new : int
+    dwelt : bool
+        Still dwelt (False once a transition fired: a state entered has not dwelt).
+    """
+    # S3 -> S0: the whole pod re-chases at once, overriding the dwell time
+    new = S0 if (attack_done and old != RETURN) else old
     # S2 -> S1: outlier back in the school, killed or escaped
-    back = (new == S2) & (target_gone | (dwell & (trapped_g <= p.r_g)))
-    new = np.where(back, S1, new)
-    # a state entered this step has not dwelt: one transition per predator and step
-    dwell = dwell & (new == old)
+    if new == S2 and (trap_gone or (dwelt and trapped_g <= r_g)):
+        new = S1
+    dwelt = dwelt and new == old
     # S0 -> S1 at the encircle distance
-    new = np.where((new == S0) & dwell & (dist_g <= p.r1), S1, new)
-    dwell = dwell & (new == old)
+    if new == S0 and dwelt and dist_g <= r1:
+        new = S1
+    dwelt = dwelt and new == old
     # any -> S0 when the school is lost
-    new = np.where((new != RETURN) & (new != S0) & dwell & (dist_g > p.r_lost), S0, new)
-    dwell = dwell & (new == old)
+    if new != RETURN and new != S0 and dwelt and dist_g > r_lost:
+        new = S0
+    return new, dwelt and new == old
 
-    # S1 -> S2: the farthest outlier not yet trapped goes to its nearest free predator
-    free = (new == S1) & dwell
-    taken = np.zeros((B, N + 1), dtype=bool)
-    np.put_along_axis(taken, np.where(new == S2, trap, N), True, axis=1)
-    near = (prey_g > p.r_g) & (prey_d <= 1.5 * p.r2) & free[..., None] & ~taken[:, None, :N]
-    score = np.where(near, prey_g, -np.inf).max(axis=1)                  # (B, N)
-    prey_star = np.argmax(score, axis=1)
-    has_trap = np.isfinite(score[rows, prey_star])
-    d_star = np.where(near[rows, :, prey_star], prey_d[rows, :, prey_star], np.inf)
-    trapper = np.argmin(d_star, axis=1)
-    start_trap = np.zeros((B, P), dtype=bool)
-    start_trap[rows, trapper] = has_trap
-    new = np.where(start_trap, S2, new)
-    trap = np.where(start_trap, prey_star[:, None], trap)
 
-    # S1 -> S3 by turns: nobody traps or attacks, every predator on a closed ring
-    ring = np.abs(dist_g - p.r2) <= p.ring_tol
+@njit(cache=True)
+def _find(a, lo, hi, v):
+    # position of v in the ascending a[lo:hi], -1 if absent
+    j = lo + np.searchsorted(a[lo:hi], v)
+    return j if j < hi and a[j] == v else -1
+
+
+@njit(cache=True)
+def trapped_distance(p, trap, vptr, vn, vg):
+    """Measured distance from ``x^g_p`` of the outlier ``trap`` (inf if ``p`` does not
+    see it)."""
+    j = _find(vn, vptr[p], vptr[p + 1], max(trap, 0))
+    return vg[j] if j >= 0 else np.inf
+
+
+@njit(cache=True)
+def select_trap(new, dwelt, trap, vptr, vn, vg, vd, N, r_g, r2):
+    """S1 -> S2 (MODEL.md §5.5): the farthest outlier from ``x^g`` (beyond ``r_g``, within
+    ``1.5 r2`` of a free encircling predator, not yet trapped) goes to its nearest free
+    predator. Updates ``new`` and ``trap`` in place."""
+    P = new.shape[0]
+    taken = np.zeros(N + 1, dtype=np.bool_)
+    for p in range(P):
+        taken[trap[p] if new[p] == S2 else N] = True
+    lim = 1.5 * r2
+    score = np.full(N, -np.inf)
+    for p in range(P):
+        if new[p] == S1 and dwelt[p]:
+            for j in range(vptr[p], vptr[p + 1]):
+                n = vn[j]
+                if vg[j] > r_g and vd[j] <= lim and not taken[n] and vg[j] > score[n]:
+                    score[n] = vg[j]
+    star = 0
+    for n in range(N):
+        if score[n] > score[star]:
+            star = n
+    if not np.isfinite(score[star]):
+        return
+    dbest = np.inf
+    trapper = 0
+    for p in range(P):
+        if new[p] == S1 and dwelt[p]:
+            j = _find(vn, vptr[p], vptr[p + 1], star)
+            if j >= 0 and vg[j] > r_g and vd[j] <= lim and vd[j] < dbest:
+                dbest = vd[j]
+                trapper = p
+    new[trapper] = S2
+    trap[trapper] = star
+
+
+@njit(cache=True)
+def attack_turn(new, dwelt, dist_g, rr, r2, ring_tol, visible_any):
+    """S1 -> S3 by turns (MODEL.md §5.5): predator ``rr mod P`` attacks when nobody
+    traps or attacks, every predator is on the closed ring (within ``ring_tol`` of the
+    orbit ``r2``), it has dwelt, and some prey is visible. Returns whether it goes."""
+    P = new.shape[0]
     turn = rr % P
-    go = ((new == S1) & ring).all(axis=1) & dwell[rows, turn] & visible_any
-    new_attack = np.zeros((B, P), dtype=bool)
-    new_attack[rows, turn] = go
-    new = np.where(new_attack, S3, new)
-
-    # all -> RETURN when no prey is visible
-    new = np.where(visible_any[:, None], new, RETURN).astype(np.int8)
-    entered = new != old
-    c2 = np.where(entered & (new == S1), encircle_direction(xp, xg, tie), c2)
-    trap = np.where(new == S2, trap, -1)
-    return Transition(new, entered, c2, trap, rr + go, new_attack)
+    go = visible_any and dwelt[turn]
+    for p in range(P):
+        go = go and new[p] == S1 and abs(dist_g[p] - r2) <= ring_tol
+    return go
 
 
-def desired_direction(mode, xp, xg, w, v_w, c2, home, p, dt) -> np.ndarray:
-    """Desired velocity ``v^d`` of each state (paper Table I, MODEL.md §5.4).
+@njit(cache=True)
+def encircle_direction(p, xp, gx, gy, tie):
+    """``c2`` of Table I: +1 (counter-clockwise) if the right-hand half-plane, facing
+    ``x^g``, holds fewer predators, -1 if the left does, ``tie`` (+-1) otherwise.
+    Moving counter-clockwise about ``x^g`` heads to the predator's right, so each moves
+    toward its emptier side and the ring spreads."""
+    fx, fy = gx - xp[p, 0], gy - xp[p, 1]
+    left, right = 0, 0
+    for j in range(xp.shape[0]):
+        rx, ry = xp[j, 0] - xp[p, 0], xp[j, 1] - xp[p, 1]
+        side = fx * ry - fy * rx
+        if side > 0:
+            left += 1
+        elif side < 0:
+            right += 1
+    if right < left:
+        return 1.0
+    if left < right:
+        return -1.0
+    return tie
 
-    Parameters
-    ----------
-    mode : (B, P) states; xp, xg, w, v_w, home : (B, P, 2) position, ``x^g``, node of
-        interest ``w``, its velocity ``v_w`` and home; c2 : (B, P) encircle direction.
+
+@njit(cache=True)
+def select_target(mode, trap, q0, q1, vn, vg, vd):
+    """The node of interest (MODEL.md §5.3) among the prey a predator sees
+    (``vn[q0:q1]``): the trapped outlier in S2, the nearest prey in S3, else the prey
+    farthest from ``x^g``. -1 when it sees none or is going home."""
+    if q1 == q0 or mode == RETURN:
+        return -1
+    if mode == S2:
+        return trap
+    tgt = vn[q0]
+    if mode == S3:
+        best = np.inf
+        for j in range(q0, q1):
+            if vd[j] < best:
+                best, tgt = vd[j], vn[j]
+        return tgt
+    best = -np.inf
+    for j in range(q0, q1):
+        if vg[j] > best:
+            best, tgt = vg[j], vn[j]
+    # numpy's argmax over all prey: an unseen prey of lower index ties at -inf
+    return 0 if best == -np.inf else tgt
+
+
+@njit(cache=True)
+def chase(px, py, gx, gy):
+    """S0 chase: ``v^d = u(x^g - x^p)`` (Table I)."""
+    return unit(gx - px, gy - py)
+
+
+@njit(cache=True)
+def encircle(px, py, gx, gy, c2, r2, k_rad):
+    """S1 encircle: ``v^d = u(c2 u((x^p - x^g)^perp) + k_rad (r2 - r) u(x^p - x^g))``,
+    the orbit of radius ``r2`` about ``x^g`` with the radial term that holds it in
+    discrete time (Table I, MODEL.md §5.4)."""
+    ox, oy = px - gx, py - gy
+    r = norm(ox, oy)
+    a1x, a1y = unit(-oy, ox)
+    a2x, a2y = unit(ox, oy)
+    kr = k_rad * (r2 - r)
+    return unit(c2 * a1x + kr * a2x, c2 * a1y + kr * a2y)
+
+
+@njit(cache=True)
+def trap_outlier(px, py, wx, wy, gx, gy, r3, c3_rule):
+    """S2 trap (Table I): approach the outlier ``w`` beyond ``1.5 r3``, back off inside
+    ``r3``, else circle it, ``v^d = c3 u((w - x^p)^perp)``.
+
+    ``c3_rule``: ``C3_AWAY`` (MODEL.md DECISION) circles the short way round to the
+    outlier's side away from ``x^g``; ``C3_PRINTED`` takes the sign printed in Table I,
+    ``c3 = sign((w - x^g)^T (x^p - w)^perp)``, which pushes the outlier out.
     """
-    # S0 chase
-    chase = unit(xg - xp)
-    # S1 encircle, with the radial term that holds the orbit in discrete time
-    out = xp - xg
-    r = norm(out)
-    circle = unit(c2[..., None] * unit(perp(out)) + (p.k_rad * (p.r2 - r))[..., None] * unit(out))
-    # S2 trap: approach, back off, or circle the outlier the short way round to its side
-    # away from x^g (MODEL.md DECISION: the printed sign of c3 pushes it out)
-    z = w - xp
-    dz = norm(z)[..., None]
-    side = cross(xp - w, w - xg)  # = (w - x^g)^T (x^p - w)^perp of Table I
-    c3 = (np.where(side > 0, 1.0, -1.0) if p.c3_rule == "printed"
-          else np.where(side > 0, -1.0, 1.0))[..., None]
-    trap = np.where(dz > 1.5 * p.r3, unit(z), np.where(dz < p.r3, -unit(z), c3 * unit(perp(z))))
-    # S3 attack: intercept
-    attack = unit(w + dt * v_w - xp)
-    # RETURN: saturated approach, so the predator stops at home
-    back = saturate_unit(home - xp)
-    m = mode[..., None]
-    return np.where(m == S0, chase, np.where(m == S1, circle, np.where(
-        m == S2, trap, np.where(m == S3, attack, back))))
+    zx, zy = wx - px, wy - py
+    dz = norm(zx, zy)
+    side = (px - wx) * (wy - gy) - (py - wy) * (wx - gx)
+    if c3_rule == C3_PRINTED:
+        c3 = 1.0 if side > 0 else -1.0
+    else:
+        c3 = -1.0 if side > 0 else 1.0
+    if dz > 1.5 * r3:
+        return unit(zx, zy)
+    if dz < r3:
+        ux, uy = unit(zx, zy)
+        return -ux, -uy
+    ux, uy = unit(-zy, zx)
+    return c3 * ux, c3 * uy
 
 
-def velocity(v_d, delta, sep, returning, p) -> np.ndarray:
-    """Predator velocity, paper eq. 1 with separation (MODEL.md §5.1).
+@njit(cache=True)
+def attack(px, py, wx, wy, vwx, vwy, dt):
+    """S3 attack: intercept, ``v^d = u(w + dt v_w - x^p)``."""
+    return unit(wx + dt * vwx - px, wy + dt * vwy - py)
 
+
+@njit(cache=True)
+def go_home(px, py, hx, hy):
+    """RETURN: a saturated approach ``h(home - x^p)``, so the predator stops at home."""
+    return saturate_unit(hx - px, hy - py)
+
+
+@njit(cache=True)
+def desired_direction(mode, px, py, gx, gy, wx, wy, vwx, vwy, hx, hy, c2, r2, k_rad, r3,
+                      c3_rule, dt):
+    """``v^d`` of the predator's state (Table I)."""
+    if mode == S0:
+        return chase(px, py, gx, gy)
+    if mode == S1:
+        return encircle(px, py, gx, gy, c2, r2, k_rad)
+    if mode == S2:
+        return trap_outlier(px, py, wx, wy, gx, gy, r3, c3_rule)
+    if mode == S3:
+        return attack(px, py, wx, wy, vwx, vwy, dt)
+    return go_home(px, py, hx, hy)
+
+
+@njit(cache=True)
+def pod_spacing_separation(p, xp, distp, r_p, r_sep):
+    """Spacing ``delta^p`` (eq. 2 over the predators within ``r_p``, rest length
+    ``r_p``) and summed separation ``s^p`` within ``r_sep`` of predator ``p``."""
+    tx, ty, sx, sy = 0.0, 0.0, 0.0, 0.0
+    cnt = 0
+    for l in range(xp.shape[0]):
+        if l == p:
+            continue
+        dx, dy = xp[l, 0] - xp[p, 0], xp[l, 1] - xp[p, 1]
+        d = distp[p, l]
+        ux, uy = (dx / d, dy / d) if d > 0 else (0.0, 0.0)
+        if d <= r_p:
+            tx += (d - r_p) * ux
+            ty += (d - r_p) * uy
+            cnt += 1
+        if d < r_sep:
+            vx, vy = tie_direction(p, l) if d == 0 else (ux, uy)
+            sx += (r_sep - d) * vx
+            sy += (r_sep - d) * vy
+    if cnt > 0:
+        tx, ty = tx / cnt, ty / cnt
+    else:
+        tx, ty = 0.0, 0.0
+    return tx, ty, -sx, -sy
+
+
+@njit(cache=True)
+def velocity(vdx, vdy, dx, dy, sx, sy, returning, lam, gamma, gamma_sep, v_max):
+    """Predator velocity, paper eq. (1) with separation (MODEL.md §5.1):
     ``v^p = lambda^p v^d + gamma^p delta^p + gamma_sep s^p``, ``||v^p|| <= v_max``.
-    Predators going home drop the spacing spring (homes are closer than ``r_p``, so it
-    would hold them off home) but keep separation.
-    """
-    spring = np.where(returning[..., None], 0.0, p.gamma * delta)
-    return clip_norm(p.lambda_ * v_d + spring + p.gamma_sep * sep, p.v_max)
+    Going home drops the spacing spring (homes are closer than ``r_p``) but keeps
+    separation."""
+    if returning:
+        spx, spy = 0.0, 0.0
+    else:
+        spx, spy = gamma * dx, gamma * dy
+    return clip(lam * vdx + spx + gamma_sep * sx, lam * vdy + spy + gamma_sep * sy, v_max)

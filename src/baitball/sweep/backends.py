@@ -54,7 +54,7 @@ class Task:
     config: dict[str, Any]
     runs: tuple[RunSpec, ...]
     record: bool
-    engine: str = "reference"
+    engine: str = "fast"
 
     @property
     def seeds(self) -> list[int]:
@@ -72,7 +72,7 @@ OnDone = Callable[[Task, Payload], None]
 
 
 def run_chunk(config: dict[str, Any], seeds: list[int], record: bool,
-              engine: str = "reference") -> Payload:
+              engine: str = "fast") -> Payload:
     """Simulate one batch (runs on a worker): ``(cpu_s, [(summary, trajectory), ...])``.
 
     The configuration travels as plain data and is validated here, so a worker needs

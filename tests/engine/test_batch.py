@@ -1,12 +1,9 @@
-"""The fast backends against the reference engine, and a smoke test of ``baitball bench``.
+"""The batch machinery: threads, finished rows, stepping into ``out``, packed states,
+cell and Verlet lists, external actions, and a smoke test of ``baitball bench``.
 
-The compiled kernels must reproduce the reference numpy engine bit for bit (same State,
-every step): on the paper scenario in both modes, in batches (threaded), with the cell
-lists forced on, with external actions; the sparse backend, whose noise stream differs,
-must reproduce it with every noise scale at zero, and give valid figures at scale.
-
-Cost: the first use compiles the kernels (about a minute on a 2-core machine, once per
-checkout: numba caches them); then about 40 s, most of it ``bench --quick``.
+Every path is held to the plain one (``step`` of single episodes) bit for bit; the
+sparse backend, whose noise stream differs, to the fast one with every noise scale at
+zero. The golden files (tests/golden) hold the plain path to the model's published runs.
 """
 
 from __future__ import annotations
@@ -19,12 +16,10 @@ import sys
 import numpy as np
 import pytest
 
-from baitball import kernels
+from baitball.engine import batch as kernels
 from baitball.bench import ScaleScenario, scale_check
 from baitball.config import load_config
 from baitball.engine import Actions, Runner, advance, decide, init, step
-
-pytestmark = pytest.mark.skipif(kernels.numba is None, reason="numba not installed")
 
 ZERO_NOISE = ["prey.kappa=0", "prey.sigma_p=0", "predators.sigma_g=0",
               "predators.sigma_d=0", "predators.sigma_u=0"]
@@ -44,16 +39,6 @@ def _episode(cfg, seeds, backend, max_steps=10 ** 6):
         st = step(eng, st)
         out.append(st)
     return out
-
-
-@pytest.mark.parametrize("mode", ["point-mass", "unicycle"])
-def test_fast_equals_reference_on_the_paper_episode(mode):
-    cfg = load_config("paper", overrides=[f"sim.mode={mode}"])
-    ref = _episode(cfg, [0], "reference")
-    fast = _episode(cfg, [0], "fast")
-    assert ref[-1].done.all() and len(ref) == len(fast)
-    for i, (a, b) in enumerate(zip(ref, fast)):
-        _assert_same(a, b, f"at step {i}")
 
 
 def test_fast_batch_equals_singles_and_uses_threads(monkeypatch):
@@ -76,7 +61,7 @@ def _ending_apart(backend, mode):
     return cfg, [0, 1, 2], _episode(cfg, [0, 1, 2], backend)
 
 
-@pytest.mark.parametrize("backend", ["reference", "fast", "sparse"])
+@pytest.mark.parametrize("backend", ["fast", "sparse"])
 @pytest.mark.parametrize("mode", ["point-mass", "unicycle"])
 def test_stepping_into_out_equals_stepping(backend, mode):
     # two states in turn; the batch's episodes end at different steps, so finished
@@ -97,7 +82,7 @@ def test_stepping_into_out_equals_stepping(backend, mode):
         step(eng, st, out=other)
 
 
-@pytest.mark.parametrize("backend", ["reference", "fast", "sparse"])
+@pytest.mark.parametrize("backend", ["fast", "sparse"])
 @pytest.mark.parametrize("mode", ["point-mass", "unicycle"])
 def test_runner_equals_stepping(backend, mode):
     cfg, seeds, want = _ending_apart(backend, mode)
@@ -133,39 +118,52 @@ def test_packed_states_are_views_of_their_buffers():
     assert sorted(names) == sorted(st.arrays())  # every field of a dense state
 
 
-def test_fast_batch_with_finished_episodes_equals_reference():
+def test_batch_with_finished_episodes_equals_its_single_episodes():
     cfg = load_config("paper", overrides=["sim.mode=point-mass"])
     seeds = list(range(4))
-    ref, fast = _episode(cfg, seeds, "reference"), _episode(cfg, seeds, "fast")
-    assert len(ref) == len(fast)
-    assert len(set(ref[-1].steps.tolist())) > 1  # they ended at different steps
-    for i, (a, b) in enumerate(zip(ref, fast)):
-        _assert_same(a, b, f"at step {i}")
+    batch = _episode(cfg, seeds, "fast")
+    assert len(set(batch[-1].steps.tolist())) > 1  # they ended at different steps
+    for b, seed in enumerate(seeds):
+        single = _episode(cfg, [seed], "fast")
+        for i, s in enumerate(batch):
+            _assert_same(s.row(b), single[min(i, len(single) - 1)], f"{seed} at step {i}")
 
 
 def test_cell_lists_give_the_all_pairs_result(monkeypatch):
-    monkeypatch.setattr(kernels, "CELL_THRESHOLD", 0)
     cfg = load_config("paper", overrides=["sim.mode=point-mass"])
-    ref = _episode(cfg, [1], "reference", max_steps=250)
+    ref = _episode(cfg, [1], "fast", max_steps=250)
+    monkeypatch.setattr(kernels, "CELL_THRESHOLD", 0)
     fast = _episode(cfg, [1], "fast", max_steps=250)
     for i, (a, b) in enumerate(zip(ref, fast)):
         _assert_same(a, b, f"at step {i}")
 
 
-def test_decide_and_advance_with_actions_match(monkeypatch):
+def test_decide_and_advance_with_actions_match_step(monkeypatch):
     for mode, kind in (("unicycle", "inputs"), ("point-mass", "velocity")):
         cfg = load_config("paper", overrides=[f"sim.mode={mode}", "controller.kind=kanayama"])
         rng = np.random.default_rng(7)
-        (er, sr), (ef, sf) = init(cfg, [3, 4], "reference"), init(cfg, [3, 4], "fast")
+        (er, sr), (ef, sf) = init(cfg, [3, 4], "fast"), init(cfg, [3, 4], "fast")
         M = cfg.prey.count + cfg.predators.count
+        moved = 0.0
         for _ in range(60):
             mask = rng.random((2, M)) < 0.3
             cmd = rng.uniform(-1.5, 1.5, (2, M, 2))
             act = Actions(mask, **{kind: cmd})
-            dr, df = decide(er, sr), decide(ef, sf)
-            np.testing.assert_array_equal(dr.v_cmd, df.v_cmd)
-            sr, sf = advance(er, sr, dr, act), advance(ef, sf, df, act)
-            _assert_same(sr, sf, mode)
+            dr = decide(er, sr)
+            new = advance(er, sr, dr, act)
+            sf = step(ef, sf, act)
+            _assert_same(new, sf, mode)
+            if kind == "velocity":  # the commanded velocities were obeyed, clipped
+                v_max = np.r_[[cfg.prey.v_max] * cfg.prey.count,
+                              [cfg.predators.v_max] * cfg.predators.count]
+                n = np.linalg.norm(cmd, axis=-1)
+                want = cmd * np.minimum(1.0, v_max / n)[..., None]
+                go = mask & np.concatenate(
+                    [sr.alive, np.ones((2, cfg.predators.count), dtype=bool)], axis=1)
+                np.testing.assert_allclose(new.vel[go], want[go], atol=1e-12)
+            moved += np.abs(new.pos - sr.pos).sum()
+            sr = new
+        assert moved > 0
 
 
 def _live_alarms(st, P):
@@ -183,11 +181,11 @@ def _live_alarms(st, P):
 
 
 @pytest.mark.parametrize("cells", [False, True])
-def test_sparse_without_noise_equals_reference(monkeypatch, cells):
+def test_sparse_without_noise_equals_fast(monkeypatch, cells):
+    cfg = load_config("paper", overrides=["sim.mode=point-mass", *ZERO_NOISE])
+    ref = _episode(cfg, [0, 1], "fast")
     if cells:
         monkeypatch.setattr(kernels, "CELL_THRESHOLD", 0)
-    cfg = load_config("paper", overrides=["sim.mode=point-mass", *ZERO_NOISE])
-    ref = _episode(cfg, [0, 1], "reference")
     sp = _episode(cfg, [0, 1], "sparse")
     assert len(ref) == len(sp)
     P = cfg.predators.count
@@ -256,7 +254,7 @@ def test_bench_quick_smoke(tmp_path):
             r["steps_per_s"] * r["batch"] * (r["n_prey"] + r["n_predators"]))
     cases = {(r["case"], r.get("mode"), r.get("backend")) for r in rows}
     for mode in ("point-mass", "unicycle"):
-        assert ("paper", mode, "fast") in cases and ("paper", mode, "reference") in cases
+        assert ("paper", mode, "fast") in cases
     assert {r["batch"] for r in rows if r["case"] == "batch"} == {1, 4, 16}
     scale = [r for r in rows if r["case"] == "scale"]
     assert len(scale) == 3 and all(r["valid"] for r in scale)
@@ -292,7 +290,7 @@ def test_targets_read_the_rows():
 
 
 def test_fused_step_reads_decideds_arguments_where_it_expects_them():
-    # kernels._step_range picks pos, alive, escaped, home and v out of _decided by index
+    # batch._step_range picks pos, alive, escaped, home and v out of _decided by index
     cfg = load_config("paper", overrides=["sim.mode=point-mass"])
     _, st = init(cfg, [0], backend="fast")
     mem = {k: getattr(st, k).copy() for k in kernels._MEMORY if k != "alarm_key"}

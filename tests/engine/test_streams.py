@@ -5,15 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from baitball import kernels
+from baitball.engine import batch as kernels
 from baitball.config import load_config
 from baitball.engine import episode_rng, init
 
-pytestmark = pytest.mark.skipif(kernels.numba is None, reason="numba not installed")
 
 
 def test_normals_are_numpys_bit_for_bit():
-    from baitball import streams
+    from baitball.engine import streams
     seeds = [0, 1, 2**63 + 5, 123456789]
     s = streams.states([episode_rng(x) for x in seeds])
     # 250k draws per stream: the ziggurat's wedge and tail branches are taken
@@ -25,7 +24,7 @@ def test_normals_are_numpys_bit_for_bit():
 
 
 def test_fill_continues_the_stream_and_states_round_trip():
-    from baitball import streams
+    from baitball.engine import streams
     g = episode_rng(9)
     s = streams.states([g])
     out = np.zeros(10)
@@ -38,7 +37,7 @@ def test_fill_continues_the_stream_and_states_round_trip():
 
 
 def test_other_bit_generators_are_refused():
-    from baitball import streams
+    from baitball.engine import streams
     with pytest.raises(ValueError, match="PCG64"):
         streams.states([np.random.Generator(np.random.MT19937(1))])
 

@@ -54,8 +54,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-RUNNING, RESOLVED, T_MAX = 0, 1, 2
-END_REASONS = ("running", "resolved", "t_max")
+from ..models.events import END_REASONS, RESOLVED, RUNNING, T_MAX  # noqa: F401
 
 
 @dataclass
@@ -132,3 +131,39 @@ class State:
         """Episode ``b`` as a batch of one (copies)."""
         return State(n_prey=self.n_prey,
                      **{k: a[b:b + 1].copy() for k, a in self.arrays().items()})
+
+
+@dataclass
+class Actions:
+    """External commands for some vehicles, replacing their built-in behaviour.
+
+    Attributes
+    ----------
+    mask : (B, M) bool
+        Vehicles (prey first, then predators) that follow these commands.
+    velocity : (B, M, 2), optional
+        Desired velocity ``v`` for the navigation layer, fed through the same
+        reference and controller as the built-in behaviours; clipped to the group's
+        ``v_max``.
+    inputs : (B, M, 2), optional
+        Raw unicycle inputs ``(u1, u2)`` held over the step (unicycle mode only),
+        saturated to the vehicle limits. Takes precedence over ``velocity``.
+    """
+
+    mask: np.ndarray
+    velocity: np.ndarray | None = None
+    inputs: np.ndarray | None = None
+
+
+@dataclass
+class Decision:
+    """What the navigation layer decided in one step, before anything moves.
+
+    ``memory`` holds the new values of the behaviours' State fields (estimates,
+    alarms, predator states); ``v_cmd`` (B, M, 2) the desired velocities of every
+    vehicle; ``active`` (B, N) the prey in play at the start of the step.
+    """
+
+    memory: dict
+    v_cmd: np.ndarray
+    active: np.ndarray

@@ -7,7 +7,7 @@ from baitball.config import load_config
 from baitball.engine import Actions, init, step
 from baitball.geometry import norm
 from baitball.recorder import simulate
-from baitball.state import RESOLVED
+from baitball.engine.state import RESOLVED
 
 
 def short(mode, *extra):

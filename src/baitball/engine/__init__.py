@@ -1,0 +1,204 @@
+"""The engine: ``init(config, seeds)`` and ``step(engine, state)`` for a batch of episodes.
+
+One step is MODEL.md's navigation step ``dt``: ``decide`` (sense -> estimate -> behave,
+for prey and predators) then ``advance`` (reference -> control -> integrate -> events),
+both compiled (:mod:`.kernel`, composing the behaviours of :mod:`baitball.models`). Every
+array has a leading batch axis; each episode draws its noise from its own generator, so
+an episode gives the same result bit for bit alone or in a batch of any size.
+
+Layout, bottom up: :mod:`.state` (State, Actions, Decision), :mod:`.params` (the
+configuration as the kernels read it), :mod:`.streams` (the episodes' generators,
+compiled), :mod:`.neighbours` (how neighbours are found), :mod:`.kernel` (one episode's
+step), :mod:`.batch` (the batch over threads), and this module on top.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..config import Config
+from ..geometry import grid_positions
+from . import batch, params, streams
+from .state import Actions, Decision, State
+
+__all__ = ["Engine", "init", "step", "decide", "advance", "Runner", "Actions", "Decision",
+           "State", "BACKENDS", "episode_rng"]
+
+#: "fast": all pairs or cell lists, the reference noise layout; "sparse": cell and
+#: Verlet lists, noise drawn only for the pairs in range (docs/performance.md)
+BACKENDS = ("fast", "sparse")
+
+
+def episode_rng(seed: int) -> np.random.Generator:
+    """The generator of one episode, from ``SeedSequence(seed)``."""
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
+
+
+@dataclass
+class Engine:
+    """A configuration bound to a batch of episode generators.
+
+    The kernels draw inside their loops from ``streams``, a ``(B, 4)`` array of the
+    episodes' PCG64 states (:mod:`.streams`), taken from ``rngs`` when the engine is
+    made: from then on ``streams`` is where the episodes' generators are, and ``rngs``
+    are not advanced. Use :meth:`adopt` to hand an episode another episode's generator.
+    """
+
+    cfg: Config
+    rngs: list[np.random.Generator]
+    backend: str = "fast"
+
+    def __post_init__(self):
+        if self.backend not in BACKENDS:
+            raise ValueError(f"backend {self.backend!r}: expected one of {BACKENDS}")
+        self._params = params.record(self.cfg)
+        self.streams = streams.states(self.rngs)
+
+    @property
+    def n_prey(self) -> int:
+        return self.cfg.prey.count
+
+    @property
+    def n_pred(self) -> int:
+        return self.cfg.predators.count
+
+    def normals(self, size: int) -> np.ndarray:
+        """(B, size) standard normals, ``size`` from each episode's generator."""
+        out = np.empty((len(self.rngs), size))
+        streams.fill_rows(self.streams, out)
+        return out
+
+    def adopt(self, rows, other: "Engine", other_rows) -> None:
+        """Episodes ``rows`` go on with the generators of ``other``'s ``other_rows``.
+
+        For respawning finished episodes in place: ``other`` is a fresh ``init`` of the
+        new seeds on the same backend.
+        """
+        for b, j in zip(rows, other_rows):
+            self.rngs[b] = other.rngs[j]
+            self.streams[b] = other.streams[j]
+
+
+def init(cfg: Config, seeds: list[int] | int, backend: str = "fast") -> tuple[Engine, State]:
+    """Start a batch of episodes, one per seed (MODEL.md §6), on ``backend`` (see Engine)."""
+    seeds = [seeds] if np.isscalar(seeds) else list(seeds)
+    eng = Engine(cfg, [episode_rng(int(s)) for s in seeds], backend)
+    sparse = backend == "sparse"  # the alarm memory as a list, not N x P
+    B, N, P = len(seeds), cfg.prey.count, cfg.predators.count
+    pr, pd = cfg.prey, cfg.predators
+    jit = eng.normals(2 * N + 2 * P)
+    x = grid_positions(N, pr.start.center, pr.start.spacing, pr.start.cols)[None] \
+        + pr.start.jitter * jit[:, : 2 * N].reshape(B, N, 2)
+    xp = grid_positions(P, pd.start.center, pd.start.spacing, pd.start.cols)[None] \
+        + pd.start.jitter * jit[:, 2 * N:].reshape(B, P, 2)
+    food = np.asarray(cfg.food.position, dtype=float)
+    pos = np.concatenate([x, xp], axis=1)
+    # prey face the food, predators the school: the first command needs no U-turn
+    face = np.concatenate([food - x, x.mean(axis=1, keepdims=True) - xp], axis=1)
+    theta = np.arctan2(face[..., 1], face[..., 0])
+    M = N + P
+    zeros = lambda *s: np.zeros((B,) + s)  # noqa: E731
+    # the first estimates: the first measurements (MODEL.md §4.2, §5.2)
+    if sparse:
+        seen = np.zeros(B, dtype=np.int64)
+        batch.count_seen(x, xp, pd.r_sense, seen)
+        flat, noff = batch._draw(eng, 2 * N + 2 * seen)
+    else:
+        first = eng.normals(2 * N + 2 * P * N)
+        flat, noff = first.ravel(), np.arange(B, dtype=np.int64) * first.shape[1]
+    w, xg = zeros(N, 2), zeros(P, 2)
+    batch.init_estimates(not sparse, food[0], food[1], math.sqrt(pr.kappa), pd.r_sense,
+                         pd.sigma_g, x, xp, flat, noff, x.mean(axis=1), w, xg)
+    st = State(
+        n_prey=N, t=zeros(), steps=np.zeros(B, dtype=np.int64), done=np.zeros(B, dtype=bool),
+        end_reason=np.zeros(B, dtype=np.int8), pos=pos, theta=theta, vel=zeros(M, 2),
+        vel_cmd=zeros(M, 2), theta_d=theta.copy(), err_pos=zeros(M), err_head=zeros(M),
+        track_sq=zeros(M, 2), track_n=zeros(M), alive=np.ones((B, N), dtype=bool),
+        escaped=np.zeros((B, N), dtype=bool), kill_time=np.full((B, N), np.nan),
+        killer=np.full((B, N), -1, dtype=np.int64), escape_time=np.full((B, N), np.nan),
+        w=w, vg=zeros(N, 2), alarm_pos=zeros(1, 2) if sparse else zeros(N, P, 2),
+        alarm_ttl=zeros(1) if sparse else zeros(N, P),
+        mode=np.zeros((B, P), dtype=np.int8), t_entered=zeros(P), c2=np.ones((B, P)),
+        target=np.full((B, P), -1, dtype=np.int64), trap=np.full((B, P), -1, dtype=np.int64),
+        wp=xp.copy(), vw=zeros(P, 2), xg=xg, home=xp.copy(),
+        kills=np.zeros((B, P), dtype=np.int64), rr=np.zeros(B, dtype=np.int64),
+        attacks=np.zeros(B, dtype=np.int64),
+        alarm_key=np.full((B, 1), -1, dtype=np.int64) if sparse else None)
+    return eng, st
+
+
+def step(eng: Engine, st: State, actions: Actions | None = None,
+         out: State | None = None) -> State:
+    """Advance every running episode of the batch by one navigation step ``dt``.
+
+    ``actions`` lets some vehicles follow external commands (learning interfaces);
+    the rest follow MODEL.md's behaviours. Same as ``advance(eng, st, decide(eng, st),
+    actions)``.
+
+    ``out``, another State of the same batch (``st.copy()``), receives the result and is
+    returned: the kernels write into its arrays instead of allocating new ones. Two
+    states stepped in turn, ``a, b = step(eng, a, out=b), a``, allocate nothing per
+    step. ``out`` must not share arrays with ``st``; its old values are lost.
+    """
+    if out is not None:
+        _check_out(eng, st, out)
+    return batch.step(eng, st, actions, out)
+
+
+def decide(eng: Engine, st: State) -> Decision:
+    """Sense, estimate and behave: the desired velocity of every vehicle (one noise draw)."""
+    return batch.decide(eng, st)
+
+
+def advance(eng: Engine, st: State, dec: Decision, actions: Actions | None = None) -> State:
+    """Move every vehicle by its decided (or external) command and apply the events."""
+    return batch.advance(eng, st, dec, actions)
+
+
+class Runner:
+    """Steps a batch with no allocation, in two states of its own taken in turn.
+
+    ``run = Runner(eng, st)`` copies ``st``; each ``run.step(actions=None)`` advances the
+    batch one step and returns the new state, ``run.state``. A returned state is the
+    runner's: it stays valid until the step after next overwrites it (``copy()`` it to
+    keep it longer), and its fields are read or written in place, never reassigned. On the
+    ``fast`` backend in point-mass mode each state's fields are views of one buffer per
+    dtype, so a step's kernel call carries eight arrays instead of 77; otherwise a step is
+    ``step(eng, state, actions, out=spare)``. The results are ``step``'s, bit for bit.
+    """
+
+    def __init__(self, eng: Engine, st: State):
+        self.eng = eng
+        self._packed = eng.backend == "fast" and eng.cfg.sim.mode == "point-mass"
+        if self._packed:
+            (self._packs, self.state), (self._spare_packs, self._spare) = \
+                batch.pack(st), batch.pack(st)
+        else:
+            self.state, self._spare = st.copy(), st.copy()
+
+    def step(self, actions: Actions | None = None) -> State:
+        """Advance the batch one step; the new state (also ``self.state``)."""
+        if self._packed and actions is None:
+            batch.step_packed(self.eng, self.state, self._spare, self._packs,
+                              self._spare_packs)
+        else:
+            step(self.eng, self.state, actions, out=self._spare)
+        if self._packed:
+            self._packs, self._spare_packs = self._spare_packs, self._packs
+        self.state, self._spare = self._spare, self.state
+        return self.state
+
+
+def _check_out(eng: Engine, st: State, out: State) -> None:
+    # the kernels write out's arrays unchecked: another shape would write past their ends
+    if out is st or out.pos is st.pos:
+        raise ValueError("out must not share arrays with st")
+    shapes = lambda s: (s.pos.shape, s.mode.shape,  # noqa: E731
+                        None if eng.backend == "sparse" else s.alarm_ttl.shape)
+    if shapes(out) != shapes(st):
+        raise ValueError(f"out: a state of batch {out.pos.shape[0]}, {out.n_prey} prey and "
+                         f"{out.mode.shape[1]} predators, not {st.pos.shape[0]}, "
+                         f"{st.n_prey} and {st.mode.shape[1]}")

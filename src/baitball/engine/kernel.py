@@ -1,0 +1,541 @@
+"""The stepping kernel: one navigation step of one episode, composed of the behaviours.
+
+``decide_episode`` is MODEL.md's order: sense (the neighbour lists, found by
+:mod:`.neighbours`), estimate (ATC of the food and the school's velocity, the one-hop
+alarm, ATC of x^g), behave (the prey's rules, the pod's state machine, the node of
+interest, Table I's desired velocities); ``advance_episode`` moves every vehicle
+(reference, tracking law, unicycle, or the point mass) and applies the events (kills,
+escapes, the end). Every rule is a function of :mod:`baitball.models`; this module only
+loops over agents, lays out the noise and the memory, and reads the parameters from the
+configuration's record (:mod:`.params`). The batch loops are in :mod:`.batch`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..models import control, dynamics, estimation, events, predators as pm, prey as pr
+from ..models.vec import TINY, norm, segment_distance
+
+from .neighbours import candidates, make_grid, structures
+
+
+@njit(cache=True)
+def neighbour_radius(p):
+    """Prey pairs are listed within ``max(r_c, r)``: the network and the spacing."""
+    return max(p.prey_r_c, p.prey_r)
+
+
+@njit(cache=True)
+def _gains(p, kind):
+    if kind == control.PAPER:
+        g = p.controller_paper_k1, p.controller_paper_k2, p.controller_paper_eps
+    elif kind == control.KANAYAMA:
+        g = p.controller_kanayama_kx, p.controller_kanayama_ky, p.controller_kanayama_kth
+    else:
+        g = (p.controller_jiang_nijmeijer_c1, p.controller_jiang_nijmeijer_gamma,
+             p.controller_jiang_nijmeijer_c2)
+    return g
+
+
+@njit(cache=True)
+def decide_episode(b, dense, p, noise, base, N, P,
+                   ptr, idx, pd_, sptr, sidx, sflag, n_det,
+                   pos, vel, alive, escaped, t, st_w, st_vg, al_pos, al_ttl, al_key,
+                   mode, t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks,
+                   o_w, o_vg, o_al_pos, o_al_ttl, o_al_key, o_mode, o_t_entered, o_c2,
+                   o_target, o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_v, o_count):
+    """Sense, estimate and behave for episode ``b``: the memory into ``o_*``, the desired
+    velocity of every vehicle into ``o_v``.
+
+    ``dense``: the alarm memory is the (N * P) array and the noise the reference layout;
+    otherwise the memory is a list (``al_key``) and the noise drawn for the pairs in range.
+    """
+    dt = p.sim_dt
+    x = pos[b, :N]
+    xp = pos[b, N:]
+    food_x, food_y = p.food_position_0, p.food_position_1
+    act = np.empty(N, dtype=np.bool_)
+    hunting = False
+    for k in range(N):
+        act[k] = alive[b, k] and not escaped[b, k]
+        hunting = hunting or act[k]
+    # during the hunt the network is the prey in the arena; afterwards, the survivors
+    member = np.empty(N, dtype=np.bool_)
+    for k in range(N):
+        member[k] = act[k] if hunting else alive[b, k]
+    if dense:
+        o_food, o_thr, o_meas = base, base + 2 * N, base + 2 * N + 2 * N * P
+        o_d = base + 2 * N + 4 * N * P
+    else:
+        o_food, o_d = base, base + 2 * N
+        o_thr = base + 2 * N + 4 * P
+    o_u, o_tie = o_d + P, o_d + 3 * P
+
+    # --- prey: ATC of the food estimate w_k and the school velocity v^g (§4.1-4.3) ----
+    r_c = p.prey_r_c
+    a = np.empty(idx.shape[0])
+    estimation.network_weights(p.prey_weights, member, ptr, idx, pd_, r_c, a)
+    sqk = math.sqrt(p.prey_kappa)
+    psi_w = np.empty((N, 2))
+    psi_v = np.empty((N, 2))
+    for k in range(N):
+        wx, wy = st_w[b, k, 0], st_w[b, k, 1]
+        if alive[b, k]:
+            qx, qy = estimation.noisy_food(food_x, food_y, x[k, 0], x[k, 1], sqk,
+                                           noise[o_food + 2 * k], noise[o_food + 2 * k + 1])
+            psi_w[k, 0], psi_w[k, 1] = estimation.adapt(wx, wy, qx, qy, p.prey_mu)
+        else:
+            psi_w[k, 0], psi_w[k, 1] = wx, wy
+        gx, gy = st_vg[b, k, 0], st_vg[b, k, 1]
+        if member[k]:
+            psi_v[k, 0], psi_v[k, 1] = estimation.adapt(gx, gy, vel[b, k, 0], vel[b, k, 1],
+                                                        p.prey_nu)
+        else:
+            psi_v[k, 0], psi_v[k, 1] = gx, gy
+    for k in range(N):
+        if alive[b, k]:
+            o_w[b, k, 0], o_w[b, k, 1] = estimation.combine(ptr, idx, a, psi_w, k)
+            o_vg[b, k, 0], o_vg[b, k, 1] = estimation.combine(ptr, idx, a, psi_v, k)
+        else:  # dead prey are in no list: a_kk = 1
+            o_w[b, k, 0], o_w[b, k, 1] = psi_w[k, 0], psi_w[k, 1]
+            o_vg[b, k, 0], o_vg[b, k, 1] = psi_v[k, 0], psi_v[k, 1]
+
+    # --- prey: threats with a one-hop alarm (§4.6) ------------------------------------
+    # detections by prey: CSR by l of the predators it detects, ascending
+    dptr = np.zeros(N + 1, dtype=np.int64)
+    for j in range(sidx.shape[0]):
+        if sflag[j] & 2:
+            dptr[sidx[j] + 1] += 1
+    for k in range(N):
+        dptr[k + 1] += dptr[k]
+    dfill = dptr[:-1].copy()
+    dp = np.empty(max(n_det, 1), dtype=np.int64)
+    for q in range(P):
+        for j in range(sptr[q], sptr[q + 1]):
+            if sflag[j] & 2:
+                l = sidx[j]
+                dp[dfill[l]] = q
+                dfill[l] += 1
+    sig_p, t_alarm = p.prey_sigma_p, p.prey_t_alarm
+    best = np.full(P, np.inf)
+    src = np.full(P, -1, dtype=np.int64)
+    heard = np.empty(P, dtype=np.int64)
+    # the live threats of each prey: (predator, known position), ascending predator
+    tptr = np.zeros(N + 1, dtype=np.int64)
+    cap = 16
+    tp = np.empty(cap, dtype=np.int64)
+    txy = np.empty((cap, 2))
+    m = 0
+    n_new = 0
+    kptr = np.zeros(N + 1, dtype=np.int64)  # old list entries of each prey
+    if not dense:
+        n_old = 0
+        while n_old < al_key.shape[1] and al_key[b, n_old] >= 0:
+            kptr[al_key[b, n_old] // P + 1] += 1
+            n_old += 1
+        for k in range(N):
+            kptr[k + 1] += kptr[k]
+    for k in range(N):
+        nh = pr.alarm_sources(k, member, ptr, idx, pd_, r_c, dptr, dp, best, src, heard)
+        if m + P > cap:
+            cap = 2 * (m + P)
+            tp2, txy2 = np.empty(cap, dtype=np.int64), np.empty((cap, 2))
+            tp2[:m] = tp[:m]
+            txy2[:m] = txy[:m]
+            tp, txy = tp2, txy2
+        if dense:
+            # the (N, P) memory seen as (N * P,): entry k * P + q; the measurement
+            # x^p + sigma_p eps of the source l
+            for q in range(P):
+                e = k * P + q
+                o_al_pos[b, e, 0] = al_pos[b, e, 0]
+                o_al_pos[b, e, 1] = al_pos[b, e, 1]
+                o_al_ttl[b, e] = pr.alarm_memory(al_ttl[b, e], False, t_alarm, dt)
+            for i in range(nh):
+                q = heard[i]
+                l = src[q]
+                e = k * P + q
+                o_al_pos[b, e, 0] = xp[q, 0] + sig_p * noise[o_thr + 2 * (l * P + q)]
+                o_al_pos[b, e, 1] = xp[q, 1] + sig_p * noise[o_thr + 2 * (l * P + q) + 1]
+                o_al_ttl[b, e] = pr.alarm_memory(al_ttl[b, e], True, t_alarm, dt)
+            if act[k]:
+                for q in range(P):
+                    e = k * P + q
+                    if pr.alarm_live(o_al_ttl[b, e], src[q] >= 0):
+                        tp[m] = q
+                        txy[m, 0] = o_al_pos[b, e, 0]
+                        txy[m, 1] = o_al_pos[b, e, 1]
+                        m += 1
+        else:
+            # merge k's old entries (ascending predator) with what k hears now
+            i, qo = 0, kptr[k]
+            while i < nh or qo < kptr[k + 1]:
+                p_new = heard[i] if i < nh else P
+                p_old = al_key[b, qo] - k * P if qo < kptr[k + 1] else P
+                if p_new <= p_old:
+                    q = p_new
+                    l = src[q]
+                    jdet = dptr[l]  # rank of the detection (l, q): its noise
+                    while dp[jdet] != q:
+                        jdet += 1
+                    px = xp[q, 0] + sig_p * noise[o_thr + 2 * jdet]
+                    py = xp[q, 1] + sig_p * noise[o_thr + 2 * jdet + 1]
+                    ttl = pr.alarm_memory(0.0, True, t_alarm, dt)
+                    i += 1
+                    if p_old == p_new:
+                        qo += 1
+                else:
+                    q = p_old
+                    px, py = al_pos[b, qo, 0], al_pos[b, qo, 1]
+                    ttl = pr.alarm_memory(al_ttl[b, qo], False, t_alarm, dt)
+                    qo += 1
+                if pr.alarm_live(ttl, q == p_new):
+                    o_al_key[b, n_new] = k * P + q
+                    o_al_pos[b, n_new, 0] = px
+                    o_al_pos[b, n_new, 1] = py
+                    o_al_ttl[b, n_new] = ttl
+                    n_new += 1
+                    if act[k]:
+                        tp[m] = q
+                        txy[m, 0] = px
+                        txy[m, 1] = py
+                        m += 1
+        for i in range(nh):
+            src[heard[i]] = -1
+            best[heard[i]] = np.inf
+        tptr[k + 1] = m
+    if not dense:
+        o_count[b] = n_new
+        for i in range(n_new, o_al_key.shape[1]):
+            o_al_key[b, i] = -1
+
+    # --- prey: behave (§4.4-4.7) -------------------------------------------------------
+    edge = p.sim_arena + p.sim_escape_band
+    lam, gam, vmax = p.prey_lambda_, p.prey_gamma, p.prey_v_max
+    for k in range(N):
+        if not alive[b, k]:
+            o_v[b, k, 0], o_v[b, k, 1] = 0.0, 0.0
+            continue
+        tx, ty, sx, sy = pr.spacing_separation(k, x, ptr, idx, pd_, member, p.prey_r, r_c)
+        push_x, push_y = tx + sx, ty + sy
+        if escaped[b, k] and hunting:
+            vx, vy = pr.hover(x[k, 0], x[k, 1], edge, sx, sy, lam, gam, vmax)
+        elif tptr[k + 1] > tptr[k]:
+            vx, vy = pr.evade(x[k, 0], x[k, 1], txy, tp, tptr[k], tptr[k + 1], vel[b, N:],
+                              push_x, push_y, p.prey_lambda_e, p.prey_eta, gam, vmax)
+        else:
+            vx, vy = pr.forage(x[k, 0], x[k, 1], o_w[b, k, 0], o_w[b, k, 1], o_vg[b, k, 0],
+                               o_vg[b, k, 1], push_x, push_y, lam, p.prey_beta, gam, vmax)
+        o_v[b, k, 0], o_v[b, k, 1] = vx, vy
+
+    # --- predators: centre of gravity x^g by ATC (§5.2) --------------------------------
+    sig_g = p.predators_sigma_g
+    nvis = 0
+    for j in range(sidx.shape[0]):
+        if sflag[j] & 1:
+            nvis += 1
+    vptr = np.zeros(P + 1, dtype=np.int64)
+    vn = np.empty(max(nvis, 1), dtype=np.int64)
+    vmx = np.empty(max(nvis, 1))
+    vmy = np.empty(max(nvis, 1))
+    o_meas = o_thr + (2 * N * P if dense else 2 * n_det)
+    m = 0
+    for q in range(P):
+        for j in range(sptr[q], sptr[q + 1]):
+            if sflag[j] & 1:
+                n = sidx[j]
+                off = o_meas + 2 * (q * N + n) if dense else o_meas + 2 * m
+                vn[m] = n
+                vmx[m] = x[n, 0] + sig_g * noise[off]
+                vmy[m] = x[n, 1] + sig_g * noise[off + 1]
+                m += 1
+        vptr[q + 1] = m
+    seen = np.empty(P, dtype=np.bool_)
+    psi = np.empty((P, 2))
+    for q in range(P):
+        seen[q] = vptr[q + 1] > vptr[q]
+        gx, gy = xg[b, q, 0], xg[b, q, 1]
+        if seen[q]:
+            s0, s1 = 0.0, 0.0
+            for j in range(vptr[q], vptr[q + 1]):
+                s0 += vmx[j]
+                s1 += vmy[j]
+            cnt = vptr[q + 1] - vptr[q]
+            psi[q, 0], psi[q, 1] = estimation.adapt(gx, gy, s0 / cnt, s1 / cnt,
+                                                    p.predators_mu_g)
+        else:
+            psi[q, 0], psi[q, 1] = gx, gy
+    # the pod's graph: all pairs (P is small), as CSR for the network weights
+    distp = np.empty((P, P))
+    pptr = np.arange(0, P * P + 1, P)
+    pidx = np.empty(P * P, dtype=np.int64)
+    pdist = np.empty(P * P)
+    for i in range(P):
+        for j in range(P):
+            dx, dy = xp[j, 0] - xp[i, 0], xp[j, 1] - xp[i, 1]
+            distp[i, j] = math.sqrt(dx * dx + dy * dy)
+    for k in range(P):
+        for l in range(P):
+            pidx[k * P + l] = l
+            pdist[k * P + l] = distp[l, k]
+    everyone = np.ones(P, dtype=np.bool_)
+    ap = np.empty(P * P)
+    estimation.network_weights(p.predators_weights, everyone, pptr, pidx, pdist,
+                               p.predators_r_comm, ap)
+    for k in range(P):
+        o_xg[b, k, 0], o_xg[b, k, 1] = estimation.combine(pptr, pidx, ap, psi, k)
+    xgn = o_xg[b]
+
+    # --- predators: the state machine (§5.5) -------------------------------------------
+    vg_ = np.empty(max(nvis, 1))   # measured distance of each seen prey from x^g_l
+    vd_ = np.empty(max(nvis, 1))   # ... and from x^p_l
+    for q in range(P):
+        for j in range(vptr[q], vptr[q + 1]):
+            vg_[j] = norm(vmx[j] - xgn[q, 0], vmy[j] - xgn[q, 1])
+            vd_[j] = norm(vmx[j] - xp[q, 0], vmy[j] - xp[q, 1])
+    visible_any = nvis > 0
+    tb = t[b]
+    dist_g = np.empty(P)
+    for q in range(P):
+        dist_g[q] = norm(xgn[q, 0] - xp[q, 0], xgn[q, 1] - xp[q, 1])
+    attack_done = False
+    for q in range(P):
+        tg = target[b, q] >= 0 and not act[max(target[b, q], 0)]
+        attack_done = attack_done or pm.attack_over(mode[b, q], kills[b, q], tg, tb,
+                                                    t_entered[b, q], p.predators_t_attack)
+    new = np.empty(P, dtype=np.int8)
+    dwell = np.empty(P, dtype=np.bool_)
+    trp = np.empty(P, dtype=np.int64)
+    for q in range(P):
+        dwelt = (tb - t_entered[b, q]) >= p.predators_t_dwell - TINY
+        tr = trap[b, q]
+        trp[q] = tr
+        trap_gone = tr >= 0 and not act[max(tr, 0)]
+        new[q], dwell[q] = pm.transition(
+            mode[b, q], dwelt, trap_gone, pm.trapped_distance(q, tr, vptr, vn, vg_),
+            attack_done, dist_g[q], p.predators_r_g, p.predators_r1, p.predators_r_lost)
+    pm.select_trap(new, dwell, trp, vptr, vn, vg_, vd_, N, p.predators_r_g, p.predators_r2)
+    go = pm.attack_turn(new, dwell, dist_g, rr[b], p.predators_r2, p.predators_ring_tol,
+                        visible_any)
+    if go:
+        new[rr[b] % P] = pm.S3
+    o_rr[b] = rr[b] + (1 if go else 0)
+    o_attacks[b] = attacks[b] + (1 if go else 0)
+    for q in range(P):
+        nw = new[q] if visible_any else pm.RETURN
+        entered = nw != mode[b, q]
+        o_mode[b, q] = nw
+        o_t_entered[b, q] = tb if entered else t_entered[b, q]
+        if entered and nw == pm.S1:
+            tie = 1.0 if noise[o_tie + q] >= 0 else -1.0
+            o_c2[b, q] = pm.encircle_direction(q, xp, xgn[q, 0], xgn[q, 1], tie)
+        else:
+            o_c2[b, q] = c2[b, q]
+        o_trap[b, q] = trp[q] if nw == pm.S2 else -1
+
+    # --- predators: node of interest by LMS (§5.3, paper eq. 3) -------------------------
+    for q in range(P):
+        nw = o_mode[b, q]
+        tgt = pm.select_target(nw, o_trap[b, q], vptr[q], vptr[q + 1], vn, vg_, vd_)
+        o_target[b, q] = tgt
+        ox, oy = wp[b, q, 0], wp[b, q, 1]
+        if tgt < 0:
+            o_wp[b, q, 0], o_wp[b, q, 1] = ox, oy
+            o_vw[b, q, 0], o_vw[b, q, 1] = 0.0, 0.0
+            continue
+        d, ux, uy = estimation.measure_target(
+            xp[q, 0], xp[q, 1], x[tgt, 0], x[tgt, 1], p.predators_sigma_d,
+            p.predators_sigma_u, noise[o_d + q], noise[o_u + 2 * q], noise[o_u + 2 * q + 1])
+        if tgt != target[b, q]:  # a new node of interest: start at its measurement
+            nx_, ny_ = xp[q, 0] + d * ux, xp[q, 1] + d * uy
+            o_vw[b, q, 0], o_vw[b, q, 1] = 0.0, 0.0
+        else:
+            nx_, ny_ = estimation.node_of_interest(p.predators_estimator, ox, oy, xp[q, 0],
+                                                   xp[q, 1], d, ux, uy, p.predators_nu)
+            s = p.predators_v_w_smoothing
+            o_vw[b, q, 0] = vw[b, q, 0] + s * ((nx_ - ox) / dt - vw[b, q, 0])
+            o_vw[b, q, 1] = vw[b, q, 1] + s * ((ny_ - oy) / dt - vw[b, q, 1])
+        o_wp[b, q, 0], o_wp[b, q, 1] = nx_, ny_
+
+    # --- predators: behave (§5.1, §5.4) -------------------------------------------------
+    for q in range(P):
+        nw = o_mode[b, q]
+        vdx, vdy = pm.desired_direction(
+            nw, xp[q, 0], xp[q, 1], xgn[q, 0], xgn[q, 1], o_wp[b, q, 0], o_wp[b, q, 1],
+            o_vw[b, q, 0], o_vw[b, q, 1], home[b, q, 0], home[b, q, 1], o_c2[b, q],
+            p.predators_r2, p.predators_k_rad, p.predators_r3, p.predators_c3_rule, dt)
+        tx, ty, sx, sy = pm.pod_spacing_separation(q, xp, distp, p.predators_r_p,
+                                                   p.predators_r_sep)
+        o_v[b, N + q, 0], o_v[b, N + q, 1] = pm.velocity(
+            vdx, vdy, tx, ty, sx, sy, nw == pm.RETURN, p.predators_lambda_,
+            p.predators_gamma, p.predators_gamma_sep, p.predators_v_max)
+
+
+@njit(cache=True)
+def advance_episode(b, unicycle, use_cells, p, N, P, pos, theta, theta_d_prev,
+                    alive, escaped, active, v_cmd, v_d, head, raw_mask, raw_u,
+                    has_raw, home, track_sq, track_n, kill_time, killer, escape_time,
+                    steps, o_pos, o_theta, o_theta_d, o_err_pos, o_err_head, o_track_sq,
+                    o_track_n, o_alive, o_escaped, o_kill_time, o_killer, o_escape_time,
+                    o_kills, o_end, o_done, o_t, o_steps, o_vel, o_vel_cmd, o_turn):
+    """Move every vehicle of episode ``b`` by its command and apply the events.
+
+    Point mass: ``x <- x + dt v``. Unicycle: over ``n_sub`` sub-steps the reference
+    (re-anchored at the vehicle, MODEL.md §2 DECISION) is tracked by each group's law,
+    the inputs saturated and integrated. Kills are looked for along each sub-step's
+    segment, among the prey within reach of each predator.
+    """
+    M = N + P
+    dt = p.sim_dt
+    movable = np.empty(M, dtype=np.bool_)  # dead prey stay put
+    for i in range(M):
+        movable[i] = i >= N or alive[b, i]
+    x0 = pos[b, :N]
+    # kill candidates: active prey within reach of each predator over the step
+    reach = dt * p.vehicle_u1_margin * (p.prey_v_max + p.predators_v_max)
+    g = make_grid(use_cells, x0, active[b], neighbour_radius(p))
+    buf = np.empty(N, dtype=np.int64)
+    cptr = np.zeros(P + 1, dtype=np.int64)
+    cap = 16
+    cn = np.empty(cap, dtype=np.int64)
+    rad = p.prey_r_kill + reach * 1.000001 + 1e-9
+    m = 0
+    for q in range(P):
+        cnt = candidates(use_cells, active[b], g, x0, pos[b, N + q, 0], pos[b, N + q, 1],
+                         rad, buf)
+        if m + cnt > cap:
+            cap = 2 * (m + cnt)
+            c2_ = np.empty(cap, dtype=np.int64)
+            c2_[:m] = cn[:m]
+            cn = c2_
+        for j in range(cnt):
+            n = buf[j]
+            dx = pos[b, N + q, 0] - x0[n, 0]
+            dy = pos[b, N + q, 1] - x0[n, 1]
+            if not use_cells or math.sqrt(dx * dx + dy * dy) <= rad:
+                cn[m] = n
+                m += 1
+        cptr[q + 1] = m
+    kd = np.full(max(m, 1), np.inf)
+    if not unicycle:
+        for i in range(M):
+            vx, vy = v_cmd[b, i, 0], v_cmd[b, i, 1]
+            o_pos[b, i, 0] = pos[b, i, 0] + dt * vx
+            o_pos[b, i, 1] = pos[b, i, 1] + dt * vy
+            o_err_pos[b, i], o_err_head[b, i] = 0.0, 0.0
+            o_track_sq[b, i, 0], o_track_sq[b, i, 1] = track_sq[b, i, 0], track_sq[b, i, 1]
+            o_track_n[b, i] = track_n[b, i]
+            # the heading turns to the velocity's (numpy's arctan2, after the kernel)
+            o_theta[b, i] = theta[b, i]
+            o_turn[b, i] = math.sqrt(vx * vx + vy * vy) > p.sim_v_eps
+        for q in range(P):
+            for j in range(cptr[q], cptr[q + 1]):
+                n = cn[j]
+                kd[j] = segment_distance(pos[b, n, 0], pos[b, n, 1], o_pos[b, n, 0],
+                                         o_pos[b, n, 1], pos[b, N + q, 0], pos[b, N + q, 1],
+                                         o_pos[b, N + q, 0], o_pos[b, N + q, 1])
+    else:
+        nsub = p.sim_n_sub
+        h = dt / nsub
+        om = p.vehicle_omega_max
+        kind_q = p.controller_kind_predators if p.controller_kind_predators >= 0 \
+            else p.controller_kind
+        gp = _gains(p, p.controller_kind)
+        gq = _gains(p, kind_q)
+        u1_prey = p.vehicle_u1_margin * p.prey_v_max
+        u1_pred = p.vehicle_u1_margin * p.predators_v_max
+        cur = np.empty((M, 3))
+        nxt = np.empty((M, 3))
+        thd = np.empty(M)
+        omd = np.empty(M)
+        sq = np.zeros((M, 2))
+        for i in range(M):
+            cur[i, 0], cur[i, 1], cur[i, 2] = pos[b, i, 0], pos[b, i, 1], theta[b, i]
+            thd[i], omd[i] = control.reference_heading(v_d[b, i], head[b, i],
+                                                       theta_d_prev[b, i], dt, p.sim_v_eps)
+        for jsub in range(nsub):
+            s = jsub * h
+            for i in range(M):
+                prey = i < N
+                # the reference, re-anchored at the vehicle (MODEL.md §2 DECISION)
+                rx, ry, rth = dynamics.arc(pos[b, i, 0], pos[b, i, 1], thd[i], v_d[b, i],
+                                           omd[i], s)
+                th = cur[i, 2]
+                x_e, y_e, th_e = control.tracking_error(cur[i, 0], cur[i, 1], th, rx, ry, rth)
+                if prey:
+                    u1, u2 = control.law(p.controller_kind, gp[0], gp[1], gp[2], x_e, y_e,
+                                         th_e, v_d[b, i], omd[i])
+                else:
+                    u1, u2 = control.law(kind_q, gq[0], gq[1], gq[2], x_e, y_e, th_e,
+                                         v_d[b, i], omd[i])
+                if has_raw and raw_mask[b, i]:
+                    u1, u2 = raw_u[b, i, 0], raw_u[b, i, 1]
+                u1, u2 = dynamics.saturate(u1, u2, u1_prey if prey else u1_pred, om)
+                if not movable[i]:
+                    u1, u2 = 0.0, 0.0
+                nxt[i, 0], nxt[i, 1], nxt[i, 2] = dynamics.integrate(
+                    p.vehicle_integrator, cur[i, 0], cur[i, 1], th, u1, u2, h)
+                if movable[i]:
+                    sq[i, 0] += x_e * x_e + y_e * y_e
+                    sq[i, 1] += th_e * th_e
+            for q in range(P):
+                for j in range(cptr[q], cptr[q + 1]):
+                    n = cn[j]
+                    d = segment_distance(cur[n, 0], cur[n, 1], nxt[n, 0], nxt[n, 1],
+                                         cur[N + q, 0], cur[N + q, 1], nxt[N + q, 0],
+                                         nxt[N + q, 1])
+                    kd[j] = min(kd[j], d)
+            cur, nxt = nxt, cur
+        for i in range(M):
+            o_pos[b, i, 0], o_pos[b, i, 1], o_theta[b, i] = cur[i, 0], cur[i, 1], cur[i, 2]
+            o_theta_d[b, i] = thd[i]
+            o_err_pos[b, i] = math.sqrt(sq[i, 0] / nsub)
+            o_err_head[b, i] = math.sqrt(sq[i, 1] / nsub)
+            o_track_sq[b, i, 0] = track_sq[b, i, 0] + sq[i, 0]
+            o_track_sq[b, i, 1] = track_sq[b, i, 1] + sq[i, 1]
+            o_track_n[b, i] = track_n[b, i] + (float(nsub) if movable[i] else 0.0)
+    # --- kills, escapes and the end (§4.7) ---------------------------------------------
+    best = np.full(N, np.inf)
+    who = np.zeros(N, dtype=np.int64)
+    events.first_kills(cptr, cn, kd, best, who)
+    for q in range(P):
+        o_kills[b, q] = 0
+    tn = events.clock(steps[b] + 1, dt)
+    any_active = False
+    food_ok = True
+    for k in range(N):
+        dead = events.killed(active[b, k], best[k], p.prey_r_kill)
+        al = alive[b, k] and not dead
+        o_alive[b, k] = al
+        if dead:
+            o_kill_time[b, k] = tn
+            o_killer[b, k] = who[k]
+            o_kills[b, who[k]] += 1
+        else:
+            o_kill_time[b, k] = kill_time[b, k]
+            o_killer[b, k] = killer[b, k]
+        now = al and not escaped[b, k] and events.outside(o_pos[b, k, 0], o_pos[b, k, 1],
+                                                          p.sim_arena)
+        o_escaped[b, k] = escaped[b, k] or now
+        o_escape_time[b, k] = tn if now else escape_time[b, k]
+        any_active = any_active or (al and not o_escaped[b, k])
+        if al and not events.at(o_pos[b, k, 0], o_pos[b, k, 1], p.food_position_0,
+                                p.food_position_1, p.sim_food_tol):
+            food_ok = False
+    home_ok = True
+    for q in range(P):
+        if not events.at(o_pos[b, N + q, 0], o_pos[b, N + q, 1], home[b, q, 0], home[b, q, 1],
+                         p.sim_home_tol):
+            home_ok = False
+    o_end[b] = events.end_reason(any_active, home_ok, food_ok, tn, p.sim_t_max)
+    o_done[b] = o_end[b] != events.RUNNING
+    o_t[b] = tn
+    o_steps[b] = steps[b] + 1
+    for i in range(M):
+        for c in range(2):
+            o_vel[b, i, c] = (o_pos[b, i, c] - pos[b, i, c]) / dt
+            o_vel_cmd[b, i, c] = v_cmd[b, i, c]

@@ -1,0 +1,279 @@
+"""How neighbours are found: all pairs, cell lists and Verlet lists.
+
+The only part of the step that differs between backends. Whatever the search, the
+lists it gives are the same and sorted by index (each row ascending), so every sum over
+neighbours runs in the same order and the results are the same bit for bit: only the
+cost changes. All pairs cost O(N^2) and win for small swarms; cell lists O(N) at a fixed
+density; a Verlet list (the pairs within the radius plus a skin, kept until some prey
+has moved half the skin) saves rebuilding the cells every step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def cells(x, include, cs):
+    """Cell list of the included points: (x0, y0, cs, nx, ny, start, items)."""
+    N = x.shape[0]
+    x0, y0, x1, y1 = np.inf, np.inf, -np.inf, -np.inf
+    n_in = 0
+    for i in range(N):
+        if include[i]:
+            n_in += 1
+            x0 = min(x0, x[i, 0])
+            x1 = max(x1, x[i, 0])
+            y0 = min(y0, x[i, 1])
+            y1 = max(y1, x[i, 1])
+    if n_in == 0:
+        x0, y0, x1, y1 = 0.0, 0.0, 0.0, 0.0
+    # a spread-out swarm gets coarser cells: the cost, never the result, changes
+    while ((x1 - x0) / cs + 1) * ((y1 - y0) / cs + 1) > 4 * N + 16:
+        cs *= 2.0
+    nx = int((x1 - x0) / cs) + 1
+    ny = int((y1 - y0) / cs) + 1
+    start = np.zeros(nx * ny + 1, dtype=np.int64)
+    cell = np.full(N, -1, dtype=np.int64)
+    for i in range(N):
+        if include[i]:
+            c = int((x[i, 0] - x0) / cs) + nx * int((x[i, 1] - y0) / cs)
+            cell[i] = c
+            start[c + 1] += 1
+    for c in range(nx * ny):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    items = np.empty(max(n_in, 1), dtype=np.int64)
+    for i in range(N):
+        c = cell[i]
+        if c >= 0:
+            items[fill[c]] = i
+            fill[c] += 1
+    return x0, y0, cs, nx, ny, start, items
+
+
+@njit(cache=True)
+def _sort_small(a, n):
+    # insertion sort of a[:n] in place: the cells' runs are already ascending
+    if n > 64:
+        a[:n] = np.sort(a[:n])
+        return
+    for i in range(1, n):
+        v = a[i]
+        j = i - 1
+        while j >= 0 and a[j] > v:
+            a[j + 1] = a[j]
+            j -= 1
+        a[j + 1] = v
+
+
+@njit(cache=True)
+def candidates(use_cells, include, grid, x, px, py, rad, buf, ordered=True):
+    """Included points possibly within ``rad`` of (px, py), ascending; their count.
+
+    A superset (the radius is padded): callers test the exact distance.
+    """
+    if not use_cells:
+        cnt = 0
+        for i in range(include.shape[0]):
+            if include[i]:
+                buf[cnt] = i
+                cnt += 1
+        return cnt
+    x0, y0, cs, nx, ny, start, items = grid
+    pad = rad * (1.0 + 1e-9) + 1e-12
+    pad2 = pad * pad
+    ia = max(int(math.floor((px - pad - x0) / cs)), 0)
+    ib = min(int(math.floor((px + pad - x0) / cs)), nx - 1)
+    ja = max(int(math.floor((py - pad - y0) / cs)), 0)
+    jb = min(int(math.floor((py + pad - y0) / cs)), ny - 1)
+    cnt = 0
+    for j in range(ja, jb + 1):
+        for i in range(ia, ib + 1):
+            c = i + nx * j
+            for q in range(start[c], start[c + 1]):
+                i_ = items[q]
+                if include[i_]:
+                    dx, dy = x[i_, 0] - px, x[i_, 1] - py
+                    if dx * dx + dy * dy <= pad2:
+                        buf[cnt] = i_
+                        cnt += 1
+    if ordered:
+        _sort_small(buf, cnt)
+    return cnt
+
+
+@njit(cache=True)
+def make_grid(use_cells, x, include, cs):
+    if use_cells:
+        return cells(x, include, cs)
+    return 0.0, 0.0, 1.0, 1, 1, np.zeros(2, dtype=np.int64), np.zeros(1, dtype=np.int64)
+
+
+@njit(cache=True)
+def prey_pairs(use_cells, grid, x, alive, R):
+    """CSR of the pairs (k, l) of living prey with ||x_l - x_k|| <= R, k included,
+    sorted by k then l: ptr, idx, dist.
+
+    The relation is symmetric: each l, ascending, appends itself to the rows of its
+    neighbours k, so every row comes out sorted with no sort (two sweeps: count,
+    fill).
+    """
+    N = x.shape[0]
+    R2 = R * R * (1.0 + 1e-9)
+    ptr = np.zeros(N + 1, dtype=np.int64)
+    buf = np.empty(N, dtype=np.int64)
+    idx = np.empty(0, dtype=np.int64)
+    dd = np.empty(0)
+    fill = ptr[:-1].copy()
+    for sweep in range(2):
+        if sweep == 1:
+            for k in range(N):
+                ptr[k + 1] += ptr[k]
+            m = ptr[N]
+            idx = np.empty(m, dtype=np.int64)
+            dd = np.empty(m)
+            fill = ptr[:-1].copy()
+        for l in range(N):
+            if not alive[l]:
+                continue
+            if use_cells:  # the cells around l, read in place
+                x0, y0, cs, nx, ny, start, items = grid
+                pad = R * (1.0 + 1e-9) + 1e-12
+                ia = max(int(math.floor((x[l, 0] - pad - x0) / cs)), 0)
+                ib = min(int(math.floor((x[l, 0] + pad - x0) / cs)), nx - 1)
+                ja = max(int(math.floor((x[l, 1] - pad - y0) / cs)), 0)
+                jb = min(int(math.floor((x[l, 1] + pad - y0) / cs)), ny - 1)
+                cnt = 0
+                for jc in range(ja, jb + 1):
+                    for q in range(start[ia + nx * jc], start[ib + nx * jc + 1]):
+                        buf[cnt] = items[q]
+                        cnt += 1
+            else:
+                cnt = candidates(False, alive, grid, x, 0.0, 0.0, R, buf, False)
+            for j in range(cnt):
+                k = buf[j]
+                dx = x[l, 0] - x[k, 0]
+                dy = x[l, 1] - x[k, 1]
+                s2 = dx * dx + dy * dy
+                if s2 > R2:  # surely out: spare the sqrt (the test below is exact)
+                    continue
+                d = math.sqrt(s2)
+                if d <= R:
+                    if sweep == 0:
+                        ptr[k + 1] += 1
+                    else:
+                        q = fill[k]
+                        idx[q], dd[q] = l, d
+                        fill[k] = q + 1
+    return ptr, idx, dd
+
+
+@njit(cache=True)
+def sense(use_cells, x, active, xp, r_d, r_sense):
+    """Per predator, the active prey it sees (d <= r_sense) or is detected by
+    (d < r_d): CSR by predator, prey ascending, flags 1 seen, 2 detects; and the
+    number of detections.
+
+    With cells, the predators go in a grid of their own and each prey, ascending,
+    pushes itself onto the lists of the predators near it (two passes).
+    """
+    N, P = x.shape[0], xp.shape[0]
+    rad = max(r_d, r_sense)
+    rad2 = rad * rad * (1.0 + 1e-9)
+    ptr = np.zeros(P + 1, dtype=np.int64)
+    everyone = np.ones(P, dtype=np.bool_)
+    pgrid = make_grid(use_cells, xp, everyone, rad)
+    buf = np.empty(P, dtype=np.int64)
+    n_det = 0
+    idx = np.empty(0, dtype=np.int64)
+    flags = np.empty(0, dtype=np.int8)
+    fill = ptr[:-1].copy()
+    for sweep in range(2):
+        if sweep == 1:
+            for p in range(P):
+                ptr[p + 1] += ptr[p]
+            idx = np.empty(ptr[P], dtype=np.int64)
+            flags = np.empty(ptr[P], dtype=np.int8)
+            fill = ptr[:-1].copy()
+        for n in range(N):
+            if not active[n]:
+                continue
+            cnt = candidates(use_cells, everyone, pgrid, xp, x[n, 0], x[n, 1], rad, buf,
+                              False)
+            for j in range(cnt):
+                p = buf[j]
+                dx = xp[p, 0] - x[n, 0]
+                dy = xp[p, 1] - x[n, 1]
+                s2 = dx * dx + dy * dy
+                if s2 > rad2:
+                    continue
+                d = math.sqrt(s2)
+                f = 0
+                if d <= r_sense:
+                    f += 1
+                if d < r_d:
+                    f += 2
+                if f:
+                    if sweep == 0:
+                        ptr[p + 1] += 1
+                        n_det += f >> 1
+                    else:
+                        q = fill[p]
+                        idx[q], flags[q] = n, f
+                        fill[p] = q + 1
+    return ptr, idx, flags, n_det
+
+
+@njit(cache=True)
+def structures(use_cells, R, r_d, r_sense, x, alive, escaped, xp):
+    """The neighbour lists of one episode: prey pairs within max(r_c, r) and the
+    prey each predator sees or is detected by (see prey_pairs, sense)."""
+    act = alive & ~escaped
+    g = make_grid(use_cells, x, alive, R)
+    ptr, idx, pd_ = prey_pairs(use_cells, g, x, alive, R)
+    sptr, sidx, sflag, n_det = sense(use_cells, x, act, xp, r_d, r_sense)
+    return ptr, idx, pd_, sptr, sidx, sflag, n_det
+
+
+@njit(cache=True)
+def structures_listed(use_cells, R, r_d, r_sense, x, alive, escaped, xp, vptr, vidx):
+    """structures with the prey pairs filtered from a Verlet list (the same CSR)."""
+    N = x.shape[0]
+    R2 = R * R * (1.0 + 1e-9)
+    ptr = np.zeros(N + 1, dtype=np.int64)
+    idx, dd = np.empty(vidx.shape[0], dtype=np.int64), np.empty(vidx.shape[0])
+    m = 0
+    for k in range(N):
+        if alive[k]:
+            for q in range(vptr[k], vptr[k + 1]):  # ascending l, as prey_pairs
+                l = vidx[q]
+                if not alive[l]:
+                    continue
+                dx = x[l, 0] - x[k, 0]
+                dy = x[l, 1] - x[k, 1]
+                s2 = dx * dx + dy * dy
+                if s2 > R2:
+                    continue
+                d = math.sqrt(s2)
+                if d <= R:
+                    idx[m], dd[m] = l, d
+                    m += 1
+        ptr[k + 1] = m
+    sptr, sidx, sflag, n_det = sense(use_cells, x, alive & ~escaped, xp, r_d,
+                                      r_sense)
+    return ptr, idx[:m].copy(), dd[:m].copy(), sptr, sidx, sflag, n_det
+
+
+@njit(cache=True)
+def moved_far(x, x0, r):
+    # has some point moved more than r since x0?
+    for i in range(x.shape[0]):
+        dx, dy = x[i, 0] - x0[i, 0], x[i, 1] - x0[i, 1]
+        if dx * dx + dy * dy > r * r:
+            return True
+    return False
+

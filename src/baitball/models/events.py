@@ -1,0 +1,60 @@
+"""Kills, escapes and the end of an episode (MODEL.md §4.7)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .vec import TINY, norm
+
+#: Episode ends, as ``State.end_reason`` holds them.
+RUNNING, RESOLVED, T_MAX = 0, 1, 2
+END_REASONS = ("running", "resolved", "t_max")
+
+
+@njit(cache=True)
+def first_kills(cptr, cn, kd, best, who):
+    """For each prey the least distance to a predator along the step and that predator
+    (the first on ties): the candidates of predator ``p`` are ``cn[cptr[p]:cptr[p+1]]``
+    at distances ``kd``; ``best``/``who`` come in as inf and 0."""
+    for p in range(cptr.shape[0] - 1):
+        for j in range(cptr[p], cptr[p + 1]):
+            n = cn[j]
+            if kd[j] < best[n]:
+                best[n] = kd[j]
+                who[n] = p
+
+
+@njit(cache=True)
+def killed(active, least_distance, r_kill):
+    """A prey in play is killed when a predator came within ``r_kill`` during the step."""
+    return active and least_distance <= r_kill
+
+
+@njit(cache=True)
+def outside(x, y, arena):
+    """Outside the square ``[-arena, arena]^2``: a prey there has escaped."""
+    return abs(x) > arena or abs(y) > arena
+
+
+@njit(cache=True)
+def clock(steps, dt):
+    """Time after ``steps`` steps, ``round(steps dt, 10)``: no drift from summing dt."""
+    return np.rint(steps * dt * 1e10) / 1e10
+
+
+@njit(cache=True)
+def at(x, y, tx, ty, tol):
+    """Within ``tol`` of ``(tx, ty)`` (a predator home, a survivor at the food)."""
+    return norm(x - tx, y - ty) <= tol
+
+
+@njit(cache=True)
+def end_reason(any_active, home_ok, food_ok, t, t_max):
+    """``RESOLVED`` once no prey is in play, every predator is home and every survivor at
+    the food; ``T_MAX`` at the time limit; else ``RUNNING``."""
+    if not any_active and home_ok and food_ok:
+        return RESOLVED
+    if t >= t_max - TINY:
+        return T_MAX
+    return RUNNING

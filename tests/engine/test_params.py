@@ -1,0 +1,115 @@
+"""Every parameter of the configuration reaches the step (the record is built from the
+schema, so a key the kernels never read would otherwise drift silently)."""
+
+from __future__ import annotations
+
+import hashlib
+from typing import Literal, get_args, get_origin
+
+import numpy as np
+import pytest
+
+from baitball.config import load_config
+from baitball.engine import Runner, init
+from baitball.engine.params import DTYPE, leaves, option, record
+
+#: key -> (probe value, overrides that make the key matter), where the default probe
+#: (see _probe) would not show an effect on the paper scenario
+PROBES = {
+    "sim.t_max": (30.0, []),
+    "sim.v_eps": (0.5, []),
+    "sim.food_tol": (0.2, []),
+    "controller.kind_predators": ("paper", []),
+    "predators.weights": ("uniform", ["predators.r_comm=3"]),
+    "predators.r_comm": (3.0, []),
+    "prey.start.cols": (8, []),
+    "predators.start.cols": (2, []),
+    "predators.c3_rule": ("printed", []),
+    "sim.mode": ("point-mass", []),
+    "sim.home_tol": (0.05, ["sim.food_tol=20"]),
+    "vehicle.u1_margin": (1.0, []),
+    "prey.t_alarm": (1.0, []),
+    "predators.r_sense": (5.0, []),
+    "predators.r2": (3.0, []),
+    "predators.t_attack": (2.0, []),
+    "predators.r_lost": (3.5, []),
+}
+for _k in ("k1", "k2", "eps"):
+    PROBES[f"controller.paper.{_k}"] = (None, ["controller.kind=paper"])
+for _k in ("kx", "ky", "kth"):
+    PROBES[f"controller.kanayama.{_k}"] = (None, ["controller.kind=kanayama"])
+#: keys that do not reach the step, with the reason (none today)
+NOT_IN_STEP: dict[str, str] = {}
+KEYS = [".".join(p) for p, _, _ in leaves()]
+SEEDS = [0, 1, 2]
+
+
+def _spelled(key):
+    # the schema's attribute names as the files spell them
+    return ".".join({"lambda_": "lambda", "jiang_nijmeijer": "jiang-nijmeijer"}.get(part, part)
+                    for part in key.split("."))
+
+
+def _probe(key, ann, value):
+    if get_origin(ann) is Literal:
+        return next(o for o in get_args(ann) if o != value)
+    if get_origin(ann) is tuple:
+        return [v + 0.5 for v in value]
+    if ann is int:
+        return value + 1
+    return value * 0.8 if value > 0 else 0.05
+
+
+def _fingerprint(overrides):
+    cfg = load_config("paper", overrides=overrides)
+    run = Runner(*init(cfg, SEEDS))
+    h = hashlib.sha256()
+    while not run.state.done.all():
+        st = run.step()
+        h.update(st.pos.tobytes())
+        h.update(st.mode.tobytes())
+    h.update(st.alive.tobytes())
+    return h.hexdigest()
+
+
+def _get(cfg, key):
+    v = cfg
+    for part in key.split("."):
+        v = getattr(v, part)
+    return v
+
+
+BASE = {}
+
+
+@pytest.mark.parametrize("key", KEYS)
+def test_every_config_leaf_changes_the_episode(key):
+    if key in NOT_IN_STEP:
+        pytest.fail(f"{key} does not reach the step: {NOT_IN_STEP[key]}")
+    ann = next(a for p, a, _ in leaves() if ".".join(p) == key)
+    value, extra = PROBES.get(key, (None, []))
+    if value is None:
+        value = _probe(key, ann, _get(load_config("paper", overrides=extra), key))
+    if isinstance(value, list):
+        value = "[" + ", ".join(map(repr, value)) + "]"
+    base = BASE.setdefault(tuple(extra), _fingerprint(extra))
+    changed = _fingerprint(extra + [f"{_spelled(key)}={value}"])
+    assert changed != base, f"changing {key} to {value} does not change the episode"
+
+
+def test_record_has_every_leaf_and_its_value():
+    cfg = load_config("paper", overrides=["controller.kind_predators=kanayama"])
+    rec = record(cfg)
+    assert rec.prey_r_c == cfg.prey.r_c and rec.predators_r2 == cfg.predators.r2
+    assert (rec.food_position_0, rec.food_position_1) == cfg.food.position
+    assert rec.controller_kind_predators == option("controller.kind", "kanayama")
+    assert rec.prey_start_cols == 4 and record(load_config(None)).prey_start_cols == -1
+    assert len(DTYPE.names) == sum(2 if get_origin(a) is tuple else 1 for _, a, _ in leaves())
+
+
+def test_option_codes_follow_the_schema():
+    assert option("predators.c3_rule", "away") == 0
+    assert option("predators.c3_rule", "printed") == 1
+    with pytest.raises(KeyError):
+        option("predators.nope", "x")
+    assert np.dtype(DTYPE["sim_dt"]) == np.float64
