@@ -3,7 +3,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 BB := $(VENV)/bin/baitball
 
-.PHONY: demo test browser bench clean
+.PHONY: demo test test-quick browser bench clean
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -20,6 +20,10 @@ browser:
 
 test: $(VENV)/.installed browser
 	$(PY) -m pytest
+
+# the suite without the tests marked slow: under 90 s on 2 cores once the kernels are cached
+test-quick: $(VENV)/.installed
+	$(PY) -m pytest -m "not slow" -q
 
 bench: $(VENV)/.installed
 	$(PY) benchmarks/episode.py
