@@ -14,11 +14,7 @@ import pkgutil
 import sys
 
 from . import __version__, commands
-from .config import ConfigError
-
-
-class UsageError(Exception):
-    """A problem with the user's input, reported as one line."""
+from .errors import ConfigError, UsageError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -65,7 +61,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    # ``python -m baitball.cli`` runs this file as __main__, a second copy of the
-    # module: the commands raise baitball.cli.UsageError, so dispatch from that one
-    from baitball.cli import main as _main
-    sys.exit(_main())
+    sys.exit(main())

@@ -25,11 +25,9 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
+from .errors import ConfigError  # noqa: F401  (also importable from here)
+
 PRESETS_DIR = Path(__file__).parent / "presets"
-
-class ConfigError(ValueError):
-    """A configuration problem, worded as one line naming the field or file."""
-
 
 class _Section(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True,

@@ -8,7 +8,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from ..cli import UsageError
+from ..errors import UsageError
 from ..config import Config, load_config
 
 

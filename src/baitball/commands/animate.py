@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..cli import UsageError
+from ..errors import RunDataError, UsageError
 from ..progress import progress_bar
 from ._common import number, positive_float, positive_int
 
@@ -34,7 +34,7 @@ def add_arguments(p):
 
 def main(args) -> int:
     from ..viz.animation import MAX_FPS, animate
-    from ..viz.rundata import RunDataError, load_run
+    from ..viz.rundata import load_run
     run_dir = Path(args.run_dir)
     fmt = args.format
     if fmt is None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..cli import UsageError
+from ..errors import RunDataError, UsageError
 from ..progress import progress_bar
 
 NAME = "plot"
@@ -35,7 +35,7 @@ def add_arguments(p):
 def plot_run_dir(run_dir: Path, formats, quiet: bool = False) -> dict:
     """Write ``run_dir/figures/``; returns :func:`baitball.viz.figures.write_figures`'s dict."""
     from ..viz.figures import write_figures
-    from ..viz.rundata import RunDataError, load_run
+    from ..viz.rundata import load_run
     try:
         run = load_run(run_dir)
     except RunDataError as exc:

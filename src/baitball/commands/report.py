@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..cli import UsageError
+from ..errors import StoreError, UsageError
 from ._common import input_dir, output_dir, positive_int
 
 NAME = "report"
@@ -24,7 +24,7 @@ def add_arguments(p):
 def main(args) -> int:
     from ..recorder import atomic_write
     from ..sweep.report import format_table, plot_key, safe_name, summarize
-    from ..sweep.store import MANIFEST, StoreError, read_manifest, read_runs
+    from ..sweep.store import MANIFEST, read_manifest, read_runs
 
     d = input_dir(args.dir, needs=(MANIFEST,))
     try:

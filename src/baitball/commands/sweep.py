@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..cli import UsageError
+from ..errors import StoreError, SweepError, UsageError
 from ._common import output_dir, positive_int
 
 NAME = "sweep"
@@ -36,10 +36,8 @@ def add_arguments(p):
 
 
 def main(args) -> int:
-    from ..sweep.backends import SweepError
     from ..sweep.runner import run_sweep
     from ..sweep.spec import parse_spec
-    from ..sweep.store import StoreError
 
     backend = args.backend or ("dask" if args.scheduler else "local")
     if args.scheduler and backend != "dask":

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import UsageError
 from ..models.control import CONTROLLERS
 from ..recorder import atomic_write
 from ..tracking import KEYS, simulate_tracking
@@ -36,7 +37,6 @@ def csv_text(data: dict) -> str:
 
 def read_csv(path) -> dict:
     """A ``tracking*.csv`` back as the dict of :func:`baitball.tracking.simulate_tracking`."""
-    from ..cli import UsageError
     try:
         with open(path) as fh:
             header = fh.readline().strip().split(",")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import webbrowser
 from pathlib import Path
 
-from ..cli import UsageError
+from ..errors import RunDataError, UsageError
 
 NAME = "view"
 HELP = "write RUN_DIR/replay.html, a self-contained page that replays the run in a browser"
@@ -21,7 +21,7 @@ def add_arguments(p):
 
 def main(args) -> int:
     from ..viz.replay import write_replay
-    from ..viz.rundata import RunDataError, load_run
+    from ..viz.rundata import load_run
     run_dir = Path(args.run_dir)
     out = Path(args.out) if args.out else run_dir / "replay.html"
     try:

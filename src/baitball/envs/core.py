@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import engine
-from ..config import Config, ConfigError, load_config, to_dict, validate
+from ..config import Config, load_config, to_dict, validate
+from ..errors import ConfigError
 from ..geometry import norm
 from ..state import RESOLVED, T_MAX, State
 from . import observations as obs_mod

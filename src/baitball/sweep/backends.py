@@ -34,15 +34,12 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any, Callable
 
+from ..errors import SweepError, UsageError
 from .spec import RunSpec
 
 POOL_RESTARTS = 3
 KILLED_RESUBMITS = 2
 TASK_RETRIES = 1
-
-
-class SweepError(Exception):
-    """A sweep that cannot go on, worded as one line (the table stays valid)."""
 
 
 @dataclass(frozen=True)
@@ -195,8 +192,6 @@ class DaskBackend:
         self.cluster = None
 
     def __enter__(self) -> "DaskBackend":
-        from ..cli import UsageError
-
         try:
             from distributed import Client, LocalCluster
         except ImportError:

@@ -13,12 +13,13 @@ from typing import Any, TextIO
 
 from .. import __version__
 from ..config import to_dict
+from ..errors import StoreError, SweepError
 from ..recorder import Run, write_run
-from .backends import SweepError, Task, make_backend
+from .backends import Task, make_backend
 from .progress import Progress
 from .spec import RunSpec, Spec
-from .store import (FORMAT, RUNS_DIR, Journal, StoreError, export_parquet, make_row,
-                    read_manifest, write_manifest)
+from .store import (FORMAT, RUNS_DIR, Journal, export_parquet, make_row, read_manifest,
+                    write_manifest)
 
 #: Most episodes batched into one simulate call: past ~64 point-mass episodes a batch
 #: gains nothing more (docs/sweeps.md); recorded trajectories cost memory per episode.

@@ -27,7 +27,7 @@ j))``: neither depends on the order in which runs execute, the backend or the nu
 workers.
 
 Every problem (unknown key, empty grid, bad seed count, malformed file) is raised as
-:class:`~baitball.config.ConfigError` with one line naming the file and the key, before
+:class:`~baitball.errors.ConfigError` with one line naming the file and the key, before
 anything runs.
 """
 
@@ -43,8 +43,8 @@ from typing import Any
 
 import numpy as np
 
-from ..config import (Config, ConfigError, load_config, merge, preset_names, read_mapping, to_dict,
-                      validate)
+from ..config import Config, load_config, merge, preset_names, read_mapping, to_dict, validate
+from ..errors import ConfigError
 
 SPEC_KEYS = ("description", "base", "grid", "random", "seeds", "root_seed", "common_seeds")
 BASE_KEYS = ("preset", "config", "set")

@@ -30,6 +30,7 @@ import os
 from pathlib import Path
 from typing import Any, Iterable
 
+from ..errors import StoreError
 from ..recorder import atomic_write, json_bytes
 
 MANIFEST = "manifest.json"
@@ -39,10 +40,6 @@ RUNS_DIR = "runs"
 FORMAT = 1
 #: Columns every row starts with, before the swept keys and the figures.
 INDEX_COLUMNS = ("run", "point", "replicate")
-
-
-class StoreError(Exception):
-    """A sweep directory that cannot be used as it is, worded as one line."""
 
 
 def _clean(x: Any) -> Any:

@@ -9,15 +9,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import Config, ConfigError, load_config
+from ..config import Config, load_config
+from ..errors import ConfigError, RunDataError
 
 #: Trajectory keys every renderer needs (see :mod:`baitball.recorder`).
 REQUIRED = ("t", "prey_pos", "prey_alive", "prey_escaped", "pred_pos", "pred_state",
             "food", "arena", "kill_time", "escape_time")
-
-
-class RunDataError(ValueError):
-    """A run directory that cannot be read; the message is one line naming the file."""
 
 
 @dataclass
