@@ -34,7 +34,7 @@ from pathlib import Path
 import gymnasium
 import numpy as np
 
-import baitball  # noqa: F401  (registers baitball/Hunt-v0)
+import baitball.envs  # noqa: F401  (registers baitball/Hunt-v0)
 
 ENV_KWARGS = {"learners": "predators", "sim__mode": "point-mass", "sim__t_max": 120.0}
 

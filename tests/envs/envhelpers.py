@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-import baitball  # noqa: F401  (registers baitball/Hunt-v0)
+import baitball.envs  # noqa: F401  (registers baitball/Hunt-v0)
 from baitball.config import load_config
 
 #: A small, quick configuration: 6 prey, 3 predators, point-mass, 12 s.

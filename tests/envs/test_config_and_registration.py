@@ -63,19 +63,49 @@ def _python(code: str) -> str:
     return out.stdout.strip()
 
 
-def test_import_baitball_stays_light_and_registers_on_gymnasium_import():
-    code = ("import sys, baitball\n"
-            "print('gymnasium' in sys.modules, 'numpy' in sys.modules)\n"
-            "import gymnasium\n"
-            "print(gymnasium.spec('baitball/Hunt-v0').vector_entry_point)")
-    assert _python(code).splitlines() == ["False False",
-                                          "baitball.envs.vector_env:HuntVectorEnv"]
+def test_import_baitball_is_light_and_installs_no_hook():
+    code = ("import sys\n"
+            "before = list(sys.meta_path)\n"
+            "import baitball\n"
+            "print(sys.meta_path == before, 'gymnasium' in sys.modules, 'numpy' in sys.modules)\n"
+            "import gymnasium\n"                   # nothing waits for it
+            "print('baitball/Hunt-v0' in gymnasium.registry)")
+    assert _python(code).splitlines() == ["True False False", "False"]
 
 
-def test_registers_when_gymnasium_came_first():
+MAKE_BOTH = ("env = gymnasium.make(ID, learners='prey_0', sim__mode='point-mass')\n"
+             "print(env.reset(seed=0)[0].shape)\n"
+             "envs = gymnasium.make_vec(ID, num_envs=2, learners='prey_0', sim__mode='point-mass')\n"
+             "print(type(envs).__name__, envs.reset(seed=0)[0].shape)\n")
+
+
+@pytest.mark.parametrize("imports", ["import baitball.envs, gymnasium",
+                                     "import gymnasium, baitball.envs"])
+def test_import_of_baitball_envs_registers_in_either_order(imports):
     code = ("import warnings; warnings.simplefilter('error')\n"
-            "import gymnasium, baitball, importlib\n"
-            "importlib.reload(baitball)\n"        # a second registration is a no-op
-            "env = gymnasium.make('baitball/Hunt-v0', learners='prey_0', sim__mode='point-mass')\n"
-            "print(env.reset(seed=0)[0].shape)")
-    assert _python(code) == "(50,)"
+            f"{imports}\n"
+            "import importlib, sys\n"
+            "before = list(sys.meta_path)\n"
+            "importlib.reload(baitball.envs)\n"  # a second registration is a no-op, no warning
+            "baitball.envs.register()\n"
+            "assert sys.meta_path == before\n"
+            "print(gymnasium.spec('baitball/Hunt-v0').vector_entry_point)\n"
+            "ID = 'baitball/Hunt-v0'\n" + MAKE_BOTH)
+    assert _python(code).splitlines() == ["baitball.envs.vector_env:HuntVectorEnv", "(50,)",
+                                          "HuntVectorEnv (2, 50)"]
+
+
+def test_a_process_that_imports_only_gymnasium_names_the_module_in_the_id():
+    # Gymnasium 1.x loads no plugin entry points; "module:id" imports the module first
+    code = ("import warnings; warnings.simplefilter('error')\n"
+            "import sys, gymnasium\n"
+            "ID = 'baitball.envs:baitball/Hunt-v0'\n" + MAKE_BOTH +
+            "print('baitball.envs' in sys.modules)")
+    assert _python(code).splitlines() == ["(50,)", "HuntVectorEnv (2, 50)", "True"]
+
+
+def test_import_of_baitball_envs_without_gymnasium():
+    code = ("import sys; sys.modules['gymnasium'] = None\n"   # as if not installed
+            "import baitball.envs\n"
+            "print(baitball.envs.registration.register_if_installed())")
+    assert _python(code) == "False"

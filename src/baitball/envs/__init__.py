@@ -6,13 +6,17 @@
 ``HuntVectorEnv`` its vector form over the engine's batch axis. The learners act;
 every other vehicle follows its MODEL.md behaviour. See ``docs/envs.md``.
 
-The names below are imported on first use, so ``import baitball.envs`` does not
-import PettingZoo or Gymnasium until an environment class is asked for.
+Importing this package registers ``baitball/Hunt-v0`` with Gymnasium when Gymnasium is
+installed (see :mod:`baitball.envs.registration`); the names below are imported on first
+use, so ``import baitball.envs`` imports neither PettingZoo nor the engine until an
+environment class is asked for.
 """
 
 from __future__ import annotations
 
 import importlib
+
+from .registration import register_if_installed as _register_if_installed
 
 _LAZY = {
     "parallel_env": "parallel", "HuntParallelEnv": "parallel",
@@ -25,6 +29,8 @@ _LAZY = {
 __all__ = ["ENV_ID", "HuntCore", "HuntEnv", "HuntParallelEnv", "HuntVectorEnv", "ObsSpec",
            "RewardWeights", "agent_names", "build_config", "parallel_env", "register",
            "resolve_learners"]
+
+_register_if_installed()
 
 
 def __getattr__(name: str):

@@ -1,6 +1,6 @@
 """The Gymnasium environment ``baitball/Hunt-v0``: one learner, or one team as one agent.
 
->>> import gymnasium, baitball
+>>> import gymnasium, baitball.envs
 >>> env = gymnasium.make("baitball/Hunt-v0", learners="predator_0", sim__mode="point-mass")
 >>> obs, info = env.reset(seed=0)
 >>> obs, reward, terminated, truncated, info = env.step(info["builtin_action"])

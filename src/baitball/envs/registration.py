@@ -1,17 +1,14 @@
-"""Registration of ``baitball/Hunt-v0`` with Gymnasium, without importing Gymnasium.
+"""Registration of ``baitball/Hunt-v0`` (and its vector entry point) with Gymnasium.
 
-``import baitball`` calls :func:`register_when_gymnasium_loads`: if Gymnasium is
-already imported the id is registered at once; otherwise a one-shot import hook waits
-for the first ``import gymnasium`` (by anyone) and registers the id as soon as that
-import completes. ``import baitball`` itself therefore never imports Gymnasium (nor
-costs its import time), and ``gymnasium.make("baitball/Hunt-v0")`` works in any process
-that imported both, in either order. Gymnasium 1.x no longer loads plugin entry points,
-hence the hook. :func:`register` does the registration directly.
+``import baitball.envs`` registers the id when Gymnasium is installed (it imports
+Gymnasium then, not PettingZoo nor the engine), so ``import baitball.envs`` followed by
+``gymnasium.make("baitball/Hunt-v0")`` works. ``import baitball`` registers nothing and
+installs no import hook. Gymnasium 1.x no longer loads plugin entry points; a process
+that imported only Gymnasium names the module in the id instead, as Gymnasium allows:
+``gymnasium.make("baitball.envs:baitball/Hunt-v0")`` imports ``baitball.envs`` first.
 """
 
 from __future__ import annotations
-
-import sys
 
 ENV_ID = "baitball/Hunt-v0"
 ENTRY_POINT = "baitball.envs.gym_env:HuntEnv"
@@ -27,56 +24,11 @@ def register() -> None:
                            vector_entry_point=VECTOR_ENTRY_POINT)
 
 
-class _Loader:
-    """Runs Gymnasium's own loader, then registers the environment."""
-
-    def __init__(self, inner):
-        self.inner = inner
-
-    def create_module(self, spec):
-        return self.inner.create_module(spec)
-
-    def exec_module(self, module):
-        # hand the module back to its real loader before it runs
-        module.__loader__ = self.inner
-        if module.__spec__ is not None:
-            module.__spec__.loader = self.inner
-        self.inner.exec_module(module)
-        try:
-            register()
-        except Exception as exc:  # never break the user's import of gymnasium
-            import warnings
-            warnings.warn(f"baitball: could not register {ENV_ID} ({exc})", stacklevel=2)
-
-
-class _GymnasiumHook:
-    """A meta-path finder that fires once, on the import of ``gymnasium``."""
-
-    def find_spec(self, name, path=None, target=None):
-        if name != "gymnasium":
-            return None
-        remove_hook()
-        import importlib.util
-
-        spec = importlib.util.find_spec(name)
-        if spec is not None and spec.loader is not None and hasattr(spec.loader, "exec_module"):
-            spec.loader = _Loader(spec.loader)
-        return spec
-
-
-def remove_hook() -> None:
-    """Remove the pending import hook, if any."""
-    sys.meta_path[:] = [f for f in sys.meta_path if type(f).__name__ != "_GymnasiumHook"]
-
-
-def register_when_gymnasium_loads() -> None:
-    """Register now if Gymnasium is imported, else on its first import."""
-    if "gymnasium" in sys.modules:
-        try:
-            register()
-        except Exception as exc:
-            import warnings
-            warnings.warn(f"baitball: could not register {ENV_ID} ({exc})", stacklevel=2)
-        return
-    if not any(type(f).__name__ == "_GymnasiumHook" for f in sys.meta_path):
-        sys.meta_path.insert(0, _GymnasiumHook())
+def register_if_installed() -> bool:
+    """:func:`register` when Gymnasium can be imported; whether the id is registered."""
+    try:
+        import gymnasium  # noqa: F401
+    except ImportError:
+        return False
+    register()
+    return True

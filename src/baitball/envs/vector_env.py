@@ -1,6 +1,6 @@
 """The vector form of ``baitball/Hunt-v0``: ``num_envs`` episodes on one engine batch.
 
->>> import gymnasium, baitball
+>>> import gymnasium, baitball.envs
 >>> envs = gymnasium.make_vec("baitball/Hunt-v0", num_envs=8, sim__mode="point-mass")
 >>> obs, infos = envs.reset(seed=0)            # episodes 0..7
 >>> obs, rewards, terminations, truncations, infos = envs.step(infos["builtin_action"])
