@@ -1,10 +1,18 @@
-"""A one-line progress bar on stderr for runs and renders.
+"""Progress bars on stderr, drawn by tqdm, for runs, renders and sweeps.
 
-The bar appears only once a task has lasted ``delay`` seconds (default 1 s, or the
-environment variable ``BAITBALL_PROGRESS_DELAY``), so quick tasks print nothing, and
-never when ``quiet`` is set or the stream is not a terminal (logs and pipes stay
-clean). It is a callable taking the fraction done, the form
-:func:`baitball.recorder.simulate` calls back with.
+A bar is drawn only when its stream is a terminal and ``quiet`` is not set, so logs,
+pipes and CI stay clean. Two forms:
+
+* :func:`progress_bar` (``baitball run``, its figures, ``plot``, ``animate``): a
+  callable taking the fraction done, the form :func:`baitball.recorder.simulate` and
+  the renderers call back with, ``run [#####-----]  50%  00:01``. It appears only once
+  the task has lasted ``delay`` seconds (default 1 s, or the environment variable
+  ``BAITBALL_PROGRESS_DELAY``), so quick tasks print nothing.
+* :func:`count_bar` (``baitball sweep``): runs done of a total, with the rate and ETA of
+  this session's runs (those found done on resume do not count),
+  ``sweep 412/1000 [###.....]  41%  12.30 run/s  ETA 00:48``.
+
+Both are context managers; leaving one ends its line (if it was ever drawn).
 
 Example
 -------
@@ -16,10 +24,11 @@ from __future__ import annotations
 
 import os
 import sys
-import time
-from typing import Callable, TextIO
+from typing import TextIO
 
-__all__ = ["Progress", "progress_bar"]
+from tqdm import tqdm
+
+__all__ = ["Progress", "count_bar", "progress_bar"]
 
 
 def _default_delay() -> float:
@@ -29,84 +38,60 @@ def _default_delay() -> float:
         return 1.0
 
 
-class Progress:
-    """Progress bar ``label [#####-----]  50%  1.2 s`` redrawn in place.
+def _enabled(stream: TextIO, quiet: bool) -> bool:
+    if quiet:
+        return False
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError):  # closed or not a real stream
+        return False
 
-    Parameters
-    ----------
-    label : str
-        What is in progress (``run``, ``figures``, ``animate``...).
-    enabled : bool
-        False draws nothing at all.
-    stream : text stream
-        Where to draw (stderr by default).
-    delay : float, optional
-        Seconds before the first draw; default ``BAITBALL_PROGRESS_DELAY`` or 1.
-    clock : callable
-        Monotonic time source in seconds (injectable for tests).
-    width : int
-        Number of cells of the bar.
-    """
 
-    def __init__(self, label: str, enabled: bool = True, stream: TextIO | None = None,
-                 delay: float | None = None, clock: Callable[[], float] = time.monotonic,
-                 width: int = 30):
-        self.label = label
-        self.enabled = enabled
-        self.stream = stream if stream is not None else sys.stderr
-        self.delay = _default_delay() if delay is None else delay
-        self.clock = clock
-        self.width = width
-        self.start = clock()
-        self.fraction = 0.0
-        self.shown = False       # drawn at least once
-        self._last_draw = None   # time and cells of the last draw (throttling)
+def _shape(stream: TextIO) -> dict:
+    """tqdm's ``ncols`` and ``nrows``: the terminal's, less one as tqdm counts them.
+
+    A terminal that reports no size (a pseudo-terminal whose size was never set) would
+    make tqdm draw nothing (it takes 0 columns as -1 and trims the line to that): there
+    the line is never trimmed and the rows are tqdm's default, 20."""
+    try:
+        cols, rows = os.get_terminal_size(stream.fileno())
+    except (AttributeError, OSError, ValueError):
+        cols = rows = 0
+    return {"ncols": cols - 1 if cols > 1 else 1 << 10, "nrows": rows - 1 if rows > 1 else 20}
+
+
+class _Bar(tqdm):
+    # no tqdm monitor thread: a bar lives in processes that go on to fork workers
+    monitor_interval = 0
+
+
+class Progress(_Bar):
+    """A bar over the fraction done in [0, 1]: call it with the fraction (clipped)."""
 
     def __call__(self, fraction: float) -> None:
-        """Record the fraction done (clipped to [0, 1]) and redraw if due."""
-        self.fraction = min(max(float(fraction), 0.0), 1.0)
-        if not self.enabled:
-            return
-        now = self.clock()
-        if now - self.start < self.delay:
-            return
-        cells = int(self.fraction * self.width)
-        if self._last_draw is not None:
-            t_last, cells_last = self._last_draw
-            if cells == cells_last and now - t_last < 0.2:
-                return
-        self._draw(now, cells)
-
-    def _draw(self, now: float, cells: int) -> None:
-        bar = "#" * cells + "-" * (self.width - cells)
-        self.stream.write(f"\r{self.label} [{bar}] {100 * self.fraction:3.0f}%  "
-                          f"{now - self.start:.1f} s")
-        self.stream.flush()
-        self.shown = True
-        self._last_draw = (now, cells)
-
-    def close(self) -> None:
-        """Draw the final state and end the line (only if the bar was ever shown)."""
-        if self.enabled and self.shown:
-            self._draw(self.clock(), int(self.fraction * self.width))
-            self.stream.write("\n")
-            self.stream.flush()
-        self.enabled = False
-
-    def __enter__(self) -> "Progress":
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
+        self.n = min(max(float(fraction), 0.0), 1.0)
+        self.update(0)  # redraws if due (tqdm's mininterval and delay)
 
 
 def progress_bar(label: str, quiet: bool = False, stream: TextIO | None = None,
-                 **kwargs) -> Progress:
-    """A :class:`Progress` on ``stream`` (stderr) that is silent when ``quiet`` is set or
-    the stream is not a terminal."""
-    stream = stream if stream is not None else sys.stderr
-    try:
-        tty = bool(stream.isatty())
-    except (AttributeError, ValueError):  # closed or not a real stream
-        tty = False
-    return Progress(label, enabled=tty and not quiet, stream=stream, **kwargs)
+                 delay: float | None = None) -> Progress:
+    """A :class:`Progress` on ``stream`` (stderr), silent when ``quiet`` is set or the
+    stream is not a terminal, drawn once ``delay`` seconds (see above) have passed."""
+    stream = sys.stderr if stream is None else stream
+    return Progress(total=1.0, desc=label, file=stream, **_shape(stream),
+                    disable=not _enabled(stream, quiet),
+                    delay=_default_delay() if delay is None else delay, miniters=0,
+                    bar_format="{desc} [{bar:30}] {percentage:3.0f}%  {elapsed}", ascii="-#")
+
+
+def count_bar(label: str, total: int, done: int = 0, quiet: bool = False,
+              stream: TextIO | None = None, unit: str = "run") -> tqdm:
+    """A bar of ``total`` items of which ``done`` were finished before this session;
+    ``update(n)`` adds ``n``. Drawn at once; silent when ``quiet`` is set or ``stream``
+    (stderr) is not a terminal."""
+    stream = sys.stderr if stream is None else stream
+    return _Bar(total=total, initial=done, desc=label, file=stream, **_shape(stream),
+                disable=not _enabled(stream, quiet), unit=f" {unit}", miniters=0,
+                smoothing=0,  # the rate is this session's average: a steady ETA
+                bar_format="{desc} {n_fmt}/{total_fmt} [{bar:28}] {percentage:3.0f}%  "
+                           "{rate_noinv_fmt}  ETA {remaining}", ascii=".#")

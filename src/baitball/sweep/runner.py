@@ -14,9 +14,9 @@ from typing import Any, TextIO
 from .. import __version__
 from ..config import to_dict
 from ..errors import StoreError, SweepError
+from ..progress import count_bar
 from ..recorder import Run, write_run
 from .backends import Task, make_backend
-from .progress import Progress
 from .spec import RunSpec, Spec
 from .store import (FORMAT, RUNS_DIR, Journal, export_parquet, make_row, read_manifest,
                     write_manifest)
@@ -171,8 +171,7 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
             todo = [r for r in runs if r.index not in journal.done]
             size = batch_size(len(todo), be.slots, keep_runs, batch)
             tasks = make_tasks(spec, todo, size, keep_runs, engine)
-            bar = Progress(len(runs), before, stream=stream,
-                           enabled=False if quiet else None)
+            bar = count_bar("sweep", len(runs), before, quiet=quiet, stream=stream)
             width = max(6, len(str(len(runs) - 1)))
             new, cpu = 0, 0.0
 
@@ -199,7 +198,6 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
                 bar.update(added)
 
             t0 = time.perf_counter()
-            bar.draw()
             try:
                 if tasks:
                     be.execute(tasks, on_done)
