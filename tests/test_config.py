@@ -82,3 +82,17 @@ def test_missing_file_directory_and_bad_override():
         load_config("paper", overrides=["prey.count"])
     with pytest.raises(ConfigError, match="unknown preset"):
         load_config("nope")
+
+
+def test_nest_and_merge():
+    from baitball.config import merge, nest
+
+    assert nest("prey.start.center", [1, 2]) == {"prey": {"start": {"center": [1, 2]}}}
+    assert nest(["prey", "count"], 4) == nest("prey.count", 4) == {"prey": {"count": 4}}
+    base = {"prey": {"count": 3, "lambda": 0.5}, "sim": {"dt": 0.1}}
+    assert merge(base, nest("prey.count", 4)) == {"prey": {"count": 4, "lambda": 0.5},
+                                                  "sim": {"dt": 0.1}}
+    assert base["prey"]["count"] == 3                      # the base is not changed
+    for bad in ("prey..count", ".count", "", []):
+        with pytest.raises(ConfigError, match="empty key"):
+            nest(bad, 1)

@@ -318,7 +318,12 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     return key.split("."), value
 
 
-def _nest(path: list[str], value: Any) -> dict[str, Any]:
+def nest(key: str | list[str], value: Any) -> dict[str, Any]:
+    """``{"a": {"b": value}}`` for the dotted key ``"a.b"`` (or the path ``["a", "b"]``),
+    ready for :func:`merge`; an empty part is a :class:`ConfigError`."""
+    path = key.split(".") if isinstance(key, str) else list(key)
+    if not path or any(not p for p in path):
+        raise ConfigError(f"{'.'.join(path)!r}: empty key")
     for part in reversed(path):
         value = {part: value}
     return value
@@ -381,7 +386,7 @@ def load_config(preset: str | None = "paper", path: str | Path | None = None,
         data = merge(data, read_mapping(Path(path)))
     for item in overrides:
         keys, value = parse_override(item)
-        data = merge(data, _nest(keys, value))
+        data = merge(data, nest(keys, value))
     return validate(data)
 
 

@@ -40,6 +40,10 @@ def test_config_errors_name_the_field():
         HuntEnv("does-not-exist.yaml")
     with pytest.raises(TypeError, match="unexpected option 'speed'"):
         parallel_env(speed=1.0)
+    with pytest.raises(ConfigError, match="'prey..count': empty key"):
+        parallel_env(prey____count=1)
+    with pytest.raises(ConfigError, match="'prey.': empty key"):
+        build_config({"prey.": 1})
 
 
 def test_learner_sets():

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import engine
-from ..config import Config, load_config, to_dict, validate
+from ..config import Config, load_config, merge, nest, to_dict, validate
 from ..errors import ConfigError
 from ..geometry import norm
 from ..state import RESOLVED, T_MAX, State
@@ -35,22 +35,6 @@ _CLIP_TOL = 1e-9
 
 
 # -- configuration ----------------------------------------------------------------
-
-def _merge(base: dict, over: dict) -> dict:
-    out = dict(base)
-    for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
-
-
-def _nest(dotted: str, value) -> dict:
-    parts = dotted.split(".")
-    if any(not p for p in parts):
-        raise ConfigError(f"{dotted!r}: empty key")
-    for part in reversed(parts):
-        value = {part: value}
-    return value
-
 
 def build_config(config=None, overrides: dict | None = None, preset: str | None = "paper") -> Config:
     """The environment's configuration, through :func:`baitball.config.load_config`.
@@ -81,12 +65,12 @@ def build_config(config=None, overrides: dict | None = None, preset: str | None 
     elif isinstance(config, dict):
         data = to_dict(load_config(preset))
         for key, value in config.items():
-            data = _merge(data, _nest(key, value) if "." in key else {key: value})
+            data = merge(data, nest(key, value))
     else:
         raise ConfigError(f"config: expected None, a Config, a path or a mapping, "
                           f"got {type(config).__name__}")
     for key, value in (overrides or {}).items():
-        data = _merge(data, _nest(key.replace("__", "."), value))
+        data = merge(data, nest(key.replace("__", "."), value))
     return validate(data)
 
 
