@@ -236,6 +236,7 @@ def test_scale_scenario_fits_the_school_in_the_arena():
         assert cfg.prey.start.spacing == load_config("paper").prey.start.spacing
 
 
+@pytest.mark.slow
 def test_bench_quick_smoke(tmp_path):
     out = tmp_path / "rows.jsonl"
     res = subprocess.run([sys.executable, "-m", "baitball.cli", "bench", "--quick", "--json",

@@ -1,9 +1,8 @@
 """Diffusion estimation (MODEL.md §4.1-4.3, §5.2-5.3): combination weights over CSR
 neighbour lists, ATC, the food measurement, and the node-of-interest LMS."""
 
-from fractions import Fraction
-
 import math
+from fractions import Fraction
 
 import numpy as np
 import pytest
