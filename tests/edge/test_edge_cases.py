@@ -14,7 +14,8 @@ import pytest
 from baitball.config import ConfigError, load_config
 from baitball.engine import Actions, init, step
 from baitball.geometry import norm, saturate_unit
-from baitball.models import control, prey as prm, vec
+from baitball.models import control, vec
+from baitball.models.spacing import spacing_separation
 from baitball.models.predators import RETURN, S0, S1, S3
 from baitball.engine.state import RESOLVED, T_MAX
 
@@ -30,7 +31,7 @@ def _separation(x, r):
     idx = np.tile(np.arange(n), n)
     dist = np.linalg.norm(x[idx] - np.repeat(x, n, axis=0), axis=1)
     member = np.ones(n, dtype=np.bool_)
-    return np.array([prm.spacing_separation(k, x, ptr, idx, dist, member, r, 0.0)[2:]
+    return np.array([spacing_separation(k, x, ptr, idx, dist, member, r, 0.0, r)[2:]
                      for k in range(n)])
 
 MODES = ["point-mass", "unicycle"]

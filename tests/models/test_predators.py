@@ -11,6 +11,9 @@ from baitball.config import Predators
 from baitball.engine.params import option
 from baitball.models import predators as pm
 from baitball.models.vec import tie_direction
+from baitball.models.spacing import spacing_separation
+
+from neighbour_lists import csr
 
 P = Predators()
 INF = math.inf
@@ -472,8 +475,9 @@ def test_desired_direction_dispatches_by_state():
 
 def pod(xp, p):
     xp = np.asarray(xp, dtype=np.float64)
-    distp = np.sqrt(((xp[:, None] - xp[None]) ** 2).sum(-1))
-    return np.array(pm.pod_spacing_separation(p, xp, distp, P.r_p, P.r_sep))
+    ptr, idx, dist = csr(xp, np.inf)
+    everyone = np.ones(xp.shape[0], dtype=np.bool_)
+    return np.array(spacing_separation(p, xp, ptr, idx, dist, everyone, P.r_p, P.r_p, P.r_sep))
 
 
 def test_pod_spacing_has_rest_length_r_p_and_is_averaged():

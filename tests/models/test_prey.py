@@ -9,26 +9,12 @@ import pytest
 from baitball.config import Prey
 from baitball.models import prey as prm
 from baitball.models.vec import tie_direction
+from baitball.models.spacing import spacing_separation
+
+from neighbour_lists import csr
 
 P = Prey()
 R, R_C = P.r, P.r_c          # 1.0, 3.0
-
-
-def csr(pos, radius):
-    """Neighbour lists of ``pos`` (N, 2) within ``radius``: ``ptr``, ``idx`` (ascending,
-    ``k`` included) and ``dist``."""
-    pos = np.asarray(pos, dtype=np.float64)
-    N = pos.shape[0]
-    D = np.sqrt(((pos[:, None] - pos[None]) ** 2).sum(-1))
-    ptr, idx, dist = [0], [], []
-    for k in range(N):
-        for l in range(N):
-            if D[k, l] <= radius:
-                idx.append(l)
-                dist.append(D[k, l])
-        ptr.append(len(idx))
-    return (np.array(ptr, dtype=np.int64), np.array(idx, dtype=np.int64),
-            np.array(dist, dtype=np.float64))
 
 
 def terms(x, member=None, r=R, r_c=R_C, list_radius=None):
@@ -36,7 +22,7 @@ def terms(x, member=None, r=R, r_c=R_C, list_radius=None):
     x = np.asarray(x, dtype=np.float64)
     member = np.ones(x.shape[0], np.bool_) if member is None else np.asarray(member, np.bool_)
     ptr, idx, dist = csr(x, max(r, r_c) + 1.0 if list_radius is None else list_radius)
-    out = np.array([prm.spacing_separation(k, x, ptr, idx, dist, member, r, r_c)
+    out = np.array([spacing_separation(k, x, ptr, idx, dist, member, r, r_c, r)
                     for k in range(x.shape[0])])
     return out[:, :2], out[:, 2:]
 

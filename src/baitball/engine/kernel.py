@@ -18,6 +18,7 @@ import numpy as np
 from numba import njit
 
 from ..models import control, dynamics, estimation, events, predators as pm, prey as pr
+from ..models.spacing import spacing_separation
 from ..models.vec import TINY, norm, segment_distance
 
 from .neighbours import candidates, make_grid, structures
@@ -220,7 +221,8 @@ def decide_episode(b, dense, p, noise, base, N, P,
         if not alive[b, k]:
             o_v[b, k, 0], o_v[b, k, 1] = 0.0, 0.0
             continue
-        tx, ty, sx, sy = pr.spacing_separation(k, x, ptr, idx, pd_, member, p.prey_r, r_c)
+        tx, ty, sx, sy = spacing_separation(k, x, ptr, idx, pd_, member, p.prey_r, r_c,
+                                            p.prey_r)
         push_x, push_y = tx + sx, ty + sy
         if escaped[b, k] and hunting:
             vx, vy = pr.hover(x[k, 0], x[k, 1], edge, sx, sy, lam, gam, vmax)
@@ -269,19 +271,15 @@ def decide_episode(b, dense, p, noise, base, N, P,
                                                     p.predators_mu_g)
         else:
             psi[q, 0], psi[q, 1] = gx, gy
-    # the pod's graph: all pairs (P is small), as CSR for the network weights
-    distp = np.empty((P, P))
+    # the pod's graph: all pairs (P is small), as neighbour lists
     pptr = np.arange(0, P * P + 1, P)
     pidx = np.empty(P * P, dtype=np.int64)
     pdist = np.empty(P * P)
-    for i in range(P):
-        for j in range(P):
-            dx, dy = xp[j, 0] - xp[i, 0], xp[j, 1] - xp[i, 1]
-            distp[i, j] = math.sqrt(dx * dx + dy * dy)
     for k in range(P):
         for l in range(P):
+            dx, dy = xp[l, 0] - xp[k, 0], xp[l, 1] - xp[k, 1]
             pidx[k * P + l] = l
-            pdist[k * P + l] = distp[l, k]
+            pdist[k * P + l] = math.sqrt(dx * dx + dy * dy)
     everyone = np.ones(P, dtype=np.bool_)
     ap = np.empty(P * P)
     estimation.network_weights(p.predators_weights, everyone, pptr, pidx, pdist,
@@ -368,8 +366,9 @@ def decide_episode(b, dense, p, noise, base, N, P,
             nw, xp[q, 0], xp[q, 1], xgn[q, 0], xgn[q, 1], o_wp[b, q, 0], o_wp[b, q, 1],
             o_vw[b, q, 0], o_vw[b, q, 1], home[b, q, 0], home[b, q, 1], o_c2[b, q],
             p.predators_r2, p.predators_k_rad, p.predators_r3, p.predators_c3_rule, dt)
-        tx, ty, sx, sy = pm.pod_spacing_separation(q, xp, distp, p.predators_r_p,
-                                                   p.predators_r_sep)
+        tx, ty, sx, sy = spacing_separation(q, xp, pptr, pidx, pdist, everyone,
+                                            p.predators_r_p, p.predators_r_p,
+                                            p.predators_r_sep)
         o_v[b, N + q, 0], o_v[b, N + q, 1] = pm.velocity(
             vdx, vdy, tx, ty, sx, sy, nw == pm.RETURN, p.predators_lambda_,
             p.predators_gamma, p.predators_gamma_sep, p.predators_v_max)

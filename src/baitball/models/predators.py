@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .vec import TINY, clip, norm, saturate_unit, tie_direction, unit
+from .vec import TINY, clip, norm, saturate_unit, unit
 
 S0, S1, S2, S3, RETURN = 0, 1, 2, 3, 4
 STATE_NAMES = ("S0", "S1", "S2", "S3", "RETURN")
@@ -247,33 +247,6 @@ def desired_direction(mode, px, py, gx, gy, wx, wy, vwx, vwy, hx, hy, c2, r2, k_
     if mode == S3:
         return attack(px, py, wx, wy, vwx, vwy, dt)
     return go_home(px, py, hx, hy)
-
-
-@njit(cache=True)
-def pod_spacing_separation(p, xp, distp, r_p, r_sep):
-    """Spacing ``delta^p`` (eq. 2 over the predators within ``r_p``, rest length
-    ``r_p``) and summed separation ``s^p`` within ``r_sep`` of predator ``p``."""
-    tx, ty, sx, sy = 0.0, 0.0, 0.0, 0.0
-    cnt = 0
-    for l in range(xp.shape[0]):
-        if l == p:
-            continue
-        dx, dy = xp[l, 0] - xp[p, 0], xp[l, 1] - xp[p, 1]
-        d = distp[p, l]
-        ux, uy = (dx / d, dy / d) if d > 0 else (0.0, 0.0)
-        if d <= r_p:
-            tx += (d - r_p) * ux
-            ty += (d - r_p) * uy
-            cnt += 1
-        if d < r_sep:
-            vx, vy = tie_direction(p, l) if d == 0 else (ux, uy)
-            sx += (r_sep - d) * vx
-            sy += (r_sep - d) * vy
-    if cnt > 0:
-        tx, ty = tx / cnt, ty / cnt
-    else:
-        tx, ty = 0.0, 0.0
-    return tx, ty, -sx, -sy
 
 
 @njit(cache=True)

@@ -13,46 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .vec import TINY, clip, saturate_unit, sign, tie_direction, unit
-
-
-@njit(cache=True)
-def spacing_separation(k, x, ptr, idx, dist, member, r, r_c):
-    """Spacing ``delta_k`` (paper eq. 2) and separation ``s_k`` of prey ``k``.
-
-    ``delta_k = 1/(|N_k| - 1) sum_{l in N_k, l != k} (||x_l - x_k|| - r) u(x_l - x_k)``
-    over the network members within ``r_c`` (zero when alone): a spring of rest length
-    ``r``. ``s_k = -sum_{||x_l - x_k|| < r} (r - ||x_l - x_k||) u(x_l - x_k)`` over every
-    living prey, summed, not averaged (MODEL.md §4.4 DECISION: averaging dilutes close
-    repulsion); coincident prey are pushed apart along :func:`~.vec.tie_direction`.
-
-    Returns
-    -------
-    dx, dy, sx, sy : float
-        ``delta_k`` and ``s_k``.
-    """
-    sx, sy, tx, ty = 0.0, 0.0, 0.0, 0.0
-    cnt = 0
-    for q in range(ptr[k], ptr[k + 1]):
-        l = idx[q]
-        if l == k:
-            continue
-        d = dist[q]
-        ex, ey = x[l, 0] - x[k, 0], x[l, 1] - x[k, 1]
-        ux, uy = (ex / d, ey / d) if d > 0 else (0.0, 0.0)
-        if d < r:
-            vx, vy = tie_direction(k, l) if d == 0 else (ux, uy)
-            sx += (r - d) * vx
-            sy += (r - d) * vy
-        if member[k] and member[l] and d <= r_c:
-            tx += (d - r) * ux
-            ty += (d - r) * uy
-            cnt += 1
-    if cnt > 0:
-        tx, ty = tx / cnt, ty / cnt
-    else:
-        tx, ty = 0.0, 0.0
-    return tx, ty, -sx, -sy
+from .vec import TINY, clip, saturate_unit, sign, unit
 
 
 @njit(cache=True)
