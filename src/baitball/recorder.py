@@ -112,7 +112,7 @@ class Run:
 
 def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
              progress: Callable[[float], None] | None = None,
-             backend: str = "fast") -> list[Run]:
+             backend: str = "auto") -> list[Run]:
     """Run a batch of episodes to their end, one per seed.
 
     Parameters
@@ -125,8 +125,9 @@ def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
         Keep one frame per step (False for sweeps: only the summaries).
     progress : callable, optional
         Called with the fraction of simulated time done, after every step.
-    backend : {"fast", "sparse"}
-        How neighbours are found and noise drawn (:func:`baitball.engine.init`).
+    backend : {"auto", "fast", "sparse"}
+        How neighbours are found (:func:`baitball.engine.init`); the results are the
+        same.
 
     Returns
     -------

@@ -20,10 +20,7 @@ from baitball.engine import batch as kernels
 from baitball.bench import ScaleScenario, scale_check
 from baitball.config import load_config
 from baitball.engine import Actions, Runner, advance, decide, init, step
-
-ZERO_NOISE = ["prey.kappa=0", "prey.sigma_p=0", "predators.sigma_g=0",
-              "predators.sigma_d=0", "predators.sigma_u=0"]
-
+from baitball.engine.state import alarm_table
 
 def _assert_same(a, b, where=""):
     for k, va in a.arrays().items():
@@ -166,34 +163,24 @@ def test_decide_and_advance_with_actions_match_step(monkeypatch):
         assert moved > 0
 
 
-def _live_alarms(st, P):
-    """(B, N, P) remaining life of the live alarms, from either layout."""
-    B, N = st.alive.shape
-    if st.alarm_key is None:
-        ttl = st.alarm_ttl
-    else:
-        ttl = np.zeros((B, N * P))
-        for b in range(B):
-            v = st.alarm_key[b] >= 0
-            ttl[b, st.alarm_key[b][v]] = st.alarm_ttl[b][v]
-        ttl = ttl.reshape(B, N, P)
-    return np.where(ttl > 1e-9, ttl, 0.0)
-
-
 @pytest.mark.parametrize("cells", [False, True])
-def test_sparse_without_noise_equals_fast(monkeypatch, cells):
-    cfg = load_config("paper", overrides=["sim.mode=point-mass", *ZERO_NOISE])
+def test_sparse_equals_fast(monkeypatch, cells):
+    # the same noise and the same lists: only the alarm list's capacity differs
+    cfg = load_config("paper", overrides=["sim.mode=point-mass"])
     ref = _episode(cfg, [0, 1], "fast")
     if cells:
         monkeypatch.setattr(kernels, "CELL_THRESHOLD", 0)
     sp = _episode(cfg, [0, 1], "sparse")
     assert len(ref) == len(sp)
-    P = cfg.predators.count
+    N, P = cfg.prey.count, cfg.predators.count
     for i, (a, b) in enumerate(zip(ref, sp)):
         for k, va in a.arrays().items():
             if not k.startswith("alarm"):
                 assert np.array_equal(va, getattr(b, k), equal_nan=True), f"{k} at step {i}"
-        np.testing.assert_array_equal(_live_alarms(a, P), _live_alarms(b, P))
+        for x, y in zip(alarm_table(a.alarm_key, a.alarm_pos, a.alarm_ttl, N, P),
+                        alarm_table(b.alarm_key, b.alarm_pos, b.alarm_ttl, N, P)):
+            np.testing.assert_array_equal(x, y)
+    assert sp[-1].alarm_key.shape[1] < N * P == ref[-1].alarm_key.shape[1]
 
 
 def test_sparse_verlet_lists_change_nothing(monkeypatch):
@@ -294,10 +281,9 @@ def test_fused_step_reads_decideds_arguments_where_it_expects_them():
     # batch._step_range picks pos, alive, escaped, home and v out of _decided by index
     cfg = load_config("paper", overrides=["sim.mode=point-mass"])
     _, st = init(cfg, [0], backend="fast")
-    mem = {k: getattr(st, k).copy() for k in kernels._MEMORY if k != "alarm_key"}
+    mem = {k: getattr(st, k).copy() for k in kernels._MEMORY}
     v = np.zeros_like(st.vel)
-    alarm, old = kernels._dense_alarm(st, mem)
-    args = kernels._decided(st, mem, v, alarm, old, kernels._NO_COUNT)
+    args = kernels._decided(st, mem, v, np.zeros(1, dtype=np.int64))
     assert len(args) == kernels._N_DECIDED
     got = [args[i] for i in (0, 2, 3, 18, 37)]
     assert all(a is b for a, b in zip(got, (st.pos, st.alive, st.escaped, st.home, v)))

@@ -53,9 +53,12 @@ def reference_observation(env, name):
                 *((mem["wp"][0, l] - pos[i]) if has else (0.0, 0.0)),
                 *(mem["vw"][0, l] if has else (0.0, 0.0)), float(has)]
     else:
-        known = [(math.hypot(*(mem["alarm_pos"][0, i, p] - pos[i])), p) for p in range(P)
-                 if mem["alarm_ttl"][0, i, p] > 1e-9]
-        thr = (mem["alarm_pos"][0, i, min(known)[1]] - pos[i]) if known else (0.0, 0.0)
+        # the alarm list's entries of prey i: k * P + p
+        entries = {int(e) - i * P: j for j, e in enumerate(mem["alarm_key"][0])
+                   if i * P <= e < (i + 1) * P}
+        known = [(math.hypot(*(mem["alarm_pos"][0, j] - pos[i])), p)
+                 for p, j in entries.items() if mem["alarm_ttl"][0, j] > 1e-9]
+        thr = (mem["alarm_pos"][0, entries[min(known)[1]]] - pos[i]) if known else (0.0, 0.0)
         out += [*(mem["w"][0, i] - pos[i]), *mem["vg"][0, i], *thr, float(bool(known))]
     return np.array(out, dtype=np.float32)
 

@@ -3,7 +3,8 @@
     python tests/golden/generate.py
 
 Run it only when a commit changes the model's numbers on purpose, and say so in that
-commit with the statistics that show the outcomes unchanged (docs/architecture.md).
+commit with the statistics that show the outcomes unchanged (``scripts/outcomes.py``,
+docs/architecture.md).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The engine against the golden fingerprints (cases.py, golden.json).
+"""The engine against the golden fingerprints (cases.py, golden.json), on both backends.
 
 Each case's seeds run as one batch, so the batch-equals-singles promise is checked on
 the way: a fingerprint is one episode's, whatever batch it ran in.
@@ -29,12 +29,19 @@ def _compare(name, rows, seeds):
                         f" kills at t={want['t_end']}, now {got['killed']} at t={got['t_end']}")
 
 
+BACKENDS = ["fast", "sparse"]
+
+
 @pytest.mark.slow
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("name", list(CASES))
-def test_cases_match_the_golden_runs(name):
-    _compare(name, fingerprints(init, step, config(CASES[name]), SEEDS), SEEDS)
+def test_cases_match_the_golden_runs(name, backend):
+    rows = fingerprints(init, step, config(CASES[name]), SEEDS, backend=backend)
+    _compare(name, rows, SEEDS)
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("name", list(BATCHES))
-def test_batches_of_16_match_the_golden_runs(name):
-    _compare(name, fingerprints(init, step, config(BATCHES[name]), BATCH_SEEDS), BATCH_SEEDS)
+def test_batches_of_16_match_the_golden_runs(name, backend):
+    rows = fingerprints(init, step, config(BATCHES[name]), BATCH_SEEDS, backend=backend)
+    _compare(name, rows, BATCH_SEEDS)

@@ -28,7 +28,7 @@ from baitball.engine.state import RESOLVED, RUNNING, T_MAX, State
 #: Examples per test in the ``baitball-ci`` profile (see conftest.py): the suite takes
 #: about 45 s on two quiet cores, up to 2.5 minutes when they are shared and loaded.
 BUDGET = {"invariants": 100, "summary": 20, "determinism": 15, "batch": 15,
-          "fast": 20, "sparse": 60, "sparse_batch": 30}
+          "backends": 20, "sparse": 60, "sparse_batch": 30}
 
 #: Longest episode drawn, in steps of ``dt`` (``DT_MIN <= dt <= 0.5``).
 MAX_STEPS_DRAWN = 300
@@ -338,24 +338,20 @@ def check_step(cfg: Config, old: State, new: State) -> None:
 
 
 def _alarm_entries(s: State, b: int) -> dict:
-    """Episode ``b``'s sparse alarm memory as {k * P + p: (position, life)}."""
+    """Episode ``b``'s alarm memory as {k * P + p: (position, life)}."""
     keys = s.alarm_key[b]
     return {int(k): (tuple(s.alarm_pos[b, i]), float(s.alarm_ttl[b, i]))
             for i, k in enumerate(keys) if k >= 0}
 
 
 def assert_states_equal(a: State, b: State, where: str = "") -> None:
-    """Bit-for-bit equality of two states (NaN equal to NaN); a sparse alarm memory is
-    compared entry by entry (its capacity follows the batch)."""
-    assert a.n_prey == b.n_prey
-    sparse = a.alarm_key is not None
-    assert sparse == (b.alarm_key is not None)
-    if sparse:
-        assert a.batch == b.batch
-        for r in range(a.batch):
-            assert _alarm_entries(a, r) == _alarm_entries(b, r), f"{where}alarm memory differs"
+    """Bit-for-bit equality of two states (NaN equal to NaN); the alarm memory is
+    compared entry by entry (its capacity follows the backend and the batch)."""
+    assert a.n_prey == b.n_prey and a.batch == b.batch
+    for r in range(a.batch):
+        assert _alarm_entries(a, r) == _alarm_entries(b, r), f"{where}alarm memory differs"
     for name, x in a.arrays().items():
-        if sparse and name.startswith("alarm"):
+        if name.startswith("alarm"):
             continue
         y = getattr(b, name)
         assert x.dtype == y.dtype and x.shape == y.shape, f"{where}State.{name} shape/dtype"

@@ -1,8 +1,8 @@
-"""The sparse backend over drawn configurations (docs/performance.md).
+"""The backends over drawn configurations (docs/performance.md).
 
-``sparse`` draws other noise than ``fast`` but must keep every invariant, and a batch
-must equal its single runs. The first call compiles the kernels (cached on disk by numba
-afterwards).
+``fast`` and ``sparse`` differ only in how they find neighbours: the same trajectory bit
+for bit; ``sparse`` keeps every invariant, and a batch equals its single runs. The first
+call compiles the kernels (cached on disk by numba afterwards).
 """
 
 from __future__ import annotations
@@ -10,6 +10,16 @@ from __future__ import annotations
 from hypothesis import given, strategies as st
 
 from baitball_strategies import assert_states_equal, configs, profile, run, seeds
+
+
+@given(cfg=configs(), seed=seeds())
+@profile("backends")
+def test_fast_and_sparse_give_the_same_trajectory(cfg, seed):
+    fast = run(cfg, [seed], check=False, backend="fast")
+    sparse = run(cfg, [seed], check=False, backend="sparse")
+    assert len(fast) == len(sparse)
+    for k, (a, b) in enumerate(zip(fast, sparse)):
+        assert_states_equal(a, b, where=f"step {k}: ")
 
 
 @given(cfg=configs(), seed=seeds())

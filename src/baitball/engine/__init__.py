@@ -15,6 +15,7 @@ step), :mod:`.batch` (the batch over threads), and this module on top.
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,9 +28,21 @@ from .state import Actions, Decision, State
 __all__ = ["Engine", "init", "step", "decide", "advance", "Runner", "Actions", "Decision",
            "State", "BACKENDS", "episode_rng"]
 
-#: "fast": all pairs or cell lists, the reference noise layout; "sparse": cell and
-#: Verlet lists, noise drawn only for the pairs in range (docs/performance.md)
-BACKENDS = ("fast", "sparse")
+#: How neighbours are found (the results are the same bit for bit): "fast", all pairs
+#: or cell lists afresh every step, the batch over threads; "sparse", cell and Verlet
+#: lists, episode by episode, memory that grows with the pairs in range rather than
+#: with N x P; "auto" picks by swarm size (docs/performance.md)
+BACKENDS = ("auto", "fast", "sparse")
+#: Largest N x P "auto" runs on "fast"
+AUTO_PAIRS = 1 << 16
+#: Largest N x P of any engine: every predator may see every prey, and a step costs (and
+#: the sensing lists hold) that many pairs
+MAX_PAIRS = 1 << 31
+
+
+def pick_backend(n_prey: int, n_pred: int) -> str:
+    """The backend "auto" stands for: "fast" up to AUTO_PAIRS prey-predator pairs."""
+    return "fast" if n_prey * n_pred <= AUTO_PAIRS else "sparse"
 
 
 def episode_rng(seed: int) -> np.random.Generator:
@@ -49,11 +62,20 @@ class Engine:
 
     cfg: Config
     rngs: list[np.random.Generator]
-    backend: str = "fast"
+    #: one of BACKENDS; "auto" is replaced by the backend it picks
+    backend: str = "auto"
 
     def __post_init__(self):
         if self.backend not in BACKENDS:
             raise ValueError(f"backend {self.backend!r}: expected one of {BACKENDS}")
+        pairs = self.cfg.prey.count * self.cfg.predators.count
+        if pairs > MAX_PAIRS:
+            # numpy's own refusal of an array too large is a MemoryError too: the CLI
+            # words both as one line naming the team sizes
+            raise MemoryError(f"prey.count x predators.count = {pairs:.3g} prey-predator "
+                              f"pairs, more than a step can hold ({MAX_PAIRS:.3g})")
+        if self.backend == "auto":
+            self.backend = pick_backend(self.cfg.prey.count, self.cfg.predators.count)
         self._params = params.record(self.cfg)
         self.streams = streams.states(self.rngs)
 
@@ -82,11 +104,23 @@ class Engine:
             self.streams[b] = other.streams[j]
 
 
-def init(cfg: Config, seeds: list[int] | int, backend: str = "fast") -> tuple[Engine, State]:
+_ANNOUNCED = []
+
+
+def _announce_compilation() -> None:
+    # the first run of a version compiles the kernels for a while: say so, once
+    from ..models import cache_is_cold
+    if not _ANNOUNCED and cache_is_cold():
+        print("baitball: compiling the model's kernels, once for this version "
+              "(numba caches them on disk)", file=sys.stderr, flush=True)
+    _ANNOUNCED.append(True)
+
+
+def init(cfg: Config, seeds: list[int] | int, backend: str = "auto") -> tuple[Engine, State]:
     """Start a batch of episodes, one per seed (MODEL.md §6), on ``backend`` (see Engine)."""
+    _announce_compilation()
     seeds = [seeds] if np.isscalar(seeds) else list(seeds)
     eng = Engine(cfg, [episode_rng(int(s)) for s in seeds], backend)
-    sparse = backend == "sparse"  # the alarm memory as a list, not N x P
     B, N, P = len(seeds), cfg.prey.count, cfg.predators.count
     pr, pd = cfg.prey, cfg.predators
     jit = eng.normals(2 * N + 2 * P)
@@ -102,16 +136,12 @@ def init(cfg: Config, seeds: list[int] | int, backend: str = "fast") -> tuple[En
     M = N + P
     zeros = lambda *s: np.zeros((B,) + s)  # noqa: E731
     # the first estimates: the first measurements (MODEL.md §4.2, §5.2)
-    if sparse:
-        seen = np.zeros(B, dtype=np.int64)
-        batch.count_seen(x, xp, pd.r_sense, seen)
-        flat, noff = batch._draw(eng, 2 * N + 2 * seen)
-    else:
-        first = eng.normals(2 * N + 2 * P * N)
-        flat, noff = first.ravel(), np.arange(B, dtype=np.int64) * first.shape[1]
     w, xg = zeros(N, 2), zeros(P, 2)
-    batch.init_estimates(not sparse, food[0], food[1], math.sqrt(pr.kappa), pd.r_sense,
-                         pd.sigma_g, x, xp, flat, noff, x.mean(axis=1), w, xg)
+    batch.init_estimates(eng.streams, food[0], food[1], math.sqrt(pr.kappa), pd.r_sense,
+                         pd.sigma_g, x, xp, x.mean(axis=1), w, xg)
+    # the alarm memory, a list (State): room for every pair on the fast backend; the
+    # sparse backend grows it as it fills
+    C = 1 if eng.backend == "sparse" else N * P
     st = State(
         n_prey=N, t=zeros(), steps=np.zeros(B, dtype=np.int64), done=np.zeros(B, dtype=bool),
         end_reason=np.zeros(B, dtype=np.int8), pos=pos, theta=theta, vel=zeros(M, 2),
@@ -119,14 +149,13 @@ def init(cfg: Config, seeds: list[int] | int, backend: str = "fast") -> tuple[En
         track_sq=zeros(M, 2), track_n=zeros(M), alive=np.ones((B, N), dtype=bool),
         escaped=np.zeros((B, N), dtype=bool), kill_time=np.full((B, N), np.nan),
         killer=np.full((B, N), -1, dtype=np.int64), escape_time=np.full((B, N), np.nan),
-        w=w, vg=zeros(N, 2), alarm_pos=zeros(1, 2) if sparse else zeros(N, P, 2),
-        alarm_ttl=zeros(1) if sparse else zeros(N, P),
+        w=w, vg=zeros(N, 2), alarm_pos=zeros(C, 2), alarm_ttl=zeros(C),
+        alarm_key=np.full((B, C), -1, dtype=np.int64),
         mode=np.zeros((B, P), dtype=np.int8), t_entered=zeros(P), c2=np.ones((B, P)),
         target=np.full((B, P), -1, dtype=np.int64), trap=np.full((B, P), -1, dtype=np.int64),
         wp=xp.copy(), vw=zeros(P, 2), xg=xg, home=xp.copy(),
         kills=np.zeros((B, P), dtype=np.int64), rr=np.zeros(B, dtype=np.int64),
-        attacks=np.zeros(B, dtype=np.int64),
-        alarm_key=np.full((B, 1), -1, dtype=np.int64) if sparse else None)
+        attacks=np.zeros(B, dtype=np.int64))
     return eng, st
 
 
@@ -197,7 +226,7 @@ def _check_out(eng: Engine, st: State, out: State) -> None:
     if out is st or out.pos is st.pos:
         raise ValueError("out must not share arrays with st")
     shapes = lambda s: (s.pos.shape, s.mode.shape,  # noqa: E731
-                        None if eng.backend == "sparse" else s.alarm_ttl.shape)
+                        None if eng.backend == "sparse" else s.alarm_key.shape)
     if shapes(out) != shapes(st):
         raise ValueError(f"out: a state of batch {out.pos.shape[0]}, {out.n_prey} prey and "
                          f"{out.mode.shape[1]} predators, not {st.pos.shape[0]}, "

@@ -43,7 +43,21 @@ def _gains(p, kind):
 
 
 @njit(cache=True)
-def decide_episode(b, dense, p, noise, base, N, P,
+def noise_size(N, P, sflag):
+    """Normals one episode draws in a step: 2 per prey (food), 4 per predator (distance,
+    direction, coin), 2 per detection of a predator by a prey and 2 per prey seen by a
+    predator (``sflag`` of :func:`~.neighbours.sense`)."""
+    n = 2 * N + 4 * P
+    for f in sflag:
+        if f & 1:
+            n += 2
+        if f & 2:
+            n += 2
+    return n
+
+
+@njit(cache=True)
+def decide_episode(b, p, noise, N, P,
                    ptr, idx, pd_, sptr, sidx, sflag, n_det,
                    pos, vel, alive, escaped, t, st_w, st_vg, al_pos, al_ttl, al_key,
                    mode, t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks,
@@ -52,8 +66,11 @@ def decide_episode(b, dense, p, noise, base, N, P,
     """Sense, estimate and behave for episode ``b``: the memory into ``o_*``, the desired
     velocity of every vehicle into ``o_v``.
 
-    ``dense``: the alarm memory is the (N * P) array and the noise the reference layout;
-    otherwise the memory is a list (``al_key``) and the noise drawn for the pairs in range.
+    The alarm memory is a list: entry ``k * P + q`` in ``al_key`` (ascending, -1 after the
+    last) for prey ``k``'s knowledge of predator ``q``, its position and life beside it.
+    ``noise`` holds the step's normals (:func:`noise_size`): the food measurements, the
+    node-of-interest measurements and the coins, then one pair per detection of a
+    predator by a prey and one per prey seen by a predator, in the lists' order.
     """
     dt = p.sim_dt
     x = pos[b, :N]
@@ -68,12 +85,7 @@ def decide_episode(b, dense, p, noise, base, N, P,
     member = np.empty(N, dtype=np.bool_)
     for k in range(N):
         member[k] = act[k] if hunting else alive[b, k]
-    if dense:
-        o_food, o_thr, o_meas = base, base + 2 * N, base + 2 * N + 2 * N * P
-        o_d = base + 2 * N + 4 * N * P
-    else:
-        o_food, o_d = base, base + 2 * N
-        o_thr = base + 2 * N + 4 * P
+    o_food, o_d, o_thr = 0, 2 * N, 2 * N + 4 * P
     o_u, o_tie = o_d + P, o_d + 3 * P
 
     # --- prey: ATC of the food estimate w_k and the school velocity v^g (§4.1-4.3) ----
@@ -133,13 +145,12 @@ def decide_episode(b, dense, p, noise, base, N, P,
     m = 0
     n_new = 0
     kptr = np.zeros(N + 1, dtype=np.int64)  # old list entries of each prey
-    if not dense:
-        n_old = 0
-        while n_old < al_key.shape[1] and al_key[b, n_old] >= 0:
-            kptr[al_key[b, n_old] // P + 1] += 1
-            n_old += 1
-        for k in range(N):
-            kptr[k + 1] += kptr[k]
+    n_old = 0
+    while n_old < al_key.shape[1] and al_key[b, n_old] >= 0:
+        kptr[al_key[b, n_old] // P + 1] += 1
+        n_old += 1
+    for k in range(N):
+        kptr[k + 1] += kptr[k]
     for k in range(N):
         nh = pr.alarm_sources(k, member, ptr, idx, pd_, r_c, dptr, dp, best, src, heard)
         if m + P > cap:
@@ -148,71 +159,47 @@ def decide_episode(b, dense, p, noise, base, N, P,
             tp2[:m] = tp[:m]
             txy2[:m] = txy[:m]
             tp, txy = tp2, txy2
-        if dense:
-            # the (N, P) memory seen as (N * P,): entry k * P + q; the measurement
-            # x^p + sigma_p eps of the source l
-            for q in range(P):
-                e = k * P + q
-                o_al_pos[b, e, 0] = al_pos[b, e, 0]
-                o_al_pos[b, e, 1] = al_pos[b, e, 1]
-                o_al_ttl[b, e] = pr.alarm_memory(al_ttl[b, e], False, t_alarm, dt)
-            for i in range(nh):
-                q = heard[i]
+        # merge k's old entries (ascending predator) with what k hears now
+        i, qo = 0, kptr[k]
+        while i < nh or qo < kptr[k + 1]:
+            p_new = heard[i] if i < nh else P
+            p_old = al_key[b, qo] - k * P if qo < kptr[k + 1] else P
+            if p_new <= p_old:
+                q = p_new
                 l = src[q]
-                e = k * P + q
-                o_al_pos[b, e, 0] = xp[q, 0] + sig_p * noise[o_thr + 2 * (l * P + q)]
-                o_al_pos[b, e, 1] = xp[q, 1] + sig_p * noise[o_thr + 2 * (l * P + q) + 1]
-                o_al_ttl[b, e] = pr.alarm_memory(al_ttl[b, e], True, t_alarm, dt)
-            if act[k]:
-                for q in range(P):
-                    e = k * P + q
-                    if pr.alarm_live(o_al_ttl[b, e], src[q] >= 0):
-                        tp[m] = q
-                        txy[m, 0] = o_al_pos[b, e, 0]
-                        txy[m, 1] = o_al_pos[b, e, 1]
-                        m += 1
-        else:
-            # merge k's old entries (ascending predator) with what k hears now
-            i, qo = 0, kptr[k]
-            while i < nh or qo < kptr[k + 1]:
-                p_new = heard[i] if i < nh else P
-                p_old = al_key[b, qo] - k * P if qo < kptr[k + 1] else P
-                if p_new <= p_old:
-                    q = p_new
-                    l = src[q]
-                    jdet = dptr[l]  # rank of the detection (l, q): its noise
-                    while dp[jdet] != q:
-                        jdet += 1
-                    px = xp[q, 0] + sig_p * noise[o_thr + 2 * jdet]
-                    py = xp[q, 1] + sig_p * noise[o_thr + 2 * jdet + 1]
-                    ttl = pr.alarm_memory(0.0, True, t_alarm, dt)
-                    i += 1
-                    if p_old == p_new:
-                        qo += 1
-                else:
-                    q = p_old
-                    px, py = al_pos[b, qo, 0], al_pos[b, qo, 1]
-                    ttl = pr.alarm_memory(al_ttl[b, qo], False, t_alarm, dt)
+                jdet = dptr[l]  # rank of the detection (l, q): its noise
+                while dp[jdet] != q:
+                    jdet += 1
+                px = xp[q, 0] + sig_p * noise[o_thr + 2 * jdet]
+                py = xp[q, 1] + sig_p * noise[o_thr + 2 * jdet + 1]
+                ttl = pr.alarm_memory(0.0, True, t_alarm, dt)
+                i += 1
+                if p_old == p_new:
                     qo += 1
-                if pr.alarm_live(ttl, q == p_new):
-                    o_al_key[b, n_new] = k * P + q
-                    o_al_pos[b, n_new, 0] = px
-                    o_al_pos[b, n_new, 1] = py
-                    o_al_ttl[b, n_new] = ttl
-                    n_new += 1
-                    if act[k]:
-                        tp[m] = q
-                        txy[m, 0] = px
-                        txy[m, 1] = py
-                        m += 1
+            else:
+                q = p_old
+                px, py = al_pos[b, qo, 0], al_pos[b, qo, 1]
+                ttl = pr.alarm_memory(al_ttl[b, qo], False, t_alarm, dt)
+                qo += 1
+            if pr.alarm_live(ttl, q == p_new):
+                o_al_key[b, n_new] = k * P + q
+                o_al_pos[b, n_new, 0] = px
+                o_al_pos[b, n_new, 1] = py
+                o_al_ttl[b, n_new] = ttl
+                n_new += 1
+                if act[k]:
+                    tp[m] = q
+                    txy[m, 0] = px
+                    txy[m, 1] = py
+                    m += 1
         for i in range(nh):
             src[heard[i]] = -1
             best[heard[i]] = np.inf
         tptr[k + 1] = m
-    if not dense:
-        o_count[b] = n_new
-        for i in range(n_new, o_al_key.shape[1]):
-            o_al_key[b, i] = -1
+    o_count[b] = n_new
+    for i in range(n_new, o_al_key.shape[1]):  # the free entries, cleared
+        o_al_key[b, i] = -1
+        o_al_pos[b, i, 0], o_al_pos[b, i, 1], o_al_ttl[b, i] = 0.0, 0.0, 0.0
 
     # --- prey: behave (§4.4-4.7) -------------------------------------------------------
     edge = p.sim_arena + p.sim_escape_band
@@ -244,13 +231,13 @@ def decide_episode(b, dense, p, noise, base, N, P,
     vn = np.empty(max(nvis, 1), dtype=np.int64)
     vmx = np.empty(max(nvis, 1))
     vmy = np.empty(max(nvis, 1))
-    o_meas = o_thr + (2 * N * P if dense else 2 * n_det)
+    o_meas = o_thr + 2 * n_det
     m = 0
     for q in range(P):
         for j in range(sptr[q], sptr[q + 1]):
             if sflag[j] & 1:
                 n = sidx[j]
-                off = o_meas + 2 * (q * N + n) if dense else o_meas + 2 * m
+                off = o_meas + 2 * m
                 vn[m] = n
                 vmx[m] = x[n, 0] + sig_g * noise[off]
                 vmy[m] = x[n, 1] + sig_g * noise[off + 1]
@@ -376,14 +363,14 @@ def decide_episode(b, dense, p, noise, base, N, P,
 
 @njit(cache=True)
 def advance_episode(b, unicycle, use_cells, p, N, P, pos, theta, theta_d_prev,
-                    alive, escaped, active, v_cmd, v_d, head, raw_mask, raw_u,
-                    has_raw, home, track_sq, track_n, kill_time, killer, escape_time,
+                    alive, escaped, active, v_cmd, raw_mask, raw_u, has_raw, home, track_sq, track_n, kill_time, killer, escape_time,
                     steps, o_pos, o_theta, o_theta_d, o_err_pos, o_err_head, o_track_sq,
                     o_track_n, o_alive, o_escaped, o_kill_time, o_killer, o_escape_time,
-                    o_kills, o_end, o_done, o_t, o_steps, o_vel, o_vel_cmd, o_turn):
+                    o_kills, o_end, o_done, o_t, o_steps, o_vel, o_vel_cmd):
     """Move every vehicle of episode ``b`` by its command and apply the events.
 
-    Point mass: ``x <- x + dt v``. Unicycle: over ``n_sub`` sub-steps the reference
+    Point mass: ``x <- x + dt v``, the heading that of ``v`` (held below ``v_eps``).
+    Unicycle: over ``n_sub`` sub-steps the reference
     (re-anchored at the vehicle, MODEL.md §2 DECISION) is tracked by each group's law,
     the inputs saturated and integrated. Kills are looked for along each sub-step's
     segment, among the prey within reach of each predator.
@@ -428,9 +415,8 @@ def advance_episode(b, unicycle, use_cells, p, N, P, pos, theta, theta_d_prev,
             o_err_pos[b, i], o_err_head[b, i] = 0.0, 0.0
             o_track_sq[b, i, 0], o_track_sq[b, i, 1] = track_sq[b, i, 0], track_sq[b, i, 1]
             o_track_n[b, i] = track_n[b, i]
-            # the heading turns to the velocity's (numpy's arctan2, after the kernel)
-            o_theta[b, i] = theta[b, i]
-            o_turn[b, i] = math.sqrt(vx * vx + vy * vy) > p.sim_v_eps
+            th = math.atan2(vy, vx) if norm(vx, vy) > p.sim_v_eps else theta[b, i]
+            o_theta[b, i], o_theta_d[b, i] = th, th
         for q in range(P):
             for j in range(cptr[q], cptr[q + 1]):
                 n = cn[j]
@@ -452,25 +438,28 @@ def advance_episode(b, unicycle, use_cells, p, N, P, pos, theta, theta_d_prev,
         thd = np.empty(M)
         omd = np.empty(M)
         sq = np.zeros((M, 2))
+        vd = np.empty(M)
         for i in range(M):
             cur[i, 0], cur[i, 1], cur[i, 2] = pos[b, i, 0], pos[b, i, 1], theta[b, i]
-            thd[i], omd[i] = control.reference_heading(v_d[b, i], head[b, i],
+            vx, vy = v_cmd[b, i, 0], v_cmd[b, i, 1]
+            vd[i] = norm(vx, vy)
+            thd[i], omd[i] = control.reference_heading(vd[i], math.atan2(vy, vx),
                                                        theta_d_prev[b, i], dt, p.sim_v_eps)
         for jsub in range(nsub):
             s = jsub * h
             for i in range(M):
                 prey = i < N
                 # the reference, re-anchored at the vehicle (MODEL.md §2 DECISION)
-                rx, ry, rth = dynamics.arc(pos[b, i, 0], pos[b, i, 1], thd[i], v_d[b, i],
-                                           omd[i], s)
+                rx, ry, rth = dynamics.arc(pos[b, i, 0], pos[b, i, 1], thd[i], vd[i], omd[i],
+                                           s)
                 th = cur[i, 2]
                 x_e, y_e, th_e = control.tracking_error(cur[i, 0], cur[i, 1], th, rx, ry, rth)
                 if prey:
                     u1, u2 = control.law(p.controller_kind, gp[0], gp[1], gp[2], x_e, y_e,
-                                         th_e, v_d[b, i], omd[i])
+                                         th_e, vd[i], omd[i])
                 else:
                     u1, u2 = control.law(kind_q, gq[0], gq[1], gq[2], x_e, y_e, th_e,
-                                         v_d[b, i], omd[i])
+                                         vd[i], omd[i])
                 if has_raw and raw_mask[b, i]:
                     u1, u2 = raw_u[b, i, 0], raw_u[b, i, 1]
                 u1, u2 = dynamics.saturate(u1, u2, u1_prey if prey else u1_pred, om)

@@ -26,12 +26,12 @@ killer             (B, N)           predator that killed it (-1 if alive)
 escape_time        (B, N)           time of the escape (NaN if not escaped)
 w                  (B, N, 2)        food estimate w_k (ATC)
 vg                 (B, N, 2)        school velocity estimate v^g_k (ATC)
-alarm_pos          (B, N, P, 2)     last known position of each predator, own or alarm
-alarm_ttl          (B, N, P)        remaining life of that knowledge [s]
-alarm_key          None             backend "sparse" only: the alarm memory as a list,
-                   (B, C)           ``k * P + p`` of each entry (-1: free), ascending;
-                                    alarm_pos (B, C, 2) and alarm_ttl (B, C) then hold
-                                    the entries' positions and lives (no N x P array)
+alarm_key          (B, C)           the alarm memory as a list: ``k * P + p`` of each
+                                    entry, prey k's knowledge of predator p (ascending,
+                                    -1 after the last); C = N * P on the fast backend,
+                                    grown as needed on the sparse one
+alarm_pos          (B, C, 2)        that predator's last known position, own or alarm
+alarm_ttl          (B, C)           remaining life of that knowledge [s]
 mode               (B, P)           predator state S0..S3, RETURN (int8)
 t_entered          (B, P)           time the state was entered
 c2                 (B, P)           encircle direction (+1 counter-clockwise)
@@ -96,7 +96,7 @@ class State:
     kills: np.ndarray
     rr: np.ndarray
     attacks: np.ndarray
-    alarm_key: np.ndarray | None = None
+    alarm_key: np.ndarray
 
     @property
     def batch(self) -> int:
@@ -167,3 +167,15 @@ class Decision:
     memory: dict
     v_cmd: np.ndarray
     active: np.ndarray
+
+
+def alarm_table(key: np.ndarray, pos: np.ndarray, ttl: np.ndarray, n_prey: int,
+                n_pred: int) -> tuple[np.ndarray, np.ndarray]:
+    """The alarm list (``alarm_key, alarm_pos, alarm_ttl``) as tables by prey and
+    predator: ``pos (B, N, P, 2)`` and ``ttl (B, N, P)``, zero where nothing is known."""
+    B = key.shape[0]
+    tab_pos, tab_ttl = np.zeros((B, n_prey * n_pred, 2)), np.zeros((B, n_prey * n_pred))
+    rows, cols = np.nonzero(key >= 0)
+    tab_pos[rows, key[rows, cols]] = pos[rows, cols]
+    tab_ttl[rows, key[rows, cols]] = ttl[rows, cols]
+    return tab_pos.reshape(B, n_prey, n_pred, 2), tab_ttl.reshape(B, n_prey, n_pred)

@@ -41,7 +41,7 @@ import numpy as np
 
 from ..config import Config
 from ..geometry import norm
-from ..engine.state import State
+from ..engine.state import State, alarm_table
 
 SELF = ("x", "y", "cos_theta", "sin_theta", "vx", "vy", "t_frac", "is_predator")
 NEIGHBOUR = ("dx", "dy", "dvx", "dvy", "present")
@@ -134,8 +134,10 @@ def estimates(st: State, memory: dict) -> np.ndarray:
     """(B, M, 7) estimate block of every vehicle (prey first, then predators)."""
     N = st.n_prey
     x, xp = st.pos[:, :N], st.pos[:, N:]
-    known = memory["alarm_ttl"] > _TINY                                  # (B, N, P)
-    threat = memory["alarm_pos"] - x[:, :, None]                         # (B, N, P, 2)
+    pos, ttl = alarm_table(memory["alarm_key"], memory["alarm_pos"], memory["alarm_ttl"], N,
+                           xp.shape[1])
+    known = ttl > _TINY                                                  # (B, N, P)
+    threat = pos - x[:, :, None]                                         # (B, N, P, 2)
     near = np.argmin(np.where(known, norm(threat), np.inf), axis=-1)     # (B, N)
     threat = np.take_along_axis(threat, near[..., None, None], axis=2)[:, :, 0]
     any_known = known.any(axis=-1)

@@ -51,7 +51,7 @@ class Task:
     config: dict[str, Any]
     runs: tuple[RunSpec, ...]
     record: bool
-    engine: str = "fast"
+    engine: str = "auto"
 
     @property
     def seeds(self) -> list[int]:
@@ -69,7 +69,7 @@ OnDone = Callable[[Task, Payload], None]
 
 
 def run_chunk(config: dict[str, Any], seeds: list[int], record: bool,
-              engine: str = "fast") -> Payload:
+              engine: str = "auto") -> Payload:
     """Simulate one batch (runs on a worker): ``(cpu_s, [(summary, trajectory), ...])``.
 
     The configuration travels as plain data and is validated here, so a worker needs

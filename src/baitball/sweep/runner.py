@@ -95,7 +95,7 @@ def batch_size(n_runs: int, slots: int, record: bool, batch: int | None = None) 
 
 
 def make_tasks(spec: Spec, runs: list[RunSpec], size: int, record: bool,
-               engine: str = "fast") -> list[Task]:
+               engine: str = "auto") -> list[Task]:
     """Split each point's remaining runs into near-equal batches of at most ``size``."""
     by_point: dict[int, list[RunSpec]] = {}
     for r in runs:
@@ -116,7 +116,7 @@ def make_tasks(spec: Spec, runs: list[RunSpec], size: int, record: bool,
 def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int | None = None,
               scheduler: str | None = None, resume: bool = False, keep_runs: bool = False,
               batch: int | None = None, quiet: bool = False,
-              stream: TextIO | None = None, engine: str = "fast") -> Outcome:
+              stream: TextIO | None = None, engine: str = "auto") -> Outcome:
     """Run every run of ``spec`` not yet in ``out``'s table.
 
     Parameters
@@ -138,7 +138,7 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
         Runs per simulate call (default: :func:`batch_size`); results do not depend on it.
     quiet : bool
         No progress bar.
-    engine : {"fast", "sparse"}
+    engine : {"auto", "fast", "sparse"}
         The engine backend of every batch (:func:`baitball.engine.init`).
 
     Raises
