@@ -5,8 +5,9 @@ actions drawn in advance, so only the environments' ``step`` is timed:
 
 - baitball's PettingZoo parallel env, every agent learning (6 predators, 16 prey), in
   point-mass and in unicycle mode (10 controller sub-steps a step);
-- baitball's vector env over the engine batch (``num_envs`` episodes in one step);
-- MPE2 ``simple_tag_v3`` (continuous actions), at its default size (3 adversaries, 1
+- baitball's vector env over the engine batch (``num_envs`` episodes in one step), also
+  as ``gymnasium.make_vec("baitball/Hunt-v0", num_envs=256)`` (the predator team);
+- MPE2 ``simple_tag`` (continuous actions), at its default size (3 adversaries, 1
   good agent) and at baitball's (6 adversaries, 16 good agents).
 
 MPE2 is optional: ``pip install mpe2`` (it is imported only here). Run from the
@@ -89,10 +90,31 @@ def baitball_vector(mode, num_envs, seconds):
     return _timed(step, seconds)
 
 
-def mpe2_simple_tag(num_good, num_adversaries, seconds):
-    from mpe2 import simple_tag_v3
+def gym_make_vec(num_envs, seconds):
+    import gymnasium
 
-    env = simple_tag_v3.parallel_env(num_good=num_good, num_adversaries=num_adversaries,
+    import baitball.envs  # noqa: F401  (registers baitball/Hunt-v0)
+
+    envs = gymnasium.make_vec("baitball/Hunt-v0", num_envs=num_envs)
+    rng = np.random.default_rng(0)
+    sp = envs.action_space
+    pool = rng.uniform(sp.low, sp.high, size=(64,) + sp.shape).astype(sp.dtype)
+    envs.reset(seed=0)
+    agents = int(np.prod(envs.single_action_space.shape[:-1])) or 1
+    state = {"i": 0}
+
+    def step():
+        state["i"] = (state["i"] + 1) % 64
+        envs.step(pool[state["i"]])
+        return num_envs * agents
+
+    return _timed(step, seconds)
+
+
+def mpe2_simple_tag(num_good, num_adversaries, seconds):
+    from baitball.bench import simple_tag
+
+    env = simple_tag().parallel_env(num_good=num_good, num_adversaries=num_adversaries,
                                      continuous_actions=True, max_cycles=10**9)
     return _parallel_case(env, seconds)
 
@@ -108,12 +130,14 @@ def main(argv=None) -> int:
         ("baitball vector x16, point-mass, 22 agents", lambda: baitball_vector("point-mass", 16, args.seconds)),
         ("baitball vector x64, point-mass, 22 agents", lambda: baitball_vector("point-mass", 64, args.seconds)),
         ("baitball vector x16, unicycle, 22 agents", lambda: baitball_vector("unicycle", 16, args.seconds)),
-        ("MPE2 simple_tag_v3, default, 4 agents", lambda: mpe2_simple_tag(1, 3, args.seconds)),
-        ("MPE2 simple_tag_v3, 16 good + 6 adversaries", lambda: mpe2_simple_tag(16, 6, args.seconds)),
+        ("gymnasium.make_vec Hunt-v0 x256, predators", lambda: gym_make_vec(256, args.seconds)),
+        ("MPE2 simple_tag, default, 4 agents", lambda: mpe2_simple_tag(1, 3, args.seconds)),
+        ("MPE2 simple_tag, 16 good + 6 adversaries", lambda: mpe2_simple_tag(16, 6, args.seconds)),
     ]
     rows = []
     print(f"python {platform.python_version()}, numpy {np.__version__}, {platform.machine()}")
     print(f"{'case':<46} {'agent-steps/s':>14} {'env steps/s':>12}")
+    baitball_parallel("point-mass", 0.2)  # load (or compile) the kernels before timing
     for name, run in cases:
         try:
             agent_rate, step_rate = run()

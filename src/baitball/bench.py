@@ -293,10 +293,23 @@ def _vmas(spec):
              "no landmarks"))
 
 
+def simple_tag():
+    """MPE2's simple_tag module, whichever version the installed MPE2 ships (1.2 renamed
+    ``simple_tag_v3`` to ``simple_tag_v4``; the game is the same)."""
+    import importlib
+    for name in ("simple_tag_v4", "simple_tag_v3"):
+        try:
+            return importlib.import_module(f"mpe2.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"mpe2.{name}":
+                raise
+    raise ModuleNotFoundError("mpe2 has no simple_tag", name="mpe2")
+
+
 def _mpe2(spec):
     from importlib.metadata import version
 
-    from mpe2 import simple_tag_v3
+    simple_tag_v3 = simple_tag()
     K = spec["steps"]
     kw = dict(num_good=PAPER_N, num_adversaries=PAPER_P, num_obstacles=0,
               max_cycles=10 ** 9, continuous_actions=True)
