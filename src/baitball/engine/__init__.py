@@ -76,7 +76,8 @@ class Engine:
                               f"pairs, more than a step can hold ({MAX_PAIRS:.3g})")
         if self.backend == "auto":
             self.backend = pick_backend(self.cfg.prey.count, self.cfg.predators.count)
-        self._params = params.record(self.cfg)
+        self._prm = params.table(self.cfg)   # what the kernels take
+        self._params = self._prm[0]
         self.streams = streams.states(self.rngs)
 
     @property

@@ -30,16 +30,19 @@ PARALLEL_THRESHOLD = 8
 
 
 @njit(cache=True)
-def _decide_one(b, p, rng, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, *arrays):
-    # draw the step's normals of episode b from its stream, then decide
+def _decide_one(b, prm, rng, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, *arrays):
+    # draw the step's normals of episode b from its stream, then decide. The kernels
+    # take the parameters as an array of one record: numba types a record argument
+    # slowly (6 us a call), an array at once
     n = noise_size(N, P, sflag)
     streams.fill(rng, b, noise, 0, n)
-    decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, *arrays)
+    decide_episode(b, prm[0], noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, *arrays)
 
 
 @njit(cache=True, nogil=True)
-def _decide_range(b0, b1, use_cells, p, rng, N, P, done, *arrays):
+def _decide_range(b0, b1, use_cells, prm, rng, N, P, done, *arrays):
     # all pairs or cell lists, found afresh every step
+    p = prm[0]
     pos, alive, escaped = arrays[0], arrays[2], arrays[3]
     noise = np.empty(2 * N + 4 * P + 4 * N * P)
     for b in range(b0, b1):
@@ -47,30 +50,30 @@ def _decide_range(b0, b1, use_cells, p, rng, N, P, done, *arrays):
             ptr, idx, pd_, sptr, sidx, sflag, n_det = structures(
                 use_cells, neighbour_radius(p), p.prey_r_d, p.predators_r_sense, pos[b, :N],
                 alive[b], escaped[b], pos[b, N:])
-            _decide_one(b, p, rng, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det,
+            _decide_one(b, prm, rng, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det,
                         *arrays)
 
 
 @njit(cache=True, nogil=True)
-def _advance_range(b0, b1, unicycle, use_cells, p, N, P, done, *arrays):
+def _advance_range(b0, b1, unicycle, use_cells, prm, N, P, done, *arrays):
     for b in range(b0, b1):
         if not done[b]:
-            advance_episode(b, unicycle, use_cells, p, N, P, *arrays)
+            advance_episode(b, unicycle, use_cells, prm[0], N, P, *arrays)
 
 
 @njit(cache=True, nogil=True)
-def _step_range(b0, b1, use_cells, p, rng, N, P, done, *arrays):
+def _step_range(b0, b1, use_cells, prm, rng, N, P, done, *arrays):
     # decide then advance in one call (point mass, no actions). arrays: _decided(...),
     # then advance_episode's arguments that _decided does not hold (see step)
     dec, rest = arrays[:_N_DECIDED], arrays[_N_DECIDED:]
     pos, alive, escaped, home, v = dec[0], dec[2], dec[3], dec[18], dec[37]
-    _decide_range(b0, b1, use_cells, p, rng, N, P, done, *dec)
+    _decide_range(b0, b1, use_cells, prm, rng, N, P, done, *dec)
     active = np.empty(alive.shape, dtype=np.bool_)
     for b in range(b0, b1):
         for k in range(N):
             active[b, k] = alive[b, k] and not escaped[b, k]
     zm, zr = np.zeros((1, 1), dtype=np.bool_), np.zeros((1, 1, 2))
-    _advance_range(b0, b1, False, use_cells, p, N, P, done, pos, rest[0], rest[1], alive,
+    _advance_range(b0, b1, False, use_cells, prm, N, P, done, pos, rest[0], rest[1], alive,
                    escaped, active, v, zm, zr, False, home, *rest[2:])
 
 
@@ -130,7 +133,7 @@ def _unpack(f, i, c, s, B, N, P):
             escaped, end_reason, mode)
 
 @njit(cache=True, nogil=True)
-def _step_packed(b0, b1, use_cells, p, rng, B, N, P, fa, ia, ca, sa, fb, ib, cb, sb,
+def _step_packed(b0, b1, use_cells, prm, rng, B, N, P, fa, ia, ca, sa, fb, ib, cb, sb,
                  count):
     # _step_range on packed states: eight buffers through the dispatcher, not 77 arrays
     (t, pos, theta, vel, vel_cmd, theta_d, err_pos, err_head, track_sq, track_n,
@@ -142,7 +145,7 @@ def _step_packed(b0, b1, use_cells, p, rng, B, N, P, fa, ia, ca, sa, fb, ib, cb,
      o_t_entered, o_c2, o_wp, o_vw, o_xg, o_home, o_steps, o_rr, o_attacks, o_killer,
      o_target, o_trap, o_kills, o_alarm_key, o_done, o_alive, o_escaped, o_end_reason,
      o_mode) = _unpack(fb, ib, cb, sb, B, N, P)
-    _step_range(b0, b1, use_cells, p, rng, N, P, done,
+    _step_range(b0, b1, use_cells, prm, rng, N, P, done,
                 pos, vel, alive, escaped, t, w, vg, alarm_pos, alarm_ttl, alarm_key, mode,
                 t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks,
                 o_w, o_vg, o_alarm_pos, o_alarm_ttl, o_alarm_key, o_mode, o_t_entered, o_c2,
@@ -222,20 +225,22 @@ def _run(kernel, B, *args):
 VERLET_SKIN = 1.0
 
 
-def _sparse_structures(eng, b, use_cells, p, x, alive, escaped, xp):
+def _sparse_structures(eng, b, use_cells, x, alive, escaped, xp):
     """``structures`` of episode ``b`` of a sparse engine, through its Verlet list."""
+    p = eng._params
+    R = neighbour_radius.py_func(p)
     if VERLET_SKIN <= 0:
-        return structures(use_cells, neighbour_radius(p), p.prey_r_d, p.predators_r_sense, x,
-                          alive, escaped, xp)
+        return structures(use_cells, R, p.prey_r_d, p.predators_r_sense, x, alive, escaped, xp)
     lists = eng.__dict__.setdefault("_verlet", {})
     v = lists.get(b)
     if v is None or v[0].shape != x.shape or v[3] != VERLET_SKIN \
             or moved_far(x, v[0], VERLET_SKIN / 2):
-        R, everyone = neighbour_radius(p) + VERLET_SKIN, np.ones(x.shape[0], dtype=bool)
-        ptr, idx, _ = prey_pairs(use_cells, make_grid(use_cells, x, everyone, R), x, everyone, R)
+        everyone = np.ones(x.shape[0], dtype=bool)
+        ptr, idx, _ = prey_pairs(use_cells, make_grid(use_cells, x, everyone, R + VERLET_SKIN),
+                                 x, everyone, R + VERLET_SKIN)
         v = lists[b] = (x.copy(), ptr, idx, VERLET_SKIN)
-    return structures_listed(use_cells, neighbour_radius(p), p.prey_r_d, p.predators_r_sense,
-                             x, alive, escaped, xp, v[1], v[2])
+    return structures_listed(use_cells, R, p.prey_r_d, p.predators_r_sense, x, alive, escaped,
+                             xp, v[1], v[2])
 
 
 def _freeze(done, new: dict, old: State) -> None:
@@ -278,7 +283,7 @@ def decide(eng, st, out=None):
     """
     N, (B, P) = st.n_prey, st.mode.shape
     use_cells = N > CELL_THRESHOLD
-    p = eng._params
+    p = eng._prm
     v = np.zeros((B, N + P, 2))
     count = np.zeros(B, dtype=np.int64)
     if eng.backend == "fast":
@@ -291,8 +296,8 @@ def decide(eng, st, out=None):
     mem = _outputs(st, _MEMORY[:2] + _MEMORY[5:], out)
     structs, bound = [None] * B, np.zeros(B, np.int64)
     for b in np.flatnonzero(~st.done):
-        S = _sparse_structures(eng, b, use_cells, p, st.pos[b, :N], st.alive[b],
-                               st.escaped[b], st.pos[b, N:])
+        S = _sparse_structures(eng, b, use_cells, st.pos[b, :N], st.alive[b], st.escaped[b],
+                               st.pos[b, N:])
         ptr, sidx, sflag = S[0], S[4], S[5]
         structs[b] = S
         # k hears p only through a neighbour l that detects p
@@ -325,7 +330,7 @@ def advance(eng, st, dec, actions=None, out=None):
         movable = np.concatenate([st.alive, np.ones((B, P), dtype=bool)], axis=1)
         v_cmd = np.where(movable[..., None], v_cmd, 0.0)
     o = _outputs(st, _MOVED, out)
-    _run(_advance_range, B, cfg.sim.mode == "unicycle", N > CELL_THRESHOLD, eng._params, N,
+    _run(_advance_range, B, cfg.sim.mode == "unicycle", N > CELL_THRESHOLD, eng._prm, N,
          P, st.done, st.pos, st.theta, st.theta_d, st.alive, st.escaped, dec.active, v_cmd,
          raw_mask, raw_u, has_raw, st.home, st.track_sq, st.track_n, st.kill_time,
          st.killer, st.escape_time, st.steps, *o.values())
@@ -363,7 +368,7 @@ def step_packed(eng, st: State, out: State, packed: tuple, out_packed: tuple) ->
     """A point-mass ``step`` of the fast backend from the packed ``st`` into the packed
     ``out`` (``pack``'s; their fields not reassigned since)."""
     N, (B, P) = st.n_prey, st.mode.shape
-    _run(_step_packed, B, N > CELL_THRESHOLD, eng._params, eng.streams, B, N, P, *packed[0],
+    _run(_step_packed, B, N > CELL_THRESHOLD, eng._prm, eng.streams, B, N, P, *packed[0],
          *out_packed[0], np.zeros(B, dtype=np.int64))
     _freeze(st.done, out_packed[1], st)
     return out
@@ -377,7 +382,7 @@ def step(eng, st, actions=None, out=None):
     N, (B, P) = st.n_prey, st.mode.shape
     mem = _outputs(st, _MEMORY, out)
     o = _outputs(st, _MOVED, out)
-    _run(_step_range, B, N > CELL_THRESHOLD, eng._params, eng.streams, N, P, st.done,
+    _run(_step_range, B, N > CELL_THRESHOLD, eng._prm, eng.streams, N, P, st.done,
          *_decided(st, mem, o["vel_cmd"], np.zeros(B, dtype=np.int64)), st.theta,
          st.theta_d, st.track_sq, st.track_n, st.kill_time, st.killer, st.escape_time,
          st.steps, *o.values())

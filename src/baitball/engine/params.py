@@ -72,13 +72,18 @@ def _value(ann, optional, v) -> list[Any]:
     return [v]
 
 
-def record(cfg: Config) -> np.record:
-    """``cfg`` as one record of :data:`DTYPE` (attribute access, in and out of numba)."""
+def table(cfg: Config) -> np.recarray:
+    """``cfg`` as an array of one record of :data:`DTYPE`, as the kernels take it (numba
+    types an array argument at once, a record argument in microseconds)."""
     row = []
     for path, ann, optional in _LEAVES:
         v = cfg
         for part in path:
             v = getattr(v, part)
         row.extend(_value(ann, optional, v))
-    arr = np.array([tuple(row)], dtype=DTYPE).view(np.recarray)
-    return arr[0]
+    return np.array([tuple(row)], dtype=DTYPE).view(np.recarray)
+
+
+def record(cfg: Config) -> np.record:
+    """``cfg`` as one record of :data:`DTYPE` (attribute access, in and out of numba)."""
+    return table(cfg)[0]
