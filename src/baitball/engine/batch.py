@@ -50,8 +50,8 @@ def _decide_range(b0, b1, use_cells, prm, rng, N, P, done, *arrays):
             ptr, idx, pd_, sptr, sidx, sflag, n_det = structures(
                 use_cells, neighbour_radius(p), p.prey_r_d, p.predators_r_sense, pos[b, :N],
                 alive[b], escaped[b], pos[b, N:])
-            _decide_one(b, prm, rng, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det,
-                        *arrays)
+            streams.fill(rng, b, noise, 0, noise_size(N, P, sflag))
+            decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, *arrays)
 
 
 @njit(cache=True, nogil=True)
