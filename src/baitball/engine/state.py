@@ -115,14 +115,6 @@ class State:
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
                 if f.name != "n_prey" and getattr(self, f.name) is not None}
 
-    def select(self, keep: np.ndarray, other: "State") -> "State":
-        """Rows ``keep`` (B,) from ``self``, the others from ``other``."""
-        out = {}
-        for name, a in self.arrays().items():
-            m = keep.reshape((-1,) + (1,) * (a.ndim - 1))
-            out[name] = np.where(m, a, getattr(other, name))
-        return State(n_prey=self.n_prey, **out)
-
     def copy(self) -> "State":
         """A deep copy (every array copied)."""
         return State(n_prey=self.n_prey, **{k: a.copy() for k, a in self.arrays().items()})
