@@ -88,6 +88,11 @@ def plan(quick: bool = False, peers: bool = True, repeats: int = 3) -> list[dict
         for mode in ("point-mass",) if quick or n > 10_000 else ("point-mass", "unicycle"):
             cases.append(dict(case="scale", mode=mode, backend="sparse", n_prey=n,
                               n_predators=p, steps=steps, repeats=1 if n > 10_000 else r))
+    for api, B in (("parallel", 1), ("make_vec", 4 if quick else 256)):
+        cases.append(dict(case="env", api=api, mode="point-mass", batch=B,
+                          steps=5 if quick else (300 if B == 1 else 30), repeats=r))
+    if not quick:
+        cases.append(dict(case="compile", repeats=1))
     if peers:
         for B in ((1, 4) if quick else (1, 64, 1024)):
             steps = 3 if quick else (100 if B == 1 else 30 if B == 64 else 10)
@@ -343,9 +348,62 @@ def _mpe2(spec):
         note=f"{how} with fixed actions, 16 good v 6 adversaries, no obstacles"))
 
 
+def _env(spec):
+    """The learning interfaces' ``step`` with actions drawn in advance, every vehicle
+    counted (one PettingZoo ``parallel_env`` episode, every agent learning; or
+    ``gymnasium.make_vec("baitball/Hunt-v0")``, the pod learning)."""
+    import gymnasium
+    import numpy as np
+
+    from .envs import parallel_env
+    K, B, mode = spec["steps"], spec["batch"], spec["mode"]
+    rng = np.random.default_rng(0)
+    if spec["api"] == "parallel":
+        env = parallel_env(learners="all", sim__mode=mode)
+        pool = [{a: env.action_space(a).sample() for a in env.possible_agents}
+                for _ in range(K)]
+        step = env.step
+    else:
+        env = gymnasium.make_vec("baitball/Hunt-v0", num_envs=B, sim__mode=mode)
+        sp = env.action_space
+        pool = rng.uniform(sp.low, sp.high, size=(K,) + sp.shape).astype(sp.dtype)
+        step = env.step
+
+    def run():
+        env.reset(seed=0)
+        t0 = time.perf_counter()
+        for a in pool:
+            step(a)
+        return (time.perf_counter() - t0,)
+
+    run()  # load the kernels
+    walls = [w for w, in _repeat(run, spec)]
+    return _row(spec, PAPER_N, PAPER_P, B, K, walls, api=spec["api"],
+                note=f"{spec['api']} env, {mode}, actions drawn in advance")
+
+
+def _compile(spec):
+    """``baitball run --no-plots`` of the paper scenario in a fresh process, with an empty
+    kernel cache (it compiles) and again with that cache: the wall times."""
+    import os
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, NUMBA_CACHE_DIR=os.path.join(tmp, "cache"))
+        cmd = [sys.executable, "-m", "baitball.cli", "run", "--no-plots", "--quiet",
+               "--out", os.path.join(tmp, "run")]
+        walls = []
+        for _ in range(2):
+            t0 = time.perf_counter()
+            subprocess.run(cmd, env=env, check=True, capture_output=True)
+            walls.append(time.perf_counter() - t0)
+    return dict(case="compile", cold_s=walls[0], cached_s=walls[1], peak_rss_mb=None,
+                note="baitball run --no-plots, paper preset: empty cache, then cached")
+
+
 def run_case(spec: dict) -> dict:
     """Run one case in this process and return its row."""
-    fn = {"paper": _paper, "batch": _batch, "scale": _scale}.get(spec["case"])
+    fn = {"paper": _paper, "batch": _batch, "scale": _scale, "env": _env,
+          "compile": _compile}.get(spec["case"])
     if fn is None:
         fn = {"vmas": _vmas, "mpe2": _mpe2}[spec["peer"]]
     return fn(spec)
@@ -418,7 +476,7 @@ def targets(rows: list[dict]) -> list[dict]:
                         met=None if value is None else bool(ok(value, need))))
 
     ge, le = (lambda v, n: v >= n), (lambda v, n: v <= n)
-    for mode, need in (("point-mass", 5000), ("unicycle", 2000)):
+    for mode, need in (("point-mass", 30_000), ("unicycle", 10_000)):
         r = _find(rows, case="paper", mode=mode, backend="fast")
         add(f"paper episode, {mode}, steps/s", r and r["steps_per_s"], need, ge)
     vmas = _find(rows, case="peer", peer="VMAS simple_tag", batch=1024)
@@ -428,21 +486,30 @@ def targets(rows: list[dict]) -> list[dict]:
         r = _find(rows, case="peer", peer=f"MPE2 simple_tag ({api})")
         add(f"B = 1, point-mass agent-steps/s over MPE2 simple_tag's ({api})",
             r and r["ratio"], 100, ge)
-    for mode in ("point-mass", "unicycle"):
+    for mode, need in (("point-mass", 25), ("unicycle", 20)):
         r = _find(rows, case="scale", mode=mode, n_prey=10_000)
-        add(f"10,000 prey + 100 predators, {mode}, steps/s", r and r["steps_per_s"], 20, ge)
+        add(f"10,000 prey + 100 predators, {mode}, steps/s", r and r["steps_per_s"], need, ge)
     r = _find(rows, case="scale", mode="point-mass", n_prey=100_000)
-    add("100,000 prey, peak RSS MB", r and r["peak_rss_mb"], 2048, le)
+    add("100,000 prey, peak RSS MB", r and r["peak_rss_mb"], 1024, le)
     if r is not None and "growth_exponent_total" in r:
         add("cost per step from 1,000 to 100,000 prey: exponent of N (N log N's)",
             r["growth_exponent_total"], round(r["nlogn_exponent_total"], 3), le)
+    r = _find(rows, case="env", api="parallel")
+    add("PettingZoo parallel_env, one point-mass episode, agent-steps/s",
+        r and r["agent_steps_per_s"], 30_000, ge)
+    r = _find(rows, case="env", api="make_vec", batch=256)
+    add("gymnasium.make_vec Hunt-v0 x256, point-mass, agent-steps/s",
+        r and r["agent_steps_per_s"], 400_000, ge)
+    r = _find(rows, case="compile")
+    add("first run, compiling, wall s", r and r["cold_s"], 20, le)
+    add("cached run of the paper scenario, wall s", r and r["cached_s"], 1.5, le)
     return out
 
 
 def format_target(t: dict) -> str:
     met = {True: "met", False: "MISSED", None: "not measured"}[t["met"]]
     value = "-" if t["value"] is None else f"{t['value']:,.2f}"
-    sign = "<=" if "RSS" in t["target"] or "exponent" in t["target"] else ">="
+    sign = "<=" if any(w in t["target"] for w in ("RSS", "exponent", "wall s")) else ">="
     return f"  {met:<12} {t['target']}: {value} (need {sign} {t['need']:,})"
 
 
@@ -474,6 +541,11 @@ def format_row(r: dict) -> str:
                      f"the first (^{r['nlogn_exponent_total']:.2f})")
     if r.get("ratio_unicycle") is not None:
         line += f"  (unicycle ratio {r['ratio_unicycle']:.1f})"
+    if r.get("case") == "env":
+        line += f"  {r['api']}"
+    if r.get("case") == "compile":
+        line = (f"compile  first run {r['cold_s']:.1f} s (compiling), then "
+                f"{r['cached_s']:.2f} s (cached)")
     return line
 
 

@@ -254,14 +254,17 @@ def test_bench_quick_smoke(tmp_path):
 
 def test_targets_read_the_rows():
     from baitball.bench import format_target, targets
-    rows = [dict(case="paper", mode="point-mass", backend="fast", steps_per_s=6000.0),
-            dict(case="paper", mode="unicycle", backend="fast", steps_per_s=1500.0),
+    rows = [dict(case="paper", mode="point-mass", backend="fast", steps_per_s=31000.0),
+            dict(case="paper", mode="unicycle", backend="fast", steps_per_s=9000.0),
             dict(case="peer", peer="VMAS simple_tag", batch=1024, ratio=25.0),
             dict(case="peer", peer="MPE2 simple_tag (parallel)", batch=1, ratio=99.0),
             dict(case="peer", peer="MPE2 simple_tag (aec)", batch=1, error="boom"),
-            dict(case="scale", mode="point-mass", n_prey=10_000, steps_per_s=20.0),
+            dict(case="scale", mode="point-mass", n_prey=10_000, steps_per_s=26.0),
             dict(case="scale", mode="point-mass", n_prey=100_000, peak_rss_mb=400.0,
-                 growth_exponent_total=1.2, nlogn_exponent_total=1.11)]
+                 growth_exponent_total=1.2, nlogn_exponent_total=1.11),
+            dict(case="env", api="parallel", batch=1, agent_steps_per_s=29_000.0),
+            dict(case="env", api="make_vec", batch=256, agent_steps_per_s=500_000.0),
+            dict(case="compile", cold_s=25.0, cached_s=1.0)]
     got = {t["target"]: t["met"] for t in targets(rows)}
     assert got == {
         "paper episode, point-mass, steps/s": True,
@@ -272,9 +275,14 @@ def test_targets_read_the_rows():
         "10,000 prey + 100 predators, point-mass, steps/s": True,
         "10,000 prey + 100 predators, unicycle, steps/s": None,
         "100,000 prey, peak RSS MB": True,
-        "cost per step from 1,000 to 100,000 prey: exponent of N (N log N's)": False}
+        "cost per step from 1,000 to 100,000 prey: exponent of N (N log N's)": False,
+        "PettingZoo parallel_env, one point-mass episode, agent-steps/s": False,
+        "gymnasium.make_vec Hunt-v0 x256, point-mass, agent-steps/s": True,
+        "first run, compiling, wall s": False,
+        "cached run of the paper scenario, wall s": True}
     lines = [format_target(t) for t in targets(rows)]
     assert lines[1].split()[0] == "MISSED" and "not measured" in lines[4]
+    assert "<= 20" in lines[-2] and ">= 400,000" in lines[-3]
 
 
 def test_fused_step_reads_decideds_arguments_where_it_expects_them():
