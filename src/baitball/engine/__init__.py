@@ -206,6 +206,7 @@ class Runner:
         if self._packed:
             (self._packs, self.state), (self._spare_packs, self._spare) = \
                 batch.pack(st), batch.pack(st)
+            self._count = np.zeros(st.batch, dtype=np.int64)
         else:
             self.state, self._spare = st.copy(), st.copy()
 
@@ -213,7 +214,7 @@ class Runner:
         """Advance the batch one step; the new state (also ``self.state``)."""
         if self._packed and actions is None:
             batch.step_packed(self.eng, self.state, self._spare, self._packs,
-                              self._spare_packs)
+                              self._spare_packs, self._count)
         else:
             step(self.eng, self.state, actions, out=self._spare)
         if self._packed:

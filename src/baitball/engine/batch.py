@@ -364,12 +364,14 @@ def pack(st: State) -> tuple[tuple, State]:
     return (tuple(bufs), views), State(n_prey=st.n_prey, **views)
 
 
-def step_packed(eng, st: State, out: State, packed: tuple, out_packed: tuple) -> State:
+def step_packed(eng, st: State, out: State, packed: tuple, out_packed: tuple,
+                count: np.ndarray) -> State:
     """A point-mass ``step`` of the fast backend from the packed ``st`` into the packed
-    ``out`` (``pack``'s; their fields not reassigned since)."""
+    ``out`` (``pack``'s; their fields not reassigned since); ``count`` (B,) int64 is
+    scratch."""
     N, (B, P) = st.n_prey, st.mode.shape
     _run(_step_packed, B, N > CELL_THRESHOLD, eng._prm, eng.streams, B, N, P, *packed[0],
-         *out_packed[0], np.zeros(B, dtype=np.int64))
+         *out_packed[0], count)
     _freeze(st.done, out_packed[1], st)
     return out
 

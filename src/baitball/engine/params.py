@@ -10,6 +10,7 @@ kept by hand: a new key of the schema is in the record the moment it is declared
 
 from __future__ import annotations
 
+import functools
 import types
 import typing
 from typing import Any, Literal, get_args, get_origin
@@ -72,16 +73,22 @@ def _value(ann, optional, v) -> list[Any]:
     return [v]
 
 
-def table(cfg: Config) -> np.recarray:
-    """``cfg`` as an array of one record of :data:`DTYPE`, as the kernels take it (numba
-    types an array argument at once, a record argument in microseconds)."""
+@functools.lru_cache(maxsize=256)
+def _row(cfg: Config) -> tuple:
+    # a Config is frozen: its record is made once (60 us), not at every init
     row = []
     for path, ann, optional in _LEAVES:
         v = cfg
         for part in path:
             v = getattr(v, part)
         row.extend(_value(ann, optional, v))
-    return np.array([tuple(row)], dtype=DTYPE).view(np.recarray)
+    return tuple(row)
+
+
+def table(cfg: Config) -> np.recarray:
+    """``cfg`` as an array of one record of :data:`DTYPE`, as the kernels take it (numba
+    types an array argument at once, a record argument in microseconds)."""
+    return np.array([_row(cfg)], dtype=DTYPE).view(np.recarray)
 
 
 def record(cfg: Config) -> np.record:
