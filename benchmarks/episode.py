@@ -1,4 +1,4 @@
-"""Wall time of one paper episode in each mode and backend (``make bench``).
+"""Wall time of one paper episode in each mode (``make bench``).
 
 A thin script over :mod:`baitball.bench`: each case runs in a fresh process, once untimed,
 then three times; the median is printed. ``baitball bench`` runs every case.
