@@ -15,12 +15,14 @@ validator accepts, it never discards a configuration because the simulation misb
 from __future__ import annotations
 
 import math
+from typing import Literal, get_args, get_origin
 
 import numpy as np
 from hypothesis import settings, strategies as st
 
 from baitball.config import Config, validate
 from baitball.engine import init, step
+from baitball.engine.params import leaves
 from baitball.geometry import norm
 from baitball.models.predators import RETURN, S2, S3
 from baitball.engine.state import RESOLVED, RUNNING, T_MAX, State
@@ -63,6 +65,22 @@ def starts(draw, count: int, arena: float) -> dict:
             "jitter": draw(st.one_of(st.just(0.0), _f(0.0, 1.0)))}
 
 
+#: every choice among names of the schema (``Literal`` leaves), with its options: drawn
+#: for every configuration, so a new option is drawn the moment it is declared
+CHOICES = {".".join(path): list(get_args(ann)) + ([None] if optional else [])
+           for path, ann, optional in leaves() if get_origin(ann) is Literal}
+
+
+def _with_choices(draw, d: dict) -> dict:
+    for key, options in CHOICES.items():
+        *sections, name = key.split(".")
+        node = d
+        for part in sections:
+            node = node.setdefault(part, {})
+        node[name] = draw(st.sampled_from(options))
+    return d
+
+
 @st.composite
 def config_dicts(draw, prey_count=None, pred_count=None) -> dict:
     """A nested mapping the validator accepts (see the module docstring)."""
@@ -73,17 +91,11 @@ def config_dicts(draw, prey_count=None, pred_count=None) -> dict:
     # t_max as a number of steps, sometimes with a fraction of a step
     n_steps = draw(st.one_of(st.integers(1, 40), st.integers(1, MAX_STEPS_DRAWN)))
     t_max = dt * (n_steps - draw(st.one_of(st.just(0.0), _f(0.0, 0.99))))
-    sim = {"dt": dt, "t_max": t_max,
-           "mode": draw(st.sampled_from(["point-mass", "unicycle"])),
-           "n_sub": draw(st.integers(1, 12)), "arena": arena,
+    sim = {"dt": dt, "t_max": t_max, "n_sub": draw(st.integers(1, 12)), "arena": arena,
            "escape_band": draw(_f(0.01, 2.0)), "home_tol": draw(_f(0.01, 2.0)),
            "food_tol": draw(_f(0.01, 3.0)), "v_eps": draw(st.sampled_from([1e-9, 1e-6, 1e-2]))}
-    vehicle = {"omega_max": draw(_f(0.1, 8.0)), "u1_margin": draw(_f(1.0, 3.0)),
-               "integrator": draw(st.sampled_from(["arc", "rk4"]))}
-    kinds = ["paper", "kanayama", "jiang-nijmeijer"]
+    vehicle = {"omega_max": draw(_f(0.1, 8.0)), "u1_margin": draw(_f(1.0, 3.0))}
     controller = {
-        "kind": draw(st.sampled_from(kinds)),
-        "kind_predators": draw(st.one_of(st.none(), st.sampled_from(kinds))),
         "paper": {"k1": draw(_f(0.05, 5.0)), "k2": draw(_f(0.05, 5.0)),
                   "eps": draw(st.one_of(st.just(0.0), _f(0.0, 0.5)))},
         "kanayama": {"kx": draw(_f(0.05, 5.0)), "ky": draw(_f(0.05, 5.0)),
@@ -91,12 +103,10 @@ def config_dicts(draw, prey_count=None, pred_count=None) -> dict:
         "jiang-nijmeijer": {"c1": draw(_f(0.05, 5.0)), "gamma": draw(_f(0.05, 5.0)),
                             "c2": draw(_f(0.05, 5.0))},
     }
-    weights = ["uniform", "metropolis", "relative-degree"]
     r_kill = draw(_f(0.01, 1.5))
     r_d = draw(_f(0.05, 4.0))
     prey = {"count": n, "r_c": draw(_f(0.05, 6.0)), "kappa": draw(_f(0.0, 0.2)),
-            "mu": draw(_f(0.01, 1.0)), "nu": draw(_f(0.01, 1.0)),
-            "weights": draw(st.sampled_from(weights)), "r": draw(_f(0.05, 3.0)),
+            "mu": draw(_f(0.01, 1.0)), "nu": draw(_f(0.01, 1.0)), "r": draw(_f(0.05, 3.0)),
             "lambda": draw(_f(0.0, 3.0)), "beta": draw(_f(0.0, 2.0)),
             "gamma": draw(_f(0.0, 3.0)), "v_max": draw(_f(0.05, 3.0)), "r_d": r_d,
             "sigma_p": draw(_f(0.0, 0.5)), "lambda_e": draw(_f(0.0, 3.0)),
@@ -108,9 +118,7 @@ def config_dicts(draw, prey_count=None, pred_count=None) -> dict:
         "gamma_sep": draw(_f(0.0, 6.0)), "r_p": draw(_f(0.05, 5.0)),
         "r_sep": draw(_f(0.05, 2.0)), "v_max": draw(_f(0.05, 3.0)),
         "r_sense": draw(_f(0.1, 60.0)), "r_comm": draw(_f(0.1, 60.0)),
-        "sigma_g": draw(_f(0.0, 0.5)), "mu_g": draw(_f(0.01, 1.0)),
-        "weights": draw(st.sampled_from(weights)), "nu": draw(_f(0.01, 1.0)),
-        "estimator": draw(st.sampled_from(["q-lms", "eq3"])),
+        "sigma_g": draw(_f(0.0, 0.5)), "mu_g": draw(_f(0.01, 1.0)), "nu": draw(_f(0.01, 1.0)),
         "sigma_d": draw(_f(0.0, 0.5)), "sigma_u": draw(_f(0.0, 0.5)),
         "v_w_smoothing": draw(_f(0.01, 1.0)), "r1": draw(_f(0.1, 8.0)), "r2": r2,
         "k_rad": draw(_f(0.0, 5.0)), "r3": r_kill + draw(_f(1e-3, 3.0)),
@@ -119,8 +127,8 @@ def config_dicts(draw, prey_count=None, pred_count=None) -> dict:
         "r_lost": draw(_f(0.5, 12.0)), "start": draw(starts(p, arena))}
     food = {"position": [draw(_f(-1.5 * arena, 1.5 * arena)),
                          draw(_f(-1.5 * arena, 1.5 * arena))]}
-    return {"sim": sim, "vehicle": vehicle, "controller": controller, "prey": prey,
-            "predators": predators, "food": food}
+    return _with_choices(draw, {"sim": sim, "vehicle": vehicle, "controller": controller,
+                                "prey": prey, "predators": predators, "food": food})
 
 
 @st.composite
@@ -132,19 +140,16 @@ def paper_like_dicts(draw) -> dict:
     """
     n, p = draw(team_size()), draw(team_size())
     dt = draw(st.one_of(st.just(0.5), st.just(0.1), _f(DT_MIN, 0.5)))
-    kinds = ["paper", "kanayama", "jiang-nijmeijer"]
     cx, cy = draw(_f(-4.0, 4.0)), draw(_f(-4.0, 4.0))
     ang, dist = draw(_f(-np.pi, np.pi)), draw(_f(2.0, 9.0))
-    return {"sim": {"dt": dt, "t_max": dt * draw(st.integers(1, MAX_STEPS_DRAWN)),
-                    "mode": draw(st.sampled_from(["point-mass", "unicycle"])),
-                    "n_sub": draw(st.integers(1, 12))},
-            "controller": {"kind": draw(st.sampled_from(kinds)),
-                           "kind_predators": draw(st.one_of(st.none(), st.sampled_from(kinds)))},
-            "prey": {"count": n, "start": {"center": [cx, cy], "spacing": 0.8}},
-            "predators": {"count": p, "estimator": draw(st.sampled_from(["q-lms", "eq3"])),
-                          "start": {"center": [cx + dist * np.cos(ang), cy + dist * np.sin(ang)],
-                                    "spacing": 2.0}},
-            "food": {"position": [draw(_f(-8.0, 8.0)), draw(_f(-8.0, 8.0))]}}
+    return _with_choices(draw, {
+        "sim": {"dt": dt, "t_max": dt * draw(st.integers(1, MAX_STEPS_DRAWN)),
+                "n_sub": draw(st.integers(1, 12))},
+        "prey": {"count": n, "start": {"center": [cx, cy], "spacing": 0.8}},
+        "predators": {"count": p, "start": {"center": [cx + dist * np.cos(ang),
+                                                       cy + dist * np.sin(ang)],
+                                            "spacing": 2.0}},
+        "food": {"position": [draw(_f(-8.0, 8.0)), draw(_f(-8.0, 8.0))]}})
 
 
 def configs(**kw) -> st.SearchStrategy[Config]:

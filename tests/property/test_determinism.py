@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from hypothesis import given, strategies as st
+import pytest
+from hypothesis import Phase, find, given, settings, strategies as st
 
-from baitball_strategies import assert_states_equal, configs, profile, run, seeds
+from baitball_strategies import CHOICES, assert_states_equal, configs, profile, run, seeds
 
 
 @given(cfg=configs(), seed=seeds())
@@ -28,3 +29,18 @@ def test_a_batch_equals_its_single_runs(cfg, seeds_):
             assert_states_equal(batch[k].row(b), s, where=f"seed {seed}, step {k}: ")
         for later in batch[len(single):]:
             assert_states_equal(later.row(b), single[-1], where=f"seed {seed}, frozen: ")
+
+
+@pytest.mark.parametrize("key", sorted(CHOICES))
+def test_the_strategies_draw_every_option_of_every_choice(key):
+    # a choice of the schema the strategies never drew would never be tested
+    def value(cfg):
+        v = cfg
+        for part in key.split("."):
+            v = getattr(v, part)
+        return v
+    for option in CHOICES[key]:
+        found = find(configs(), lambda c: value(c) == option,
+                     settings=settings(derandomize=True, database=None, max_examples=2000,
+                                       phases=[Phase.generate]))
+        assert value(found) == option
