@@ -30,17 +30,17 @@ PARALLEL_THRESHOLD = 8
 
 
 @njit(cache=True)
-def _decide_one(b, prm, rng, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, *arrays):
+def _decide_one(b, prm, rng, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, arrays):
     # draw the step's normals of episode b from its stream, then decide. The kernels
     # take the parameters as an array of one record: numba types a record argument
     # slowly (6 us a call), an array at once
     n = noise_size(N, P, sflag)
     streams.fill(rng, b, noise, 0, n)
-    decide_episode(b, prm[0], noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, *arrays)
+    decide_episode(b, prm[0], noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, arrays)
 
 
 @njit(cache=True, nogil=True)
-def _decide_range(b0, b1, use_cells, prm, rng, N, P, done, *arrays):
+def _decide_range(b0, b1, use_cells, prm, rng, N, P, done, arrays):
     # all pairs or cell lists, found afresh every step
     p = prm[0]
     pos, alive, escaped = arrays[0], arrays[2], arrays[3]
@@ -51,30 +51,30 @@ def _decide_range(b0, b1, use_cells, prm, rng, N, P, done, *arrays):
                 use_cells, neighbour_radius(p), p.prey_r_d, p.predators_r_sense, pos[b, :N],
                 alive[b], escaped[b], pos[b, N:])
             streams.fill(rng, b, noise, 0, noise_size(N, P, sflag))
-            decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, *arrays)
+            decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, arrays)
 
 
 @njit(cache=True, nogil=True)
-def _advance_range(b0, b1, unicycle, use_cells, prm, N, P, done, *arrays):
+def _advance_range(b0, b1, unicycle, use_cells, prm, N, P, done, arrays):
     for b in range(b0, b1):
         if not done[b]:
-            advance_episode(b, unicycle, use_cells, prm[0], N, P, *arrays)
+            advance_episode(b, unicycle, use_cells, prm[0], N, P, arrays)
 
 
 @njit(cache=True, nogil=True)
-def _step_range(b0, b1, use_cells, prm, rng, N, P, done, *arrays):
-    # decide then advance in one call (point mass, no actions). arrays: _decided(...),
-    # then advance_episode's arguments that _decided does not hold (see step)
-    dec, rest = arrays[:_N_DECIDED], arrays[_N_DECIDED:]
+def _step_range(b0, b1, use_cells, prm, rng, N, P, done, dec, rest):
+    # decide then advance in one call (point mass, no actions). dec: _decided(...);
+    # rest: advance_episode's arrays that dec does not hold (see step)
     pos, alive, escaped, home, v = dec[0], dec[2], dec[3], dec[18], dec[37]
-    _decide_range(b0, b1, use_cells, prm, rng, N, P, done, *dec)
+    _decide_range(b0, b1, use_cells, prm, rng, N, P, done, dec)
     active = np.empty(alive.shape, dtype=np.bool_)
     for b in range(b0, b1):
         for k in range(N):
             active[b, k] = alive[b, k] and not escaped[b, k]
     zm, zr = np.zeros((1, 1), dtype=np.bool_), np.zeros((1, 1, 2))
-    _advance_range(b0, b1, False, use_cells, prm, N, P, done, pos, rest[0], rest[1], alive,
-                   escaped, active, v, zm, zr, False, home, *rest[2:])
+    _advance_range(b0, b1, False, use_cells, prm, N, P, done,
+                   (pos, rest[0], rest[1], alive, escaped, active, v, zm, zr, False, home)
+                   + rest[2:])
 
 
 # --- packed states: each field a view of one buffer per dtype (engine.Runner) ------
@@ -146,14 +146,14 @@ def _step_packed(b0, b1, use_cells, prm, rng, B, N, P, fa, ia, ca, sa, fb, ib, c
      o_target, o_trap, o_kills, o_alarm_key, o_done, o_alive, o_escaped, o_end_reason,
      o_mode) = _unpack(fb, ib, cb, sb, B, N, P)
     _step_range(b0, b1, use_cells, prm, rng, N, P, done,
-                pos, vel, alive, escaped, t, w, vg, alarm_pos, alarm_ttl, alarm_key, mode,
-                t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks,
-                o_w, o_vg, o_alarm_pos, o_alarm_ttl, o_alarm_key, o_mode, o_t_entered, o_c2,
-                o_target, o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_vel_cmd, count,
-                theta, theta_d, track_sq, track_n, kill_time, killer, escape_time, steps,
-                o_pos, o_theta, o_theta_d, o_err_pos, o_err_head, o_track_sq, o_track_n,
-                o_alive, o_escaped, o_kill_time, o_killer, o_escape_time, o_kills,
-                o_end_reason, o_done, o_t, o_steps, o_vel, o_vel_cmd)
+                (pos, vel, alive, escaped, t, w, vg, alarm_pos, alarm_ttl, alarm_key, mode,
+                 t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks,
+                 o_w, o_vg, o_alarm_pos, o_alarm_ttl, o_alarm_key, o_mode, o_t_entered, o_c2,
+                 o_target, o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_vel_cmd, count),
+                (theta, theta_d, track_sq, track_n, kill_time, killer, escape_time, steps,
+                 o_pos, o_theta, o_theta_d, o_err_pos, o_err_head, o_track_sq, o_track_n,
+                 o_alive, o_escaped, o_kill_time, o_killer, o_escape_time, o_kills,
+                 o_end_reason, o_done, o_t, o_steps, o_vel, o_vel_cmd))
 
 
 # --- Python side ------------------------------------------------------------------------
@@ -165,7 +165,6 @@ _MEMORY = ("w", "vg", "alarm_pos", "alarm_ttl", "alarm_key", "mode", "t_entered"
 _MOVED = ("pos", "theta", "theta_d", "err_pos", "err_head", "track_sq", "track_n", "alive",
           "escaped", "kill_time", "killer", "escape_time", "kills", "end_reason", "done", "t",
           "steps", "vel", "vel_cmd")
-_N_DECIDED = 39  # len(_decided(...)), the first of _step_range's arrays
 # placeholders for the external inputs when there are none
 _NO_MASK, _NO_RAW = np.zeros((1, 1), dtype=bool), np.zeros((1, 1, 2))
 
@@ -289,7 +288,7 @@ def decide(eng, st, out=None):
     if eng.backend == "fast":
         mem = _outputs(st, _MEMORY, out)
         _run(_decide_range, B, use_cells, p, eng.streams, N, P, st.done,
-             *_decided(st, mem, v, count))
+             _decided(st, mem, v, count))
         _freeze(st.done, mem, st)
         return Decision(mem, v, st.alive & ~st.escaped)
     # sparse: the Verlet lists bound how many entries the alarm list can take
@@ -312,7 +311,7 @@ def decide(eng, st, out=None):
     for b in np.flatnonzero(~st.done):
         S = structs[b]  # at most two normals per flag of the sensing lists
         noise = np.empty(2 * N + 4 * P + 4 * len(S[4]))
-        _decide_one(int(b), p, eng.streams, noise, N, P, *S, *arrays)
+        _decide_one(int(b), p, eng.streams, noise, N, P, *S, arrays)
     _freeze(st.done, mem, st)
     n = max(int(count.max()), int((st.alarm_key[st.done] >= 0).sum(axis=1).max(initial=0)), 1)
     for k, a in zip(_MEMORY[2:5], alarm):
@@ -331,9 +330,9 @@ def advance(eng, st, dec, actions=None, out=None):
         v_cmd = np.where(movable[..., None], v_cmd, 0.0)
     o = _outputs(st, _MOVED, out)
     _run(_advance_range, B, cfg.sim.mode == "unicycle", N > CELL_THRESHOLD, eng._prm, N,
-         P, st.done, st.pos, st.theta, st.theta_d, st.alive, st.escaped, dec.active, v_cmd,
-         raw_mask, raw_u, has_raw, st.home, st.track_sq, st.track_n, st.kill_time,
-         st.killer, st.escape_time, st.steps, *o.values())
+         P, st.done, (st.pos, st.theta, st.theta_d, st.alive, st.escaped, dec.active, v_cmd,
+                      raw_mask, raw_u, has_raw, st.home, st.track_sq, st.track_n,
+                      st.kill_time, st.killer, st.escape_time, st.steps, *o.values()))
     _freeze(st.done, o, st)
     return _result(st, o, dec.memory, out)
 
@@ -385,9 +384,9 @@ def step(eng, st, actions=None, out=None):
     mem = _outputs(st, _MEMORY, out)
     o = _outputs(st, _MOVED, out)
     _run(_step_range, B, N > CELL_THRESHOLD, eng._prm, eng.streams, N, P, st.done,
-         *_decided(st, mem, o["vel_cmd"], np.zeros(B, dtype=np.int64)), st.theta,
-         st.theta_d, st.track_sq, st.track_n, st.kill_time, st.killer, st.escape_time,
-         st.steps, *o.values())
+         _decided(st, mem, o["vel_cmd"], np.zeros(B, dtype=np.int64)),
+         (st.theta, st.theta_d, st.track_sq, st.track_n, st.kill_time, st.killer,
+          st.escape_time, st.steps, *o.values()))
     _freeze(st.done, mem, st)
     _freeze(st.done, o, st)
     return _result(st, o, mem, out)

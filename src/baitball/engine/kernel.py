@@ -57,14 +57,12 @@ def noise_size(N, P, sflag):
 
 
 @njit(cache=True)
-def decide_episode(b, p, noise, N, P,
-                   ptr, idx, pd_, sptr, sidx, sflag, n_det,
-                   pos, vel, alive, escaped, t, st_w, st_vg, al_pos, al_ttl, al_key,
-                   mode, t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks,
-                   o_w, o_vg, o_al_pos, o_al_ttl, o_al_key, o_mode, o_t_entered, o_c2,
-                   o_target, o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_v, o_count):
+def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, arrays):
     """Sense, estimate and behave for episode ``b``: the memory into ``o_*``, the desired
     velocity of every vehicle into ``o_v``.
+
+    ``arrays`` is the batch's state and outputs as one tuple (``batch._decided``): passed
+    whole, not spread into 39 arguments, it compiles in seconds less.
 
     The alarm memory is a list: entry ``k * P + q`` in ``al_key`` (ascending, -1 after the
     last) for prey ``k``'s knowledge of predator ``q``, its position and life beside it.
@@ -72,6 +70,10 @@ def decide_episode(b, p, noise, N, P,
     node-of-interest measurements and the coins, then one pair per detection of a
     predator by a prey and one per prey seen by a predator, in the lists' order.
     """
+    (pos, vel, alive, escaped, t, st_w, st_vg, al_pos, al_ttl, al_key, mode, t_entered, c2,
+     target, trap, wp, vw, xg, home, kills, rr, attacks, o_w, o_vg, o_al_pos, o_al_ttl,
+     o_al_key, o_mode, o_t_entered, o_c2, o_target, o_trap, o_wp, o_vw, o_xg, o_rr,
+     o_attacks, o_v, o_count) = arrays
     dt = p.sim_dt
     x = pos[b, :N]
     xp = pos[b, N:]
@@ -362,12 +364,10 @@ def decide_episode(b, p, noise, N, P,
 
 
 @njit(cache=True)
-def advance_episode(b, unicycle, use_cells, p, N, P, pos, theta, theta_d_prev,
-                    alive, escaped, active, v_cmd, raw_mask, raw_u, has_raw, home, track_sq, track_n, kill_time, killer, escape_time,
-                    steps, o_pos, o_theta, o_theta_d, o_err_pos, o_err_head, o_track_sq,
-                    o_track_n, o_alive, o_escaped, o_kill_time, o_killer, o_escape_time,
-                    o_kills, o_end, o_done, o_t, o_steps, o_vel, o_vel_cmd):
+def advance_episode(b, unicycle, use_cells, p, N, P, arrays):
     """Move every vehicle of episode ``b`` by its command and apply the events.
+
+    ``arrays``: the batch's state, commands and outputs as one tuple (``batch._moved``).
 
     Point mass: ``x <- x + dt v``, the heading that of ``v`` (held below ``v_eps``).
     Unicycle: over ``n_sub`` sub-steps the reference
@@ -375,6 +375,10 @@ def advance_episode(b, unicycle, use_cells, p, N, P, pos, theta, theta_d_prev,
     the inputs saturated and integrated. Kills are looked for along each sub-step's
     segment, among the prey within reach of each predator.
     """
+    (pos, theta, theta_d_prev, alive, escaped, active, v_cmd, raw_mask, raw_u, has_raw, home,
+     track_sq, track_n, kill_time, killer, escape_time, steps, o_pos, o_theta, o_theta_d,
+     o_err_pos, o_err_head, o_track_sq, o_track_n, o_alive, o_escaped, o_kill_time, o_killer,
+     o_escape_time, o_kills, o_end, o_done, o_t, o_steps, o_vel, o_vel_cmd) = arrays
     M = N + P
     dt = p.sim_dt
     movable = np.empty(M, dtype=np.bool_)  # dead prey stay put
