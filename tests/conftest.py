@@ -1,6 +1,7 @@
 """Marks the slow parts of the suite, so ``pytest -m "not slow"`` (``make test-quick``)
 stays short: the property-based suite, the end-to-end runs of the CLI (Dask, worker
-kills, the browser, the paper batch), the bench smoke test and the golden cases."""
+kills, the browser, the paper batch, the corpus of bad inputs, one process a case), the
+bench smoke test and the golden cases."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from pathlib import Path
 import pytest
 
 HERE = Path(__file__).parent
-SLOW = [HERE / "property", HERE / "e2e"]
+SLOW = [HERE / "property", HERE / "e2e", HERE / "corpus"]
 
 
 def pytest_collection_modifyitems(items):
