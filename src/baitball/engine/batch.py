@@ -158,10 +158,10 @@ def _step_packed(b0, b1, use_cells, prm, rng, B, N, P, fa, ia, ca, sa, fb, ib, c
 
 # --- Python side ------------------------------------------------------------------------
 
-# the behaviours' State fields, in the order of _decide_one's outputs
+# the behaviours' State fields, in the order of decide_episode's outputs
 _MEMORY = ("w", "vg", "alarm_pos", "alarm_ttl", "alarm_key", "mode", "t_entered", "c2",
            "target", "trap", "wp", "vw", "xg", "rr", "attacks")
-# the State fields advance writes, in the order of _advance_one's outputs
+# the State fields advance writes, in the order of advance_episode's outputs
 _MOVED = ("pos", "theta", "theta_d", "err_pos", "err_head", "track_sq", "track_n", "alive",
           "escaped", "kill_time", "killer", "escape_time", "kills", "end_reason", "done", "t",
           "steps", "vel", "vel_cmd")

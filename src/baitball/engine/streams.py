@@ -1,14 +1,12 @@
 """numpy's ``PCG64`` + ``Generator.standard_normal``, compiled, as arrays (numba).
 
-The compiled backends draw every episode's noise inside their kernels, on the worker
-threads, from a ``(B, 4)`` array of generator states instead of B ``Generator`` objects:
+The kernels draw every episode's noise inside their loops, on the worker threads, from a ``(B, 4)`` array of generator states instead of B ``Generator`` objects:
 a Python call per episode per step cost more than the step itself at large batches.
 The numbers are numpy's bit for bit: the same 128-bit LCG and XSL-RR output as numpy's
 ``PCG64``, ``next_double`` as numpy's, and numpy's 256-step ziggurat for the normals
-(its tables, as numba ships them). ``tests/test_streams.py`` compares against numpy.
-
-Only :mod:`baitball.engine` and :mod:`baitball.kernels` import this module, and only for a
-compiled backend.
+(its tables, as numba ships them). ``tests/engine/test_streams.py`` compares against
+numpy. numba's own support for ``numpy.random.Generator`` serves a batch worse
+(docs/performance.md, ``benchmarks/generator_vs_streams.py``).
 """
 
 from __future__ import annotations
