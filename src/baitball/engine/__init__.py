@@ -22,7 +22,7 @@ import numpy as np
 
 from ..config import Config
 from ..geometry import grid_positions
-from . import batch, params, streams
+from . import batch, params, streams, warm
 from .state import Actions, Decision, State
 
 __all__ = ["Engine", "init", "step", "decide", "advance", "Runner", "Actions", "Decision",
@@ -108,18 +108,20 @@ class Engine:
 _ANNOUNCED = []
 
 
-def _announce_compilation() -> None:
+def _announce_compilation() -> bool:
     # the first run of a version compiles the kernels for a while: say so, once
     from ..models import cache_is_cold
-    if not _ANNOUNCED and cache_is_cold():
+    cold = not _ANNOUNCED and cache_is_cold()
+    if cold:
         print("baitball: compiling the model's kernels, once for this version "
               "(numba caches them on disk)", file=sys.stderr, flush=True)
     _ANNOUNCED.append(True)
+    return cold
 
 
 def init(cfg: Config, seeds: list[int] | int, backend: str = "auto") -> tuple[Engine, State]:
     """Start a batch of episodes, one per seed (MODEL.md §6), on ``backend`` (see Engine)."""
-    _announce_compilation()
+    cold = _announce_compilation()
     seeds = [seeds] if np.isscalar(seeds) else list(seeds)
     eng = Engine(cfg, [episode_rng(int(s)) for s in seeds], backend)
     B, N, P = len(seeds), cfg.prey.count, cfg.predators.count
@@ -157,6 +159,8 @@ def init(cfg: Config, seeds: list[int] | int, backend: str = "auto") -> tuple[En
         wp=xp.copy(), vw=zeros(P, 2), xg=xg, home=xp.copy(),
         kills=np.zeros((B, P), dtype=np.int64), rr=np.zeros(B, dtype=np.int64),
         attacks=np.zeros(B, dtype=np.int64))
+    if cold:
+        warm.compile(eng, st)
     return eng, st
 
 

@@ -62,19 +62,20 @@ def _advance_range(b0, b1, unicycle, use_cells, prm, N, P, done, arrays):
 
 
 @njit(cache=True, nogil=True)
-def _step_range(b0, b1, use_cells, prm, rng, N, P, done, dec, rest):
-    # decide then advance in one call (point mass, no actions). dec: _decided(...);
-    # rest: advance_episode's arrays that dec does not hold (see step)
+def _step_range(b0, b1, unicycle, use_cells, prm, rng, N, P, done, dec, rest):
+    # decide then advance in one call (no actions). dec: _decided(...); rest: the
+    # placeholders of the raw inputs (_NO_RAW), then advance_episode's arrays that dec
+    # does not hold (see step). The flags come from Python, not as constants, so that
+    # _advance_range has the types of a call of its own (warm.py)
     pos, alive, escaped, home, v = dec[0], dec[2], dec[3], dec[18], dec[37]
     _decide_range(b0, b1, use_cells, prm, rng, N, P, done, dec)
     active = np.empty(alive.shape, dtype=np.bool_)
     for b in range(b0, b1):
         for k in range(N):
             active[b, k] = alive[b, k] and not escaped[b, k]
-    zm, zr = np.zeros((1, 1), dtype=np.bool_), np.zeros((1, 1, 2))
-    _advance_range(b0, b1, False, use_cells, prm, N, P, done,
-                   (pos, rest[0], rest[1], alive, escaped, active, v, zm, zr, False, home)
-                   + rest[2:])
+    _advance_range(b0, b1, unicycle, use_cells, prm, N, P, done,
+                   (pos, rest[3], rest[4], alive, escaped, active, v, rest[0], rest[1], rest[2],
+                    home) + rest[5:])
 
 
 # --- packed states: each field a view of one buffer per dtype (engine.Runner) ------
@@ -133,8 +134,8 @@ def _unpack(f, i, c, s, B, N, P):
             escaped, end_reason, mode)
 
 @njit(cache=True, nogil=True)
-def _step_packed(b0, b1, use_cells, prm, rng, B, N, P, fa, ia, ca, sa, fb, ib, cb, sb,
-                 count):
+def _step_packed(b0, b1, unicycle, use_cells, prm, rng, B, N, P, no_raw, fa, ia, ca, sa,
+                 fb, ib, cb, sb, count):
     # _step_range on packed states: eight buffers through the dispatcher, not 77 arrays
     (t, pos, theta, vel, vel_cmd, theta_d, err_pos, err_head, track_sq, track_n,
      kill_time, escape_time, w, vg, alarm_pos, alarm_ttl, t_entered, c2, wp, vw, xg,
@@ -145,13 +146,13 @@ def _step_packed(b0, b1, use_cells, prm, rng, B, N, P, fa, ia, ca, sa, fb, ib, c
      o_t_entered, o_c2, o_wp, o_vw, o_xg, o_home, o_steps, o_rr, o_attacks, o_killer,
      o_target, o_trap, o_kills, o_alarm_key, o_done, o_alive, o_escaped, o_end_reason,
      o_mode) = _unpack(fb, ib, cb, sb, B, N, P)
-    _step_range(b0, b1, use_cells, prm, rng, N, P, done,
+    _step_range(b0, b1, unicycle, use_cells, prm, rng, N, P, done,
                 (pos, vel, alive, escaped, t, w, vg, alarm_pos, alarm_ttl, alarm_key, mode,
                  t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks,
                  o_w, o_vg, o_alarm_pos, o_alarm_ttl, o_alarm_key, o_mode, o_t_entered, o_c2,
                  o_target, o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_vel_cmd, count),
-                (theta, theta_d, track_sq, track_n, kill_time, killer, escape_time, steps,
-                 o_pos, o_theta, o_theta_d, o_err_pos, o_err_head, o_track_sq, o_track_n,
+                no_raw + (theta, theta_d, track_sq, track_n, kill_time, killer, escape_time,
+                          steps, o_pos, o_theta, o_theta_d, o_err_pos, o_err_head, o_track_sq, o_track_n,
                  o_alive, o_escaped, o_kill_time, o_killer, o_escape_time, o_kills,
                  o_end_reason, o_done, o_t, o_steps, o_vel, o_vel_cmd))
 
@@ -165,8 +166,8 @@ _MEMORY = ("w", "vg", "alarm_pos", "alarm_ttl", "alarm_key", "mode", "t_entered"
 _MOVED = ("pos", "theta", "theta_d", "err_pos", "err_head", "track_sq", "track_n", "alive",
           "escaped", "kill_time", "killer", "escape_time", "kills", "end_reason", "done", "t",
           "steps", "vel", "vel_cmd")
-# placeholders for the external inputs when there are none
-_NO_MASK, _NO_RAW = np.zeros((1, 1), dtype=bool), np.zeros((1, 1, 2))
+# placeholders for the raw unicycle inputs when there are none: mask, inputs, flag
+_NO_RAW = (np.zeros((1, 1), dtype=bool), np.zeros((1, 1, 2)), False)
 
 
 def external_commands(cfg, st: State, v_cmd: np.ndarray, actions: Actions | None):
@@ -324,7 +325,7 @@ def advance(eng, st, dec, actions=None, out=None):
     cfg = eng.cfg
     N, (B, P) = st.n_prey, st.mode.shape
     v_cmd, raw = external_commands(cfg, st, dec.v_cmd, actions)  # dead prey: 0 (decide)
-    raw_mask, raw_u, has_raw = (_NO_MASK, _NO_RAW, False) if raw is None else (*raw, True)
+    raw_mask, raw_u, has_raw = _NO_RAW if raw is None else (*raw, True)
     if actions is not None:
         movable = np.concatenate([st.alive, np.ones((B, P), dtype=bool)], axis=1)
         v_cmd = np.where(movable[..., None], v_cmd, 0.0)
@@ -369,8 +370,8 @@ def step_packed(eng, st: State, out: State, packed: tuple, out_packed: tuple,
     ``out`` (``pack``'s; their fields not reassigned since); ``count`` (B,) int64 is
     scratch."""
     N, (B, P) = st.n_prey, st.mode.shape
-    _run(_step_packed, B, N > CELL_THRESHOLD, eng._prm, eng.streams, B, N, P, *packed[0],
-         *out_packed[0], count)
+    _run(_step_packed, B, False, N > CELL_THRESHOLD, eng._prm, eng.streams, B, N, P, _NO_RAW,
+         *packed[0], *out_packed[0], count)
     _freeze(st.done, out_packed[1], st)
     return out
 
@@ -383,9 +384,9 @@ def step(eng, st, actions=None, out=None):
     N, (B, P) = st.n_prey, st.mode.shape
     mem = _outputs(st, _MEMORY, out)
     o = _outputs(st, _MOVED, out)
-    _run(_step_range, B, N > CELL_THRESHOLD, eng._prm, eng.streams, N, P, st.done,
+    _run(_step_range, B, False, N > CELL_THRESHOLD, eng._prm, eng.streams, N, P, st.done,
          _decided(st, mem, o["vel_cmd"], np.zeros(B, dtype=np.int64)),
-         (st.theta, st.theta_d, st.track_sq, st.track_n, st.kill_time, st.killer,
+         _NO_RAW + (st.theta, st.theta_d, st.track_sq, st.track_n, st.kill_time, st.killer,
           st.escape_time, st.steps, *o.values()))
     _freeze(st.done, mem, st)
     _freeze(st.done, o, st)

@@ -19,7 +19,7 @@ from numba import njit
 
 from ..models import control, dynamics, estimation, events, predators as pm, prey as pr
 from ..models.spacing import spacing_separation
-from ..models.vec import TINY, norm, segment_distance
+from ..models.vec import TINY, norm, segment_distance, sort_small
 
 from .neighbours import candidates, make_grid, structures
 
@@ -54,6 +54,25 @@ def noise_size(N, P, sflag):
         if f & 2:
             n += 2
     return n
+
+
+@njit(cache=True)
+def _grown(a, cap):
+    # a list that grows: a's items at the head of a new array of cap. Loops, not slice
+    # assignment, which costs a second of numba's compile time
+    out = np.empty(cap, dtype=a.dtype)
+    for i in range(a.shape[0]):
+        out[i] = a[i]
+    return out
+
+
+@njit(cache=True)
+def _grown2(a, cap):
+    # _grown of a list of points
+    out = np.empty((cap, 2))
+    for i in range(a.shape[0]):
+        out[i, 0], out[i, 1] = a[i, 0], a[i, 1]
+    return out
 
 
 @njit(cache=True)
@@ -157,10 +176,7 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
         nh = pr.alarm_sources(k, member, ptr, idx, pd_, r_c, dptr, dp, best, src, heard)
         if m + P > cap:
             cap = 2 * (m + P)
-            tp2, txy2 = np.empty(cap, dtype=np.int64), np.empty((cap, 2))
-            tp2[:m] = tp[:m]
-            txy2[:m] = txy[:m]
-            tp, txy = tp2, txy2
+            tp, txy = _grown(tp[:m], cap), _grown2(txy[:m], cap)
         # merge k's old entries (ascending predator) with what k hears now
         i, qo = 0, kptr[k]
         while i < nh or qo < kptr[k + 1]:
@@ -174,16 +190,18 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
                     jdet += 1
                 px = xp[q, 0] + sig_p * noise[o_thr + 2 * jdet]
                 py = xp[q, 1] + sig_p * noise[o_thr + 2 * jdet + 1]
-                ttl = pr.alarm_memory(0.0, True, t_alarm, dt)
+                ttl_old = 0.0
                 i += 1
                 if p_old == p_new:
                     qo += 1
             else:
                 q = p_old
                 px, py = al_pos[b, qo, 0], al_pos[b, qo, 1]
-                ttl = pr.alarm_memory(al_ttl[b, qo], False, t_alarm, dt)
+                ttl_old = al_ttl[b, qo]
                 qo += 1
-            if pr.alarm_live(ttl, q == p_new):
+            heard_now = q == p_new
+            ttl = pr.alarm_memory(ttl_old, heard_now, t_alarm, dt)
+            if pr.alarm_live(ttl, heard_now):
                 o_al_key[b, n_new] = k * P + q
                 o_al_pos[b, n_new, 0] = px
                 o_al_pos[b, n_new, 1] = py
@@ -397,11 +415,10 @@ def advance_episode(b, unicycle, use_cells, p, N, P, arrays):
     for q in range(P):
         cnt = candidates(use_cells, active[b], g, x0, pos[b, N + q, 0], pos[b, N + q, 1],
                          rad, buf)
+        sort_small(buf[:cnt])
         if m + cnt > cap:
             cap = 2 * (m + cnt)
-            c2_ = np.empty(cap, dtype=np.int64)
-            c2_[:m] = cn[:m]
-            cn = c2_
+            cn = _grown(cn[:m], cap)
         for j in range(cnt):
             n = buf[j]
             dx = pos[b, N + q, 0] - x0[n, 0]

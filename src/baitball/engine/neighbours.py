@@ -56,25 +56,11 @@ def cells(x, include, cs):
 
 
 @njit(cache=True)
-def _sort_small(a, n):
-    # insertion sort of a[:n] in place: the cells' runs are already ascending
-    if n > 64:
-        a[:n] = np.sort(a[:n])
-        return
-    for i in range(1, n):
-        v = a[i]
-        j = i - 1
-        while j >= 0 and a[j] > v:
-            a[j + 1] = a[j]
-            j -= 1
-        a[j + 1] = v
+def candidates(use_cells, include, grid, x, px, py, rad, buf):
+    """Included points possibly within ``rad`` of (px, py), in ``buf``; their count.
 
-
-@njit(cache=True)
-def candidates(use_cells, include, grid, x, px, py, rad, buf, ordered=True):
-    """Included points possibly within ``rad`` of (px, py), ascending; their count.
-
-    A superset (the radius is padded): callers test the exact distance.
+    A superset (the radius is padded): callers test the exact distance. Ascending
+    without cells, by cell with them (``sort_small`` orders them).
     """
     if not use_cells:
         cnt = 0
@@ -101,8 +87,6 @@ def candidates(use_cells, include, grid, x, px, py, rad, buf, ordered=True):
                     if dx * dx + dy * dy <= pad2:
                         buf[cnt] = i_
                         cnt += 1
-    if ordered:
-        _sort_small(buf, cnt)
     return cnt
 
 
@@ -153,7 +137,7 @@ def prey_pairs(use_cells, grid, x, alive, R):
                         buf[cnt] = items[q]
                         cnt += 1
             else:
-                cnt = candidates(False, alive, grid, x, 0.0, 0.0, R, buf, False)
+                cnt = candidates(use_cells, alive, grid, x, 0.0, 0.0, R, buf)
             for j in range(cnt):
                 k = buf[j]
                 dx = x[l, 0] - x[k, 0]
@@ -202,8 +186,7 @@ def sense(use_cells, x, active, xp, r_d, r_sense):
         for n in range(N):
             if not active[n]:
                 continue
-            cnt = candidates(use_cells, everyone, pgrid, xp, x[n, 0], x[n, 1], rad, buf,
-                              False)
+            cnt = candidates(use_cells, everyone, pgrid, xp, x[n, 0], x[n, 1], rad, buf)
             for j in range(cnt):
                 p = buf[j]
                 dx = xp[p, 0] - x[n, 0]

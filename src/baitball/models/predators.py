@@ -71,9 +71,16 @@ def transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, r_g, r1, r
 
 @njit(cache=True)
 def _find(a, lo, hi, v):
-    # position of v in the ascending a[lo:hi], -1 if absent
-    j = lo + np.searchsorted(a[lo:hi], v)
-    return j if j < hi and a[j] == v else -1
+    # position of v in the ascending a[lo:hi], -1 if absent (a bisection written out:
+    # numba's searchsorted costs a quarter second of compile time)
+    end = hi
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if a[mid] < v:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo if lo < end and a[lo] == v else -1
 
 
 @njit(cache=True)

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .vec import TINY, clip, saturate_unit, sign, unit
+from .vec import TINY, clip, saturate_unit, sign, sort_small, unit
 
 
 @njit(cache=True)
@@ -96,7 +96,7 @@ def alarm_sources(k, member, ptr, idx, dist, r_c, dptr, dp, best, src, heard):
                         best[p] = dist[q]
                         src[p] = l
         if nh > 1:
-            heard[:nh] = np.sort(heard[:nh])
+            sort_small(heard[:nh])
     return nh
 
 

@@ -116,3 +116,42 @@ def segment_distance(p0x, p0y, p1x, p1y, q0x, q0y, q1x, q1y):
     s = min(max(s, 0.0), 1.0)
     ex, ey = d0x + s * ddx, d0y + s * ddy
     return math.sqrt(ex * ex + ey * ey)
+
+
+@njit(cache=True)
+def sort_small(a):
+    """Sort the 1-D array ``a`` in place, ascending: insertion sort (quick on the short,
+    nearly sorted lists of neighbours), heapsort beyond 64 items. Written out because
+    numba's ``np.sort`` and slice assignment cost two seconds of compile time."""
+    n = a.shape[0]
+    if n > 64:
+        _heapsort(a)
+        return
+    for i in range(1, n):
+        v = a[i]
+        j = i - 1
+        while j >= 0 and a[j] > v:
+            a[j + 1] = a[j]
+            j -= 1
+        a[j + 1] = v
+
+
+@njit(cache=True)
+def _heapsort(a):
+    # heapify, then pop the largest to the end, with one sift-down loop for both
+    start, end = a.shape[0] // 2, a.shape[0]
+    while end > 1:
+        if start > 0:
+            start -= 1
+        else:
+            end -= 1
+            a[0], a[end] = a[end], a[0]
+        i = start
+        while 2 * i + 1 < end:
+            c = 2 * i + 1
+            if c + 1 < end and a[c + 1] > a[c]:
+                c += 1
+            if a[i] >= a[c]:
+                break
+            a[i], a[c] = a[c], a[i]
+            i = c
