@@ -412,10 +412,14 @@ def advance_episode(b, unicycle, use_cells, p, N, P, arrays):
     cn = np.empty(cap, dtype=np.int64)
     rad = p.prey_r_kill + reach * 1.000001 + 1e-9
     m = 0
+    # without cells every predator's candidates are all the active prey: listed once
+    n_all = 0 if use_cells else candidates(use_cells, active[b], g, x0, 0.0, 0.0, rad, buf)
     for q in range(P):
-        cnt = candidates(use_cells, active[b], g, x0, pos[b, N + q, 0], pos[b, N + q, 1],
-                         rad, buf)
-        sort_small(buf[:cnt])
+        cnt = n_all
+        if use_cells:
+            cnt = candidates(use_cells, active[b], g, x0, pos[b, N + q, 0], pos[b, N + q, 1],
+                             rad, buf)
+            sort_small(buf[:cnt])
         if m + cnt > cap:
             cap = 2 * (m + cnt)
             cn = _grown(cn[:m], cap)

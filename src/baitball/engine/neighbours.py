@@ -113,6 +113,9 @@ def prey_pairs(use_cells, grid, x, alive, R):
     idx = np.empty(0, dtype=np.int64)
     dd = np.empty(0)
     fill = ptr[:-1].copy()
+    # without cells every prey's candidates are the same, all the alive: listed once
+    n_all = 0 if use_cells else candidates(use_cells, alive, grid, x, 0.0, 0.0, R, buf)
+    x0, y0, cs, nx, ny, start, items = grid
     for sweep in range(2):
         if sweep == 1:
             for k in range(N):
@@ -125,7 +128,6 @@ def prey_pairs(use_cells, grid, x, alive, R):
             if not alive[l]:
                 continue
             if use_cells:  # the cells around l, read in place
-                x0, y0, cs, nx, ny, start, items = grid
                 pad = R * (1.0 + 1e-9) + 1e-12
                 ia = max(int(math.floor((x[l, 0] - pad - x0) / cs)), 0)
                 ib = min(int(math.floor((x[l, 0] + pad - x0) / cs)), nx - 1)
@@ -137,7 +139,7 @@ def prey_pairs(use_cells, grid, x, alive, R):
                         buf[cnt] = items[q]
                         cnt += 1
             else:
-                cnt = candidates(use_cells, alive, grid, x, 0.0, 0.0, R, buf)
+                cnt = n_all
             for j in range(cnt):
                 k = buf[j]
                 dx = x[l, 0] - x[k, 0]
@@ -176,6 +178,8 @@ def sense(use_cells, x, active, xp, r_d, r_sense):
     idx = np.empty(0, dtype=np.int64)
     flags = np.empty(0, dtype=np.int8)
     fill = ptr[:-1].copy()
+    # without cells every prey's candidates are all the predators: listed once
+    n_all = 0 if use_cells else candidates(use_cells, everyone, pgrid, xp, 0.0, 0.0, rad, buf)
     for sweep in range(2):
         if sweep == 1:
             for p in range(P):
@@ -186,7 +190,8 @@ def sense(use_cells, x, active, xp, r_d, r_sense):
         for n in range(N):
             if not active[n]:
                 continue
-            cnt = candidates(use_cells, everyone, pgrid, xp, x[n, 0], x[n, 1], rad, buf)
+            cnt = candidates(use_cells, everyone, pgrid, xp, x[n, 0], x[n, 1], rad, buf) \
+                if use_cells else n_all
             for j in range(cnt):
                 p = buf[j]
                 dx = xp[p, 0] - x[n, 0]
