@@ -13,21 +13,6 @@ def norm(z: np.ndarray) -> np.ndarray:
     return np.sqrt(z[..., 0] * z[..., 0] + z[..., 1] * z[..., 1])
 
 
-def saturate_unit(z: np.ndarray, s: float = 1.0) -> np.ndarray:
-    """``h(z) = z`` if ``||z|| <= s``, else ``s z/||z||`` (Tu & Sayed's attraction)."""
-    n = norm(z)[..., None]
-    scale = np.divide(s, n, out=np.ones_like(n), where=n > s)
-    return z * scale
-
-
-def clip_norm(v: np.ndarray, v_max: float | np.ndarray) -> np.ndarray:
-    """Scale ``v`` down to norm ``v_max`` where it is longer."""
-    n = norm(v)
-    vm = np.broadcast_to(v_max, n.shape)
-    scale = np.divide(vm, n, out=np.ones_like(n), where=n > vm)
-    return v * scale[..., None]
-
-
 def differences(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """All pairwise differences ``d[..., i, j] = b_j - a_i`` and their norms.
 

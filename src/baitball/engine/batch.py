@@ -14,10 +14,9 @@ import os
 import numpy as np
 from numba import njit
 
-from ..geometry import clip_norm
 from ..models import estimation
 from . import streams
-from ..models.vec import norm
+from ..models.vec import clip, norm
 from .kernel import advance_episode, decide_episode, neighbour_radius, noise_size
 from .neighbours import make_grid, moved_far, prey_pairs, structures, structures_listed
 from .state import Actions, Decision, State
@@ -178,15 +177,26 @@ def external_commands(cfg, st: State, v_cmd: np.ndarray, actions: Actions | None
     N, P = st.n_prey, st.mode.shape[1]
     raw = None
     if actions.velocity is not None:
-        v_max = np.where(np.arange(N + P) < N, cfg.prey.v_max, cfg.predators.v_max)[None, :]
-        v_ext = clip_norm(np.asarray(actions.velocity, dtype=float), v_max)
-        v_cmd = np.where(actions.mask[..., None], v_ext, v_cmd)
+        v_ext = np.ascontiguousarray(actions.velocity, dtype=float)
+        v_cmd = _clipped(v_ext, actions.mask, v_cmd, N, cfg.prey.v_max, cfg.predators.v_max)
     if actions.inputs is not None:
         if cfg.sim.mode != "unicycle":
             raise ValueError("raw unicycle inputs need sim.mode = unicycle")
         raw = (np.ascontiguousarray(actions.mask, dtype=bool),
                np.ascontiguousarray(actions.inputs, dtype=float))
     return v_cmd, raw
+
+
+@njit(cache=True)
+def _clipped(v_ext, mask, v_cmd, N, v_prey, v_pred):
+    # v_cmd with the masked vehicles' external velocities in, held to their group's v_max
+    out = v_cmd.copy()
+    for b in range(v_ext.shape[0]):
+        for i in range(v_ext.shape[1]):
+            if mask[b, i]:
+                out[b, i, 0], out[b, i, 1] = clip(v_ext[b, i, 0], v_ext[b, i, 1],
+                                                  v_prey if i < N else v_pred)
+    return out
 
 
 def _threads() -> int:
