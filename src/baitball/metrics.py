@@ -13,7 +13,7 @@ import numpy as np
 from . import __version__
 from .config import Config
 from .geometry import differences, norm
-from .models.predators import STATE_NAMES
+from .models.predators import S0, S1, STATE_NAMES
 from .engine.state import END_REASONS, State
 
 
@@ -37,8 +37,37 @@ def _min_pair_distance(pos: np.ndarray, mask: np.ndarray) -> np.ndarray:
     return np.where(pair, d, np.inf).min(axis=(1, 2))
 
 
+#: Arena sides, in the order ``escape_side`` numbers them.
+SIDES = ("west", "east", "south", "north")
+#: Largest angular gap [deg] of a ring that surrounds the school (issue: 90 for six).
+RING_CLOSED_DEG = 90.0
+
+
+def largest_gap_deg(points: np.ndarray, centre: np.ndarray) -> float:
+    """The largest angle [deg] between angularly consecutive ``points`` (n, 2) seen from
+    ``centre``: 360 / n for an even ring, 360 for fewer than two points."""
+    if len(points) < 2:
+        return 360.0
+    a = np.sort(np.arctan2(points[:, 1] - centre[1], points[:, 0] - centre[0]))
+    gaps = np.diff(np.concatenate([a, a[:1] + 2 * np.pi]))
+    return float(np.degrees(gaps.max()))
+
+
+def escape_side(x: float, y: float) -> int:
+    """The side (index into SIDES) of the square arena a point outside it crossed."""
+    if abs(x) >= abs(y):
+        return 1 if x > 0 else 0
+    return 3 if y > 0 else 2
+
+
 class Monitor:
-    """Per-episode accumulators over a batch run."""
+    """Per-episode accumulators over a batch run.
+
+    Besides the times and distances, the story of the hunt: at every attack start the
+    largest angular gap of the ring (the predators encircling just before, seen from the
+    centre of the prey in play) and that centre's distance to the arena's edge; the side
+    each escape left by; predator-seconds in S0 after the first attack (the re-chases).
+    """
 
     def __init__(self, cfg: Config, st: State):
         B, P = st.mode.shape
@@ -50,6 +79,9 @@ class Monitor:
         self.path = np.zeros(st.pos.shape[:2])
         self.speed_cmd = np.zeros(st.pos.shape[:2])
         self.speed_got = np.zeros(st.pos.shape[:2])
+        self.attack_starts: list[list[dict]] = [[] for _ in range(B)]
+        self.escape_sides = np.zeros((B, len(SIDES)), dtype=np.int64)
+        self.rechase = np.zeros(B)
 
     def update(self, old: State, new: State) -> None:
         """Account for the step from ``old`` to ``new`` (frozen episodes add nothing)."""
@@ -69,6 +101,23 @@ class Monitor:
         self.path += np.where(run[:, None], moved, 0.0)
         self.speed_cmd += np.where(run[:, None], norm(new.vel_cmd), 0.0)
         self.speed_got += np.where(run[:, None], moved / dt, 0.0)
+        self._story(old, new, run)
+
+    def _story(self, old: State, new: State, run: np.ndarray) -> None:
+        arena = self.cfg.sim.arena
+        self.rechase += np.where(run & (old.attacks > 0), self.cfg.sim.dt
+                                 * (new.mode == S0).sum(axis=1), 0.0)
+        for b in np.flatnonzero(run & (new.attacks > old.attacks)):
+            active = old.alive[b] & ~old.escaped[b]
+            centre = old.prey_pos[b, active].mean(axis=0) if active.any() \
+                else old.prey_pos[b].mean(axis=0)
+            ring = old.pred_pos[b, old.mode[b] == S1]
+            self.attack_starts[b].append({
+                "t": float(new.t[b]),
+                "ring_gap_deg": largest_gap_deg(ring, centre),
+                "edge_distance": float(arena - np.abs(centre).max())})
+        for b, k in zip(*np.nonzero(new.escaped & ~old.escaped & run[:, None])):
+            self.escape_sides[b, escape_side(*new.prey_pos[b, k])] += 1
 
 
 def _finite_or_none(x: float):
@@ -124,4 +173,24 @@ def summary(cfg: Config, st: State, mon: Monitor, b: int, seed: int) -> dict:
                         "predators": float(mon.path[b, N:].mean())},
         "tracking_rms": {"prey": rms(slice(0, N)), "predators": rms(slice(N, None))}
         if unicycle else None,
+        "attack_starts": mon.attack_starts[b],
+        "escapes_by_side": {side: int(n) for side, n in zip(SIDES, mon.escape_sides[b])},
+        "story": _story(cfg, mon, b),
+    }
+
+
+def _story(cfg: Config, mon: Monitor, b: int) -> dict:
+    # per-run figures of the hunt's story, for the sweep report
+    starts = mon.attack_starts[b]
+    gaps = [a["ring_gap_deg"] for a in starts]
+    return {
+        "ring_gap_deg": float(np.median(gaps)) if gaps else None,
+        "ring_closed_share": float(np.mean([g <= RING_CLOSED_DEG for g in gaps]))
+        if gaps else None,
+        "first_attack_open_water": bool(starts[0]["edge_distance"] >= cfg.predators.r2)
+        if starts else None,
+        "escapes_west_share": float(mon.escape_sides[b, 0] / mon.escape_sides[b].sum())
+        if mon.escape_sides[b].sum() else None,
+        "trap_time": float(mon.time_in_state[b, STATE_NAMES.index("S2")]),
+        "rechase_time": float(mon.rechase[b]),
     }

@@ -31,6 +31,13 @@ METRICS = (
     ("time_to_resolution", "time to resolution [s]"),
     ("attacks_per_kill", "attacks per kill"),
     ("resolved_ratio", "resolved ratio"),
+    # the story of the hunt (summary.json's "story", metrics.Monitor)
+    ("story.ring_gap_deg", "ring gap at attack [deg]"),
+    ("story.ring_closed_share", "attacks from a closed ring"),
+    ("story.first_attack_open_water", "first attack in open water"),
+    ("story.escapes_west_share", "escapes west"),
+    ("story.trap_time", "trap [pred-s]"),
+    ("story.rechase_time", "re-chase [pred-s]"),
 )
 ALL = "(all)"
 
@@ -90,6 +97,8 @@ def group_stats(g) -> dict[str, Any]:
     for col, _ in METRICS:
         if col == "attacks_per_kill":
             m, lo, hi, n = ratio_ci(g["attacks"], g["killed"])
+        elif col not in g:  # a table from before the figure existed
+            m, lo, hi, n = (float("nan"),) * 3 + (0,)
         else:
             m, lo, hi, n = mean_ci(g[col])
         row.update({col: m, f"{col}_lo": lo, f"{col}_hi": hi, f"{col}_n": n})

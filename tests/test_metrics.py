@@ -1,0 +1,66 @@
+"""The story figures of summary.json (metrics.Monitor), on closed forms and built states."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from baitball.config import load_config
+from baitball.engine import init
+from baitball.metrics import SIDES, Monitor, escape_side, largest_gap_deg, summary
+from baitball.models.predators import S0, S1, S3
+
+
+def _ring(angles_deg, r=2.0, centre=(1.0, -1.0)):
+    a = np.radians(angles_deg)
+    return np.c_[centre[0] + r * np.cos(a), centre[1] + r * np.sin(a)], np.array(centre)
+
+
+@pytest.mark.parametrize("n", [2, 3, 6, 11])
+def test_an_even_ring_leaves_360_over_n(n):
+    pts, c = _ring(np.arange(n) * 360.0 / n + 17.0)
+    assert largest_gap_deg(pts, c) == pytest.approx(360.0 / n)
+
+
+def test_the_largest_gap_of_an_arc_wraps_round():
+    # an arc of 120 deg on the east side: the gap is the other 240, across the wrap
+    pts, c = _ring([-60.0, -20.0, 20.0, 60.0])
+    assert largest_gap_deg(pts, c) == pytest.approx(240.0)
+    assert largest_gap_deg(pts[:1], c) == 360.0
+
+
+@pytest.mark.parametrize("x, y, side", [(-10.2, 3.0, "west"), (10.1, -9.9, "east"),
+                                        (2.0, -10.3, "south"), (-4.0, 10.6, "north")])
+def test_escape_side(x, y, side):
+    assert SIDES[escape_side(x, y)] == side
+
+
+def test_monitor_records_attack_starts_escapes_and_rechases():
+    cfg = load_config("paper", overrides=["prey.count=3", "predators.count=4"])
+    _, old = init(cfg, [0])
+    old.pos[0, :3] = [[1.0, 2.0], [3.0, 2.0], [2.0, 5.0]]   # school centre (2, 3)
+    old.mode[0] = S1
+    old.pos[0, 3:] = [[4.0, 3.0], [2.0, 5.0], [0.0, 3.0], [2.0, 1.0]]  # even: 90 deg
+    mon = Monitor(cfg, old)
+    new = old.copy()
+    new.t[0] = old.t[0] + cfg.sim.dt
+    new.attacks[0] = 1
+    new.mode[0] = [S3, S1, S1, S1]
+    new.escaped[0, 2] = True
+    new.pos[0, 2] = [2.0, cfg.sim.arena + 0.1]  # out by the north edge
+    mon.update(old, new)
+    (start,) = mon.attack_starts[0]
+    assert start["ring_gap_deg"] == pytest.approx(90.0)
+    assert start["edge_distance"] == pytest.approx(cfg.sim.arena - 3.0)
+    assert mon.escape_sides[0].tolist() == [0, 0, 0, 1]
+    assert mon.rechase[0] == 0.0  # no attack had started before this step
+    # the next step: two predators chase again after the attack
+    newer = new.copy()
+    newer.t[0] += cfg.sim.dt
+    newer.mode[0] = [S0, S0, S1, S1]
+    mon.update(new, newer)
+    assert mon.rechase[0] == pytest.approx(2 * cfg.sim.dt)
+    story = summary(cfg, newer, mon, 0, 0)["story"]
+    assert story["ring_closed_share"] == 1.0
+    assert story["first_attack_open_water"] == (cfg.sim.arena - 3.0 >= cfg.predators.r2)
+    assert story["escapes_west_share"] == 0.0
