@@ -133,7 +133,8 @@ class Prey(_Section):
     r: float = _pos(1.0, description="spacing rest length r of delta_k")
     lambda_: float = Field(1.0, ge=0, alias="lambda", description="food attraction gain")
     beta: float = _nonneg(0.3, description="alignment gain on v^g")
-    gamma: float = _nonneg(1.0, description="spacing and separation gain")
+    gamma: float = _nonneg(1.0, description="spacing gain (eq. 2)")
+    gamma_sep: float = _nonneg(2.0, description="separation gain, within r")
     v_max: float = _pos(1.0, description="prey speed limit v_max [m/s]")
     r_d: float = _pos(2.0, description="predator detection radius")
     sigma_p: float = _nonneg(0.1, description="noise of measured predator positions [m]")
@@ -168,14 +169,20 @@ class Predators(_Section):
     sigma_u: float = _nonneg(0.05, description="noise of the measured direction u")
     v_w_smoothing: float = Field(0.5, gt=0, le=1, description="smoothing of the target velocity v_w")
     r1: float = _pos(4.0, description="S0 -> S1 distance to x^g")
+    t_lead: float = _nonneg(10.0, description="S0 heads for where the school will be this "
+                            "long on [s] (0: straight at x^g)")
     r2: float = _pos(2.5, description="encircle radius")
     k_rad: float = _nonneg(2.0, description="radial gain holding the orbit r2")
+    k_slot: float = _pos(2.0, description="gain [1/m] on the arc from an encircling "
+                         "predator to its slot on the orbit")
     r3: float = _pos(1.0, description="trap radius")
     c3_rule: Literal["away", "printed"] = Field(
         "away", description="trap circling side: the short way to the outlier's side away "
         "from x^g, or the sign printed in Table I")
     r_g: float = _pos(2.5, description="outlier distance from x^g")
     ring_tol: float = _pos(1.0, description="ring closed: all within this of the orbit")
+    gap_tol: float = _nonneg(0.5, description="ring closed: largest angular gap at most "
+                             "(1 + gap_tol) 2 pi / (predators on the ring)")
     t_attack: float = _pos(6.0, description="longest attack [s]")
     t_dwell: float = _nonneg(1.0, description="least time in a state [s]")
     r_lost: float = _pos(6.0, description="any -> S0 beyond this distance to x^g")

@@ -149,10 +149,12 @@ def test_replay_in_chromium(page_env, run, capsys):
         ["alive", str(summary["alive"]), "killed", str(summary["killed"]),
          "escaped", str(summary["escaped"])]
 
-    # the end frame drawn: predators home in RETURN grey, escaped prey as purple rings
+    # the end frame drawn: predators home in RETURN grey, escaped prey (if any) as purple
+    # rings
     shot = np.asarray(Image.open(io.BytesIO(page.locator("#view").screenshot())).convert("RGB"))
     assert len(np.unique(shot.reshape(-1, 3), axis=0)) > 20           # not blank
-    assert pixels(shot, STATE_COLORS[4]) > FILLED and pixels(shot, ESCAPE_COLOR) > ABSENT
+    assert pixels(shot, STATE_COLORS[4]) > FILLED
+    assert (pixels(shot, ESCAPE_COLOR) > ABSENT) == (summary["escaped"] > 0)
     assert all(pixels(shot, c) < ABSENT for c in STATE_COLORS[:4])
 
     # single steps and scrubbing by keys

@@ -13,7 +13,7 @@ import pytest
 
 from baitball.config import ConfigError, load_config
 from baitball.engine import Actions, init, step
-from baitball.geometry import norm, saturate_unit
+from baitball.geometry import norm
 from baitball.models import control, vec
 from baitball.models.spacing import spacing_separation
 from baitball.models.predators import RETURN, S0, S1, S3
@@ -72,7 +72,8 @@ def test_one_prey(mode):
     food = np.asarray(cfg.food.position)
     for st_next in _steps(cfg, eng, st, 20)[1:]:
         x0 = st.prey_pos
-        expected = cfg.prey.lambda_ * saturate_unit(food - x0)
+        z = food - x0   # h(z): z, scaled down to unit length where longer
+        expected = cfg.prey.lambda_ * z / np.maximum(norm(z), 1.0)[..., None]
         np.testing.assert_allclose(st_next.vel_cmd[:, :1], expected, rtol=1e-12, atol=1e-12)
         st = st_next
 

@@ -54,7 +54,7 @@ def test_fast_batch_equals_singles_and_uses_threads(monkeypatch):
 @functools.lru_cache(maxsize=None)
 def _ending_apart(backend, mode):
     """Three paper episodes, stepped plainly; they end at different steps."""
-    cfg = load_config("paper", overrides=[f"sim.mode={mode}", "sim.t_max=60"])
+    cfg = load_config("paper", overrides=[f"sim.mode={mode}", "sim.t_max=150"])
     return cfg, [0, 1, 2], _episode(cfg, [0, 1, 2], backend)
 
 

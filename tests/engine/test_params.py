@@ -18,7 +18,9 @@ from baitball.engine.params import DTYPE, leaves, option, record
 PROBES = {
     "sim.t_max": (30.0, []),
     "sim.v_eps": (0.5, []),
-    "sim.food_tol": (0.2, []),
+    # with the bait ball few escape and survive: the straight chase lets more
+    "sim.food_tol": (0.2, ["predators.t_lead=0"]),
+    "sim.escape_band": (None, ["predators.t_lead=0"]),
     "controller.kind_predators": ("paper", []),
     "predators.weights": ("uniform", ["predators.r_comm=3"]),
     "predators.r_comm": (3.0, []),

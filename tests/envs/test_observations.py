@@ -69,7 +69,9 @@ def test_observations_match_reference(options):
     env = parallel_env(learners="all", **options, **KW)
     obs, infos = env.reset(seed=4)
     seen_threat = seen_target = 0
-    for step in range(120):
+    for step in range(600):
+        if step >= 120 and seen_threat > 0 and seen_target > 0:
+            break
         for a in env.agents:
             np.testing.assert_allclose(obs[a], reference_observation(env, a), rtol=0, atol=1e-6)
             assert obs[a] in env.observation_space(a)

@@ -251,12 +251,14 @@ def test_no_trap_without_a_reachable_outlier():
 # ------------------------------------------------------------------ attack_turn
 
 
-def attack_turn(new, dist_g=None, dwelt=None, rr=0, visible_any=True):
+def attack_turn(new, dist_g=None, dwelt=None, rr=0, visible_any=True, gap=None):
     new = np.array(new, dtype=np.int8)
     Pn = new.shape[0]
     dist_g = np.full(Pn, P.r2) if dist_g is None else np.array(dist_g, dtype=np.float64)
     dwelt = np.ones(Pn, np.bool_) if dwelt is None else np.array(dwelt, dtype=np.bool_)
-    return pm.attack_turn(new, dwelt, dist_g, rr, P.r2, P.ring_tol, visible_any)
+    gap = 2 * math.pi / Pn if gap is None else gap
+    return pm.attack_turn(new, dwelt, dist_g, gap, rr, P.r2, P.ring_tol, P.gap_tol,
+                          visible_any)
 
 
 def test_attack_by_turns_on_a_closed_ring():
@@ -295,6 +297,71 @@ def test_no_attack_without_visible_prey():
     assert not attack_turn([S1] * 6, visible_any=False)
 
 
+def test_attack_needs_the_ring_closed_all_round():
+    # the largest gap at most (1 + gap_tol) 2 pi / P: 90 deg for six at gap_tol 0.5
+    edge = (1 + P.gap_tol) * 2 * math.pi / 6
+    assert attack_turn([S1] * 6, gap=edge)
+    assert not attack_turn([S1] * 6, gap=edge * (1 + 1e-9))
+    assert not attack_turn([S1] * 6, gap=math.pi)   # an arc on one side
+
+
+# ------------------------------------------------------------- ring gap and slots
+
+
+def ring(angles_deg, r=None, centre=(0.0, 0.0)):
+    r = P.r2 if r is None else r
+    a = np.radians(np.asarray(angles_deg, dtype=float))
+    return np.c_[centre[0] + r * np.cos(a), centre[1] + r * np.sin(a)]
+
+
+@pytest.mark.parametrize("n", [2, 3, 6, 7])
+def test_ring_gap_of_an_even_ring(n):
+    xp = ring(np.arange(n) * 360.0 / n + 11.0, centre=(1.0, -2.0))
+    assert pm.ring_gap(np.ones(n, np.bool_), xp, 1.0, -2.0) == pytest.approx(2 * math.pi / n)
+
+
+def test_ring_gap_counts_only_the_ringed_and_wraps_round():
+    xp = ring([-60.0, -20.0, 20.0, 60.0, 180.0])
+    ringed = np.array([True, True, True, True, False])
+    assert pm.ring_gap(ringed, xp, 0.0, 0.0) == pytest.approx(math.radians(240.0))
+    ringed[4] = True
+    assert pm.ring_gap(ringed, xp, 0.0, 0.0) == pytest.approx(math.radians(120.0))
+    assert pm.ring_gap(np.array([True] + [False] * 4), xp, 0.0, 0.0) == 2 * math.pi
+    # two at the same angle: the gap beyond them is still seen
+    xp2 = ring([0.0, 0.0, 90.0])
+    assert pm.ring_gap(np.ones(3, np.bool_), xp2, 0.0, 0.0) == pytest.approx(1.5 * math.pi)
+
+
+def slots(angles_deg, ringed=None):
+    xp = ring(angles_deg)
+    n = len(angles_deg)
+    ringed = np.ones(n, np.bool_) if ringed is None else np.array(ringed, np.bool_)
+    return np.array([pm.slot_arc(l, ringed, xp, 0.0, 0.0, P.r2) for l in range(n)])
+
+
+def test_slots_of_an_even_ring_are_where_the_predators_are():
+    np.testing.assert_allclose(slots(np.arange(6) * 60.0 + 25.0), 0.0, atol=1e-12)
+
+
+def test_slots_spread_a_bunched_ring_evenly_without_crossing():
+    angles = np.array([0.0, 10.0, 20.0, 30.0])
+    arc = slots(angles)
+    # the slots: 90 deg apart, turned to the bunch's mean (15 deg): -120, -30, 60, 150 deg
+    target = np.radians(angles) + arc / P.r2
+    np.testing.assert_allclose(np.degrees(target), [-120.0, -30.0, 60.0, 150.0], atol=1e-9)
+    assert np.all(np.diff(np.degrees(target)) > 0)   # the order is kept: nobody passes
+    assert arc.sum() == pytest.approx(0.0, abs=1e-12)  # the fit moves none on average
+
+
+def test_slots_over_the_ringed_only():
+    # predator 2 attacks: the other three re-space 120 deg apart
+    arc = slots([0.0, 90.0, 180.0, 270.0], ringed=[True, True, False, True])
+    target = np.degrees(np.radians([0.0, 90.0, 270.0]) + arc[[0, 1, 3]] / P.r2)
+    gaps = np.diff(np.sort(np.mod(target, 360.0)))
+    np.testing.assert_allclose(np.r_[gaps, 360.0 - gaps.sum()], 120.0, atol=1e-9)
+    assert slots([40.0, 200.0], ringed=[True, False])[0] == 0.0   # alone: no slot
+
+
 # ----------------------------------------------------------- encircle_direction
 
 
@@ -303,7 +370,7 @@ def test_encircle_direction_turns_toward_the_emptier_side():
     xp = np.array([[0.0, -3.0], [-2.0, -2.0], [-2.5, 0.5]])
     assert pm.encircle_direction(0, xp, 0.0, 0.0, -1.0) == 1.0
     # counter-clockwise about x^g from (0, -r2) heads to +x, the empty right-hand side
-    v = pm.encircle(0.0, -P.r2, 0.0, 0.0, 1.0, P.r2, P.k_rad)
+    v = pm.encircle(0.0, -P.r2, 0.0, 0.0, 1.0, P.r2, P.k_rad, 0.0, P.k_slot, True)
     np.testing.assert_allclose(v, [1.0, 0.0], atol=1e-15)
     # mirrored: the others on its right, clockwise
     assert pm.encircle_direction(0, xp * [-1, 1], 0.0, 0.0, 1.0) == -1.0
@@ -357,27 +424,51 @@ def test_select_target_ties_and_slices():
 # ------------------------------------------------------------- Table I directions
 
 
-def test_chase_points_at_the_centre():
-    np.testing.assert_allclose(pm.chase(3.0, 4.0, 0.0, 0.0), [-0.6, -0.8], rtol=1e-15)
-    assert pm.chase(1.0, 1.0, 1.0, 1.0) == (0.0, 0.0)
+def test_chase_points_at_the_centre_without_lead():
+    np.testing.assert_allclose(pm.chase(3.0, 4.0, 0.0, 0.0, 0.5, -0.2, 0.0), [-0.6, -0.8],
+                               rtol=1e-15)
+    assert pm.chase(1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 5.0) == (0.0, 0.0)
+
+
+def test_chase_heads_for_where_the_school_will_be():
+    # school at the origin moving +y at 0.5 m/s, lead 8 s: aim at (0, 4) from (3, 0)
+    np.testing.assert_allclose(pm.chase(3.0, 0.0, 0.0, 0.0, 0.0, 0.5, 8.0), [-0.6, 0.8],
+                               rtol=1e-15)
 
 
 @pytest.mark.parametrize("c2", [1.0, -1.0])
 def test_encircle_on_the_orbit_is_tangential(c2):
     for a in np.linspace(-3, 3, 13):
         p = P.r2 * np.array([math.cos(a), math.sin(a)])
-        v = pm.encircle(p[0], p[1], 0.0, 0.0, c2, P.r2, P.k_rad)
+        v = pm.encircle(p[0], p[1], 0.0, 0.0, c2, P.r2, P.k_rad, 0.0, P.k_slot, True)
         np.testing.assert_allclose(v, c2 * np.array([-math.sin(a), math.cos(a)]), atol=1e-14)
+
+
+def test_encircle_with_a_slot_is_saturated_and_stops_there():
+    # on the orbit at its slot: no motion; an arc ahead: along the orbit, proportionally
+    assert pm.encircle(P.r2, 0.0, 0.0, 0.0, 1.0, P.r2, P.k_rad, 0.0, P.k_slot, False) == \
+        (0.0, 0.0)
+    arc = 0.2 / P.k_slot
+    np.testing.assert_allclose(
+        pm.encircle(P.r2, 0.0, 0.0, 0.0, 1.0, P.r2, P.k_rad, arc, P.k_slot, False),
+        [0.0, 0.2], atol=1e-15)
+    np.testing.assert_allclose(
+        pm.encircle(P.r2, 0.0, 0.0, 0.0, 1.0, P.r2, P.k_rad, -arc, P.k_slot, False),
+        [0.0, -0.2], atol=1e-15)
+    # far off both: a unit vector, tangential and radial terms in proportion
+    v = pm.encircle(P.r2 + 1.0, 0.0, 0.0, 0.0, 1.0, P.r2, P.k_rad, 2.0, P.k_slot, False)
+    np.testing.assert_allclose(v, u([-P.k_rad, 2.0 * P.k_slot]), rtol=1e-14)
 
 
 def test_encircle_radial_term_closed_form():
     for r in (P.r2 + 1.0, P.r2 - 1.0, 0.5):
-        v = pm.encircle(r, 0.0, 0.0, 0.0, 1.0, P.r2, P.k_rad)
+        v = pm.encircle(r, 0.0, 0.0, 0.0, 1.0, P.r2, P.k_rad, 0.0, P.k_slot, True)
         np.testing.assert_allclose(v, u([P.k_rad * (P.r2 - r), 1.0]), rtol=1e-14)
-    assert pm.encircle(P.r2 + 1.0, 0.0, 0.0, 0.0, 1.0, P.r2, P.k_rad)[0] < 0   # pulled in
-    assert pm.encircle(P.r2 - 1.0, 0.0, 0.0, 0.0, 1.0, P.r2, P.k_rad)[0] > 0   # pushed out
+    alone = (1.0, P.r2, P.k_rad, 0.0, P.k_slot, True)
+    assert pm.encircle(P.r2 + 1.0, 0.0, 0.0, 0.0, *alone)[0] < 0   # pulled in
+    assert pm.encircle(P.r2 - 1.0, 0.0, 0.0, 0.0, *alone)[0] > 0   # pushed out
     # about an off-origin centre, clockwise
-    v = pm.encircle(1.0, 2.0 + P.r2, 1.0, 2.0, -1.0, P.r2, P.k_rad)
+    v = pm.encircle(1.0, 2.0 + P.r2, 1.0, 2.0, -1.0, P.r2, P.k_rad, 0.0, P.k_slot, True)
     np.testing.assert_allclose(v, [1.0, 0.0], atol=1e-15)
 
 
@@ -456,14 +547,17 @@ def test_trap_c3_rules_differ_for_an_outlier_off_axis():
 def test_desired_direction_dispatches_by_state():
     px, py, gx, gy, wx, wy, vwx, vwy, hx, hy = 1.0, -2.0, 0.5, 0.3, 2.0, -1.5, 0.2, 0.4, \
         4.0, -4.0
-    c2, dt = -1.0, 0.1
+    vgx, vgy, c2, arc, dt = 0.3, -0.1, -1.0, 0.7, 0.1
 
-    def dd(mode, rule=pm.C3_AWAY):
-        return pm.desired_direction(mode, px, py, gx, gy, wx, wy, vwx, vwy, hx, hy, c2,
-                                    P.r2, P.k_rad, P.r3, rule, dt)
+    def dd(mode, rule=pm.C3_AWAY, alone=False):
+        return pm.desired_direction(mode, px, py, gx, gy, vgx, vgy, wx, wy, vwx, vwy, hx, hy,
+                                    c2, arc, alone, P.r2, P.k_rad, P.k_slot, P.t_lead, P.r3,
+                                    rule, dt)
 
-    assert dd(S0) == pm.chase(px, py, gx, gy)
-    assert dd(S1) == pm.encircle(px, py, gx, gy, c2, P.r2, P.k_rad)
+    assert dd(S0) == pm.chase(px, py, gx, gy, vgx, vgy, P.t_lead)
+    for alone in (False, True):
+        assert dd(S1, alone=alone) == pm.encircle(px, py, gx, gy, c2, P.r2, P.k_rad, arc,
+                                                  P.k_slot, alone)
     for rule in (pm.C3_AWAY, pm.C3_PRINTED):
         assert dd(S2, rule) == pm.trap_outlier(px, py, wx, wy, gx, gy, P.r3, rule)
     assert dd(S3) == pm.attack(px, py, wx, wy, vwx, vwy, dt)

@@ -121,32 +121,37 @@ def test_spacing_equilibrium_is_at_distance_r():
 
 
 def test_forage_saturated_approach_alignment_and_push():
-    # inside the unit ball h is linear: v = lambda (w - x) + beta v^g + gamma push
-    v = prm.forage(1.0, 1.0, 1.3, 0.6, 0.2, -0.1, 0.05, 0.1, 1.0, 0.3, 1.0, 10.0)
+    # inside the unit ball h is linear: v = lambda (w - x) + beta v^g + push
+    v = prm.forage(1.0, 1.0, 1.3, 0.6, 0.2, -0.1, 0.05, 0.1, 1.0, 0.3, 10.0)
     assert v == pytest.approx((0.3 + 0.06 + 0.05, -0.4 - 0.03 + 0.1), rel=1e-14)
     # far from the estimate: the approach term is a unit vector
-    v = prm.forage(0.0, 0.0, 30.0, 40.0, 0.0, 0.0, 0.0, 0.0, 0.5, 0.3, 1.0, 10.0)
+    v = prm.forage(0.0, 0.0, 30.0, 40.0, 0.0, 0.0, 0.0, 0.0, 0.5, 0.3, 10.0)
     assert v == pytest.approx((0.3, 0.4), rel=1e-14)
 
 
 def test_forage_clipped_to_v_max():
-    v = prm.forage(0.0, 0.0, 10.0, 0.0, 2.0, 0.0, 1.0, 0.0, 1.0, 0.3, 1.0, P.v_max)
+    v = prm.forage(0.0, 0.0, 10.0, 0.0, 2.0, 0.0, 1.0, 0.0, 1.0, 0.3, P.v_max)
     assert v == pytest.approx((P.v_max, 0.0), rel=1e-15)
-    v = prm.forage(0.0, 0.0, 0.0, 10.0, 0.0, 0.0, 3.0, 0.0, 1.0, 0.0, 1.0, 2.0)
+    v = prm.forage(0.0, 0.0, 0.0, 10.0, 0.0, 0.0, 3.0, 0.0, 1.0, 0.0, 2.0)
     assert v == pytest.approx(tuple(2.0 * u([3.0, 1.0])), rel=1e-15)
+
+
+def test_push_weighs_spacing_and_separation_apart():
+    assert prm.push(0.2, -0.1, 0.3, 0.4, 1.5, 2.0) == pytest.approx((0.9, 0.65), rel=1e-15)
+    assert prm.push(0.2, -0.1, 0.3, 0.4, 0.0, 0.0) == (0.0, 0.0)
 
 
 # ---------------------------------------------------------------- evasion
 
 
 def evade(xk, threats, ids, vel, push=(0.0, 0.0), lambda_e=P.lambda_e, eta=P.eta,
-          gamma=P.gamma, v_max=100.0, q0=0, q1=None):
+          v_max=100.0, q0=0, q1=None):
     threats = np.asarray(threats, dtype=np.float64).reshape(-1, 2)
     ids = np.asarray(ids, dtype=np.int64)
     vel = np.asarray(vel, dtype=np.float64).reshape(-1, 2)
     q1 = threats.shape[0] if q1 is None else q1
     return np.array(prm.evade(xk[0], xk[1], threats, ids, q0, q1, vel, push[0], push[1],
-                              lambda_e, eta, gamma, v_max))
+                              lambda_e, eta, v_max))
 
 
 def test_evasion_points_away_from_a_single_threat():
@@ -211,10 +216,9 @@ def test_nearest_threat_decides_the_side():
 
 
 def test_evasion_adds_the_push_and_clips():
-    v = evade((1.0, 0.0), [(0.0, 0.0)], [0], [(0.0, 0.0)], push=(0.0, 0.5), gamma=2.0)
+    v = evade((1.0, 0.0), [(0.0, 0.0)], [0], [(0.0, 0.0)], push=(0.0, 1.0))
     np.testing.assert_allclose(v, [1.0, 1.0], rtol=1e-14)
-    v = evade((1.0, 0.0), [(0.0, 0.0)], [0], [(0.0, 0.0)], push=(0.0, 0.5), gamma=2.0,
-              v_max=1.0)
+    v = evade((1.0, 0.0), [(0.0, 0.0)], [0], [(0.0, 0.0)], push=(0.0, 1.0), v_max=1.0)
     np.testing.assert_allclose(v, u([1.0, 1.0]), rtol=1e-14)
 
 
@@ -250,7 +254,7 @@ def nearest_on_square(p, edge):
     ((-10.6, -10.8), (-10.5, -10.5)),    # beyond the corner: the corner
 ])
 def test_hover_targets_the_nearest_point_of_the_band(x, target):
-    v = prm.hover(x[0], x[1], EDGE, 0.0, 0.0, 1.0, 1.0, 100.0)
+    v = prm.hover(x[0], x[1], EDGE, 0.0, 0.0, 1.0, 100.0)
     np.testing.assert_allclose(np.array(x) + np.array(v), target, atol=1e-14)
 
 
@@ -262,16 +266,16 @@ def test_hover_target_against_the_four_sides():
         if np.all(np.abs(p) <= 10.0) or abs(abs(p[0]) - abs(p[1])) < 1e-9:
             continue
         n += 1
-        v = np.array(prm.hover(p[0], p[1], EDGE, 0.0, 0.0, 1.0, 1.0, 100.0))
+        v = np.array(prm.hover(p[0], p[1], EDGE, 0.0, 0.0, 1.0, 100.0))
         z = nearest_on_square(p, EDGE) - p
         # saturated approach: z inside the unit ball, u(z) outside
         np.testing.assert_allclose(v, z if np.linalg.norm(z) <= 1 else u(z), atol=1e-13)
 
 
 def test_hover_adds_separation_and_clips():
-    v = prm.hover(12.0, 0.0, EDGE, 0.0, 0.5, 0.8, 2.0, 100.0)
+    v = prm.hover(12.0, 0.0, EDGE, 0.0, 1.0, 0.8, 100.0)
     np.testing.assert_allclose(v, [-0.8, 1.0], atol=1e-15)
-    v = prm.hover(12.0, 0.0, EDGE, 0.0, 0.5, 0.8, 2.0, 0.5)
+    v = prm.hover(12.0, 0.0, EDGE, 0.0, 1.0, 0.8, 0.5)
     np.testing.assert_allclose(v, 0.5 * u([-0.8, 1.0]), atol=1e-15)
 
 

@@ -223,22 +223,22 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
 
     # --- prey: behave (§4.4-4.7) -------------------------------------------------------
     edge = p.sim_arena + p.sim_escape_band
-    lam, gam, vmax = p.prey_lambda_, p.prey_gamma, p.prey_v_max
+    lam, gam, gam_sep, vmax = p.prey_lambda_, p.prey_gamma, p.prey_gamma_sep, p.prey_v_max
     for k in range(N):
         if not alive[b, k]:
             o_v[b, k, 0], o_v[b, k, 1] = 0.0, 0.0
             continue
         tx, ty, sx, sy = spacing_separation(k, x, ptr, idx, pd_, member, p.prey_r, r_c,
                                             p.prey_r)
-        push_x, push_y = tx + sx, ty + sy
+        push_x, push_y = pr.push(tx, ty, sx, sy, gam, gam_sep)
         if escaped[b, k] and hunting:
-            vx, vy = pr.hover(x[k, 0], x[k, 1], edge, sx, sy, lam, gam, vmax)
+            vx, vy = pr.hover(x[k, 0], x[k, 1], edge, gam_sep * sx, gam_sep * sy, lam, vmax)
         elif tptr[k + 1] > tptr[k]:
             vx, vy = pr.evade(x[k, 0], x[k, 1], txy, tp, tptr[k], tptr[k + 1], vel[b, N:],
-                              push_x, push_y, p.prey_lambda_e, p.prey_eta, gam, vmax)
+                              push_x, push_y, p.prey_lambda_e, p.prey_eta, vmax)
         else:
             vx, vy = pr.forage(x[k, 0], x[k, 1], o_w[b, k, 0], o_w[b, k, 1], o_vg[b, k, 0],
-                               o_vg[b, k, 1], push_x, push_y, lam, p.prey_beta, gam, vmax)
+                               o_vg[b, k, 1], push_x, push_y, lam, p.prey_beta, vmax)
         o_v[b, k, 0], o_v[b, k, 1] = vx, vy
 
     # --- predators: centre of gravity x^g by ATC (§5.2) --------------------------------
@@ -324,10 +324,12 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
             mode[b, q], dwelt, trap_gone, pm.trapped_distance(q, tr, vptr, vn, vg_),
             attack_done, dist_g[q], p.predators_r_g, p.predators_r1, p.predators_r_lost)
     pm.select_trap(new, dwell, trp, vptr, vn, vg_, vd_, N, p.predators_r_g, p.predators_r2)
-    go = pm.attack_turn(new, dwell, dist_g, rr[b], p.predators_r2, p.predators_ring_tol,
-                        visible_any)
+    turn = rr[b] % P
+    gap = pm.ring_gap(new == pm.S1, xp, xgn[turn, 0], xgn[turn, 1])
+    go = pm.attack_turn(new, dwell, dist_g, gap, rr[b], p.predators_r2, p.predators_ring_tol,
+                        p.predators_gap_tol, visible_any)
     if go:
-        new[rr[b] % P] = pm.S3
+        new[turn] = pm.S3
     o_rr[b] = rr[b] + (1 if go else 0)
     o_attacks[b] = attacks[b] + (1 if go else 0)
     for q in range(P):
@@ -367,12 +369,18 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
         o_wp[b, q, 0], o_wp[b, q, 1] = nx_, ny_
 
     # --- predators: behave (§5.1, §5.4) -------------------------------------------------
+    ringed = o_mode[b] == pm.S1
+    alone = ringed.sum() < 2
     for q in range(P):
         nw = o_mode[b, q]
+        arc = pm.slot_arc(q, ringed, xp, xgn[q, 0], xgn[q, 1], p.predators_r2) \
+            if nw == pm.S1 else 0.0
         vdx, vdy = pm.desired_direction(
-            nw, xp[q, 0], xp[q, 1], xgn[q, 0], xgn[q, 1], o_wp[b, q, 0], o_wp[b, q, 1],
-            o_vw[b, q, 0], o_vw[b, q, 1], home[b, q, 0], home[b, q, 1], o_c2[b, q],
-            p.predators_r2, p.predators_k_rad, p.predators_r3, p.predators_c3_rule, dt)
+            nw, xp[q, 0], xp[q, 1], xgn[q, 0], xgn[q, 1], (xgn[q, 0] - xg[b, q, 0]) / dt,
+            (xgn[q, 1] - xg[b, q, 1]) / dt, o_wp[b, q, 0], o_wp[b, q, 1], o_vw[b, q, 0],
+            o_vw[b, q, 1], home[b, q, 0], home[b, q, 1], o_c2[b, q], arc, alone,
+            p.predators_r2, p.predators_k_rad, p.predators_k_slot, p.predators_t_lead,
+            p.predators_r3, p.predators_c3_rule, dt)
         tx, ty, sx, sy = spacing_separation(q, xp, pptr, pidx, pdist, everyone,
                                             p.predators_r_p, p.predators_r_p,
                                             p.predators_r_sep)

@@ -8,10 +8,12 @@ their measured distances from ``x^g_l`` and from ``x^p_l``).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
-from .vec import TINY, clip, norm, saturate_unit, unit
+from .vec import TINY, TWO_PI, clip, norm, remainder, saturate_unit, unit, wrap
 
 S0, S1, S2, S3, RETURN = 0, 1, 2, 3, 4
 STATE_NAMES = ("S0", "S1", "S2", "S3", "RETURN")
@@ -127,16 +129,78 @@ def select_trap(new, dwelt, trap, vptr, vn, vg, vd, N, r_g, r2):
 
 
 @njit(cache=True)
-def attack_turn(new, dwelt, dist_g, rr, r2, ring_tol, visible_any):
-    """S1 -> S3 by turns (MODEL.md §5.5): predator ``rr mod P`` attacks when nobody
-    traps or attacks, every predator is on the closed ring (within ``ring_tol`` of the
-    orbit ``r2``), it has dwelt, and some prey is visible. Returns whether it goes."""
+def attack_turn(new, dwelt, dist_g, gap, rr, r2, ring_tol, gap_tol, visible_any):
+    """S1 -> S3 by turns (MODEL.md §5.5, REVISED): predator ``rr mod P`` attacks when
+    nobody traps or attacks and the ring is closed (every predator within ``ring_tol``
+    of the orbit ``r2`` and the largest angular ``gap`` between them at most ``(1 +
+    gap_tol) 2 pi / P``), it has dwelt, and some prey is visible. Returns whether it
+    goes."""
     P = new.shape[0]
     turn = rr % P
-    go = visible_any and dwelt[turn]
+    go = visible_any and dwelt[turn] and gap <= (1.0 + gap_tol) * TWO_PI / P
     for p in range(P):
         go = go and new[p] == S1 and abs(dist_g[p] - r2) <= ring_tol
     return go
+
+
+@njit(cache=True)
+def _before(xp, i, j, gx, gy):
+    # i comes before j counter-clockwise about (gx, gy), from -pi; ties by index
+    ai = math.atan2(xp[i, 1] - gy, xp[i, 0] - gx)
+    aj = math.atan2(xp[j, 1] - gy, xp[j, 0] - gx)
+    return ai < aj or (ai == aj and i < j)
+
+
+@njit(cache=True)
+def ring_gap(ringed, xp, gx, gy):
+    """The largest angle [rad] between angularly consecutive ringed predators seen from
+    ``x^g = (gx, gy)``: ``2 pi / n`` for an even ring of n, ``2 pi`` below two."""
+    P = xp.shape[0]
+    n, gap = 0, 0.0
+    for i in range(P):
+        if not ringed[i]:
+            continue
+        n += 1
+        ai = math.atan2(xp[i, 1] - gy, xp[i, 0] - gx)
+        nxt = TWO_PI
+        for j in range(P):
+            if ringed[j] and j != i:
+                d = remainder(math.atan2(xp[j, 1] - gy, xp[j, 0] - gx) - ai, TWO_PI)
+                if d == 0.0 and j < i:  # the same angle: j came first, i's next is beyond
+                    d = TWO_PI
+                nxt = min(nxt, d)
+        gap = max(gap, nxt)
+    return gap if n >= 2 else TWO_PI
+
+
+@njit(cache=True)
+def slot_arc(l, ringed, xp, gx, gy, r2):
+    """The signed arc [m] along the orbit ``r2`` from ringed predator ``l`` to its slot
+    (counter-clockwise positive; MODEL.md §5.4, REVISED): the ringed predators, taken in
+    angular order about ``x^g = (gx, gy)``, hold slots ``2 pi / n`` apart, the ring of
+    slots turned to fit where they are (the circular mean of ``phi_j - 2 pi rank_j /
+    n``), so that no predator has to pass another. 0 when ``l`` is alone on the ring."""
+    P = xp.shape[0]
+    n = 0
+    for j in range(P):
+        n += ringed[j]
+    if n < 2:
+        return 0.0
+    s, c, rank_l = 0.0, 0.0, 0
+    for j in range(P):
+        if not ringed[j]:
+            continue
+        rank = 0
+        for i in range(P):
+            if ringed[i] and i != j and _before(xp, i, j, gx, gy):
+                rank += 1
+        if j == l:
+            rank_l = rank
+        a = math.atan2(xp[j, 1] - gy, xp[j, 0] - gx) - TWO_PI * rank / n
+        s += math.sin(a)
+        c += math.cos(a)
+    phi_l = math.atan2(xp[l, 1] - gy, xp[l, 0] - gx)
+    return r2 * wrap(math.atan2(s, c) + TWO_PI * rank_l / n - phi_l)
 
 
 @njit(cache=True)
@@ -186,22 +250,34 @@ def select_target(mode, trap, q0, q1, vn, vg, vd):
 
 
 @njit(cache=True)
-def chase(px, py, gx, gy):
-    """S0 chase: ``v^d = u(x^g - x^p)`` (Table I)."""
-    return unit(gx - px, gy - py)
+def chase(px, py, gx, gy, vgx, vgy, t_lead):
+    """S0 chase (Table I, MODEL.md §5.4 REVISED): head for where the school will be
+    ``t_lead`` seconds on, ``v^d = u(x^g + t_lead v^g - x^p)``, ``v^g`` the school's
+    velocity as the predator sees it (the change of its ``x^g`` over the step); the pod
+    comes across the school's way rather than from behind. ``t_lead = 0`` is the paper's
+    ``u(x^g - x^p)``."""
+    return unit(gx + t_lead * vgx - px, gy + t_lead * vgy - py)
 
 
 @njit(cache=True)
-def encircle(px, py, gx, gy, c2, r2, k_rad):
-    """S1 encircle: ``v^d = u(c2 u((x^p - x^g)^perp) + k_rad (r2 - r) u(x^p - x^g))``,
-    the orbit of radius ``r2`` about ``x^g`` with the radial term that holds it in
-    discrete time (Table I, MODEL.md §5.4)."""
+def encircle(px, py, gx, gy, c2, r2, k_rad, arc, k_slot, alone):
+    """S1 encircle (Table I, MODEL.md §5.4 REVISED), on the orbit of radius ``r2`` about
+    ``x^g`` with the radial term that holds it in discrete time.
+
+    Alone on the ring, the paper's circling: ``v^d = u(c2 a1 + k_rad (r2 - r) a2)``,
+    ``a1 = u((x^p - x^g)^perp)``, ``a2 = u(x^p - x^g)``. With others, each holds its
+    slot, ``arc`` [m] away along the orbit (:func:`slot_arc`): ``v^d = h(k_slot arc a1 +
+    k_rad (r2 - r) a2)``, saturated rather than normalised so that a predator at its slot
+    stays there."""
     ox, oy = px - gx, py - gy
     r = norm(ox, oy)
     a1x, a1y = unit(-oy, ox)
     a2x, a2y = unit(ox, oy)
     kr = k_rad * (r2 - r)
-    return unit(c2 * a1x + kr * a2x, c2 * a1y + kr * a2y)
+    if alone:
+        return unit(c2 * a1x + kr * a2x, c2 * a1y + kr * a2y)
+    kt = k_slot * arc
+    return saturate_unit(kt * a1x + kr * a2x, kt * a1y + kr * a2y)
 
 
 @njit(cache=True)
@@ -242,13 +318,13 @@ def go_home(px, py, hx, hy):
 
 
 @njit(cache=True)
-def desired_direction(mode, px, py, gx, gy, wx, wy, vwx, vwy, hx, hy, c2, r2, k_rad, r3,
-                      c3_rule, dt):
+def desired_direction(mode, px, py, gx, gy, vgx, vgy, wx, wy, vwx, vwy, hx, hy, c2, arc,
+                      alone, r2, k_rad, k_slot, t_lead, r3, c3_rule, dt):
     """``v^d`` of the predator's state (Table I)."""
     if mode == S0:
-        return chase(px, py, gx, gy)
+        return chase(px, py, gx, gy, vgx, vgy, t_lead)
     if mode == S1:
-        return encircle(px, py, gx, gy, c2, r2, k_rad)
+        return encircle(px, py, gx, gy, c2, r2, k_rad, arc, k_slot, alone)
     if mode == S2:
         return trap_outlier(px, py, wx, wy, gx, gy, r3, c3_rule)
     if mode == S3:

@@ -17,25 +17,32 @@ from .vec import TINY, clip, saturate_unit, sign, sort_small, unit
 
 
 @njit(cache=True)
-def forage(xk, yk, wx, wy, gx, gy, push_x, push_y, lam, beta, gamma, v_max):
+def forage(xk, yk, wx, wy, gx, gy, push_x, push_y, lam, beta, v_max):
     """Foraging velocity (MODEL.md §4.5):
-    ``v = lambda h(w_k - x_k) + beta v^g_k + gamma (delta_k + s_k)``, ``||v|| <= v_max``,
-    with ``h`` the saturated approach and ``push = delta_k + s_k``."""
+    ``v = lambda h(w_k - x_k) + beta v^g_k + push``, ``||v|| <= v_max``, with ``h`` the
+    saturated approach and ``push`` spacing and separation (:func:`push`)."""
     zx, zy = saturate_unit(wx - xk, wy - yk)
-    return clip(lam * zx + beta * gx + gamma * push_x,
-                lam * zy + beta * gy + gamma * push_y, v_max)
+    return clip(lam * zx + beta * gx + push_x, lam * zy + beta * gy + push_y, v_max)
+
+
+@njit(cache=True)
+def push(dx, dy, sx, sy, gamma, gamma_sep):
+    """The school's push on prey ``k``: ``gamma delta_k + gamma_sep s_k``, spacing (eq. 2)
+    and separation with gains of their own (MODEL.md §4.4, REVISED in docs/model.md: at
+    ``gamma_sep = gamma`` the prey squeezed in a closed ring come within 0.04 m)."""
+    return gamma * dx + gamma_sep * sx, gamma * dy + gamma_sep * sy
 
 
 @njit(cache=True)
 def evade(xk, yk, threats, threat_ids, q0, q1, pred_vel, push_x, push_y, lambda_e, eta,
-          gamma, v_max):
+          v_max):
     """Multi-threat evasion with the fountain side (MODEL.md §4.6).
 
     ``e_k = sum_p u(x_k - x_p)/||x_k - x_p||`` over the threats ``threats[q0:q1]`` (the
     positions prey ``k`` knows, predators ``threat_ids``); ``c_k = sign(e^T
     (v_p*)^perp)`` of the nearest threat ``p*`` (``pred_vel`` its velocity: dodge to the
     side of its track the prey is already on);
-    ``v = lambda_e u(e_k + eta c_k e_k^perp) + gamma push``, ``||v|| <= v_max``.
+    ``v = lambda_e u(e_k + eta c_k e_k^perp) + push`` (:func:`push`), ``||v|| <= v_max``.
     """
     ex, ey = 0.0, 0.0
     dmin = np.inf
@@ -53,21 +60,21 @@ def evade(xk, yk, threats, threat_ids, q0, q1, pred_vel, push_x, push_y, lambda_
     c = sign(pred_vel[near, 0] * ey - pred_vel[near, 1] * ex)
     ec = eta * c
     ux, uy = unit(ex + ec * (-ey), ey + ec * ex)
-    return clip(lambda_e * ux + gamma * push_x, lambda_e * uy + gamma * push_y, v_max)
+    return clip(lambda_e * ux + push_x, lambda_e * uy + push_y, v_max)
 
 
 @njit(cache=True)
-def hover(xk, yk, edge, sx, sy, lam, gamma, v_max):
+def hover(xk, yk, edge, sx, sy, lam, v_max):
     """An escaped prey's velocity (MODEL.md §4.7): a saturated approach to the nearest
     point of the band at ``edge`` outside the arena (safe, out of the predators'
-    sight), with separation ``s_k``."""
+    sight), with separation ``s = gamma_sep s_k``."""
     hx, hy = min(max(xk, -edge), edge), min(max(yk, -edge), edge)
     if abs(yk) > abs(xk):
         hy = sign(yk) * edge
     else:
         hx = sign(xk) * edge
     zx, zy = saturate_unit(hx - xk, hy - yk)
-    return clip(lam * zx + gamma * sx, lam * zy + gamma * sy, v_max)
+    return clip(lam * zx + sx, lam * zy + sy, v_max)
 
 
 @njit(cache=True)
