@@ -614,3 +614,23 @@ def test_velocity_eq1():
 def test_velocity_going_home_drops_the_spring_keeps_separation():
     v = pm.velocity(0.1, 0.0, -0.5, 0.2, 0.0, 0.1, True, 1.0, 0.4, 3.0, 10.0)
     np.testing.assert_allclose(v, [0.1, 0.3], rtol=1e-14)
+
+
+# ------------------------------------------------------------- the transition table
+
+
+def test_transition_makes_exactly_the_tables_edges():
+    # every input combination around the guards' thresholds (r_g 2.5, r1 4, r_lost 6)
+    made = set()
+    for old, dwelt, gone, trapped_g, done, dist_g in itertools.product(
+            range(5), (False, True), (False, True), (1.0, 3.0, INF), (False, True),
+            (2.0, 5.0, 7.0)):
+        new, _ = pm.transition(np.int8(old), dwelt, gone, trapped_g, done, dist_g, P.r_g,
+                               P.r1, P.r_lost)
+        if new != old:
+            made.add((old, int(new)))
+    table = {(a, b) for a, b, _ in pm.TRANSITIONS}
+    # the rest of the table: S1 -> S2 (select_trap), S1 -> S3 (attack_turn), -> RETURN
+    others = {(S1, S2), (S1, S3)} | {(a, RETURN) for a in (S0, S1, S2, S3)}
+    assert made == table - others
+    assert len(table) == len(pm.TRANSITIONS)   # one row per edge

@@ -16,6 +16,7 @@ from baitball.models.predators import STATE_NAMES, S0, S1, S3
 from baitball.viz.figures import (FIGURES, estimation_data, plot_estimation, plot_states,
                                   plot_survival, plot_tracking_error, state_segments,
                                   survival_data, tracking_data, write_figures)
+from baitball.metrics import RING_CLOSED_DEG, largest_gap_deg
 from baitball.viz.frames import event_frames, plot_frames
 
 
@@ -101,7 +102,12 @@ def test_event_frames_are_the_runs_events(paper):
     assert idx == sorted(idx) and len(idx) == 8
     assert t[picks["start"]] == 0.0 and t[picks["end"]] == pytest.approx(s["t_end"])
     ring = picks["ring closed"]
-    assert (st[ring] == S1).all() and not (st[:ring] == S1).all(axis=1).any()
+
+    def closed(i):  # every predator encircling, no gap over 90 deg seen from the school
+        play = tr["prey_alive"][i] & ~tr["prey_escaped"][i]
+        return (st[i] == S1).all() and largest_gap_deg(
+            tr["pred_pos"][i], tr["prey_pos"][i][play].mean(axis=0)) <= RING_CLOSED_DEG
+    assert closed(ring) and not any(closed(i) for i in range(ring))
     attack = picks["first attack"]
     assert (st[attack] == S3).any() and not (st[:attack] == S3).any()
     assert t[picks["first kill"]] == pytest.approx(min(s["kill_times"]))
@@ -198,3 +204,14 @@ def test_no_kill_no_ring_still_eight_ordered_frames(tiny):
     assert [i for _, i in picks] == sorted(i for _, i in picks)
     assert all(0 <= i < 6 for _, i in picks)
 
+
+
+def test_state_diagram_draws_the_table_the_rules_run(tmp_path):
+    from baitball.models.predators import STATE_NAMES, TRANSITIONS
+    from baitball.viz.figures import plot_state_diagram
+    drawn = plot_state_diagram(tmp_path / "sd", ("png", "svg"))
+    assert drawn == [(STATE_NAMES[a], STATE_NAMES[b], g) for a, b, g in TRANSITIONS]
+    with Image.open(tmp_path / "sd.png") as im:
+        assert im.format == "PNG" and min(im.size) > 200
+    svg = (tmp_path / "sd.svg").read_text()
+    assert all(g.replace(">", "&gt;").replace("<", "&lt;") in svg for _, _, g in TRANSITIONS)

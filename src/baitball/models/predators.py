@@ -17,6 +17,22 @@ from .vec import TINY, TWO_PI, clip, norm, remainder, saturate_unit, unit, wrap
 
 S0, S1, S2, S3, RETURN = 0, 1, 2, 3, 4
 STATE_NAMES = ("S0", "S1", "S2", "S3", "RETURN")
+#: The state machine the rules below run (MODEL.md §5.5; the paper's Fig. 1), one edge
+#: per (from, to) with its guard: :func:`transition`, :func:`select_trap`,
+#: :func:`attack_turn` and the kernel's all -> RETURN, none else (tested edge by edge).
+TRANSITIONS = (
+    (S0, S1, "||x^g - x^p|| <= r1"),
+    (S1, S2, "an outlier beyond r_g"),
+    (S2, S1, "outlier back, killed or escaped"),
+    (S1, S3, "its turn, ring closed"),
+    (S3, S0, "attack over, or school lost"),
+    (S1, S0, "attack over, or school lost"),
+    (S2, S0, "attack over, or school lost"),
+    (S0, RETURN, "no prey in sight"),
+    (S1, RETURN, "no prey in sight"),
+    (S2, RETURN, "no prey in sight"),
+    (S3, RETURN, "no prey in sight"),
+)
 #: Trap circling sides, in the order of the schema's ``predators.c3_rule``.
 C3_AWAY, C3_PRINTED = 0, 1
 

@@ -1,4 +1,5 @@
-"""The figures of one run: survival, predator states, estimation and tracking errors.
+"""The figures of one run: survival, predator states, estimation and tracking errors,
+and the predators' state diagram (the paper's Fig. 1).
 
 Each ``*_data`` function computes, from the trajectory alone, exactly the numbers its
 ``plot_*`` function draws, and every ``plot_*`` returns them, so tests can hold the
@@ -19,16 +20,17 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
+from ..models.predators import STATE_NAMES, TRANSITIONS
 from .frames import frames_figure
 from .style import (DEFAULT_FORMATS, ESCAPE_COLOR, KILL_COLOR, PREY_COLOR, STATE_COLORS,
                     STATE_LABELS, COG_EST_COLOR, FOOD_EST_COLOR, save_figures)
 
 __all__ = ["survival_data", "plot_survival", "state_segments", "plot_states",
            "estimation_data", "plot_estimation", "tracking_data", "plot_tracking_error",
-           "write_figures", "FIGURES"]
+           "plot_state_diagram", "write_figures", "FIGURES"]
 
 #: Stems of the files :func:`write_figures` writes, in order.
-FIGURES = ("frames", "survival", "states", "estimation", "tracking_error")
+FIGURES = ("frames", "survival", "states", "estimation", "tracking_error", "state_diagram")
 
 
 def _title(fig, title):
@@ -214,6 +216,49 @@ def plot_tracking_error(traj: dict, stem, formats=DEFAULT_FORMATS, title=None) -
 
 # -- all of them ------------------------------------------------------------------------
 
+# -- the state diagram -------------------------------------------------------------------
+
+#: Where each state sits in the diagram (on a 1.5 x 1 canvas): the hunt left to right,
+#: the trap above, home below, no three in a line.
+_NODE_XY = {0: (0.15, 0.55), 1: (0.62, 0.62), 2: (1.0, 0.92), 3: (1.32, 0.45),
+            4: (0.7, 0.1)}
+
+
+def plot_state_diagram(stem, formats=DEFAULT_FORMATS, title=None) -> list:
+    """The predators' state machine, drawn from ``models.predators.TRANSITIONS`` (the
+    table the rules run): a node per state, an arrow per edge with its guard. Returns
+    the edges drawn, ``(from, to, guard)`` by state name."""
+    fig = Figure(figsize=(10.5, 7.0))
+    ax = fig.add_axes((0, 0, 1, 0.93))
+    ax.set_axis_off()
+    ax.set_xlim(0, 1.5)
+    ax.set_ylim(0, 1)
+    ax.set_aspect("equal")
+    for k, (x, y) in _NODE_XY.items():
+        ax.text(x, y, STATE_LABELS[k].replace(" ", "\n", 1), ha="center", va="center",
+                fontsize=10, zorder=3,
+                bbox=dict(boxstyle="circle,pad=0.6", fc=STATE_COLORS[k], ec="black",
+                          alpha=0.85))
+    pairs = {(a, b) for a, b, _ in TRANSITIONS}
+    drawn = []
+    for a, b, guard in TRANSITIONS:
+        (xa, ya), (xb, yb) = _NODE_XY[a], _NODE_XY[b]
+        rad = 0.3 if (b, a) in pairs else 0.12   # two ways: bend apart
+        ax.annotate("", xy=(xb, yb), xytext=(xa, ya), zorder=2,
+                    arrowprops=dict(arrowstyle="-|>", lw=1.2, shrinkA=32, shrinkB=32,
+                                    connectionstyle=f"arc3,rad={rad}"))
+        # the guard at the curve's middle: matplotlib's arc3 puts its control point at
+        # mid + rad (dy, -dx), and the curve passes half way to it
+        dx, dy = xb - xa, yb - ya
+        ax.text((xa + xb) / 2 + 0.5 * rad * dy, (ya + yb) / 2 - 0.5 * rad * dx, guard,
+                ha="center", va="center", fontsize=7.5, zorder=4,
+                bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.85))
+        drawn.append((STATE_NAMES[a], STATE_NAMES[b], guard))
+    fig.suptitle(title or "predator states and transitions (Table I, MODEL.md §5.5)")
+    save_figures(fig, stem, formats)
+    return drawn
+
+
 def write_figures(traj: dict, summary: dict, out_dir, formats=DEFAULT_FORMATS,
                   progress: Callable[[float], None] | None = None) -> dict:
     """Write every figure of a run into ``out_dir`` (created if needed).
@@ -250,6 +295,7 @@ def write_figures(traj: dict, summary: dict, out_dir, formats=DEFAULT_FORMATS,
     if summary.get("mode") == "unicycle" and "prey_track_err" in traj:
         jobs.append(("tracking_error", lambda stem: plot_tracking_error(
             traj, stem, formats, f"tracking error ({tag})")))
+    jobs.append(("state_diagram", lambda stem: plot_state_diagram(stem, formats)))
     result = {}
     for n, (name, job) in enumerate(jobs, start=1):
         data = job(out / name)

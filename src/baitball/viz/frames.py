@@ -11,6 +11,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
+from ..metrics import RING_CLOSED_DEG, largest_gap_deg
 from ..models.predators import S0, S1, S3
 from .style import (ESCAPE_COLOR, FOOD_COLOR, KILL_COLOR, PREY_COLOR, STATE_COLORS,
                     STATE_LABELS, save_figure)
@@ -19,8 +20,10 @@ from .style import (ESCAPE_COLOR, FOOD_COLOR, KILL_COLOR, PREY_COLOR, STATE_COLO
 def event_frames(traj: dict) -> list[tuple[str, int]]:
     """The eight (label, frame index) pairs of a run, in time order.
 
-    start: frame 0; ring closed: first frame with every predator in S1; chase: half way
-    to it; first attack: first frame with a predator in S3; first kill: the frame of the
+    start: frame 0; ring closed: first frame with every predator in S1 and the largest
+    angular gap between them, seen from the centre of the prey in play, at most
+    ``metrics.RING_CLOSED_DEG`` (else the first with every predator in S1); chase: half
+    way to it; first attack: first frame with a predator in S3; first kill: the frame of the
     earliest kill time; scatter and re-chase: the last frame of the first all-S0 spell
     after it; late hunt: the frame of the last kill (half way from the re-chase to the
     end if it comes before); end: the last frame. A moment the run never reaches falls
@@ -34,7 +37,14 @@ def event_frames(traj: dict) -> list[tuple[str, int]]:
         idx = np.nonzero(mask)[0]
         return int(idx[0]) if idx.size else default
 
-    ring = first((st == S1).all(axis=1), last // 4)
+    encircling = (st == S1).all(axis=1)
+    ring = first(encircling, last // 4)
+    for i in np.flatnonzero(encircling):
+        play = traj["prey_alive"][i] & ~traj["prey_escaped"][i]
+        if play.any() and largest_gap_deg(traj["pred_pos"][i], traj["prey_pos"][i][play]
+                                          .mean(axis=0)) <= RING_CLOSED_DEG:
+            ring = int(i)
+            break
     attack = first((st == S3).any(axis=1), ring)
     kills = np.sort(traj["kill_time"][np.isfinite(traj["kill_time"])])
     kill_idx = [int(np.searchsorted(t, k)) for k in kills]
