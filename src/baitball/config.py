@@ -169,8 +169,10 @@ class Predators(_Section):
     sigma_u: float = _nonneg(0.05, description="noise of the measured direction u")
     v_w_smoothing: float = Field(0.5, gt=0, le=1, description="smoothing of the target velocity v_w")
     r1: float = _pos(4.0, description="S0 -> S1 distance to x^g")
-    t_lead: float = _nonneg(10.0, description="S0 heads for where the school will be this "
+    t_lead: float = _nonneg(14.0, description="S0 heads for where the school will be this "
                             "long on [s] (0: straight at x^g)")
+    tau_vs: float = _pos(2.0, description="time constant [s] smoothing the school's "
+                         "velocity a predator sees")
     r2: float = _pos(2.5, description="encircle radius")
     k_rad: float = _nonneg(2.0, description="radial gain holding the orbit r2")
     k_slot: float = _pos(2.0, description="gain [1/m] on the arc from an encircling "

@@ -56,7 +56,7 @@ def test_plot_writes_every_figure_in_the_formats_asked(run_copy):
     r = bb("plot", str(run_copy), "--format", "pdf", "--quiet")
     assert r.returncode == 0, r.stderr
     names = sorted(p.name for p in (run_copy / "figures").iterdir())
-    stems = ("frames", "survival", "states", "estimation", "tracking_error")
+    stems = ("frames", "survival", "states", "estimation", "tracking_error", "state_diagram")
     assert names == sorted(f"{s}.pdf" for s in stems)
     assert (run_copy / "figures" / "survival.pdf").read_bytes().startswith(b"%PDF")
     assert r.stderr == ""       # stderr is a pipe: no progress bar

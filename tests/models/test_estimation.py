@@ -362,3 +362,20 @@ def test_node_of_interest_dispatch():
     w = est.node_of_interest(est.Q_LMS, *args)
     # q = x^p + d u = (3.86, -0.48)
     assert w == pytest.approx((0.3 + 0.5 * (3.86 - 0.3), -1.0 + 0.5 * (-0.48 + 1.0)), rel=1e-14)
+
+
+# ---------------------------------------------------------------- smooth_rate
+
+
+def test_smooth_rate_is_a_first_order_filter_in_seconds():
+    tau, c = 2.0, (0.4, -0.3)   # a school moving steadily: its x^g changes by c dt
+    v = est.smooth_rate(0.0, 0.0, c[0] * 0.1, c[1] * 0.1, 0.1, tau)
+    np.testing.assert_allclose(v, np.multiply(c, 1 - math.exp(-0.1 / tau)), rtol=1e-14)
+    # the same time in two half steps gives the same estimate: the rate is per second
+    h = est.smooth_rate(0.0, 0.0, c[0] * 0.05, c[1] * 0.05, 0.05, tau)
+    h = est.smooth_rate(*h, c[0] * 0.05, c[1] * 0.05, 0.05, tau)
+    np.testing.assert_allclose(h, v, rtol=1e-12)
+    # and it converges to the rate
+    for _ in range(400):
+        v = est.smooth_rate(*v, c[0] * 0.1, c[1] * 0.1, 0.1, tau)
+    np.testing.assert_allclose(v, c, rtol=1e-8)

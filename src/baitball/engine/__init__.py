@@ -158,7 +158,7 @@ def init(cfg: Config, seeds: list[int] | int, backend: str = "auto") -> tuple[En
         target=np.full((B, P), -1, dtype=np.int64), trap=np.full((B, P), -1, dtype=np.int64),
         wp=xp.copy(), vw=zeros(P, 2), xg=xg, home=xp.copy(),
         kills=np.zeros((B, P), dtype=np.int64), rr=np.zeros(B, dtype=np.int64),
-        attacks=np.zeros(B, dtype=np.int64))
+        attacks=np.zeros(B, dtype=np.int64), vs=zeros(P, 2))
     if cold:
         warm.compile(eng, st)
     return eng, st

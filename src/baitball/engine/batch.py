@@ -66,7 +66,7 @@ def _step_range(b0, b1, unicycle, use_cells, prm, rng, N, P, done, dec, rest):
     # placeholders of the raw inputs (_NO_RAW), then advance_episode's arrays that dec
     # does not hold (see step). The flags come from Python, not as constants, so that
     # _advance_range has the types of a call of its own (warm.py)
-    pos, alive, escaped, home, v = dec[0], dec[2], dec[3], dec[18], dec[37]
+    pos, alive, escaped, home, v = dec[0], dec[2], dec[3], dec[18], dec[39]
     _decide_range(b0, b1, use_cells, prm, rng, N, P, done, dec)
     active = np.empty(alive.shape, dtype=np.bool_)
     for b in range(b0, b1):
@@ -114,6 +114,7 @@ def _unpack(f, i, c, s, B, N, P):
     vw, o = _cut(f, o, (B, P, 2))
     xg, o = _cut(f, o, (B, P, 2))
     home, o = _cut(f, o, (B, P, 2))
+    vs, o = _cut(f, o, (B, P, 2))
     steps, o = _cut(i, 0, (B,))
     rr, o = _cut(i, o, (B,))
     attacks, o = _cut(i, o, (B,))
@@ -129,8 +130,8 @@ def _unpack(f, i, c, s, B, N, P):
     mode, o = _cut(s, o, (B, P))
     return (t, pos, theta, vel, vel_cmd, theta_d, err_pos, err_head, track_sq, track_n,
             kill_time, escape_time, w, vg, alarm_pos, alarm_ttl, t_entered, c2, wp, vw,
-            xg, home, steps, rr, attacks, killer, target, trap, kills, alarm_key, done, alive,
-            escaped, end_reason, mode)
+            xg, home, vs, steps, rr, attacks, killer, target, trap, kills, alarm_key, done,
+            alive, escaped, end_reason, mode)
 
 @njit(cache=True, nogil=True)
 def _step_packed(b0, b1, unicycle, use_cells, prm, rng, B, N, P, no_raw, fa, ia, ca, sa,
@@ -138,29 +139,30 @@ def _step_packed(b0, b1, unicycle, use_cells, prm, rng, B, N, P, no_raw, fa, ia,
     # _step_range on packed states: eight buffers through the dispatcher, not 77 arrays
     (t, pos, theta, vel, vel_cmd, theta_d, err_pos, err_head, track_sq, track_n,
      kill_time, escape_time, w, vg, alarm_pos, alarm_ttl, t_entered, c2, wp, vw, xg,
-     home, steps, rr, attacks, killer, target, trap, kills, alarm_key, done, alive, escaped,
-     end_reason, mode) = _unpack(fa, ia, ca, sa, B, N, P)
+     home, vs, steps, rr, attacks, killer, target, trap, kills, alarm_key, done, alive,
+     escaped, end_reason, mode) = _unpack(fa, ia, ca, sa, B, N, P)
     (o_t, o_pos, o_theta, o_vel, o_vel_cmd, o_theta_d, o_err_pos, o_err_head, o_track_sq,
      o_track_n, o_kill_time, o_escape_time, o_w, o_vg, o_alarm_pos, o_alarm_ttl,
-     o_t_entered, o_c2, o_wp, o_vw, o_xg, o_home, o_steps, o_rr, o_attacks, o_killer,
+     o_t_entered, o_c2, o_wp, o_vw, o_xg, o_home, o_vs, o_steps, o_rr, o_attacks, o_killer,
      o_target, o_trap, o_kills, o_alarm_key, o_done, o_alive, o_escaped, o_end_reason,
      o_mode) = _unpack(fb, ib, cb, sb, B, N, P)
     _step_range(b0, b1, unicycle, use_cells, prm, rng, N, P, done,
                 (pos, vel, alive, escaped, t, w, vg, alarm_pos, alarm_ttl, alarm_key, mode,
-                 t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks,
+                 t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks, vs,
                  o_w, o_vg, o_alarm_pos, o_alarm_ttl, o_alarm_key, o_mode, o_t_entered, o_c2,
-                 o_target, o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_vel_cmd, count),
+                 o_target, o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_vs, o_vel_cmd, count),
                 no_raw + (theta, theta_d, track_sq, track_n, kill_time, killer, escape_time,
-                          steps, o_pos, o_theta, o_theta_d, o_err_pos, o_err_head, o_track_sq, o_track_n,
-                 o_alive, o_escaped, o_kill_time, o_killer, o_escape_time, o_kills,
-                 o_end_reason, o_done, o_t, o_steps, o_vel, o_vel_cmd))
+                          steps, o_pos, o_theta, o_theta_d, o_err_pos, o_err_head,
+                          o_track_sq, o_track_n, o_alive, o_escaped, o_kill_time, o_killer,
+                          o_escape_time, o_kills, o_end_reason, o_done, o_t, o_steps, o_vel,
+                          o_vel_cmd))
 
 
 # --- Python side ------------------------------------------------------------------------
 
 # the behaviours' State fields, in the order of decide_episode's outputs
 _MEMORY = ("w", "vg", "alarm_pos", "alarm_ttl", "alarm_key", "mode", "t_entered", "c2",
-           "target", "trap", "wp", "vw", "xg", "rr", "attacks")
+           "target", "trap", "wp", "vw", "xg", "rr", "attacks", "vs")
 # the State fields advance writes, in the order of advance_episode's outputs
 _MOVED = ("pos", "theta", "theta_d", "err_pos", "err_head", "track_sq", "track_n", "alive",
           "escaped", "kill_time", "killer", "escape_time", "kills", "end_reason", "done", "t",
@@ -280,10 +282,11 @@ def _decided(st, mem, v, count):
     """The arguments of decide_episode after the neighbour structures."""
     return (st.pos, st.vel, st.alive, st.escaped, st.t, st.w, st.vg, st.alarm_pos,
             st.alarm_ttl, st.alarm_key, st.mode, st.t_entered, st.c2, st.target, st.trap,
-            st.wp, st.vw, st.xg, st.home, st.kills, st.rr, st.attacks, mem["w"], mem["vg"],
+            st.wp, st.vw, st.xg, st.home, st.kills, st.rr, st.attacks, st.vs, mem["w"],
+            mem["vg"],
             mem["alarm_pos"], mem["alarm_ttl"], mem["alarm_key"], mem["mode"],
             mem["t_entered"], mem["c2"], mem["target"], mem["trap"], mem["wp"], mem["vw"],
-            mem["xg"], mem["rr"], mem["attacks"], v, count)
+            mem["xg"], mem["rr"], mem["attacks"], mem["vs"], v, count)
 
 
 def decide(eng, st, out=None):
@@ -352,7 +355,7 @@ def advance(eng, st, dec, actions=None, out=None):
 PACKED = (
     (np.float64, ("t", "pos", "theta", "vel", "vel_cmd", "theta_d", "err_pos", "err_head",
                   "track_sq", "track_n", "kill_time", "escape_time", "w", "vg", "alarm_pos",
-                  "alarm_ttl", "t_entered", "c2", "wp", "vw", "xg", "home")),
+                  "alarm_ttl", "t_entered", "c2", "wp", "vw", "xg", "home", "vs")),
     (np.int64, ("steps", "rr", "attacks", "killer", "target", "trap", "kills", "alarm_key")),
     (np.bool_, ("done", "alive", "escaped")),
     (np.int8, ("end_reason", "mode")))

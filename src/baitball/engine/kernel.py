@@ -90,9 +90,9 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
     predator by a prey and one per prey seen by a predator, in the lists' order.
     """
     (pos, vel, alive, escaped, t, st_w, st_vg, al_pos, al_ttl, al_key, mode, t_entered, c2,
-     target, trap, wp, vw, xg, home, kills, rr, attacks, o_w, o_vg, o_al_pos, o_al_ttl,
+     target, trap, wp, vw, xg, home, kills, rr, attacks, vs, o_w, o_vg, o_al_pos, o_al_ttl,
      o_al_key, o_mode, o_t_entered, o_c2, o_target, o_trap, o_wp, o_vw, o_xg, o_rr,
-     o_attacks, o_v, o_count) = arrays
+     o_attacks, o_vs, o_v, o_count) = arrays
     dt = p.sim_dt
     x = pos[b, :N]
     xp = pos[b, N:]
@@ -294,6 +294,11 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
     for k in range(P):
         o_xg[b, k, 0], o_xg[b, k, 1] = estimation.combine(pptr, pidx, ap, psi, k)
     xgn = o_xg[b]
+    # the school's velocity as each predator sees it: the change of its x^g, smoothed
+    for k in range(P):
+        o_vs[b, k, 0], o_vs[b, k, 1] = estimation.smooth_rate(
+            vs[b, k, 0], vs[b, k, 1], xgn[k, 0] - xg[b, k, 0], xgn[k, 1] - xg[b, k, 1], dt,
+            p.predators_tau_vs)
 
     # --- predators: the state machine (§5.5) -------------------------------------------
     vg_ = np.empty(max(nvis, 1))   # measured distance of each seen prey from x^g_l
@@ -376,8 +381,8 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
         arc = pm.slot_arc(q, ringed, xp, xgn[q, 0], xgn[q, 1], p.predators_r2) \
             if nw == pm.S1 else 0.0
         vdx, vdy = pm.desired_direction(
-            nw, xp[q, 0], xp[q, 1], xgn[q, 0], xgn[q, 1], (xgn[q, 0] - xg[b, q, 0]) / dt,
-            (xgn[q, 1] - xg[b, q, 1]) / dt, o_wp[b, q, 0], o_wp[b, q, 1], o_vw[b, q, 0],
+            nw, xp[q, 0], xp[q, 1], xgn[q, 0], xgn[q, 1], o_vs[b, q, 0], o_vs[b, q, 1],
+            o_wp[b, q, 0], o_wp[b, q, 1], o_vw[b, q, 0],
             o_vw[b, q, 1], home[b, q, 0], home[b, q, 1], o_c2[b, q], arc, alone,
             p.predators_r2, p.predators_k_rad, p.predators_k_slot, p.predators_t_lead,
             p.predators_r3, p.predators_c3_rule, dt)

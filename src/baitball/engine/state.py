@@ -40,6 +40,7 @@ trap               (B, P)           outlier trapped in S2 (-1 none)
 wp                 (B, P, 2)        node-of-interest estimate w_l (paper eq. 3)
 vw                 (B, P, 2)        its velocity estimate v_w
 xg                 (B, P, 2)        centre-of-gravity estimate x^g_l (ATC)
+vs                 (B, P, 2)        the school's velocity as predator l sees it (x^g_l's)
 home               (B, P, 2)        start positions, where predators return
 kills              (B, P)           kills by each predator in the last step
 rr                 (B,)             round-robin pointer of the next attacker
@@ -97,6 +98,7 @@ class State:
     rr: np.ndarray
     attacks: np.ndarray
     alarm_key: np.ndarray
+    vs: np.ndarray
 
     @property
     def batch(self) -> int:

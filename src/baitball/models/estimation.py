@@ -150,3 +150,13 @@ def node_of_interest(estimator, wx, wy, px, py, d, ux, uy, nu):
     if estimator == Q_LMS:
         return adapt(wx, wy, px + d * ux, py + d * uy, nu)
     return lms_eq3(wx, wy, px, py, d, ux, uy, nu)
+
+
+@njit(cache=True)
+def smooth_rate(vx, vy, dx, dy, dt, tau):
+    """A rate estimated from a change ``(dx, dy)`` over ``dt``, smoothed with the time
+    constant ``tau`` [s]: ``v <- v + a (d / dt - v)``, ``a = 1 - exp(-dt / tau)``, so that
+    the smoothing means the same at any ``dt`` (the school's velocity as a predator
+    sees it, from its ``x^g``)."""
+    a = 1.0 - math.exp(-dt / tau)
+    return vx + a * (dx / dt - vx), vy + a * (dy / dt - vy)
