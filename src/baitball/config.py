@@ -183,7 +183,7 @@ class Predators(_Section):
         "from x^g, or the sign printed in Table I")
     r_g: float = _pos(2.5, description="outlier distance from x^g")
     ring_tol: float = _pos(1.0, description="ring closed: all within this of the orbit")
-    gap_tol: float = _nonneg(0.5, description="ring closed: largest angular gap at most "
+    gap_tol: float = _nonneg(0.3, description="ring closed: largest angular gap at most "
                              "(1 + gap_tol) 2 pi / (predators on the ring)")
     t_attack: float = _pos(6.0, description="longest attack [s]")
     t_dwell: float = _nonneg(1.0, description="least time in a state [s]")

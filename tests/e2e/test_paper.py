@@ -29,10 +29,12 @@ def test_every_seed_meets_the_acceptance_figures(runs):
 
 
 def test_the_story_of_fig3_happens(runs):
-    # chase, a closed ring, attacks by turns, re-chase, predators home
+    # chase, a closed ring, attacks by turns, the ring again (or a re-chase when the
+    # school got out of reach), predators home
     for run in runs:
         seq = [(a, b) for _, _, a, b in run.summary["transitions"]]
-        assert ("S0", "S1") in seq and ("S1", "S3") in seq and ("S3", "S0") in seq
+        assert ("S0", "S1") in seq and ("S1", "S3") in seq
+        assert ("S3", "S1") in seq or ("S3", "S0") in seq
         assert seq.count(("S1", "S3")) == run.summary["attacks"]
         attackers = [p for _, p, a, b in run.summary["transitions"] if (a, b) == ("S1", "S3")]
         # by turns: consecutive attacks are by different predators

@@ -90,11 +90,20 @@ def test_s0_to_s1_within_r1_after_dwell():
 
 
 @pytest.mark.parametrize("old", [S1, S2, S3])
-def test_end_of_attack_sends_everyone_to_s0_at_once(old):
-    # overriding the dwell time, and the new S0 does not go on to S1 in the same step
-    assert transition(old, dwelt=False, attack_done=True, dist_g=1.0) == (S0, False)
-    assert transition(old, dwelt=True, attack_done=True, dist_g=1.0, trapped_g=0.0) == \
+def test_end_of_attack_rechases_only_a_school_out_of_reach(old):
+    # overriding the dwell time; beyond r1 the whole pod chases, and the new S0 does not
+    # go on to S1 in the same step
+    far = P.r1 + 0.5
+    assert transition(old, dwelt=False, attack_done=True, dist_g=far) == (S0, False)
+    assert transition(old, dwelt=True, attack_done=True, dist_g=far, trapped_g=0.0) == \
         (S0, False)
+    # within r1 it encircles again (an encircling predator stays, dwell and all)
+    assert transition(old, dwelt=False, attack_done=True, dist_g=P.r1) == (S1, False)
+    assert transition(old, dwelt=True, attack_done=True, dist_g=1.0) == (S1, old == S1)
+
+
+def test_end_of_attack_leaves_a_chaser_chasing():
+    assert transition(S0, dwelt=False, attack_done=True, dist_g=1.0) == (S0, False)
 
 
 def test_end_of_attack_leaves_return_alone():
@@ -142,7 +151,7 @@ def test_at_most_one_transition_on_every_combination():
             [1.0, P.r_g + 1.0, INF], [False, True], [1.0, P.r1 + 0.5, P.r_lost + 1.0]):
         targets = set()
         if done and old in (S1, S2, S3):
-            targets.add(S0)
+            targets.add(S1 if dg <= P.r1 else S0)
         if old == S2 and (gone or (dwelt and tg <= P.r_g)):
             targets.add(S1)
         if old == S0 and dwelt and dg <= P.r1:

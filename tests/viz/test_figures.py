@@ -113,9 +113,15 @@ def test_event_frames_are_the_runs_events(paper):
     assert t[picks["first kill"]] == pytest.approx(min(s["kill_times"]))
     assert (~tr["prey_alive"][picks["first kill"]]).sum() >= 1
     assert (~tr["prey_alive"][picks["first kill"] - 1]).sum() == 0
-    rechase = picks["scatter and re-chase"]
-    assert (st[rechase] == S0).all() and rechase > picks["first kill"]
-    assert not (st[rechase + 1] == S0).all()   # the last frame of that spell
+    after = picks["after the attack"]
+    assert after > picks["first kill"]
+    chases = [i for i in range(picks["first kill"] + 1, len(t)) if (st[i] == S0).all()]
+    if chases:   # the last frame of the first all-S0 spell after the first kill
+        assert after >= chases[0] and all((st[i] == S0).all() for i in range(chases[0], after + 1))
+        assert not (st[after + 1] == S0).all()
+    else:        # no re-chase: the first frame after that kill with no attacker
+        assert (st[after] != S3).all()
+        assert all((st[i] == S3).any() for i in range(picks["first kill"] + 1, after))
     assert t[picks["late hunt"]] == pytest.approx(max(s["kill_times"]))
 
 
@@ -188,7 +194,7 @@ def test_tiny_event_frames_fall_back_in_order(tiny, tmp_path):
     idx = dict(picks)
     assert [i for _, i in picks] == sorted(i for _, i in picks)
     assert idx["ring closed"] == 2 and idx["first attack"] == 3 and idx["first kill"] == 3
-    assert idx["scatter and re-chase"] == 4 and idx["end"] == 5
+    assert idx["after the attack"] == 4 and idx["end"] == 5
     # one kill only: the late hunt is half way from the re-chase to the end
     assert idx["late hunt"] == 4
 

@@ -23,11 +23,12 @@ STATE_NAMES = ("S0", "S1", "S2", "S3", "RETURN")
 TRANSITIONS = (
     (S0, S1, "||x^g - x^p|| <= r1"),
     (S1, S2, "an outlier beyond r_g"),
-    (S2, S1, "outlier back, killed or escaped"),
     (S1, S3, "its turn, ring closed"),
-    (S3, S0, "attack over, or school lost"),
-    (S1, S0, "attack over, or school lost"),
-    (S2, S0, "attack over, or school lost"),
+    (S3, S1, "attack over, school within r1"),
+    (S2, S1, "outlier back, killed or escaped, or attack over"),
+    (S3, S0, "attack over beyond r1, or school lost"),
+    (S1, S0, "attack over beyond r1, or school lost"),
+    (S2, S0, "attack over beyond r1, or school lost"),
     (S0, RETURN, "no prey in sight"),
     (S1, RETURN, "no prey in sight"),
     (S2, RETURN, "no prey in sight"),
@@ -71,8 +72,11 @@ def transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, r_g, r1, r
     dwelt : bool
         Still dwelt (False once a transition fired: a state entered has not dwelt).
     """
-    # S3 -> S0: the whole pod re-chases at once, overriding the dwell time
-    new = S0 if (attack_done and old != RETURN) else old
+    # the attack over: the whole pod re-chases at once if the school is out of reach,
+    # else encircles again (MODEL.md §5.5 REVISED), overriding the dwell time
+    new = old
+    if attack_done and old != RETURN and old != S0:
+        new = S1 if dist_g <= r1 else S0
     # S2 -> S1: outlier back in the school, killed or escaped
     if new == S2 and (trap_gone or (dwelt and trapped_g <= r_g)):
         new = S1

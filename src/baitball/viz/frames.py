@@ -1,8 +1,8 @@
 """Eight frames of a hunt in the manner of the paper's Fig. 3.
 
 The moments are chosen from the run's own events: the start, the chase, the ring
-closed, the first attack, the first kill, the scatter and re-chase, the late hunt and
-the end.
+closed, the first attack, the first kill, after the attack (the re-chase, or the ring
+again), the late hunt and the end.
 """
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ def event_frames(traj: dict) -> list[tuple[str, int]]:
     angular gap between them, seen from the centre of the prey in play, at most
     ``metrics.RING_CLOSED_DEG`` (else the first with every predator in S1); chase: half
     way to it; first attack: first frame with a predator in S3; first kill: the frame of the
-    earliest kill time; scatter and re-chase: the last frame of the first all-S0 spell
-    after it; late hunt: the frame of the last kill (half way from the re-chase to the
+    earliest kill time; after the attack: the last frame of the first all-S0 spell
+    after it (else the first frame after it with no predator in S3); late hunt: the frame of the last kill (half way from the re-chase to the
     end if it comes before); end: the last frame. A moment the run never reaches falls
     back to the one before it.
     """
@@ -49,16 +49,18 @@ def event_frames(traj: dict) -> list[tuple[str, int]]:
     kills = np.sort(traj["kill_time"][np.isfinite(traj["kill_time"])])
     kill_idx = [int(np.searchsorted(t, k)) for k in kills]
     first_kill = kill_idx[0] if kill_idx else attack
-    # Scatter and re-chase: the last frame of the first all-S0 spell after the first
-    # kill, when the school has scattered most and the ring has not yet re-formed.
-    all_chase = (st == S0).all(axis=1) & (np.arange(T) > first_kill)
-    rechase = first(all_chase, first_kill)
+    # After the attack: the last frame of the first all-S0 spell after the first kill,
+    # when the school has scattered most and the ring has not yet re-formed; when the pod
+    # encircles again without a chase, the first frame after that kill with no attacker.
+    later = np.arange(T) > first_kill
+    all_chase = (st == S0).all(axis=1) & later
+    rechase = first(all_chase, first((st != S3).all(axis=1) & later, first_kill))
     if all_chase[rechase]:
         rechase = rechase + first(~all_chase[rechase:], T - rechase) - 1
     late = kill_idx[-1] if kill_idx and kill_idx[-1] > rechase else (rechase + last) // 2
     chase = max(1, ring // 2)
     picks = [("start", 0), ("chase", chase), ("ring closed", ring), ("first attack", attack),
-             ("first kill", first_kill), ("scatter and re-chase", rechase),
+             ("first kill", first_kill), ("after the attack", rechase),
              ("late hunt", late), ("end", last)]
     return [(label, int(min(max(i, 0), last))) for label, i in picks]
 
