@@ -18,13 +18,16 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import statistics
 import subprocess
 import sys
 import time
 from dataclasses import asdict, dataclass
 
-import numpy as np
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the command line does (cli.py)
+
+import numpy as np  # noqa: E402
 
 PAPER_N, PAPER_P = 16, 6
 #: Steps a batch case times, by batch size (``baitball bench`` without --quick).

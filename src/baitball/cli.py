@@ -10,8 +10,14 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
+
+# The kernels use no BLAS, and OpenBLAS's idle worker threads (numpy's and scipy's pools,
+# both loaded) spin on the cores the episode runs on: a paper run takes some 12% longer
+# with them. The command sets one thread before numpy loads, unless the user set it.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from . import __version__, commands
 from .errors import ConfigError, UsageError

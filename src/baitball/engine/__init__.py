@@ -208,21 +208,23 @@ class Runner:
         self.eng = eng
         self._packed = eng.backend == "fast" and eng.cfg.sim.mode == "point-mass"
         if self._packed:
-            (self._packs, self.state), (self._spare_packs, self._spare) = \
-                batch.pack(st), batch.pack(st)
-            self._count = np.zeros(st.batch, dtype=np.int64)
+            (a, self.state), (b, self._spare) = batch.pack(st), batch.pack(st)
+            count = np.zeros(st.batch, dtype=np.int64)
+            # the kernel's arguments both ways, made once: (args, fields written)
+            self._calls = ((batch.packed_args(eng, self.state, a, b, count), b[1]),
+                           (batch.packed_args(eng, self._spare, b, a, count), a[1]))
         else:
             self.state, self._spare = st.copy(), st.copy()
 
     def step(self, actions: Actions | None = None) -> State:
         """Advance the batch one step; the new state (also ``self.state``)."""
         if self._packed and actions is None:
-            batch.step_packed(self.eng, self.state, self._spare, self._packs,
-                              self._spare_packs, self._count)
+            args, written = self._calls[0]
+            batch.step_packed(args, self.state, written)
         else:
             step(self.eng, self.state, actions, out=self._spare)
         if self._packed:
-            self._packs, self._spare_packs = self._spare_packs, self._packs
+            self._calls = self._calls[::-1]
         self.state, self._spare = self._spare, self.state
         return self.state
 

@@ -134,9 +134,10 @@ def _unpack(f, i, c, s, B, N, P):
             alive, escaped, end_reason, mode)
 
 @njit(cache=True, nogil=True)
-def _step_packed(b0, b1, unicycle, use_cells, prm, rng, B, N, P, no_raw, fa, ia, ca, sa,
-                 fb, ib, cb, sb, count):
+def _step_packed(b0, b1, unicycle, use_cells, prm, rng, B, N, P, raw_mask, raw_u, has_raw,
+                 fa, ia, ca, sa, fb, ib, cb, sb, count):
     # _step_range on packed states: eight buffers through the dispatcher, not 77 arrays
+    # (and no tuple: the dispatcher types a tuple argument in Python, some us a call)
     (t, pos, theta, vel, vel_cmd, theta_d, err_pos, err_head, track_sq, track_n,
      kill_time, escape_time, w, vg, alarm_pos, alarm_ttl, t_entered, c2, wp, vw, xg,
      home, vs, steps, rr, attacks, killer, target, trap, kills, alarm_key, done, alive,
@@ -151,11 +152,11 @@ def _step_packed(b0, b1, unicycle, use_cells, prm, rng, B, N, P, no_raw, fa, ia,
                  t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks, vs,
                  o_w, o_vg, o_alarm_pos, o_alarm_ttl, o_alarm_key, o_mode, o_t_entered, o_c2,
                  o_target, o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_vs, o_vel_cmd, count),
-                no_raw + (theta, theta_d, track_sq, track_n, kill_time, killer, escape_time,
-                          steps, o_pos, o_theta, o_theta_d, o_err_pos, o_err_head,
-                          o_track_sq, o_track_n, o_alive, o_escaped, o_kill_time, o_killer,
-                          o_escape_time, o_kills, o_end_reason, o_done, o_t, o_steps, o_vel,
-                          o_vel_cmd))
+                (raw_mask, raw_u, has_raw, theta, theta_d, track_sq, track_n, kill_time,
+                 killer, escape_time, steps, o_pos, o_theta, o_theta_d, o_err_pos,
+                 o_err_head, o_track_sq, o_track_n, o_alive, o_escaped, o_kill_time,
+                 o_killer, o_escape_time, o_kills, o_end_reason, o_done, o_t, o_steps,
+                 o_vel, o_vel_cmd))
 
 
 # --- Python side ------------------------------------------------------------------------
@@ -377,16 +378,21 @@ def pack(st: State) -> tuple[tuple, State]:
     return (tuple(bufs), views), State(n_prey=st.n_prey, **views)
 
 
-def step_packed(eng, st: State, out: State, packed: tuple, out_packed: tuple,
-                count: np.ndarray) -> State:
-    """A point-mass ``step`` of the fast backend from the packed ``st`` into the packed
-    ``out`` (``pack``'s; their fields not reassigned since); ``count`` (B,) int64 is
-    scratch."""
+def packed_args(eng, st: State, packed: tuple, out_packed: tuple,
+                count: np.ndarray) -> tuple:
+    """The arguments of a point-mass step of the fast backend from the packed ``st`` into
+    the packed ``out`` (``pack``'s; their fields not reassigned since), made once: a
+    runner then steps with ``step_packed(args, st, out_fields)``. ``count`` (B,) int64
+    is scratch."""
     N, (B, P) = st.n_prey, st.mode.shape
-    _run(_step_packed, B, False, N > CELL_THRESHOLD, eng._prm, eng.streams, B, N, P, _NO_RAW,
-         *packed[0], *out_packed[0], count)
-    _freeze(st.done, out_packed[1], st)
-    return out
+    return (B, False, N > CELL_THRESHOLD, eng._prm, eng.streams, B, N, P, *_NO_RAW,
+            *packed[0], *out_packed[0], count)
+
+
+def step_packed(args: tuple, st: State, out_fields: dict) -> None:
+    """A step with ``packed_args``'s arguments; finished rows of ``st`` kept."""
+    _run(_step_packed, *args)
+    _freeze(st.done, out_fields, st)
 
 
 def step(eng, st, actions=None, out=None):

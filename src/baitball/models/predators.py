@@ -164,28 +164,22 @@ def attack_turn(new, dwelt, dist_g, gap, rr, r2, ring_tol, gap_tol, visible_any)
 
 
 @njit(cache=True)
-def _before(xp, i, j, gx, gy):
-    # i comes before j counter-clockwise about (gx, gy), from -pi; ties by index
-    ai = math.atan2(xp[i, 1] - gy, xp[i, 0] - gx)
-    aj = math.atan2(xp[j, 1] - gy, xp[j, 0] - gx)
-    return ai < aj or (ai == aj and i < j)
-
-
-@njit(cache=True)
 def ring_gap(ringed, xp, gx, gy):
     """The largest angle [rad] between angularly consecutive ringed predators seen from
     ``x^g = (gx, gy)``: ``2 pi / n`` for an even ring of n, ``2 pi`` below two."""
     P = xp.shape[0]
+    ang = np.empty(P)
+    for j in range(P):
+        ang[j] = math.atan2(xp[j, 1] - gy, xp[j, 0] - gx)
     n, gap = 0, 0.0
     for i in range(P):
         if not ringed[i]:
             continue
         n += 1
-        ai = math.atan2(xp[i, 1] - gy, xp[i, 0] - gx)
         nxt = TWO_PI
         for j in range(P):
             if ringed[j] and j != i:
-                d = remainder(math.atan2(xp[j, 1] - gy, xp[j, 0] - gx) - ai, TWO_PI)
+                d = remainder(ang[j] - ang[i], TWO_PI)
                 if d == 0.0 and j < i:  # the same angle: j came first, i's next is beyond
                     d = TWO_PI
                 nxt = min(nxt, d)
@@ -201,8 +195,10 @@ def slot_arc(l, ringed, xp, gx, gy, r2):
     slots turned to fit where they are (the circular mean of ``phi_j - 2 pi rank_j /
     n``), so that no predator has to pass another. 0 when ``l`` is alone on the ring."""
     P = xp.shape[0]
+    ang = np.empty(P)
     n = 0
     for j in range(P):
+        ang[j] = math.atan2(xp[j, 1] - gy, xp[j, 0] - gx)
         n += ringed[j]
     if n < 2:
         return 0.0
@@ -210,17 +206,16 @@ def slot_arc(l, ringed, xp, gx, gy, r2):
     for j in range(P):
         if not ringed[j]:
             continue
-        rank = 0
+        rank = 0  # ringed predators before j counter-clockwise from -pi, ties by index
         for i in range(P):
-            if ringed[i] and i != j and _before(xp, i, j, gx, gy):
+            if ringed[i] and (ang[i] < ang[j] or (ang[i] == ang[j] and i < j)):
                 rank += 1
         if j == l:
             rank_l = rank
-        a = math.atan2(xp[j, 1] - gy, xp[j, 0] - gx) - TWO_PI * rank / n
+        a = ang[j] - TWO_PI * rank / n
         s += math.sin(a)
         c += math.cos(a)
-    phi_l = math.atan2(xp[l, 1] - gy, xp[l, 0] - gx)
-    return r2 * wrap(math.atan2(s, c) + TWO_PI * rank_l / n - phi_l)
+    return r2 * wrap(math.atan2(s, c) + TWO_PI * rank_l / n - ang[l])
 
 
 @njit(cache=True)
