@@ -19,6 +19,7 @@ from . import streams
 from ..models.vec import clip, norm
 from .kernel import advance_episode, decide_episode, neighbour_radius, noise_size
 from .neighbours import make_grid, moved_far, prey_pairs, structures, structures_listed
+from .params import option
 from .state import Actions, Decision, State
 
 #: Prey counts from which neighbours are found with cell lists rather than all pairs.
@@ -26,6 +27,7 @@ from .state import Actions, Decision, State
 CELL_THRESHOLD = 64
 #: Episodes per thread below which a batch runs on one thread.
 PARALLEL_THRESHOLD = 8
+_UNICYCLE = option("sim.mode", "unicycle")
 
 
 @njit(cache=True)
@@ -134,10 +136,16 @@ def _unpack(f, i, c, s, B, N, P):
             alive, escaped, end_reason, mode)
 
 @njit(cache=True, nogil=True)
-def _step_packed(b0, b1, unicycle, use_cells, prm, rng, B, N, P, raw_mask, raw_u, has_raw,
-                 fa, ia, ca, sa, fb, ib, cb, sb, count):
-    # _step_range on packed states: eight buffers through the dispatcher, not 77 arrays
-    # (and no tuple: the dispatcher types a tuple argument in Python, some us a call)
+def _step_packed(b0, b1, prm, rng, fa, ia, ca, sa, fb, ib, cb, sb, count):
+    # _step_range on packed states: eight buffers through the dispatcher, not 77 arrays.
+    # The dispatcher types each argument of every call (about 0.3 us each, a tuple some
+    # us): the sizes and flags come from the parameters and the shapes instead
+    p = prm[0]
+    B, N, P = rng.shape[0], p.prey_count, p.predators_count
+    use_cells = N > CELL_THRESHOLD
+    unicycle = p.sim_mode == _UNICYCLE
+    raw_mask, raw_u = np.zeros((1, 1), dtype=np.bool_), np.zeros((1, 1, 2))
+    has_raw = raw_mask[0, 0]  # False, as a value: _advance_range keeps its one signature
     (t, pos, theta, vel, vel_cmd, theta_d, err_pos, err_head, track_sq, track_n,
      kill_time, escape_time, w, vg, alarm_pos, alarm_ttl, t_entered, c2, wp, vw, xg,
      home, vs, steps, rr, attacks, killer, target, trap, kills, alarm_key, done, alive,
@@ -384,9 +392,7 @@ def packed_args(eng, st: State, packed: tuple, out_packed: tuple,
     the packed ``out`` (``pack``'s; their fields not reassigned since), made once: a
     runner then steps with ``step_packed(args, st, out_fields)``. ``count`` (B,) int64
     is scratch."""
-    N, (B, P) = st.n_prey, st.mode.shape
-    return (B, False, N > CELL_THRESHOLD, eng._prm, eng.streams, B, N, P, *_NO_RAW,
-            *packed[0], *out_packed[0], count)
+    return (st.batch, eng._prm, eng.streams, *packed[0], *out_packed[0], count)
 
 
 def step_packed(args: tuple, st: State, out_fields: dict) -> None:
