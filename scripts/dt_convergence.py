@@ -9,10 +9,9 @@ next smaller one in standard errors of the difference.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 
-import numpy as np
+from outcomes import mean_se, se_apart
 
 from baitball.config import load_config
 from baitball.recorder import simulate
@@ -22,11 +21,7 @@ FIGURES = ("killed", "escaped", "t_end")
 
 def figures(cfg, seeds: list[int]) -> dict:
     runs = [r.summary for r in simulate(cfg, seeds, record=False)]
-    out = {}
-    for k in FIGURES:
-        v = np.array([s[k] for s in runs], dtype=float)
-        out[k] = (float(v.mean()), float(v.std(ddof=1) / math.sqrt(len(v))))
-    return out
+    return {k: mean_se([s[k] for s in runs]) for k in FIGURES}
 
 
 def main(argv=None) -> int:
@@ -49,8 +44,7 @@ def main(argv=None) -> int:
             diff = ""
             if i + 1 < len(rows):
                 g = rows[i + 1][1]
-                diff = ", ".join(f"{(f[k][0] - g[k][0]) / math.hypot(f[k][1], g[k][1]):+.1f}"
-                                 if f[k][1] or g[k][1] else "0" for k in FIGURES)
+                diff = ", ".join(f"{se_apart(f[k], g[k]):+.1f}" for k in FIGURES)
             print(f"| {mode} | {dt:g} | " + " | ".join(cells) + f" | {diff} |", flush=True)
     return 0
 

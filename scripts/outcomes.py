@@ -30,8 +30,19 @@ def outcomes(mode: str, seeds: list[int]) -> dict:
         st = run.step()
     values = {"killed": (~st.alive).sum(axis=1), "escaped": st.escaped.sum(axis=1),
               "t_end": st.t, "attacks": st.attacks}
-    return {k: [float(np.mean(v)), float(np.std(v, ddof=1) / math.sqrt(len(v)))]
-            for k, v in values.items()}
+    return {k: mean_se(v) for k, v in values.items()}
+
+
+def mean_se(values) -> list[float]:
+    """Mean and standard error of the mean."""
+    v = np.asarray(values, dtype=float)
+    return [float(v.mean()), float(v.std(ddof=1) / math.sqrt(len(v)))]
+
+
+def se_apart(a, b) -> float:
+    """How many standard errors of their difference two ``mean_se`` figures lie apart."""
+    se = math.hypot(a[1], b[1])
+    return (a[0] - b[0]) / se if se else 0.0
 
 
 def main(argv=None) -> int:
@@ -49,7 +60,7 @@ def main(argv=None) -> int:
             line = f"{mode:<10} {k:<8} {m:9.3f} +- {se:.3f}"
             if other:
                 m2, se2 = other[mode][k]
-                z = (m - m2) / math.hypot(se, se2) if se or se2 else 0.0
+                z = se_apart(figs[k], other[mode][k])
                 line += f"   other {m2:9.3f} +- {se2:.3f}   diff {z:+.2f} SE"
             print(line)
     if a.json:

@@ -13,7 +13,7 @@ import numpy as np
 from . import __version__
 from .config import Config
 from .geometry import differences, norm
-from .models.predators import S0, S1, STATE_NAMES
+from .models.predators import S0, S1, STATE_NAMES, ring_gap
 from .engine.state import END_REASONS, State
 
 
@@ -45,12 +45,11 @@ RING_CLOSED_DEG = 90.0
 
 def largest_gap_deg(points: np.ndarray, centre: np.ndarray) -> float:
     """The largest angle [deg] between angularly consecutive ``points`` (n, 2) seen from
-    ``centre``: 360 / n for an even ring, 360 for fewer than two points."""
-    if len(points) < 2:
-        return 360.0
-    a = np.sort(np.arctan2(points[:, 1] - centre[1], points[:, 0] - centre[0]))
-    gaps = np.diff(np.concatenate([a, a[:1] + 2 * np.pi]))
-    return float(np.degrees(gaps.max()))
+    ``centre``: 360 / n for an even ring, 360 for fewer than two (the model's own
+    ``predators.ring_gap``, over every point)."""
+    pts = np.ascontiguousarray(points, dtype=float)
+    ringed = np.ones(len(pts), dtype=np.bool_)
+    return float(np.degrees(ring_gap(ringed, pts, float(centre[0]), float(centre[1]))))
 
 
 def escape_side(x: float, y: float) -> int:
