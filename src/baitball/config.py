@@ -50,12 +50,12 @@ class Sim(_Section):
     mode: Literal["point-mass", "unicycle"] = Field(
         "unicycle", description="point-mass: agents move with v; unicycle: reference, "
         "tracking controller and unicycle kinematics")
-    n_sub: int = Field(10, ge=1, le=1000, description="controller sub-steps per dt")
     arena: float = _pos(10.0, description="half side of the square arena [-arena, arena]^2")
     escape_band: float = _pos(0.5, description="escaped prey hover this far outside the arena")
     home_tol: float = _pos(0.3, description="predator counts as home within this distance")
     food_tol: float = _pos(1.5, description="survivor counts as at the food within this distance")
-    v_eps: float = _pos(1e-6, description="below this desired speed theta_d is held")
+    v_eps: float = _pos(1e-6, description="below this desired speed the command has no "
+                        "heading: the reference keeps its own")
 
 
 class Vehicle(_Section):
@@ -65,6 +65,12 @@ class Vehicle(_Section):
     u1_margin: float = Field(1.2, ge=1.0, le=10.0, description="u1_max = u1_margin * v_max")
     integrator: Literal["arc", "rk4"] = Field(
         "arc", description="exact arc for constant inputs, or RK4")
+    h: float = Field(0.01, gt=0, le=0.5, description="controller sub-step [s]: each dt is "
+                     "cut into ceil(dt / h) equal sub-steps")
+    tau_omega: float = _pos(0.2, description="time constant [s] smoothing the command's "
+                            "turn rate omega_d")
+    lead_max: float = _pos(0.5, description="largest lead [m] of the reference over its "
+                           "vehicle")
 
 
 class PaperGains(_Section):
@@ -127,14 +133,16 @@ class Prey(_Section):
     count: int = Field(16, ge=1, le=1_000_000, description="number of prey N")
     r_c: float = _pos(3.0, description="communication radius of N_k")
     kappa: float = _nonneg(0.01, description="food sensing noise grows as sqrt(kappa)*distance")
-    mu: float = Field(0.5, gt=0, le=1, description="ATC step size of the food estimate w_k")
-    nu: float = Field(0.5, gt=0, le=1, description="ATC step size of the school velocity v^g")
+    mu: float = Field(7.0, gt=0, le=1e4, description="ATC step size of the food estimate "
+                      "w_k, per second [1/s]")
+    nu: float = Field(7.0, gt=0, le=1e4, description="ATC step size of the school velocity "
+                      "v^g, per second [1/s]")
     weights: WeightRule = Field("metropolis", description="ATC combination rule of A")
     r: float = _pos(1.0, description="spacing rest length r of delta_k")
     lambda_: float = Field(1.0, ge=0, alias="lambda", description="food attraction gain")
     beta: float = _nonneg(0.3, description="alignment gain on v^g")
     gamma: float = _nonneg(1.0, description="spacing gain (eq. 2)")
-    gamma_sep: float = _nonneg(2.0, description="separation gain, within r")
+    gamma_sep: float = _nonneg(3.0, description="separation gain, within r")
     v_max: float = _pos(1.0, description="prey speed limit v_max [m/s]")
     r_d: float = _pos(2.0, description="predator detection radius")
     sigma_p: float = _nonneg(0.1, description="noise of measured predator positions [m]")
@@ -159,15 +167,20 @@ class Predators(_Section):
     r_sense: float = _pos(40.0, description="prey sensing radius")
     r_comm: float = _pos(40.0, description="communication radius of the predator network")
     sigma_g: float = _nonneg(0.1, description="noise of measured prey positions for x^g [m]")
-    mu_g: float = Field(0.5, gt=0, le=1, description="ATC step size of x^g")
+    mu_g: float = Field(7.0, gt=0, le=1e4, description="ATC step size of x^g, per second "
+                        "[1/s]")
     weights: WeightRule = Field("metropolis", description="ATC combination rule for x^g")
-    nu: float = Field(0.5, gt=0, le=1, description="LMS step size of eq. 3")
+    nu: float = Field(7.0, gt=0, le=1e4, description="LMS step size of eq. 3, per second "
+                      "[1/s]")
     estimator: Literal["q-lms", "eq3"] = Field(
         "q-lms", description="node-of-interest estimator: LMS on the measured position "
         "(q-lms) or the paper's rank-one eq. 3")
     sigma_d: float = _nonneg(0.1, description="noise of the measured distance d [m]")
     sigma_u: float = _nonneg(0.05, description="noise of the measured direction u")
-    v_w_smoothing: float = Field(0.5, gt=0, le=1, description="smoothing of the target velocity v_w")
+    tau_vw: float = _pos(0.15, description="time constant [s] smoothing the target "
+                         "velocity v_w")
+    t_intercept: float = _nonneg(0.1, description="S3 aims this long [s] ahead of the "
+                                 "target, at w + t_intercept v_w")
     r1: float = _pos(4.0, description="S0 -> S1 distance to x^g")
     t_lead: float = _nonneg(14.0, description="S0 heads for where the school will be this "
                             "long on [s] (0: straight at x^g)")
@@ -197,6 +210,10 @@ class Food(_Section):
     position: tuple[float, float] = Field((6.0, 6.0), description="food position w_o [m]")
 
 
+#: Most controller sub-steps in one navigation step (``sim.dt / vehicle.h``).
+MAX_SUBSTEPS = 1000
+
+
 class Config(_Section):
     """The whole configuration of an episode."""
 
@@ -210,6 +227,9 @@ class Config(_Section):
     @model_validator(mode="after")
     def _consistent(self) -> "Config":
         pr, pd = self.prey, self.predators
+        if self.sim.dt / self.vehicle.h > MAX_SUBSTEPS:
+            raise ValueError(f"sim.dt / vehicle.h ({self.sim.dt / self.vehicle.h:.4g}) must "
+                             f"be at most {MAX_SUBSTEPS} controller sub-steps a step")
         if not pd.r2 > pr.r_kill:
             raise ValueError(f"predators.r2 ({pd.r2}) must exceed prey.r_kill ({pr.r_kill})")
         if not pr.r_d < pd.r2:

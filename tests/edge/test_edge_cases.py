@@ -229,7 +229,7 @@ def test_a_fast_pass_at_the_largest_dt_still_kills(mode):
                "predators.start.center=[-0.33, 0.0]")
     eng, st = init(cfg, [0])
     st.theta[:] = 0.0
-    st.theta_d[:] = 0.0
+    st.ref[..., 2] = 0.0
     v = np.array([[[0.0, 0.0], [1.3, 0.0]]])
     act = Actions(mask=np.ones((1, 2), dtype=bool), velocity=v)
     if mode == "unicycle":
@@ -273,7 +273,7 @@ def test_u2_exactly_zero_in_a_run_with_the_exact_law():
     v = np.zeros(st.pos.shape)
     v[..., 0] = 0.5
     st.theta[:] = 0.0
-    st.theta_d[:] = 0.0
+    st.ref[..., 2] = 0.0  # the reference on the vehicle, heading along the command
     act = Actions(mask=np.ones(st.theta.shape, dtype=bool), velocity=v)
     st1 = step(eng, st, act)
     check_state(cfg, st1)
@@ -285,22 +285,24 @@ def test_u2_exactly_zero_in_a_run_with_the_exact_law():
 
 @pytest.mark.parametrize("kind", sorted(control.CONTROLLERS))
 def test_a_reference_with_zero_speed(kind):
-    """``v = 0``: theta_d is held, omega_d = 0, the reference sits on the vehicle, so
-    u1 = 0: the vehicle never moves; the paper's and Jiang-Nijmeijer's laws turn it in
-    place towards theta_d, Kanayama's (u2 proportional to v_d) holds its heading."""
+    """``v = 0``: theta_d is held, omega_d = 0, the reference sits on the vehicle and
+    stays there, so u1 = 0: the vehicle never moves; the paper's and Jiang-Nijmeijer's
+    laws turn it in place towards theta_d, Kanayama's (u2 proportional to v_d) holds its
+    heading."""
     cfg = _cfg("sim.mode=unicycle", f"controller.kind={kind}", "sim.t_max=10")
     eng, st = init(cfg, [0])
-    st.theta_d[:] = wrap(st.theta + 0.6)  # a pending turn
-    theta_d, omega_d = np.vectorize(control.reference_heading)(
-        0.0, 1.0, st.theta_d, cfg.sim.dt, cfg.sim.v_eps)
+    st.ref[..., 2] = wrap(st.theta + 0.6)  # a pending turn
+    theta_d = np.vectorize(control.command_heading)(0.0, 1.0, st.ref[..., 2], cfg.sim.v_eps)
+    omega_d = np.vectorize(control.command_rate)(0.0, theta_d, st.ref[..., 2], cfg.sim.dt,
+                                                 cfg.vehicle.tau_omega)
     np.testing.assert_array_equal(omega_d, 0.0)
-    np.testing.assert_allclose(theta_d, st.theta_d, atol=1e-15)
+    np.testing.assert_array_equal(theta_d, st.ref[..., 2])
     act = Actions(mask=np.ones(st.theta.shape, dtype=bool), velocity=np.zeros(st.pos.shape))
     states = _steps(cfg, eng, st, 10, act)
     for s in states[1:]:
         np.testing.assert_array_equal(s.pos, st.pos)
-        np.testing.assert_allclose(s.theta_d, st.theta_d, atol=1e-12)
-    err = np.stack([np.abs(wrap(s.theta_d - s.theta)) for s in states])
+        np.testing.assert_array_equal(s.ref, st.ref)
+    err = np.stack([np.abs(wrap(s.ref[..., 2] - s.theta)) for s in states])
     if kind == "kanayama":
         # u2 = omega_d + v_d (ky y_e + kth sin theta_e) = 0: no turn without speed
         np.testing.assert_array_equal(states[-1].theta, st.theta)

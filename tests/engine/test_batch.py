@@ -292,6 +292,6 @@ def test_fused_step_reads_decideds_arguments_where_it_expects_them():
     mem = {k: getattr(st, k).copy() for k in kernels._MEMORY}
     v = np.zeros_like(st.vel)
     args = kernels._decided(st, mem, v, np.zeros(1, dtype=np.int64))
-    assert len(args) == 41  # the tuple decide_episode unpacks
-    got = [args[i] for i in (0, 2, 3, 18, 39)]
+    assert len(args) == 43  # the tuple decide_episode unpacks
+    got = [args[i] for i in (0, 2, 3, 18, 41)]
     assert all(a is b for a, b in zip(got, (st.pos, st.alive, st.escaped, st.home, v)))

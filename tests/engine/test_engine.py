@@ -119,7 +119,7 @@ def test_point_mass_moves_exactly_with_the_command():
 
 def test_raw_inputs_follow_the_unicycle_arc():
     cfg = load_config("paper", overrides=["prey.count=1", "predators.count=1",
-                                          "sim.n_sub=7"])
+                                          "vehicle.h=0.0142857"])
     eng, st = init(cfg, [0])
     u = np.array([[[0.8, 1.0], [1.2, -0.5]]])
     new = step(eng, st, Actions(np.ones((1, 2), bool), inputs=u))

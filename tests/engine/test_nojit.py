@@ -12,7 +12,7 @@ SCRIPT = """
 import hashlib, sys
 from baitball.config import load_config
 from baitball.engine import init, step
-cfg = load_config("paper", overrides=[f"sim.mode={sys.argv[1]}", "sim.n_sub=2"])
+cfg = load_config("paper", overrides=[f"sim.mode={sys.argv[1]}", "vehicle.h=0.05"])
 eng, st = init(cfg, [3, 4])
 h = hashlib.sha256()
 for _ in range(3):

@@ -120,36 +120,62 @@ def test_tracking_error_invariant_under_rigid_motion():
         assert math.hypot(e[0], e[1]) == pytest.approx(math.hypot(xr - x, yr - y))
 
 
-# ------------------------------------------------------------- reference_heading
+# ---------------------------------------------- the reference: heading, rate, leash
 
 
-def test_reference_heading_follows_the_velocity():
-    th, om = control.reference_heading(math.sqrt(2), PI / 4, 0.5, 0.1, 1e-6)
-    assert th == PI / 4
-    assert om == pytest.approx((PI / 4 - 0.5) / 0.1)
-    th, om = control.reference_heading(2.0, -PI / 2, 0.0, 0.1, 1e-6)
-    assert th == -PI / 2 and om == pytest.approx(-PI / 2 / 0.1)
-
-
-def test_reference_heading_held_below_v_eps():
-    # below v_eps the heading of the velocity is ignored: theta_d held, omega_d = 0
-    assert control.reference_heading(0.0, 0.0, 0.5, 0.1, 1e-6) == (0.5, 0.0)
-    assert control.reference_heading(1e-9 * math.sqrt(2), -PI / 4, -1.0, 0.1, 1e-6) == (-1.0, 0.0)
-    # at v_eps exactly it turns
-    th, _ = control.reference_heading(1e-6, 2.0, -1.0, 0.1, 1e-6)
-    assert th == 2.0
-
-
-def test_reference_omega_the_short_way_across_pi():
-    dt, prev = 0.1, PI - 0.1
-    th, om = control.reference_heading(1.0, -PI + 0.1, prev, dt, 1e-6)  # 0.2 rad ccw
-    assert th == pytest.approx(-PI + 0.1)
-    assert om == pytest.approx(0.2 / dt)
-    _, om = control.reference_heading(1.0, prev, -PI + 0.1, dt, 1e-6)
-    assert om == pytest.approx(-0.2 / dt)
+def test_command_heading_follows_the_velocity():
+    assert control.command_heading(math.sqrt(2), PI / 4, 0.5, 1e-6) == PI / 4
+    assert control.command_heading(2.0, -PI / 2, 0.0, 1e-6) == -PI / 2
     # a heading given out of range is wrapped
-    th, _ = control.reference_heading(1.0, PI + 0.1, 0.0, dt, 1e-6)
-    assert th == pytest.approx(-PI + 0.1)
+    assert control.command_heading(1.0, PI + 0.1, 0.0, 1e-6) == pytest.approx(-PI + 0.1)
+
+
+def test_command_heading_held_below_v_eps():
+    assert control.command_heading(0.0, 0.0, 0.5, 1e-6) == 0.5
+    assert control.command_heading(1e-9 * math.sqrt(2), -PI / 4, -1.0, 1e-6) == -1.0
+    assert control.command_heading(1e-6, 2.0, -1.0, 1e-6) == 2.0  # at v_eps it turns
+
+
+def test_command_rate_is_a_first_order_filter_of_the_heading_change():
+    dt, tau = 0.1, 0.2
+    a = 1 - math.exp(-dt / tau)
+    # a = 1 - exp(-dt / tau) of the way from the old rate to the step's quotient
+    om = control.command_rate(0.3, 0.5, 0.4, dt, tau)
+    assert om == pytest.approx(0.3 + a * ((0.5 - 0.4) / dt - 0.3), rel=1e-12)
+    # the short way across pi, both ways round
+    assert control.command_rate(0.0, -PI + 0.1, PI - 0.1, dt, tau) == pytest.approx(a * 2.0)
+    assert control.command_rate(0.0, PI - 0.1, -PI + 0.1, dt, tau) == pytest.approx(-a * 2.0)
+
+
+@pytest.mark.parametrize("dt", [0.2, 0.1, 0.05, 0.025, 0.01])
+def test_a_turn_of_the_command_is_fed_forward_whole_at_any_dt(dt):
+    # the command turns by 1 rad once; omega_d integrates to that turn (closed form: the
+    # discrete filter's impulse response sums to 1), spread over tau whatever dt
+    tau, turn = 0.2, 1.0
+    om, total, th = 0.0, 0.0, 0.0
+    for i in range(int(round(5.0 / dt))):
+        new = turn if i >= 1 else 0.0
+        om = control.command_rate(om, new, th, dt, tau)
+        th = new
+        total += om * dt
+    assert total == pytest.approx(turn, rel=1e-6)
+    # and the rate decays with the time constant tau: after 1 s, exp(-1 / tau) of its peak
+    om, th, peak = 0.0, 0.0, None
+    for i in range(int(round(1.0 / dt)) + 1):
+        new = turn if i >= 1 else 0.0
+        om = control.command_rate(om, new, th, dt, tau)
+        th = new
+        peak = om if peak is None or i == 1 else peak
+    assert om / peak == pytest.approx(math.exp(-(1.0 - dt) / tau), rel=1e-9)
+
+
+def test_leash_holds_the_reference_within_lead_max():
+    # within reach: unchanged
+    assert control.leash(1.0, 2.0, 1.3, 2.4, 0.5) == (1.0, 2.0)
+    # beyond: on the circle of radius lead_max, on the line to the vehicle
+    xr, yr = control.leash(4.0, 6.0, 1.0, 2.0, 0.5)
+    assert math.hypot(xr - 1.0, yr - 2.0) == pytest.approx(0.5)
+    assert (xr - 1.0, yr - 2.0) == pytest.approx((0.3, 0.4))
 
 
 # ------------------------------------------------------------------ law formulas

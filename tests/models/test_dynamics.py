@@ -27,6 +27,14 @@ def same_angle(a, b, atol):
 # ------------------------------------------------------------------ schema codes
 
 
+@pytest.mark.parametrize("dt, h, n", [(0.1, 0.01, 10), (0.2, 0.01, 20), (0.025, 0.01, 3),
+                                      (0.05, 0.01, 5), (0.1, 0.3, 1), (0.5, 0.5, 1),
+                                      (0.1, 0.03, 4)])
+def test_substeps_last_at_most_h(dt, h, n):
+    assert dynamics.substeps(dt, h) == n
+    assert dt / n <= h * (1 + 1e-9)
+
+
 def test_integrator_codes_follow_the_schema():
     assert option("vehicle.integrator", "arc") == dynamics.ARC
     assert option("vehicle.integrator", "rk4") == dynamics.RK4

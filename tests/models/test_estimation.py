@@ -173,6 +173,32 @@ def test_network_weights_on_random_graphs(rule):
 # ---------------------------------------------------------------- adapt, combine
 
 
+@pytest.mark.parametrize("rate", [0.5, 7.0, 100.0])
+def test_gain_is_a_rate_per_second(rate):
+    dt = 0.1
+    assert est.gain(rate, dt) == pytest.approx(1 - math.exp(-rate * dt), rel=1e-15)
+    assert 0 < est.gain(rate, dt) < 1
+    # n steps of dt / n leave the same share of the old estimate as one step of dt: a
+    # smaller dt changes how often an estimate is updated, not how fast it follows
+    for n in (2, 4, 10):
+        assert (1 - est.gain(rate, dt / n)) ** n == pytest.approx(1 - est.gain(rate, dt),
+                                                                 rel=1e-12)
+    # rate dt for small dt
+    assert est.gain(rate, 1e-9) == pytest.approx(rate * 1e-9, rel=1e-6)
+
+
+def test_smooth_rate_means_the_same_at_any_dt():
+    # a constant true rate 2.0 seen from zero: after 1 s every dt has come the same way
+    got = []
+    for dt in (0.1, 0.05, 0.025):
+        v = (0.0, 0.0)
+        for _ in range(int(round(1.0 / dt))):
+            v = est.smooth_rate(*v, 2.0 * dt, -1.0 * dt, dt, 0.3)
+        got.append(v)
+    np.testing.assert_allclose(got, [[2.0 * (1 - math.exp(-1 / 0.3)),
+                                      -1.0 * (1 - math.exp(-1 / 0.3))]] * 3, rtol=1e-12)
+
+
 def test_adapt_formula():
     assert est.adapt(1.0, -2.0, 3.0, 2.0, 0.25) == (1.5, -1.0)
     assert est.adapt(1.0, -2.0, 3.0, 2.0, 1.0) == (3.0, 2.0)

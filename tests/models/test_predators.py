@@ -482,8 +482,13 @@ def test_encircle_radial_term_closed_form():
 
 
 def test_attack_intercepts_the_predicted_target():
+    # aimed t_intercept ahead: w + t_i v_w = (1, 0) + 0.1 (0, 10) = (1, 1)
     v = pm.attack(0.0, 0.0, 1.0, 0.0, 0.0, 10.0, 0.1)
     np.testing.assert_allclose(v, u([1.0, 1.0]), rtol=1e-15)
+    np.testing.assert_allclose(pm.attack(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 2.0), u([1.0, 2.0]),
+                               rtol=1e-15)
+    # t_intercept = 0: straight at the estimate
+    np.testing.assert_allclose(pm.attack(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0), [1.0, 0.0])
     np.testing.assert_allclose(pm.attack(1.0, 1.0, 4.0, 5.0, 0.0, 0.0, 0.1), [0.6, 0.8],
                                rtol=1e-15)
 

@@ -91,10 +91,12 @@ def config_dicts(draw, prey_count=None, pred_count=None) -> dict:
     # t_max as a number of steps, sometimes with a fraction of a step
     n_steps = draw(st.one_of(st.integers(1, 40), st.integers(1, MAX_STEPS_DRAWN)))
     t_max = dt * (n_steps - draw(st.one_of(st.just(0.0), _f(0.0, 0.99))))
-    sim = {"dt": dt, "t_max": t_max, "n_sub": draw(st.integers(1, 12)), "arena": arena,
+    sim = {"dt": dt, "t_max": t_max, "arena": arena,
            "escape_band": draw(_f(0.01, 2.0)), "home_tol": draw(_f(0.01, 2.0)),
            "food_tol": draw(_f(0.01, 3.0)), "v_eps": draw(st.sampled_from([1e-9, 1e-6, 1e-2]))}
-    vehicle = {"omega_max": draw(_f(0.1, 8.0)), "u1_margin": draw(_f(1.0, 3.0))}
+    vehicle = {"omega_max": draw(_f(0.1, 8.0)), "u1_margin": draw(_f(1.0, 3.0)),
+               "h": dt / draw(st.integers(1, 12)), "tau_omega": draw(_f(0.01, 2.0)),
+               "lead_max": draw(_f(0.01, 3.0))}
     controller = {
         "paper": {"k1": draw(_f(0.05, 5.0)), "k2": draw(_f(0.05, 5.0)),
                   "eps": draw(st.one_of(st.just(0.0), _f(0.0, 0.5)))},
@@ -106,7 +108,7 @@ def config_dicts(draw, prey_count=None, pred_count=None) -> dict:
     r_kill = draw(_f(0.01, 1.5))
     r_d = draw(_f(0.05, 4.0))
     prey = {"count": n, "r_c": draw(_f(0.05, 6.0)), "kappa": draw(_f(0.0, 0.2)),
-            "mu": draw(_f(0.01, 1.0)), "nu": draw(_f(0.01, 1.0)), "r": draw(_f(0.05, 3.0)),
+            "mu": draw(_f(0.1, 50.0)), "nu": draw(_f(0.1, 50.0)), "r": draw(_f(0.05, 3.0)),
             "lambda": draw(_f(0.0, 3.0)), "beta": draw(_f(0.0, 2.0)),
             "gamma": draw(_f(0.0, 3.0)), "v_max": draw(_f(0.05, 3.0)), "r_d": r_d,
             "sigma_p": draw(_f(0.0, 0.5)), "lambda_e": draw(_f(0.0, 3.0)),
@@ -118,9 +120,10 @@ def config_dicts(draw, prey_count=None, pred_count=None) -> dict:
         "gamma_sep": draw(_f(0.0, 6.0)), "r_p": draw(_f(0.05, 5.0)),
         "r_sep": draw(_f(0.05, 2.0)), "v_max": draw(_f(0.05, 3.0)),
         "r_sense": draw(_f(0.1, 60.0)), "r_comm": draw(_f(0.1, 60.0)),
-        "sigma_g": draw(_f(0.0, 0.5)), "mu_g": draw(_f(0.01, 1.0)), "nu": draw(_f(0.01, 1.0)),
+        "sigma_g": draw(_f(0.0, 0.5)), "mu_g": draw(_f(0.1, 50.0)), "nu": draw(_f(0.1, 50.0)),
         "sigma_d": draw(_f(0.0, 0.5)), "sigma_u": draw(_f(0.0, 0.5)),
-        "v_w_smoothing": draw(_f(0.01, 1.0)), "r1": draw(_f(0.1, 8.0)), "r2": r2,
+        "tau_vw": draw(_f(0.01, 2.0)), "t_intercept": draw(_f(0.0, 2.0)),
+        "r1": draw(_f(0.1, 8.0)), "r2": r2,
         "k_rad": draw(_f(0.0, 5.0)), "r3": r_kill + draw(_f(1e-3, 3.0)),
         "r_g": draw(_f(0.1, 5.0)), "ring_tol": draw(_f(0.05, 3.0)),
         "t_attack": draw(_f(0.05, 8.0)), "t_dwell": draw(_f(0.0, 2.0)),
@@ -143,8 +146,8 @@ def paper_like_dicts(draw) -> dict:
     cx, cy = draw(_f(-4.0, 4.0)), draw(_f(-4.0, 4.0))
     ang, dist = draw(_f(-np.pi, np.pi)), draw(_f(2.0, 9.0))
     return _with_choices(draw, {
-        "sim": {"dt": dt, "t_max": dt * draw(st.integers(1, MAX_STEPS_DRAWN)),
-                "n_sub": draw(st.integers(1, 12))},
+        "sim": {"dt": dt, "t_max": dt * draw(st.integers(1, MAX_STEPS_DRAWN))},
+        "vehicle": {"h": dt / draw(st.integers(1, 12))},
         "prey": {"count": n, "start": {"center": [cx, cy], "spacing": 0.8}},
         "predators": {"count": p, "start": {"center": [cx + dist * np.cos(ang),
                                                        cy + dist * np.sin(ang)],
@@ -235,9 +238,12 @@ def check_state(cfg: Config, s: State, first: bool = False) -> None:
     assert ((ttl >= 0) & (ttl <= cfg.prey.t_alarm + 1e-12)).all()
     assert np.array_equal(s.rr, s.attacks)
     # headings in the principal range (atan2 may give +pi, the integrator wraps to -pi)
-    for name in ("theta", "theta_d"):
-        a = getattr(s, name)
+    for name, a in (("theta", s.theta), ("the reference's heading", s.ref[..., 2])):
         assert ((a >= -np.pi) & (a <= np.pi)).all(), f"{name} not wrapped"
+    # the reference: on its leash in unicycle mode, the vehicle itself in point-mass mode
+    lead = np.hypot(*(s.ref[..., :2] - s.pos).transpose(2, 0, 1))
+    bound = cfg.vehicle.lead_max if cfg.sim.mode == "unicycle" else 0.0
+    assert (lead <= bound * (1 + 1e-9) + 1e-12).all(), "reference beyond its leash"
     # time and the end of the episode
     assert np.array_equal(s.t, np.round(s.steps * cfg.sim.dt, 10))
     assert np.array_equal(s.done, s.end_reason != RUNNING)

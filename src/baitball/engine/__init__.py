@@ -148,7 +148,7 @@ def init(cfg: Config, seeds: list[int] | int, backend: str = "auto") -> tuple[En
     st = State(
         n_prey=N, t=zeros(), steps=np.zeros(B, dtype=np.int64), done=np.zeros(B, dtype=bool),
         end_reason=np.zeros(B, dtype=np.int8), pos=pos, theta=theta, vel=zeros(M, 2),
-        vel_cmd=zeros(M, 2), theta_d=theta.copy(), err_pos=zeros(M), err_head=zeros(M),
+        vel_cmd=zeros(M, 2), ref=np.concatenate([pos, theta[..., None], zeros(M, 1)], axis=2), err_pos=zeros(M), err_head=zeros(M),
         track_sq=zeros(M, 2), track_n=zeros(M), alive=np.ones((B, N), dtype=bool),
         escaped=np.zeros((B, N), dtype=bool), kill_time=np.full((B, N), np.nan),
         killer=np.full((B, N), -1, dtype=np.int64), escape_time=np.full((B, N), np.nan),
@@ -158,7 +158,7 @@ def init(cfg: Config, seeds: list[int] | int, backend: str = "auto") -> tuple[En
         target=np.full((B, P), -1, dtype=np.int64), trap=np.full((B, P), -1, dtype=np.int64),
         wp=xp.copy(), vw=zeros(P, 2), xg=xg, home=xp.copy(),
         kills=np.zeros((B, P), dtype=np.int64), rr=np.zeros(B, dtype=np.int64),
-        attacks=np.zeros(B, dtype=np.int64), vs=zeros(P, 2))
+        attacks=np.zeros(B, dtype=np.int64), vs=zeros(P, 2), xm=x.copy())
     if cold:
         warm.compile(eng, st)
     return eng, st

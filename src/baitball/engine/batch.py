@@ -68,7 +68,7 @@ def _step_range(b0, b1, unicycle, use_cells, prm, rng, N, P, done, dec, rest):
     # placeholders of the raw inputs (_NO_RAW), then advance_episode's arrays that dec
     # does not hold (see step). The flags come from Python, not as constants, so that
     # _advance_range has the types of a call of its own (warm.py)
-    pos, alive, escaped, home, v = dec[0], dec[2], dec[3], dec[18], dec[39]
+    pos, alive, escaped, home, v = dec[0], dec[2], dec[3], dec[18], dec[41]
     _decide_range(b0, b1, use_cells, prm, rng, N, P, done, dec)
     active = np.empty(alive.shape, dtype=np.bool_)
     for b in range(b0, b1):
@@ -99,7 +99,7 @@ def _unpack(f, i, c, s, B, N, P):
     theta, o = _cut(f, o, (B, M))
     vel, o = _cut(f, o, (B, M, 2))
     vel_cmd, o = _cut(f, o, (B, M, 2))
-    theta_d, o = _cut(f, o, (B, M))
+    ref, o = _cut(f, o, (B, M, 4))
     err_pos, o = _cut(f, o, (B, M))
     err_head, o = _cut(f, o, (B, M))
     track_sq, o = _cut(f, o, (B, M, 2))
@@ -117,6 +117,7 @@ def _unpack(f, i, c, s, B, N, P):
     xg, o = _cut(f, o, (B, P, 2))
     home, o = _cut(f, o, (B, P, 2))
     vs, o = _cut(f, o, (B, P, 2))
+    xm, o = _cut(f, o, (B, N, 2))
     steps, o = _cut(i, 0, (B,))
     rr, o = _cut(i, o, (B,))
     attacks, o = _cut(i, o, (B,))
@@ -130,9 +131,9 @@ def _unpack(f, i, c, s, B, N, P):
     escaped, o = _cut(c, o, (B, N))
     end_reason, o = _cut(s, 0, (B,))
     mode, o = _cut(s, o, (B, P))
-    return (t, pos, theta, vel, vel_cmd, theta_d, err_pos, err_head, track_sq, track_n,
+    return (t, pos, theta, vel, vel_cmd, ref, err_pos, err_head, track_sq, track_n,
             kill_time, escape_time, w, vg, alarm_pos, alarm_ttl, t_entered, c2, wp, vw,
-            xg, home, vs, steps, rr, attacks, killer, target, trap, kills, alarm_key, done,
+            xg, home, vs, xm, steps, rr, attacks, killer, target, trap, kills, alarm_key, done,
             alive, escaped, end_reason, mode)
 
 @njit(cache=True, nogil=True)
@@ -146,22 +147,23 @@ def _step_packed(b0, b1, prm, rng, fa, ia, ca, sa, fb, ib, cb, sb, count):
     unicycle = p.sim_mode == _UNICYCLE
     raw_mask, raw_u = np.zeros((1, 1), dtype=np.bool_), np.zeros((1, 1, 2))
     has_raw = raw_mask[0, 0]  # False, as a value: _advance_range keeps its one signature
-    (t, pos, theta, vel, vel_cmd, theta_d, err_pos, err_head, track_sq, track_n,
+    (t, pos, theta, vel, vel_cmd, ref, err_pos, err_head, track_sq, track_n,
      kill_time, escape_time, w, vg, alarm_pos, alarm_ttl, t_entered, c2, wp, vw, xg,
-     home, vs, steps, rr, attacks, killer, target, trap, kills, alarm_key, done, alive,
+     home, vs, xm, steps, rr, attacks, killer, target, trap, kills, alarm_key, done, alive,
      escaped, end_reason, mode) = _unpack(fa, ia, ca, sa, B, N, P)
-    (o_t, o_pos, o_theta, o_vel, o_vel_cmd, o_theta_d, o_err_pos, o_err_head, o_track_sq,
+    (o_t, o_pos, o_theta, o_vel, o_vel_cmd, o_ref, o_err_pos, o_err_head, o_track_sq,
      o_track_n, o_kill_time, o_escape_time, o_w, o_vg, o_alarm_pos, o_alarm_ttl,
-     o_t_entered, o_c2, o_wp, o_vw, o_xg, o_home, o_vs, o_steps, o_rr, o_attacks, o_killer,
+     o_t_entered, o_c2, o_wp, o_vw, o_xg, o_home, o_vs, o_xm, o_steps, o_rr, o_attacks, o_killer,
      o_target, o_trap, o_kills, o_alarm_key, o_done, o_alive, o_escaped, o_end_reason,
      o_mode) = _unpack(fb, ib, cb, sb, B, N, P)
     _step_range(b0, b1, unicycle, use_cells, prm, rng, N, P, done,
                 (pos, vel, alive, escaped, t, w, vg, alarm_pos, alarm_ttl, alarm_key, mode,
-                 t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks, vs,
+                 t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks, vs, xm,
                  o_w, o_vg, o_alarm_pos, o_alarm_ttl, o_alarm_key, o_mode, o_t_entered, o_c2,
-                 o_target, o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_vs, o_vel_cmd, count),
-                (raw_mask, raw_u, has_raw, theta, theta_d, track_sq, track_n, kill_time,
-                 killer, escape_time, steps, o_pos, o_theta, o_theta_d, o_err_pos,
+                 o_target, o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_vs, o_xm, o_vel_cmd,
+                 count),
+                (raw_mask, raw_u, has_raw, theta, ref, track_sq, track_n, kill_time,
+                 killer, escape_time, steps, o_pos, o_theta, o_ref, o_err_pos,
                  o_err_head, o_track_sq, o_track_n, o_alive, o_escaped, o_kill_time,
                  o_killer, o_escape_time, o_kills, o_end_reason, o_done, o_t, o_steps,
                  o_vel, o_vel_cmd))
@@ -171,9 +173,9 @@ def _step_packed(b0, b1, prm, rng, fa, ia, ca, sa, fb, ib, cb, sb, count):
 
 # the behaviours' State fields, in the order of decide_episode's outputs
 _MEMORY = ("w", "vg", "alarm_pos", "alarm_ttl", "alarm_key", "mode", "t_entered", "c2",
-           "target", "trap", "wp", "vw", "xg", "rr", "attacks", "vs")
+           "target", "trap", "wp", "vw", "xg", "rr", "attacks", "vs", "xm")
 # the State fields advance writes, in the order of advance_episode's outputs
-_MOVED = ("pos", "theta", "theta_d", "err_pos", "err_head", "track_sq", "track_n", "alive",
+_MOVED = ("pos", "theta", "ref", "err_pos", "err_head", "track_sq", "track_n", "alive",
           "escaped", "kill_time", "killer", "escape_time", "kills", "end_reason", "done", "t",
           "steps", "vel", "vel_cmd")
 # placeholders for the raw unicycle inputs when there are none: mask, inputs, flag
@@ -291,11 +293,11 @@ def _decided(st, mem, v, count):
     """The arguments of decide_episode after the neighbour structures."""
     return (st.pos, st.vel, st.alive, st.escaped, st.t, st.w, st.vg, st.alarm_pos,
             st.alarm_ttl, st.alarm_key, st.mode, st.t_entered, st.c2, st.target, st.trap,
-            st.wp, st.vw, st.xg, st.home, st.kills, st.rr, st.attacks, st.vs, mem["w"],
+            st.wp, st.vw, st.xg, st.home, st.kills, st.rr, st.attacks, st.vs, st.xm, mem["w"],
             mem["vg"],
             mem["alarm_pos"], mem["alarm_ttl"], mem["alarm_key"], mem["mode"],
             mem["t_entered"], mem["c2"], mem["target"], mem["trap"], mem["wp"], mem["vw"],
-            mem["xg"], mem["rr"], mem["attacks"], mem["vs"], v, count)
+            mem["xg"], mem["rr"], mem["attacks"], mem["vs"], mem["xm"], v, count)
 
 
 def decide(eng, st, out=None):
@@ -353,7 +355,7 @@ def advance(eng, st, dec, actions=None, out=None):
         v_cmd = np.where(movable[..., None], v_cmd, 0.0)
     o = _outputs(st, _MOVED, out)
     _run(_advance_range, B, cfg.sim.mode == "unicycle", N > CELL_THRESHOLD, eng._prm, N,
-         P, st.done, (st.pos, st.theta, st.theta_d, st.alive, st.escaped, dec.active, v_cmd,
+         P, st.done, (st.pos, st.theta, st.ref, st.alive, st.escaped, dec.active, v_cmd,
                       raw_mask, raw_u, has_raw, st.home, st.track_sq, st.track_n,
                       st.kill_time, st.killer, st.escape_time, st.steps, *o.values()))
     _freeze(st.done, o, st)
@@ -362,9 +364,9 @@ def advance(eng, st, dec, actions=None, out=None):
 
 #: The fields of a packed state by buffer, in the order of _unpack.
 PACKED = (
-    (np.float64, ("t", "pos", "theta", "vel", "vel_cmd", "theta_d", "err_pos", "err_head",
+    (np.float64, ("t", "pos", "theta", "vel", "vel_cmd", "ref", "err_pos", "err_head",
                   "track_sq", "track_n", "kill_time", "escape_time", "w", "vg", "alarm_pos",
-                  "alarm_ttl", "t_entered", "c2", "wp", "vw", "xg", "home", "vs")),
+                  "alarm_ttl", "t_entered", "c2", "wp", "vw", "xg", "home", "vs", "xm")),
     (np.int64, ("steps", "rr", "attacks", "killer", "target", "trap", "kills", "alarm_key")),
     (np.bool_, ("done", "alive", "escaped")),
     (np.int8, ("end_reason", "mode")))
@@ -411,7 +413,7 @@ def step(eng, st, actions=None, out=None):
     o = _outputs(st, _MOVED, out)
     _run(_step_range, B, False, N > CELL_THRESHOLD, eng._prm, eng.streams, N, P, st.done,
          _decided(st, mem, o["vel_cmd"], np.zeros(B, dtype=np.int64)),
-         _NO_RAW + (st.theta, st.theta_d, st.track_sq, st.track_n, st.kill_time, st.killer,
+         _NO_RAW + (st.theta, st.ref, st.track_sq, st.track_n, st.kill_time, st.killer,
           st.escape_time, st.steps, *o.values()))
     _freeze(st.done, mem, st)
     _freeze(st.done, o, st)

@@ -90,9 +90,9 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
     predator by a prey and one per prey seen by a predator, in the lists' order.
     """
     (pos, vel, alive, escaped, t, st_w, st_vg, al_pos, al_ttl, al_key, mode, t_entered, c2,
-     target, trap, wp, vw, xg, home, kills, rr, attacks, vs, o_w, o_vg, o_al_pos, o_al_ttl,
-     o_al_key, o_mode, o_t_entered, o_c2, o_target, o_trap, o_wp, o_vw, o_xg, o_rr,
-     o_attacks, o_vs, o_v, o_count) = arrays
+     target, trap, wp, vw, xg, home, kills, rr, attacks, vs, xm, o_w, o_vg, o_al_pos,
+     o_al_ttl, o_al_key, o_mode, o_t_entered, o_c2, o_target, o_trap, o_wp, o_vw, o_xg, o_rr,
+     o_attacks, o_vs, o_xm, o_v, o_count) = arrays
     dt = p.sim_dt
     x = pos[b, :N]
     xp = pos[b, N:]
@@ -114,6 +114,7 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
     a = np.empty(idx.shape[0])
     estimation.network_weights(p.prey_weights, member, ptr, idx, pd_, r_c, a)
     sqk = math.sqrt(p.prey_kappa)
+    mu, nu = estimation.gain(p.prey_mu, dt), estimation.gain(p.prey_nu, dt)
     psi_w = np.empty((N, 2))
     psi_v = np.empty((N, 2))
     for k in range(N):
@@ -121,13 +122,13 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
         if alive[b, k]:
             qx, qy = estimation.noisy_food(food_x, food_y, x[k, 0], x[k, 1], sqk,
                                            noise[o_food + 2 * k], noise[o_food + 2 * k + 1])
-            psi_w[k, 0], psi_w[k, 1] = estimation.adapt(wx, wy, qx, qy, p.prey_mu)
+            psi_w[k, 0], psi_w[k, 1] = estimation.adapt(wx, wy, qx, qy, mu)
         else:
             psi_w[k, 0], psi_w[k, 1] = wx, wy
         gx, gy = st_vg[b, k, 0], st_vg[b, k, 1]
         if member[k]:
             psi_v[k, 0], psi_v[k, 1] = estimation.adapt(gx, gy, vel[b, k, 0], vel[b, k, 1],
-                                                        p.prey_nu)
+                                                        nu)
         else:
             psi_v[k, 0], psi_v[k, 1] = gx, gy
     for k in range(N):
@@ -265,6 +266,7 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
         vptr[q + 1] = m
     seen = np.empty(P, dtype=np.bool_)
     psi = np.empty((P, 2))
+    mu_g = estimation.gain(p.predators_mu_g, dt)
     for q in range(P):
         seen[q] = vptr[q + 1] > vptr[q]
         gx, gy = xg[b, q, 0], xg[b, q, 1]
@@ -274,8 +276,7 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
                 s0 += vmx[j]
                 s1 += vmy[j]
             cnt = vptr[q + 1] - vptr[q]
-            psi[q, 0], psi[q, 1] = estimation.adapt(gx, gy, s0 / cnt, s1 / cnt,
-                                                    p.predators_mu_g)
+            psi[q, 0], psi[q, 1] = estimation.adapt(gx, gy, s0 / cnt, s1 / cnt, mu_g)
         else:
             psi[q, 0], psi[q, 1] = gx, gy
     # the pod's graph: all pairs (P is small), as neighbour lists
@@ -300,13 +301,29 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
             vs[b, k, 0], vs[b, k, 1], xgn[k, 0] - xg[b, k, 0], xgn[k, 1] - xg[b, k, 1], dt,
             p.predators_tau_vs)
 
+    # the pod's track of each prey it sees: the step's measurements of it averaged, then
+    # adapted like x^g, so that no decision rests on one noisy sample (MODEL.md §5.2)
+    sx_, sy_, cnt_ = np.zeros(N), np.zeros(N), np.zeros(N)
+    for j in range(nvis):
+        n = vn[j]
+        sx_[n] += vmx[j]
+        sy_[n] += vmy[j]
+        cnt_[n] += 1.0
+    for n in range(N):
+        if cnt_[n] > 0:
+            o_xm[b, n, 0], o_xm[b, n, 1] = estimation.adapt(
+                xm[b, n, 0], xm[b, n, 1], sx_[n] / cnt_[n], sy_[n] / cnt_[n], mu_g)
+        else:
+            o_xm[b, n, 0], o_xm[b, n, 1] = xm[b, n, 0], xm[b, n, 1]
+
     # --- predators: the state machine (§5.5) -------------------------------------------
-    vg_ = np.empty(max(nvis, 1))   # measured distance of each seen prey from x^g_l
+    vg_ = np.empty(max(nvis, 1))   # tracked distance of each seen prey from x^g_l
     vd_ = np.empty(max(nvis, 1))   # ... and from x^p_l
     for q in range(P):
         for j in range(vptr[q], vptr[q + 1]):
-            vg_[j] = norm(vmx[j] - xgn[q, 0], vmy[j] - xgn[q, 1])
-            vd_[j] = norm(vmx[j] - xp[q, 0], vmy[j] - xp[q, 1])
+            n = vn[j]
+            vg_[j] = norm(o_xm[b, n, 0] - xgn[q, 0], o_xm[b, n, 1] - xgn[q, 1])
+            vd_[j] = norm(o_xm[b, n, 0] - xp[q, 0], o_xm[b, n, 1] - xp[q, 1])
     visible_any = nvis > 0
     tb = t[b]
     dist_g = np.empty(P)
@@ -350,6 +367,7 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
         o_trap[b, q] = trp[q] if nw == pm.S2 else -1
 
     # --- predators: node of interest by LMS (§5.3, paper eq. 3) -------------------------
+    nu_p = estimation.gain(p.predators_nu, dt)
     for q in range(P):
         nw = o_mode[b, q]
         tgt = pm.select_target(nw, o_trap[b, q], vptr[q], vptr[q + 1], vn, vg_, vd_)
@@ -367,10 +385,9 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
             o_vw[b, q, 0], o_vw[b, q, 1] = 0.0, 0.0
         else:
             nx_, ny_ = estimation.node_of_interest(p.predators_estimator, ox, oy, xp[q, 0],
-                                                   xp[q, 1], d, ux, uy, p.predators_nu)
-            s = p.predators_v_w_smoothing
-            o_vw[b, q, 0] = vw[b, q, 0] + s * ((nx_ - ox) / dt - vw[b, q, 0])
-            o_vw[b, q, 1] = vw[b, q, 1] + s * ((ny_ - oy) / dt - vw[b, q, 1])
+                                                   xp[q, 1], d, ux, uy, nu_p)
+            o_vw[b, q, 0], o_vw[b, q, 1] = estimation.smooth_rate(
+                vw[b, q, 0], vw[b, q, 1], nx_ - ox, ny_ - oy, dt, p.predators_tau_vw)
         o_wp[b, q, 0], o_wp[b, q, 1] = nx_, ny_
 
     # --- predators: behave (§5.1, §5.4) -------------------------------------------------
@@ -385,7 +402,7 @@ def decide_episode(b, p, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det, a
             o_wp[b, q, 0], o_wp[b, q, 1], o_vw[b, q, 0],
             o_vw[b, q, 1], home[b, q, 0], home[b, q, 1], o_c2[b, q], arc, alone,
             p.predators_r2, p.predators_k_rad, p.predators_k_slot, p.predators_t_lead,
-            p.predators_r3, p.predators_c3_rule, dt)
+            p.predators_r3, p.predators_c3_rule, p.predators_t_intercept)
         tx, ty, sx, sy = spacing_separation(q, xp, pptr, pidx, pdist, everyone,
                                             p.predators_r_p, p.predators_r_p,
                                             p.predators_r_sep)
@@ -400,14 +417,17 @@ def advance_episode(b, unicycle, use_cells, p, N, P, arrays):
 
     ``arrays``: the batch's state, commands and outputs as one tuple (``batch._moved``).
 
-    Point mass: ``x <- x + dt v``, the heading that of ``v`` (held below ``v_eps``).
-    Unicycle: over ``n_sub`` sub-steps the reference
-    (re-anchored at the vehicle, MODEL.md §2 DECISION) is tracked by each group's law,
-    the inputs saturated and integrated. Kills are looked for along each sub-step's
+    Point mass: ``x <- x + dt v``, the heading that of ``v`` (held below ``v_eps``); the
+    reference is the vehicle. Unicycle (MODEL.md §2 REVISED): over sub-steps of at most
+    ``vehicle.h`` seconds each vehicle's reference, a virtual leader, moves at the
+    commanded speed ``v_d`` and turns toward the command's heading
+    (:func:`~baitball.models.control.reference_rate`), held within ``lead_max`` of its
+    vehicle (:func:`~baitball.models.control.leash`); the vehicle tracks it by its
+    group's law, the inputs saturated and integrated. Kills are looked for along each sub-step's
     segment, among the prey within reach of each predator.
     """
-    (pos, theta, theta_d_prev, alive, escaped, active, v_cmd, raw_mask, raw_u, has_raw, home,
-     track_sq, track_n, kill_time, killer, escape_time, steps, o_pos, o_theta, o_theta_d,
+    (pos, theta, ref, alive, escaped, active, v_cmd, raw_mask, raw_u, has_raw, home,
+     track_sq, track_n, kill_time, killer, escape_time, steps, o_pos, o_theta, o_ref,
      o_err_pos, o_err_head, o_track_sq, o_track_n, o_alive, o_escaped, o_kill_time, o_killer,
      o_escape_time, o_kills, o_end, o_done, o_t, o_steps, o_vel, o_vel_cmd) = arrays
     M = N + P
@@ -454,7 +474,9 @@ def advance_episode(b, unicycle, use_cells, p, N, P, arrays):
             o_track_sq[b, i, 0], o_track_sq[b, i, 1] = track_sq[b, i, 0], track_sq[b, i, 1]
             o_track_n[b, i] = track_n[b, i]
             th = math.atan2(vy, vx) if norm(vx, vy) > p.sim_v_eps else theta[b, i]
-            o_theta[b, i], o_theta_d[b, i] = th, th
+            o_theta[b, i] = th
+            o_ref[b, i, 0], o_ref[b, i, 1] = o_pos[b, i, 0], o_pos[b, i, 1]
+            o_ref[b, i, 2], o_ref[b, i, 3] = th, 0.0
         for q in range(P):
             for j in range(cptr[q], cptr[q + 1]):
                 n = cn[j]
@@ -462,7 +484,7 @@ def advance_episode(b, unicycle, use_cells, p, N, P, arrays):
                                          o_pos[b, n, 1], pos[b, N + q, 0], pos[b, N + q, 1],
                                          o_pos[b, N + q, 0], o_pos[b, N + q, 1])
     else:
-        nsub = p.sim_n_sub
+        nsub = dynamics.substeps(dt, p.vehicle_h)
         h = dt / nsub
         om = p.vehicle_omega_max
         kind_q = p.controller_kind_predators if p.controller_kind_predators >= 0 \
@@ -473,38 +495,51 @@ def advance_episode(b, unicycle, use_cells, p, N, P, arrays):
         u1_pred = p.vehicle_u1_margin * p.predators_v_max
         cur = np.empty((M, 3))
         nxt = np.empty((M, 3))
-        thd = np.empty(M)
-        omd = np.empty(M)
+        rf = np.empty((M, 4))  # the references (virtual leaders), MODEL.md §2 REVISED
         sq = np.zeros((M, 2))
         vd = np.empty(M)
+        vx = np.empty(M)
+        vy = np.empty(M)
         for i in range(M):
             cur[i, 0], cur[i, 1], cur[i, 2] = pos[b, i, 0], pos[b, i, 1], theta[b, i]
-            vx, vy = v_cmd[b, i, 0], v_cmd[b, i, 1]
-            vd[i] = norm(vx, vy)
-            thd[i], omd[i] = control.reference_heading(vd[i], math.atan2(vy, vx),
-                                                       theta_d_prev[b, i], dt, p.sim_v_eps)
+            vx[i], vy[i] = (v_cmd[b, i, 0], v_cmd[b, i, 1]) if movable[i] else (0.0, 0.0)
+            vd[i] = norm(vx[i], vy[i])
+            # the command's heading and its rate, for the whole step
+            th_prev = ref[b, i, 2]
+            th_d = control.command_heading(vd[i], math.atan2(vy[i], vx[i]), th_prev,
+                                           p.sim_v_eps)
+            rf[i, 0], rf[i, 1], rf[i, 2] = ref[b, i, 0], ref[b, i, 1], th_d
+            rf[i, 3] = control.command_rate(ref[b, i, 3], th_d, th_prev, dt,
+                                            p.vehicle_tau_omega)
         for jsub in range(nsub):
-            s = jsub * h
             for i in range(M):
                 prey = i < N
-                # the reference, re-anchored at the vehicle (MODEL.md §2 DECISION)
-                rx, ry, rth = dynamics.arc(pos[b, i, 0], pos[b, i, 1], thd[i], vd[i], omd[i],
-                                           s)
                 th = cur[i, 2]
-                x_e, y_e, th_e = control.tracking_error(cur[i, 0], cur[i, 1], th, rx, ry, rth)
+                omd = rf[i, 3]
+                x_e, y_e, th_e = control.tracking_error(cur[i, 0], cur[i, 1], th, rf[i, 0],
+                                                        rf[i, 1], rf[i, 2])
                 if prey:
                     u1, u2 = control.law(p.controller_kind, gp[0], gp[1], gp[2], x_e, y_e,
-                                         th_e, vd[i], omd[i])
+                                         th_e, vd[i], omd)
                 else:
                     u1, u2 = control.law(kind_q, gq[0], gq[1], gq[2], x_e, y_e, th_e,
-                                         vd[i], omd[i])
-                if has_raw and raw_mask[b, i]:
+                                         vd[i], omd)
+                raw = has_raw and raw_mask[b, i]
+                if raw:
                     u1, u2 = raw_u[b, i, 0], raw_u[b, i, 1]
                 u1, u2 = dynamics.saturate(u1, u2, u1_prey if prey else u1_pred, om)
                 if not movable[i]:
                     u1, u2 = 0.0, 0.0
                 nxt[i, 0], nxt[i, 1], nxt[i, 2] = dynamics.integrate(
                     p.vehicle_integrator, cur[i, 0], cur[i, 1], th, u1, u2, h)
+                if raw:  # under raw inputs the reference rides on the vehicle
+                    rf[i, 0], rf[i, 1], rf[i, 2] = nxt[i, 0], nxt[i, 1], nxt[i, 2]
+                    rf[i, 3] = u2
+                else:
+                    # the leader moves with the command (x_r' = v), on a leash
+                    rf[i, 0], rf[i, 1] = control.leash(
+                        rf[i, 0] + h * vx[i], rf[i, 1] + h * vy[i], nxt[i, 0], nxt[i, 1],
+                        p.vehicle_lead_max)
                 if movable[i]:
                     sq[i, 0] += x_e * x_e + y_e * y_e
                     sq[i, 1] += th_e * th_e
@@ -518,7 +553,8 @@ def advance_episode(b, unicycle, use_cells, p, N, P, arrays):
             cur, nxt = nxt, cur
         for i in range(M):
             o_pos[b, i, 0], o_pos[b, i, 1], o_theta[b, i] = cur[i, 0], cur[i, 1], cur[i, 2]
-            o_theta_d[b, i] = thd[i]
+            for c in range(4):
+                o_ref[b, i, c] = rf[i, c]
             o_err_pos[b, i] = math.sqrt(sq[i, 0] / nsub)
             o_err_head[b, i] = math.sqrt(sq[i, 1] / nsub)
             o_track_sq[b, i, 0] = track_sq[b, i, 0] + sq[i, 0]

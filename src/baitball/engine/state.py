@@ -15,7 +15,8 @@ pos                (B, M, 2)        vehicle positions x
 theta              (B, M)           headings theta
 vel                (B, M, 2)        achieved velocity over the last step
 vel_cmd            (B, M, 2)        desired velocity v of the navigation layer
-theta_d            (B, M)           reference heading theta_d (held at low speed)
+ref                (B, M, 4)        each vehicle's reference, its virtual leader
+                                    (MODEL.md §2): x_r, y_r, theta_d, omega_d
 err_pos, err_head  (B, M)           RMS tracking error over the last step's sub-steps
 track_sq           (B, M, 2)        running sums of squared position / heading error
 track_n            (B, M)           number of sub-steps in those sums
@@ -41,6 +42,8 @@ wp                 (B, P, 2)        node-of-interest estimate w_l (paper eq. 3)
 vw                 (B, P, 2)        its velocity estimate v_w
 xg                 (B, P, 2)        centre-of-gravity estimate x^g_l (ATC)
 vs                 (B, P, 2)        the school's velocity as predator l sees it (x^g_l's)
+xm                 (B, N, 2)        the pod's track of each prey: its measured positions,
+                                    averaged and adapted (the outlier and target tests)
 home               (B, P, 2)        start positions, where predators return
 kills              (B, P)           kills by each predator in the last step
 rr                 (B,)             round-robin pointer of the next attacker
@@ -71,7 +74,7 @@ class State:
     theta: np.ndarray
     vel: np.ndarray
     vel_cmd: np.ndarray
-    theta_d: np.ndarray
+    ref: np.ndarray
     err_pos: np.ndarray
     err_head: np.ndarray
     track_sq: np.ndarray
@@ -99,6 +102,7 @@ class State:
     attacks: np.ndarray
     alarm_key: np.ndarray
     vs: np.ndarray
+    xm: np.ndarray
 
     @property
     def batch(self) -> int:

@@ -140,16 +140,40 @@ def lyapunov_jiang_nijmeijer(x_e, y_e, theta_e, v_d, omega_d, c1, gamma, c2):
 
 
 @njit(cache=True)
-def reference_heading(v_d, heading, theta_d_prev, dt, v_eps):
-    """``theta_d`` and ``omega_d`` of the reference (MODEL.md §2).
+def command_heading(v_d, heading, theta_prev, v_eps):
+    """``theta_d = atan2(v)`` of the navigation command (``heading``), wrapped to
+    ``[-pi, pi)``; below ``v_eps`` the command has no direction and ``theta_prev``, the
+    last one, is held (MODEL.md §2)."""
+    return wrap(heading) if not v_d < v_eps else theta_prev
 
-    ``theta_d = atan2(v)`` (``heading``), held at ``theta_d_prev`` while
-    ``v_d = ||v|| < v_eps``; ``omega_d = wrap(theta_d - theta_d_prev)/dt``, the short way
-    round.
+
+@njit(cache=True)
+def command_rate(omega_prev, theta_d, theta_prev, dt, tau):
+    """``omega_d``, the turn rate of the command: the wrapped change of its heading over
+    ``dt`` (the short way round), smoothed with the time constant ``tau`` [s]:
+    ``omega_d <- omega_d + a (wrap(theta_d - theta_prev) / dt - omega_d)``,
+    ``a = 1 - exp(-dt / tau)``.
+
+    Smoothed in seconds, not per step: the command carries the estimators' noise, and
+    its raw difference quotient grows as ``dt`` shrinks; the smoothed rate does not, and a
+    turn of the command is fed forward whole, spread over ``tau`` (MODEL.md §2 REVISED).
     """
-    th = heading if not v_d < v_eps else theta_d_prev
-    theta_d = wrap(th)
-    return theta_d, wrap(theta_d - theta_d_prev) / dt
+    a = 1.0 - math.exp(-dt / tau)
+    return omega_prev + a * (wrap(theta_d - theta_prev) / dt - omega_prev)
+
+
+@njit(cache=True)
+def leash(x_r, y_r, x, y, lead_max):
+    """The reference's position held within ``lead_max`` of the vehicle at ``(x, y)``:
+    moved onto that circle along the line to the vehicle when farther (MODEL.md §2: the
+    lead of the virtual leader is bounded, so a vehicle that falls behind, at a turn or
+    against its speed limit, is not asked to make up an ever longer gap)."""
+    dx, dy = x_r - x, y_r - y
+    d = math.sqrt(dx * dx + dy * dy)
+    if d <= lead_max:
+        return x_r, y_r
+    s = lead_max / d
+    return x + s * dx, y + s * dy
 
 
 @dataclass(frozen=True)

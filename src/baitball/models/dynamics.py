@@ -20,6 +20,15 @@ METHODS = ("arc", "rk4")
 
 
 @njit(cache=True)
+def substeps(dt, h):
+    """Controller sub-steps in a navigation step: ``ceil(dt / h)`` (at least one), so
+    that each lasts at most ``h`` seconds whatever ``dt`` (MODEL.md §2 REVISED: a fixed
+    duration in seconds, not a count per step). A ratio within 1e-9 of an integer counts
+    as that integer (0.1 / 0.01 is 10.000000000000002)."""
+    return max(1, int(math.ceil(dt / h - 1e-9)))
+
+
+@njit(cache=True)
 def saturate(u1, u2, u1_max, omega_max):
     """The inputs clipped to the vehicle: ``u1`` to ``[0, u1_max]`` (no reversing),
     ``u2`` to ``[-omega_max, omega_max]``."""

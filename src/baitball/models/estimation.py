@@ -153,10 +153,24 @@ def node_of_interest(estimator, wx, wy, px, py, d, ux, uy, nu):
 
 
 @njit(cache=True)
+def gain(rate, dt):
+    """The step size over ``dt`` of an estimate that moves toward its measurements at
+    ``rate`` per second: ``1 - exp(-rate dt)`` (MODEL.md: step sizes are per second).
+
+    The ATC step sizes ``mu``, ``nu`` and ``mu_g`` and the LMS step ``nu^p`` of eq. (3)
+    are such rates: a smaller ``dt`` takes more, smaller steps to the same time constant
+    ``1 / rate``, so it averages more measurements (accuracy) without changing how fast
+    an estimate follows its target (the model). ``rate dt`` for small ``dt``; below 1 at
+    any ``dt``, so no step overshoots.
+    """
+    return 1.0 - math.exp(-rate * dt)
+
+
+@njit(cache=True)
 def smooth_rate(vx, vy, dx, dy, dt, tau):
     """A rate estimated from a change ``(dx, dy)`` over ``dt``, smoothed with the time
-    constant ``tau`` [s]: ``v <- v + a (d / dt - v)``, ``a = 1 - exp(-dt / tau)``, so that
+    constant ``tau`` [s]: ``v <- v + a (d / dt - v)``, ``a = gain(1 / tau, dt)``, so that
     the smoothing means the same at any ``dt`` (the school's velocity as a predator
-    sees it, from its ``x^g``)."""
-    a = 1.0 - math.exp(-dt / tau)
+    sees it, from its ``x^g``; the node of interest's velocity ``v_w``)."""
+    a = gain(1.0 / tau, dt)
     return vx + a * (dx / dt - vx), vy + a * (dy / dt - vy)

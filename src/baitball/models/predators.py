@@ -321,9 +321,11 @@ def trap_outlier(px, py, wx, wy, gx, gy, r3, c3_rule):
 
 
 @njit(cache=True)
-def attack(px, py, wx, wy, vwx, vwy, dt):
-    """S3 attack: intercept, ``v^d = u(w + dt v_w - x^p)``."""
-    return unit(wx + dt * vwx - px, wy + dt * vwy - py)
+def attack(px, py, wx, wy, vwx, vwy, t_intercept):
+    """S3 attack: intercept, ``v^d = u(w + t_i v_w - x^p)``, aimed ``t_i`` seconds
+    (``t_intercept``) ahead of the node of interest (MODEL.md §5.4 wrote ``dt``: a lead
+    of one step, which would change with ``dt``)."""
+    return unit(wx + t_intercept * vwx - px, wy + t_intercept * vwy - py)
 
 
 @njit(cache=True)
@@ -334,7 +336,7 @@ def go_home(px, py, hx, hy):
 
 @njit(cache=True)
 def desired_direction(mode, px, py, gx, gy, vgx, vgy, wx, wy, vwx, vwy, hx, hy, c2, arc,
-                      alone, r2, k_rad, k_slot, t_lead, r3, c3_rule, dt):
+                      alone, r2, k_rad, k_slot, t_lead, r3, c3_rule, t_intercept):
     """``v^d`` of the predator's state (Table I)."""
     if mode == S0:
         return chase(px, py, gx, gy, vgx, vgy, t_lead)
@@ -343,7 +345,7 @@ def desired_direction(mode, px, py, gx, gy, vgx, vgy, wx, wy, vwx, vwy, hx, hy, 
     if mode == S2:
         return trap_outlier(px, py, wx, wy, gx, gy, r3, c3_rule)
     if mode == S3:
-        return attack(px, py, wx, wy, vwx, vwy, dt)
+        return attack(px, py, wx, wy, vwx, vwy, t_intercept)
     return go_home(px, py, hx, hy)
 
 

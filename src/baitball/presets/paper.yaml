@@ -4,7 +4,6 @@ sim:
   dt: 0.1
   t_max: 300.0
   mode: unicycle
-  n_sub: 10
 controller:
   # The paper's law (eqs. 5, 6, 10) is `--set controller.kind=paper` away; see docs/model.md.
   kind: jiang-nijmeijer
