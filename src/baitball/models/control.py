@@ -12,6 +12,12 @@ Three laws map the errors to unsaturated inputs ``(u1, u2)``, each with its Lyap
 function: the paper's backstepping law (eqs. 5, 6, 10), Kanayama et al. (1990) and
 Jiang & Nijmeijer (1997) / Samson.
 
+The reference of a vehicle in the swarm (MODEL.md §2 REVISED) is a virtual leader that
+integrates the navigation command ``v``: it moves with ``v`` at the command's heading
+``theta_d`` (:func:`command_heading`), fed forward with the command's smoothed turn rate
+``omega_d`` (:func:`command_rate`), and is held within ``lead_max`` of its vehicle
+(:func:`leash`).
+
 Known defects of the paper's law, checked numerically:
 
 * ``psi = v_d sin(theta_e)/u2 + u2 y_e`` (eq. 10) divides by ``u2 = k1 theta_e +
