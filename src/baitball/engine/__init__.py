@@ -77,7 +77,7 @@ class Engine:
         if self.backend == "auto":
             self.backend = pick_backend(self.cfg.prey.count, self.cfg.predators.count)
         self._prm = params.table(self.cfg)   # what the kernels take
-        self._params = self._prm[0]
+        self._params = params.record(self.cfg)
         self.streams = streams.states(self.rngs)
 
     @property

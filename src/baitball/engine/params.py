@@ -85,12 +85,15 @@ def _row(cfg: Config) -> tuple:
     return tuple(row)
 
 
-def table(cfg: Config) -> np.recarray:
-    """``cfg`` as an array of one record of :data:`DTYPE`, as the kernels take it (numba
-    types an array argument at once, a record argument in microseconds)."""
-    return np.array([_row(cfg)], dtype=DTYPE).view(np.recarray)
+def table(cfg: Config) -> np.ndarray:
+    """``cfg`` as an array of one record of :data:`DTYPE`, as the kernels take it.
+
+    A plain structured array, not a ``recarray``: numba gives both the same type, but its
+    dispatcher types a ``recarray`` argument in some 2 us a call and a plain array in
+    0.3 us, a tenth of a point-mass paper step."""
+    return np.array([_row(cfg)], dtype=DTYPE)
 
 
 def record(cfg: Config) -> np.record:
     """``cfg`` as one record of :data:`DTYPE` (attribute access, in and out of numba)."""
-    return table(cfg)[0]
+    return table(cfg).view(np.recarray)[0]
