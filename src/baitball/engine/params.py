@@ -15,6 +15,7 @@ import types
 import typing
 from typing import Any, Literal, get_args, get_origin
 
+import numba
 import numpy as np
 from pydantic import BaseModel
 
@@ -91,7 +92,9 @@ def table(cfg: Config) -> np.ndarray:
     A plain structured array, not a ``recarray``: numba gives both the same type, but its
     dispatcher types a ``recarray`` argument in some 2 us a call and a plain array in
     0.3 us, a tenth of a point-mass paper step."""
-    return np.array([_row(cfg)], dtype=DTYPE)
+    t = np.array([_row(cfg)], dtype=DTYPE)
+    # plain Python (NUMBA_DISABLE_JIT=1) reads the record's fields as attributes
+    return t.view(np.recarray) if numba.config.DISABLE_JIT else t
 
 
 def record(cfg: Config) -> np.record:
