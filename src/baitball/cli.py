@@ -2,17 +2,21 @@
 
 Each command is a module of :mod:`baitball.commands` defining ``NAME``, ``HELP``,
 ``add_arguments(parser)`` and ``main(args) -> int``; this file only discovers and
-dispatches them. Expected failures (bad configuration, unusable paths) end with one
-line on stderr and exit status 2, never a traceback.
+dispatches them. Every failure ends with one line on stderr and an exit status, never a
+traceback: 2 for bad input (configuration, arguments, unusable paths, unreadable files),
+1 for a failure (a run that could not finish, a directory another command is writing, a
+full disk), 130 for an interrupt (see :func:`main`).
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
 import pkgutil
 import sys
+import warnings
 
 # The kernels use no BLAS, and OpenBLAS's idle worker threads (numpy's and scipy's pools,
 # both loaded) spin on the cores the episode runs on: a paper run takes some 12% longer
@@ -20,7 +24,8 @@ import sys
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from . import __version__, commands
-from .errors import ConfigError, UsageError
+from .errors import (BusyError, ConfigError, RunDataError, RunError, StoreError, SweepError,
+                     UsageError)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -47,23 +52,88 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+#: errno values that mean the user's path cannot be used (bad input, status 2); any
+#: other OS error (a full disk, an I/O error) is a failure (status 1)
+_PATH_ERRNOS = {errno.EACCES, errno.EPERM, errno.EROFS, errno.ENAMETOOLONG, errno.ENOTDIR,
+                errno.EISDIR, errno.ENOENT, errno.ELOOP, errno.EEXIST, errno.EXDEV,
+                errno.ENOTEMPTY, errno.EINVAL, errno.EBUSY, errno.ETXTBSY}
+
+
+def _say(line: str) -> None:
     try:
-        return int(args._main(args) or 0)
-    except (ConfigError, UsageError) as exc:
-        print(f"baitball {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except MemoryError as exc:
-        # numpy refuses an array larger than the machine at once: a team size problem
-        detail = " ".join(str(exc).split()) or "no detail"
-        print(f"baitball {args.command}: error: out of memory ({detail}); reduce "
-              "prey.count, predators.count or the number of episodes", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"baitball {args.command}: interrupted", file=sys.stderr)
-        return 130
+        print(" ".join(line.split()), file=sys.stderr, flush=True)
+    except (OSError, ValueError):  # stderr closed too: nothing more to say
+        pass
+
+
+def _os_error(exc: OSError) -> str:
+    where = exc.filename if exc.filename is not None else ""
+    if exc.filename2 is not None:
+        where = f"{where} -> {exc.filename2}"
+    why = exc.strerror or str(exc) or type(exc).__name__
+    return f"{where}: {why}" if where else why
+
+
+def _silence_stdout() -> None:
+    # the reader went away (| head): later writes and the exit's flush go nowhere
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run one command; every failure ends as one line on stderr and an exit status:
+    0 done, 1 failed (a run that could not finish, a busy directory, a full disk, an
+    unexpected error), 2 bad input (configuration, arguments, paths, files), 130
+    interrupted. ``BAITBALL_DEBUG=1`` lets an unexpected error's traceback through."""
+    debug = bool(os.environ.get("BAITBALL_DEBUG"))
+    name = "baitball"
+    with warnings.catch_warnings():
+        if not debug:  # a library's warning would break the one-line contract
+            warnings.simplefilter("ignore")
+        try:
+            parser = build_parser()
+            args = parser.parse_args(argv)
+            name = f"baitball {args.command}"
+            code = int(args._main(args) or 0)
+            sys.stdout.flush()
+            return code
+        except (ConfigError, UsageError, StoreError, RunDataError) as exc:
+            _say(f"{name}: error: {exc}")
+            return 2
+        except (RunError, BusyError) as exc:
+            _say(f"{name}: error: {exc}")
+            return 1
+        except SweepError as exc:
+            _say(f"{name}: failed: {exc}")
+            return 1
+        except MemoryError as exc:
+            # numpy refuses an array larger than the machine at once: a team size problem
+            detail = " ".join(str(exc).split()) or "no detail"
+            _say(f"{name}: error: out of memory ({detail}); reduce prey.count, "
+                 "predators.count or the number of episodes")
+            return 2
+        except KeyboardInterrupt:
+            _say(f"{name}: interrupted")
+            return 130
+        except BrokenPipeError:
+            _silence_stdout()
+            _say(f"{name}: error: output closed before the end (broken pipe)")
+            return 1
+        except RecursionError:
+            _say(f"{name}: error: an input nested too deeply")
+            return 2
+        except OSError as exc:
+            _say(f"{name}: error: {_os_error(exc)}")
+            return 2 if exc.errno in _PATH_ERRNOS else 1
+        except Exception as exc:  # noqa: BLE001 - the outer layer: never a traceback
+            if debug:
+                raise
+            _say(f"{name}: internal error: {type(exc).__name__}: {str(exc)[:300]} "
+                 "(BAITBALL_DEBUG=1 shows the traceback)")
+            return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -15,10 +15,15 @@ from __future__ import annotations
 import reprlib
 import sys
 from pathlib import Path
-from typing import Any, Literal, Optional
+import math
+import re
+from dataclasses import dataclass
+from typing import Annotated, Any, Literal, Optional
 
+import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field,
+                      ValidationError, model_validator)
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -29,24 +34,82 @@ from .errors import ConfigError  # noqa: F401  (also importable from here)
 
 PRESETS_DIR = Path(__file__).parent / "presets"
 
+#: Largest magnitude of any length [m], speed [m/s], gain or rate in a configuration:
+#: squares and products of a few such values stay far from float64's 1.8e308, so the
+#: arithmetic of a step cannot overflow into infinity or NaN (docs/reliability.md)
+MAX_MAGNITUDE = 1e6
+#: Largest duration [s] (t_max and the model's time constants)
+MAX_TIME = 1e7
+#: Smallest navigation step [s], and most steps an episode may have (t_max / dt)
+MIN_DT = 1e-6
+MAX_EPISODE_STEPS = 10 ** 9
+
+
+def _plain_scalars(data: Any) -> Any:
+    """numpy scalars of the API as Python's, before strict validation (np.bool_ stays)."""
+    if isinstance(data, dict):
+        return {k: (v.item() if isinstance(v, (np.integer, np.floating)) else v)
+                for k, v in data.items()}
+    return data
+
+
 class _Section(BaseModel):
+    # strict: a boolean is no count, a string no number (YAML and TOML give numbers as
+    # numbers; an int is still a float), a tuple field takes a list or tuple only
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True,
-                              allow_inf_nan=False)
+                              allow_inf_nan=False, strict=True)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _numpy_scalars(cls, data: Any) -> Any:
+        return _plain_scalars(data)
 
 
 def _pos(default: float, **kw: Any) -> Any:
+    kw.setdefault("le", MAX_MAGNITUDE)
     return Field(default, gt=0, **kw)
 
 
 def _nonneg(default: float, **kw: Any) -> Any:
+    kw.setdefault("le", MAX_MAGNITUDE)
     return Field(default, ge=0, **kw)
+
+
+def _pair(value: Any) -> Any:
+    """A position: a list or tuple of two numbers, nothing else (a set has no order)."""
+    if isinstance(value, list):
+        value = tuple(value)
+    if not isinstance(value, tuple):
+        raise ValueError(f"expected a list of two numbers [x, y], got {type(value).__name__}")
+    return tuple(v.item() if isinstance(v, (np.integer, np.floating)) else v for v in value)
+
+
+@dataclass(frozen=True)
+class Each:
+    """Bounds of every element of a tuple field (read by its validator and the doc)."""
+
+    ge: float
+    le: float
+
+    def __call__(self, value: tuple) -> tuple:
+        for v in value:
+            if not self.ge <= v <= self.le:
+                raise ValueError(f"each coordinate must be within [{self.ge:g}, {self.le:g}], "
+                                 f"got {v!r}")
+        return value
+
+
+_COORDINATE = Each(-MAX_MAGNITUDE, MAX_MAGNITUDE)
+#: A point of the plane: [x, y], each coordinate within +-MAX_MAGNITUDE [m]
+Position = Annotated[tuple[float, float], BeforeValidator(_pair), AfterValidator(_COORDINATE),
+                     _COORDINATE]
 
 
 class Sim(_Section):
     """Time, mode and the episode's end (MODEL.md §1-2, §4.7)."""
 
-    dt: float = Field(0.1, gt=0, le=0.5, description="navigation step dt [s]")
-    t_max: float = Field(300.0, gt=0, le=1e7, description="episode time limit [s]")
+    dt: float = Field(0.1, ge=MIN_DT, le=0.5, description="navigation step dt [s]")
+    t_max: float = Field(300.0, gt=0, le=MAX_TIME, description="episode time limit [s]")
     mode: Literal["point-mass", "unicycle"] = Field(
         "unicycle", description="point-mass: agents move with v; unicycle: reference, "
         "tracking controller and unicycle kinematics")
@@ -56,6 +119,14 @@ class Sim(_Section):
     home_tol: float = _pos(0.3, description="predator counts as home within this distance")
     food_tol: float = _pos(1.5, description="survivor counts as at the food within this distance")
     v_eps: float = _pos(1e-6, description="below this desired speed theta_d is held")
+
+    @model_validator(mode="after")
+    def _steps(self) -> "Sim":
+        steps = math.ceil(self.t_max / self.dt)
+        if steps > MAX_EPISODE_STEPS:
+            raise ValueError(f"t_max / dt = {steps:.3g} steps, more than an episode "
+                             f"may have ({MAX_EPISODE_STEPS:.0e}): raise dt or lower t_max")
+        return self
 
 
 class Vehicle(_Section):
@@ -115,9 +186,10 @@ WeightRule = Literal["uniform", "metropolis", "relative-degree"]
 class Start(_Section):
     """A jittered grid of start positions."""
 
-    center: tuple[float, float] = Field(description="grid centre [m]")
+    center: Position = Field(description="grid centre [m]")
     spacing: float = _pos(1.0, description="grid spacing [m]")
-    cols: Optional[int] = Field(None, ge=1, description="grid columns; null: ceil(sqrt(count))")
+    cols: Optional[int] = Field(None, ge=1, le=1_000_000,
+                                description="grid columns; null: ceil(sqrt(count))")
     jitter: float = _nonneg(0.1, description="std of the seeded start jitter [m]")
 
 
@@ -131,7 +203,7 @@ class Prey(_Section):
     nu: float = Field(0.5, gt=0, le=1, description="ATC step size of the school velocity v^g")
     weights: WeightRule = Field("metropolis", description="ATC combination rule of A")
     r: float = _pos(1.0, description="spacing rest length r of delta_k")
-    lambda_: float = Field(1.0, ge=0, alias="lambda", description="food attraction gain")
+    lambda_: float = _nonneg(1.0, alias="lambda", description="food attraction gain")
     beta: float = _nonneg(0.3, description="alignment gain on v^g")
     gamma: float = _nonneg(1.0, description="spacing gain (eq. 2)")
     gamma_sep: float = _nonneg(2.0, description="separation gain, within r")
@@ -150,7 +222,7 @@ class Predators(_Section):
     """The pod of predators (MODEL.md §5, paper eqs. 1-3, Table I)."""
 
     count: int = Field(6, ge=1, le=100_000, description="number of predators P")
-    lambda_: float = Field(1.3, ge=0, alias="lambda", description="lambda^p, gain of v^d")
+    lambda_: float = _nonneg(1.3, alias="lambda", description="lambda^p, gain of v^d")
     gamma: float = _nonneg(0.4, description="gamma^p, spacing gain (eq. 2)")
     gamma_sep: float = _nonneg(3.0, description="separation gain")
     r_p: float = _pos(2.5, description="spacing radius and rest length r_p of eq. 2")
@@ -194,7 +266,7 @@ class Predators(_Section):
 class Food(_Section):
     """The food source ``w_o`` the prey forage for (paper Sec. V: at (6, 6))."""
 
-    position: tuple[float, float] = Field((6.0, 6.0), description="food position w_o [m]")
+    position: Position = Field((6.0, 6.0), description="food position w_o [m]")
 
 
 class Config(_Section):
@@ -238,8 +310,12 @@ class _UniqueKeyLoader(yaml.SafeLoader):
 def _unique_map(loader: _UniqueKeyLoader, node: yaml.MappingNode):
     seen = set()
     for key_node, _ in node.value:
-        if isinstance(key_node, yaml.ScalarNode) and key_node.tag != "tag:yaml.org,2002:merge":
-            key = loader.construct_object(key_node)
+        if isinstance(key_node, yaml.ScalarNode):
+            # two merge keys (<<) in one mapping: YAML would let the later win silently
+            key = "<<" if key_node.tag == "tag:yaml.org,2002:merge" \
+                else loader.construct_object(key_node)
+            if isinstance(key, (dict, list, set)):
+                continue  # unhashable: the constructor refuses it
             if key in seen:
                 raise yaml.constructor.ConstructorError(
                     "while reading a mapping", node.start_mark,
@@ -249,6 +325,16 @@ def _unique_map(loader: _UniqueKeyLoader, node: yaml.MappingNode):
 
 
 _UniqueKeyLoader.add_constructor("tag:yaml.org,2002:map", _unique_map)
+# YAML 1.1 reads 1e-3 (no dot) as a string; 1.2 and every user read it as a number
+_UniqueKeyLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"))
+
+
+def yaml_load(text: str) -> Any:
+    """YAML text through the loader of config files (safe, duplicate keys refused)."""
+    return yaml.load(text, Loader=_UniqueKeyLoader)
 
 #: Largest config file read [bytes]; a config is a few kB.
 MAX_CONFIG_BYTES = 1 << 20
@@ -282,11 +368,15 @@ def read_mapping(path: Path, kind: str = "config file") -> dict[str, Any]:
     if path.suffix.lower() == ".toml":
         try:
             data = tomllib.loads(text)
+        except RecursionError:
+            raise ConfigError(f"{path}: nested too deeply for a {kind}") from None
         except tomllib.TOMLDecodeError as exc:
             raise ConfigError(f"{path}: malformed TOML ({exc})") from None
     else:
         try:
-            data = yaml.load(text, Loader=_UniqueKeyLoader)
+            data = yaml_load(text)
+        except RecursionError:
+            raise ConfigError(f"{path}: nested too deeply for a {kind}") from None
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None)
             where = f" at line {mark.line + 1}" if mark is not None else ""
@@ -321,8 +411,8 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     if not key or any(not p for p in key.split(".")):
         raise ConfigError(f"--set {item!r}: empty key")
     try:
-        value = yaml.safe_load(text) if text.strip() else text
-    except yaml.YAMLError:
+        value = yaml_load(text) if text.strip() else text
+    except (yaml.YAMLError, RecursionError):
         raise ConfigError(f"--set {key}: cannot parse value {text!r}") from None
     return key.split("."), value
 
@@ -370,6 +460,8 @@ def validate(data: dict[str, Any]) -> Config:
         return Config.model_validate(data)
     except ValidationError as exc:
         raise ConfigError(_format_error(exc)) from None
+    except RecursionError:
+        raise ConfigError("the configuration is nested too deeply") from None
 
 
 def load_config(preset: str | None = "paper", path: str | Path | None = None,

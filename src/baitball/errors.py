@@ -1,7 +1,10 @@
 """The package's exceptions, one module that imports nothing from the package.
 
 Each is an expected, user-facing failure worded as one line; the command line prints
-it after ``baitball COMMAND: error:`` and exits with status 2 (see :mod:`baitball.cli`).
+it after ``baitball COMMAND: error:`` and exits with status 2 for bad input
+(:class:`ConfigError`, :class:`UsageError` and its subclasses, :class:`StoreError`,
+:class:`RunDataError`), 1 for a failure (:class:`RunError`, :class:`BusyError`,
+:class:`SweepError`); see :mod:`baitball.cli`.
 The classes are also importable from the modules that raise them (``baitball.config``,
 ``baitball.cli``, ``baitball.sweep.backends``, ``baitball.sweep.store``,
 ``baitball.viz.rundata``).
@@ -9,7 +12,8 @@ The classes are also importable from the modules that raise them (``baitball.con
 
 from __future__ import annotations
 
-__all__ = ["ConfigError", "UsageError", "SweepError", "StoreError", "RunDataError"]
+__all__ = ["ConfigError", "UsageError", "BudgetError", "SweepError", "StoreError",
+           "RunDataError", "RunError", "NonFiniteError", "BusyError"]
 
 
 class ConfigError(ValueError):
@@ -30,3 +34,19 @@ class StoreError(Exception):
 
 class RunDataError(ValueError):
     """A run directory that cannot be read; the message is one line naming the file."""
+
+
+class BudgetError(UsageError):
+    """Work refused up front as beyond its budget; the line names the budget's option."""
+
+
+class RunError(Exception):
+    """A run that started and could not finish, worded as one line (nothing written)."""
+
+
+class NonFiniteError(RunError, ArithmeticError):
+    """A state value became NaN or infinite: the line names the quantity, agent and time."""
+
+
+class BusyError(Exception):
+    """A directory another live process is writing; the line names the holder."""

@@ -1,10 +1,15 @@
 """Run episodes, record their trajectories and write results safely.
 
 ``simulate`` drives the engine over a batch until every episode ends, recording one
-frame per navigation step; ``write_run`` writes ``summary.json``, ``trajectory.npz`` and
-``config.yaml``, each to a temporary file renamed into place, so an interrupted or
-failed write never leaves a damaged file. The npz is written with fixed zip timestamps:
-the same seed gives the same bytes.
+frame per navigation step, within a budget of steps and of recorded bytes checked before
+it starts (:func:`check_budget`), the state guarded against NaN and infinity (the
+engine's Runner); ``write_run`` writes ``summary.json``, ``trajectory.npz`` and
+``config.yaml`` into a staging directory that replaces the run directory whole
+(:func:`baitball.storage.staged_dir`), so a failed or interrupted write leaves the
+previous run exactly as it was. The npz is written with fixed zip timestamps: the same
+seed gives the same bytes.
+
+The keys below are :data:`baitball.schema.TRAJECTORY`, which readers check.
 
 Keys of ``trajectory.npz`` (``T`` frames, one per step plus the start; ``N`` prey,
 ``P`` predators):
@@ -48,8 +53,7 @@ from __future__ import annotations
 
 import io
 import json
-import os
-import tempfile
+import math
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -58,10 +62,72 @@ from typing import Callable, Optional
 import numpy as np
 
 from .config import Config, dump_yaml
-from .engine import Runner, init
+from .engine import BACKENDS, Runner, init
+from .errors import BudgetError, NonFiniteError
 from .geometry import norm
 from .metrics import Monitor, summary
 from .engine.state import State
+from .schema import frame_bytes
+from .seeds import check_seeds
+from .storage import atomic_write, file_mode, staged_dir
+
+__all__ = ["Run", "simulate", "check_budget", "write_run", "atomic_write", "npz_bytes",
+           "json_bytes", "MAX_STEPS", "MAX_RECORD_MB"]
+
+#: Default budget of steps an episode may take (``ceil(t_max / dt)``, the most it can
+#: take), raised with ``--max-steps`` or ``max_steps=``
+MAX_STEPS = 10_000_000
+#: Default budget of a recorded trajectory in memory [MB], raised with
+#: ``--max-record-mb`` or ``max_record_mb=``
+MAX_RECORD_MB = 2048
+#: Rough cost of one agent-step on one core [s], for the time in a budget's message
+#: (the paper episode: point-mass 1.8 us, unicycle with 10 sub-steps 4 us)
+_AGENT_STEP_S = {"point-mass": 1.8e-6, "unicycle": 4.0e-6}
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    if seconds < 172800:
+        return f"{seconds / 3600:.1f} h"
+    return f"{seconds / 86400:.0f} days"
+
+
+def check_budget(cfg: Config, episodes: int = 1, record: bool = True,
+                 max_steps: int | None = None, max_record_mb: float | None = None) -> dict:
+    """Refuse, before any work, a batch beyond its budget of steps or recorded bytes.
+
+    The steps of an episode are at most ``ceil(t_max / dt)``; a recorded trajectory
+    keeps one frame a step (:func:`baitball.schema.frame_bytes`) for each of the
+    ``episodes``. Returns the estimate: ``steps``, ``record_mb``, ``seconds`` (rough).
+
+    Raises
+    ------
+    BudgetError
+        One line with the estimate, the budget, the option that raises it and the
+        time the work would take.
+    """
+    max_steps = MAX_STEPS if max_steps is None else max_steps
+    max_record_mb = MAX_RECORD_MB if max_record_mb is None else max_record_mb
+    N, P = cfg.prey.count, cfg.predators.count
+    steps = math.ceil(cfg.sim.t_max / cfg.sim.dt)
+    seconds = steps * episodes * (N + P) * _AGENT_STEP_S[cfg.sim.mode]
+    record_mb = (steps + 1) * episodes * frame_bytes(N, P) / 2 ** 20 if record else 0.0
+    if steps > max_steps:
+        raise BudgetError(f"sim.t_max / sim.dt = {steps:,} steps an episode, over the "
+                          f"budget of {max_steps:,} (raise it with --max-steps, or "
+                          f"max_steps=): about {_duration(seconds)} of work for "
+                          f"{episodes} episode{'s' if episodes != 1 else ''} of "
+                          f"{N + P} agents")
+    if record_mb > max_record_mb:
+        raise BudgetError(f"the recorded trajectory would take {record_mb:,.0f} MB "
+                          f"({steps + 1:,} frames of {N} prey and {P} predators), over the "
+                          f"budget of {max_record_mb:g} MB (raise it with --max-record-mb, "
+                          f"or max_record_mb=; lower sim.t_max or raise sim.dt): about "
+                          f"{_duration(seconds)} of work")
+    return {"steps": steps, "record_mb": record_mb, "seconds": seconds}
 
 _FRAME = {  # npz key -> (state field, group)
     "prey_pos": ("pos", "prey"), "prey_theta": ("theta", "prey"),
@@ -112,7 +178,8 @@ class Run:
 
 def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
              progress: Callable[[float], None] | None = None,
-             backend: str = "auto") -> list[Run]:
+             backend: str = "auto", max_steps: int | None = None,
+             max_record_mb: float | None = None) -> list[Run]:
     """Run a batch of episodes to their end, one per seed.
 
     Parameters
@@ -120,7 +187,9 @@ def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
     cfg : Config
         The validated configuration, shared by the batch.
     seeds : int or list of int
-        One seed per episode; the batch size is ``len(seeds)``.
+        One seed per episode; the batch size is ``len(seeds)``. A seed is any
+        non-negative integer (:func:`baitball.seeds.check_seed`); no seeds give no runs,
+        on every backend.
     record : bool
         Keep one frame per step (False for sweeps: only the summaries).
     progress : callable, optional
@@ -128,24 +197,49 @@ def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
     backend : {"auto", "fast", "sparse"}
         How neighbours are found (:func:`baitball.engine.init`); the results are the
         same.
+    max_steps, max_record_mb : optional
+        The budget (:func:`check_budget`; defaults :data:`MAX_STEPS`,
+        :data:`MAX_RECORD_MB`).
 
     Returns
     -------
     list of Run, in the order of ``seeds``.
+
+    Raises
+    ------
+    BudgetError
+        Before any work, for a batch beyond its budget.
+    NonFiniteError
+        A state value went NaN or infinite: the line names the quantity, the agent, the
+        time and the episode's seed.
     """
-    seeds = [seeds] if np.isscalar(seeds) else list(seeds)
-    eng, st = init(cfg, seeds, backend=backend)
-    mon = Monitor(cfg, st)
-    frames = [_frame(cfg, st)] if record else None
-    run = Runner(eng, st)  # two states in turn: no allocation per step
-    st = run.state
-    while not st.done.all():
-        old, st = st, run.step()
-        mon.update(old, st)
-        if record:
-            frames.append(_frame(cfg, st))
-        if progress is not None:
-            progress(float(np.min(np.where(st.done, cfg.sim.t_max, st.t))) / cfg.sim.t_max)
+    seeds = check_seeds(seeds)
+    if backend not in BACKENDS:
+        raise ValueError(f"backend {backend!r}: expected one of {BACKENDS}")
+    if not seeds:
+        return []
+    check_budget(cfg, len(seeds), record, max_steps, max_record_mb)
+    try:
+        eng, st = init(cfg, seeds, backend=backend)
+        mon = Monitor(cfg, st)
+        frames = [_frame(cfg, st)] if record else None
+        run = Runner(eng, st)  # two states in turn: no allocation per step
+        st = run.state
+        while not st.done.all():
+            old, st = st, run.step()
+            mon.update(old, st)
+            if record:
+                frames.append(_frame(cfg, st))
+            if progress is not None:
+                progress(float(np.min(np.where(st.done, cfg.sim.t_max, st.t))) / cfg.sim.t_max)
+        run.check()
+    except NonFiniteError as exc:
+        row = getattr(exc, "row", None)
+        if row is None:
+            raise
+        raise NonFiniteError(f"{exc.detail} in the episode of seed {seeds[row]}: the "
+                             "configuration takes the model beyond what float64 carries"
+                             ) from None
     runs = []
     for b, seed in enumerate(seeds):
         traj = None
@@ -163,26 +257,7 @@ def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
 
 # -- writing --------------------------------------------------------------------------
 
-def _file_mode() -> int:
-    """Permissions of a new file under the current umask (mkstemp makes 0600)."""
-    mask = os.umask(0)
-    os.umask(mask)
-    return 0o666 & ~mask
-
-
-def atomic_write(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, _file_mode())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+_file_mode = file_mode  # the name the renderers import
 
 
 def npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
@@ -202,11 +277,18 @@ def json_bytes(obj) -> bytes:
     return (json.dumps(obj, indent=2, allow_nan=False) + "\n").encode()
 
 
-def write_run(run: Run, out: Path) -> None:
-    """Write ``summary.json``, ``trajectory.npz`` and ``config.yaml`` into ``out``."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write(out / "config.yaml", dump_yaml(run.config).encode())
-    if run.trajectory is not None:
-        atomic_write(out / "trajectory.npz", npz_bytes(run.trajectory))
-    atomic_write(out / "summary.json", json_bytes(run.summary))
+def write_run(run: Run, out: Path, extra: Callable[[Path], None] | None = None) -> None:
+    """Write the run directory ``out`` whole: ``summary.json``, ``trajectory.npz`` and
+    ``config.yaml``, then whatever ``extra(directory)`` adds (figures...), into a staging
+    directory that replaces ``out`` at the end (:func:`baitball.storage.staged_dir`).
+
+    The caller holds ``out``'s lock (:class:`baitball.storage.DirLock`). On any failure
+    ``out`` is left exactly as it was.
+    """
+    with staged_dir(out) as d:
+        (d / "config.yaml").write_bytes(dump_yaml(run.config).encode())
+        if run.trajectory is not None:
+            (d / "trajectory.npz").write_bytes(npz_bytes(run.trajectory))
+        (d / "summary.json").write_bytes(json_bytes(run.summary))
+        if extra is not None:
+            extra(d)

@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import fnmatch
 import math
 import os
+import re
 import tempfile
 from pathlib import Path
 
-from ..errors import UsageError
+from ..errors import ConfigError, UsageError
 from ..config import Config, load_config
+from ..seeds import parse_seed
+from ..storage import NAME_MAX
 
 
 def add_config_arguments(p: argparse.ArgumentParser) -> None:
@@ -43,29 +47,90 @@ def number(kind=float, minimum: float = 0.0, strict: bool = True):
 
 positive_int = number(int, 1, strict=False)
 positive_float = number(float, 0.0)
-seed_type = number(int, 0, strict=False)
 
 
-def output_dir(path: str | os.PathLike) -> Path:
+def seed_type(text: str) -> int:
+    """An argparse type: a seed, any non-negative integer (:mod:`baitball.seeds`)."""
+    try:
+        return parse_seed(text)
+    except ConfigError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("--seed: ")) from None
+
+
+def add_budget_arguments(p: argparse.ArgumentParser) -> None:
+    """``--max-steps`` and ``--max-record-mb``: the budget checked before a run starts."""
+    from ..recorder import MAX_RECORD_MB, MAX_STEPS
+    p.add_argument("--max-steps", type=positive_int, default=MAX_STEPS, metavar="N",
+                   help=f"refuse an episode of more than N steps, t_max / dt (default "
+                   f"{MAX_STEPS:,})")
+    p.add_argument("--max-record-mb", type=positive_float, default=MAX_RECORD_MB,
+                   metavar="MB", help=f"refuse a recorded trajectory larger than MB in "
+                   f"memory (default {MAX_RECORD_MB:,})")
+
+
+#: What a run directory holds (written by run, plot, view, animate): anything else in
+#: an existing --out is the user's, and a run that would replace it is refused
+RUN_ENTRIES = ("summary.json", "trajectory.npz", "config.yaml", "frames.png", "figures",
+               "timing.json", "*.html", "*.gif", "*.mp4")
+#: What a track directory holds
+TRACK_ENTRIES = ("tracking.csv", "tracking-*.csv", "tracking.png", "figures")
+#: What a report directory holds
+REPORT_ENTRIES = ("report.csv", "*.png")
+# leftovers of our own temporary files and staging directories
+_OURS = re.compile(r"^\..*(\.tmp|\.(stage|old)-[0-9a-z_]+)$")
+
+
+def check_replaceable(out: Path, entries: tuple[str, ...], option: str = "--out") -> None:
+    """Refuse to replace an existing directory holding anything but ``entries``.
+
+    A command writes its directory whole, replacing the previous one: a file of the
+    user's in it would be lost. Call it holding the directory's lock.
+    """
+    try:
+        names = sorted(os.listdir(out)) if out.is_dir() else []
+    except OSError as exc:
+        raise UsageError(f"{option} {out}: cannot list ({exc.strerror or exc})") from None
+    for name in names:
+        if not any(fnmatch.fnmatchcase(name, pat) for pat in entries) and not _OURS.match(name):
+            raise UsageError(f"{option} {out}: holds {name!r}, which this command did not "
+                             "write; the directory is replaced whole, so choose another "
+                             f"{option} or move it away")
+
+
+def output_dir(path: str | os.PathLike, option: str = "--out") -> Path:
     """Check that ``path`` can receive results before any work starts.
 
-    The directory may exist (its files are replaced one by one, atomically) or not
-    (it is created, with its parents); a file in its place or an unwritable location
-    is refused.
+    The directory may exist (it is replaced whole, see :func:`check_replaceable`) or
+    not (it is created, with its parents); a file in its place, a dangling symbolic
+    link, a name too long, ``.`` or ``..``, or an unwritable location is refused. A
+    symbolic link to a directory stands for that directory.
     """
     out = Path(path)
+    if str(path) == "" or out.name in ("", ".", ".."):
+        raise UsageError(f"{option} {path}: name a directory (not '.', '..' or '/')")
+    for part in out.parts:
+        if len(os.fsencode(part)) > NAME_MAX - 40:
+            raise UsageError(f"{option} {out}: the name {part[:40]!r}... is too long "
+                             f"(at most {NAME_MAX - 40} bytes)")
+    if out.is_symlink():
+        if not out.exists():
+            raise UsageError(f"{option} {out}: a dangling symbolic link "
+                             f"(to {os.readlink(out)})")
+        out = Path(os.path.realpath(out))
     if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out}: exists and is not a directory")
+        raise UsageError(f"{option} {out}: exists and is not a directory")
     probe = out
     while not probe.exists():
         probe = probe.parent
     if not probe.is_dir():
-        raise UsageError(f"--out {out}: {probe} is not a directory")
+        raise UsageError(f"{option} {out}: {probe} is not a directory")
+    # the directory is replaced from beside it: its parent must take new entries
+    probe = out.parent if out.exists() else probe
     try:
         with tempfile.TemporaryFile(dir=probe):
             pass
     except OSError as exc:
-        raise UsageError(f"--out {out}: not writable ({exc.strerror or exc})") from None
+        raise UsageError(f"{option} {out}: not writable ({exc.strerror or exc})") from None
     return out
 
 

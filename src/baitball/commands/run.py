@@ -5,8 +5,10 @@ from __future__ import annotations
 import time
 
 from ..progress import progress_bar
-from ..recorder import atomic_write, json_bytes, simulate, write_run
-from ._common import add_config_arguments, config_from_args, output_dir, seed_type
+from ..recorder import check_budget, json_bytes, simulate, write_run
+from ..storage import DirLock
+from ._common import (RUN_ENTRIES, add_budget_arguments, add_config_arguments,
+                      check_replaceable, config_from_args, output_dir, seed_type)
 
 NAME = "run"
 HELP = ("run one episode and write summary.json, trajectory.npz, config.yaml, frames.png "
@@ -15,30 +17,40 @@ HELP = ("run one episode and write summary.json, trajectory.npz, config.yaml, fr
 
 def add_arguments(p):
     add_config_arguments(p)
-    p.add_argument("--seed", type=seed_type, default=0, help="episode seed (default 0)")
+    p.add_argument("--seed", type=seed_type, default=0,
+                   help="episode seed, any integer >= 0 (default 0)")
     p.add_argument("--out", default="out/run", metavar="DIR",
-                   help="output directory (default out/run)")
+                   help="output directory, replaced whole when the run is written "
+                   "(default out/run)")
     p.add_argument("--no-plots", action="store_true",
                    help="write no figure (neither frames.png nor figures/)")
+    add_budget_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
 
 
 def main(args) -> int:
     cfg = config_from_args(args)
+    check_budget(cfg, 1, True, args.max_steps, args.max_record_mb)
     out = output_dir(args.out)
-    t0 = time.perf_counter()
-    with progress_bar("run", quiet=args.quiet) as bar:
-        run = simulate(cfg, args.seed, progress=bar)[0]
-    wall = time.perf_counter() - t0
-    write_run(run, out)
-    if not args.no_plots:
-        from ..viz.figures import write_figures
-        with progress_bar("figures", quiet=args.quiet) as bar:
-            write_figures(run.trajectory, run.summary, out / "figures", progress=bar)
-        # The eight frames also at the top of the run directory, where they always were.
-        atomic_write(out / "frames.png", (out / "figures" / "frames.png").read_bytes())
-    atomic_write(out / "timing.json", json_bytes({"wall_s": wall,
-                                                  "steps_per_s": run.summary["steps"] / wall}))
+    with DirLock(out, "run"):
+        check_replaceable(out, RUN_ENTRIES)
+        t0 = time.perf_counter()
+        with progress_bar("run", quiet=args.quiet) as bar:
+            run = simulate(cfg, args.seed, progress=bar, max_steps=args.max_steps,
+                           max_record_mb=args.max_record_mb)[0]
+        wall = time.perf_counter() - t0
+
+        def figures(d):
+            if not args.no_plots:
+                from ..viz.figures import write_figures
+                with progress_bar("figures", quiet=args.quiet) as bar:
+                    write_figures(run.trajectory, run.summary, d / "figures", progress=bar)
+                # The eight frames also at the top of the run directory, where they were.
+                (d / "frames.png").write_bytes((d / "figures" / "frames.png").read_bytes())
+            (d / "timing.json").write_bytes(json_bytes(
+                {"wall_s": wall, "steps_per_s": run.summary["steps"] / max(wall, 1e-9)}))
+
+        write_run(run, out, figures)  # the directory whole, or the old one untouched
     s = run.summary
     print(f"{s['end_reason']} at t = {s['t_end']:.1f} s: killed {s['killed']}, escaped "
           f"{s['escaped']}, alive {s['alive']}, attacks {s['attacks']} -> {out}")

@@ -21,12 +21,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config import Config
+from ..errors import NonFiniteError
 from ..geometry import grid_positions
+from ..seeds import check_seeds
 from . import batch, params, streams, warm
 from .state import Actions, Decision, State
 
 __all__ = ["Engine", "init", "step", "decide", "advance", "Runner", "Actions", "Decision",
-           "State", "BACKENDS", "episode_rng"]
+           "State", "BACKENDS", "episode_rng", "check_finite", "GUARD_EVERY"]
 
 #: How neighbours are found (the results are the same bit for bit): "fast", all pairs
 #: or cell lists afresh every step, the batch over threads; "sparse", cell and Verlet
@@ -103,6 +105,74 @@ class Engine:
         for b, j in zip(rows, other_rows):
             self.rngs[b] = other.rngs[j]
             self.streams[b] = other.streams[j]
+        self.adopted = True
+
+
+#: Steps between two checks of a Runner's state for NaN and infinity: a check of every
+#: float array costs about one step of the paper episode, so it is made every
+#: GUARD_EVERY steps (under 1% of the stepping), and a failed check replays the run from
+#: its start to name the first step at which a value went non-finite
+GUARD_EVERY = 128
+
+#: Float State fields that must be finite at every step (kill_time and escape_time are
+#: NaN until their event), with the quantity's name and the agents its axis 1 counts
+#: ("vehicles": prey then predators; "prey"; "predators"; "alarms": the alarm list)
+_FINITE = {
+    "t": ("time", None), "pos": ("position", "vehicles"), "theta": ("heading", "vehicles"),
+    "vel": ("velocity", "vehicles"), "vel_cmd": ("commanded velocity", "vehicles"),
+    "theta_d": ("reference heading", "vehicles"),
+    "err_pos": ("position tracking error", "vehicles"),
+    "err_head": ("heading tracking error", "vehicles"),
+    "track_sq": ("sum of squared tracking errors", "vehicles"),
+    "track_n": ("count of tracking sub-steps", "vehicles"),
+    "w": ("food estimate w", "prey"), "vg": ("school velocity estimate v^g", "prey"),
+    "alarm_pos": ("alarm position", "alarms"), "alarm_ttl": ("alarm lifetime", "alarms"),
+    "t_entered": ("time the state was entered", "predators"),
+    "c2": ("encircle direction c2", "predators"),
+    "wp": ("node-of-interest estimate w_l", "predators"),
+    "vw": ("target velocity estimate v_w", "predators"),
+    "xg": ("centre-of-gravity estimate x^g", "predators"), "home": ("home", "predators"),
+    "vs": ("school velocity as seen", "predators"),
+}
+
+
+def _agent(st: State, group: str | None, j: int) -> str:
+    N = st.n_prey
+    if group == "vehicles":
+        return f"prey {j}" if j < N else f"predator {j - N}"
+    if group == "prey":
+        return f"prey {j}"
+    if group == "predators":
+        return f"predator {j}"
+    if group == "alarms":
+        return f"alarm entry {j}"
+    return "the episode"
+
+
+def check_finite(st: State, rows=None) -> None:
+    """Raise :class:`~baitball.errors.NonFiniteError` at the first NaN or infinity of a
+    float State field (in :data:`_FINITE` order), naming the quantity, agent and time.
+
+    The error's ``row`` is the episode's index in the batch; its ``detail`` the line
+    without the episode, for callers that name it by its seed.
+    """
+    for name, (what, group) in _FINITE.items():
+        a = getattr(st, name)
+        if a is None or np.isfinite(a).all():
+            continue
+        bad = np.argwhere(~np.isfinite(a))
+        if rows is not None:
+            bad = bad[np.isin(bad[:, 0], rows)]
+            if not len(bad):
+                continue
+        b, j = int(bad[0][0]), (int(bad[0][1]) if a.ndim > 1 else -1)
+        value = float(a[tuple(bad[0])])
+        who = _agent(st, group, j) if a.ndim > 1 else "the episode"
+        detail = (f"the {what} of {who} became {value} at t = {float(st.t[b]):.6g} s "
+                  f"(step {int(st.steps[b])})")
+        exc = NonFiniteError(f"{detail}, episode {b} of the batch")
+        exc.row, exc.detail = b, detail
+        raise exc
 
 
 _ANNOUNCED = []
@@ -121,9 +191,9 @@ def _announce_compilation() -> bool:
 
 def init(cfg: Config, seeds: list[int] | int, backend: str = "auto") -> tuple[Engine, State]:
     """Start a batch of episodes, one per seed (MODEL.md §6), on ``backend`` (see Engine)."""
+    seeds = check_seeds(seeds)
     cold = _announce_compilation()
-    seeds = [seeds] if np.isscalar(seeds) else list(seeds)
-    eng = Engine(cfg, [episode_rng(int(s)) for s in seeds], backend)
+    eng = Engine(cfg, [episode_rng(s) for s in seeds], backend)
     B, N, P = len(seeds), cfg.prey.count, cfg.predators.count
     pr, pd = cfg.prey, cfg.predators
     jit = eng.normals(2 * N + 2 * P)
@@ -202,10 +272,22 @@ class Runner:
     ``fast`` backend in point-mass mode each state's fields are views of one buffer per
     dtype, so a step's kernel call carries eight arrays instead of 77; otherwise a step is
     ``step(eng, state, actions, out=spare)``. The results are ``step``'s, bit for bit.
+
+    The runner guards the state: it checks the state it starts from and, every
+    ``check_every`` steps (:data:`GUARD_EVERY`), every float array for NaN and infinity
+    (:func:`check_finite`); a failed check replays the batch from its start, one step at
+    a time, and raises :class:`~baitball.errors.NonFiniteError` for the first step at
+    which a value went non-finite. ``check()`` checks the current state at once (at the
+    end of a run). ``check_every=0`` turns the guard off.
     """
 
-    def __init__(self, eng: Engine, st: State):
+    def __init__(self, eng: Engine, st: State, check_every: int = GUARD_EVERY):
+        check_finite(st)
         self.eng = eng
+        self.check_every = int(check_every)
+        self._taken = 0            # steps since the start
+        self._replayable = True    # no external actions: the start and streams say all
+        self._start, self._streams0 = st.copy(), eng.streams.copy()
         self._packed = eng.backend == "fast" and eng.cfg.sim.mode == "point-mass"
         if self._packed:
             (a, self.state), (b, self._spare) = batch.pack(st), batch.pack(st)
@@ -226,7 +308,34 @@ class Runner:
         if self._packed:
             self._calls = self._calls[::-1]
         self.state, self._spare = self._spare, self.state
+        if actions is not None:
+            self._replayable = False
+        self._taken += 1
+        if self.check_every and self._taken % self.check_every == 0:
+            self.check()
         return self.state
+
+    def check(self) -> None:
+        """Check the current state now (see the class); raises NonFiniteError."""
+        try:
+            check_finite(self.state)
+        except NonFiniteError as exc:
+            if not self._replayable or getattr(self.eng, "adopted", False):
+                raise
+            self._replay(exc.row)
+            raise  # pragma: no cover - the replay raises the earlier step's error
+
+    def _replay(self, row: int) -> None:
+        # the batch again from its start, checked at every step, up to the failure
+        now = self.eng.streams.copy()
+        self.eng.streams[...] = self._streams0
+        try:
+            a, b = self._start.copy(), self._start.copy()
+            for _ in range(self._taken):
+                a, b = step(self.eng, a, out=b), a
+                check_finite(a, rows=[row])
+        finally:
+            self.eng.streams[...] = now
 
 
 def _check_out(eng: Engine, st: State, out: State) -> None:

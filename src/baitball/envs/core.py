@@ -23,6 +23,7 @@ from .. import engine
 from ..config import Config, load_config, merge, nest, to_dict, validate
 from ..errors import ConfigError
 from ..geometry import norm
+from ..seeds import check_seed as _check_seed
 from ..engine.state import RESOLVED, T_MAX, State
 from . import observations as obs_mod
 from .observations import ObsSpec
@@ -96,9 +97,16 @@ def new_generator(seed=None) -> np.random.Generator:
 
 
 def check_seed(seed) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed: must be an integer >= 0, got {seed!r}")
-    return int(seed)
+    """An episode seed: any non-negative integer, the rule of ``baitball run --seed``
+    (:func:`baitball.seeds.check_seed`; a ``ValueError`` otherwise)."""
+    return _check_seed(seed, "seed")
+
+
+def _seed_array(seeds) -> np.ndarray:
+    """int64 while every seed fits, else Python ints (a seed may have any size)."""
+    seeds = [int(s) for s in seeds]
+    fits = all(s < 2 ** 63 for s in seeds)
+    return np.array(seeds, dtype=np.int64 if fits else object)
 
 
 # -- agents -------------------------------------------------------------------------
@@ -207,18 +215,21 @@ class HuntCore:
     # -- episodes -----------------------------------------------------------------
     def reset(self, seeds) -> None:
         """Start ``len(seeds)`` episodes; the engine's episode seeds are ``seeds``."""
-        seeds = [int(s) for s in seeds]
+        seeds = [check_seed(s) for s in seeds]
         self.eng, self.st = engine.init(self.cfg, seeds)
-        self.seeds = np.array(seeds, dtype=np.int64)
+        self.seeds = _seed_array(seeds)
         self.in_game = np.ones((len(seeds), self.n_learners), dtype=bool)
         self.dec = engine.decide(self.eng, self.st)
 
     def _restart_rows(self, rows: np.ndarray, seeds) -> None:
         """Replace episodes ``rows`` by new ones (the caller decides afterwards)."""
-        eng1, st1 = engine.init(self.cfg, [int(s) for s in seeds])
+        seeds = [check_seed(s) for s in seeds]
+        eng1, st1 = engine.init(self.cfg, seeds)
         self.eng.adopt(rows, eng1, range(len(rows)))
         for name, a in self.st.arrays().items():
             a[rows] = getattr(st1, name)
+        if self.seeds.dtype != object and any(s >= 2 ** 63 for s in seeds):
+            self.seeds = self.seeds.astype(object)
         self.seeds[rows] = seeds
         self.in_game[rows] = True
 

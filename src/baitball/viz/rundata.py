@@ -1,20 +1,25 @@
-"""Read a run directory written by ``baitball run`` for plotting, animating or replay."""
+"""Read a run directory written by ``baitball run`` for plotting, animating or replay.
+
+Every file is checked against the run schema (:mod:`baitball.schema`) as it is read,
+and only the trajectory members a command needs are read; a problem is a
+:class:`~baitball.errors.RunDataError` naming the file and the member.
+"""
 
 from __future__ import annotations
 
 import json
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
-
-import numpy as np
+from typing import Iterable
 
 from ..config import Config, load_config
 from ..errors import ConfigError, RunDataError
+from ..schema import BASE_KEYS, TRAJECTORY, check_summary, read_trajectory
 
 #: Trajectory keys every renderer needs (see :mod:`baitball.recorder`).
-REQUIRED = ("t", "prey_pos", "prey_alive", "prey_escaped", "pred_pos", "pred_state",
-            "food", "arena", "kill_time", "escape_time")
+REQUIRED = BASE_KEYS
+#: Largest summary.json read [bytes]
+MAX_SUMMARY_BYTES = 64 << 20
 
 
 @dataclass
@@ -27,37 +32,47 @@ class RunData:
     config: Config
 
 
-def load_trajectory(path) -> dict:
-    """The arrays of a ``trajectory.npz``, checked for the keys the renderers use."""
+def load_trajectory(path, need: Iterable[str] = REQUIRED, want: Iterable[str] = ()) -> dict:
+    """The arrays ``need`` (and ``want``, when present) of a ``trajectory.npz``, checked
+    against the schema (shapes, dtypes, ranges); ``want=None`` reads every schema key."""
     path = Path(path)
-    if not zipfile.is_zipfile(path):
-        raise RunDataError(f"{path}: not an .npz archive")
+    want = tuple(TRAJECTORY) if want is None else tuple(want)
+    return read_trajectory(path, need=tuple(need), want=want)
+
+
+def _no_constant(name: str):
+    raise ValueError(f"{name} is not strict JSON")
+
+
+def _read_json(path: Path) -> dict:
     try:
-        with np.load(path, allow_pickle=False) as z:
-            traj = {k: z[k] for k in z.files}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-        raise RunDataError(f"{path}: not a readable trajectory ({exc})") from None
-    odd = [k for k, v in traj.items() if not isinstance(v, np.ndarray)]
-    if odd:
-        raise RunDataError(f"{path}: not a readable trajectory ({odd[0]} is not an array)")
-    missing = [k for k in REQUIRED if k not in traj]
-    if missing:
-        raise RunDataError(f"{path}: missing keys {', '.join(missing)}")
-    # A 0-d array may come back 1-d from some writers (np.ascontiguousarray): read a value.
-    traj["arena"] = np.asarray(traj["arena"], dtype=float).reshape(-1)[0]
-    T = len(traj["t"])
-    if T < 1 or traj["prey_pos"].shape[0] != T or traj["pred_pos"].shape[0] != T:
-        raise RunDataError(f"{path}: arrays of inconsistent length")
-    return traj
+        with path.open("rb") as f:
+            raw = f.read(MAX_SUMMARY_BYTES + 1)
+    except OSError as exc:
+        raise RunDataError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    if len(raw) > MAX_SUMMARY_BYTES:
+        raise RunDataError(f"{path}: too large for a summary (over {MAX_SUMMARY_BYTES} bytes)")
+    try:
+        return json.loads(raw.decode("utf-8"), parse_constant=_no_constant)
+    except (ValueError, RecursionError) as exc:
+        raise RunDataError(f"{path}: not readable JSON ({' '.join(str(exc).split())[:120]})") \
+            from None
 
 
-def load_run(run_dir) -> RunData:
+def load_run(run_dir, need: Iterable[str] = REQUIRED, want: Iterable[str] | None = None
+             ) -> RunData:
     """Read ``trajectory.npz``, ``summary.json`` and ``config.yaml`` of a run directory.
+
+    Parameters
+    ----------
+    need, want : iterables of trajectory keys
+        The members required and those read when present (default: every schema key);
+        no other member of the archive is read.
 
     Raises
     ------
     RunDataError
-        A file is missing, unreadable or invalid (one line naming it).
+        A file is missing, unreadable or invalid (one line naming it and the member).
     """
     d = Path(run_dir)
     if not d.is_dir():
@@ -65,15 +80,15 @@ def load_run(run_dir) -> RunData:
     for name in ("trajectory.npz", "summary.json", "config.yaml"):
         if not (d / name).is_file():
             raise RunDataError(f"{d}: has no {name} (write one with `baitball run --out {d}`)")
-    traj = load_trajectory(d / "trajectory.npz")
-    try:
-        summary = json.loads((d / "summary.json").read_text())
-    except (OSError, ValueError) as exc:
-        raise RunDataError(f"{d / 'summary.json'}: not readable JSON ({exc})") from None
-    if not isinstance(summary, dict):
-        raise RunDataError(f"{d / 'summary.json'}: not a JSON object")
+    summary = check_summary(_read_json(d / "summary.json"), str(d / "summary.json"))
     try:
         cfg = load_config("paper", d / "config.yaml")
     except ConfigError as exc:
         raise RunDataError(f"{d / 'config.yaml'}: {exc}") from None
+    traj = load_trajectory(d / "trajectory.npz", need, want)
+    N, P = traj["prey_pos"].shape[1], traj["pred_pos"].shape[1]
+    for key, n in (("n_prey", N), ("n_predators", P)):
+        if summary[key] != n:
+            raise RunDataError(f"{d / 'summary.json'}: {key}: {summary[key]}, but the "
+                               f"trajectory has {n}: the files are of different runs")
     return RunData(d, traj, summary, cfg)
