@@ -123,7 +123,7 @@ def test_load_run_rejects_damaged_files(paper_dir, tmp_path):
         load_run(tmp_path)
     with zipfile.ZipFile(tmp_path / "trajectory.npz", "w") as zf:
         zf.writestr("t.npy", b"not an array")
-    with pytest.raises(RunDataError, match="trajectory.npz: not a readable trajectory"):
+    with pytest.raises(RunDataError, match="trajectory.npz: t: not a readable array"):
         load_run(tmp_path)
     (tmp_path / "trajectory.npz").write_bytes(good)
     (tmp_path / "summary.json").write_text("[1")

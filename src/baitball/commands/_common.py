@@ -134,6 +134,41 @@ def output_dir(path: str | os.PathLike, option: str = "--out") -> Path:
     return out
 
 
+def output_file(path: Path, option: str = "--out") -> Path:
+    """Check that the file ``path`` can be written (atomically, beside itself)."""
+    path = Path(path)
+    if path.name in ("", ".", ".."):
+        raise UsageError(f"{option} {path}: name a file")
+    if len(os.fsencode(path.name)) > NAME_MAX - 40:
+        raise UsageError(f"{option} {path}: the name is too long (at most "
+                         f"{NAME_MAX - 40} bytes)")
+    if path.is_dir():
+        raise UsageError(f"{option} {path}: is a directory")
+    if path.is_symlink() and not path.exists():
+        raise UsageError(f"{option} {path}: a dangling symbolic link")
+    if not path.parent.is_dir():
+        raise UsageError(f"{option} {path}: {path.parent} is not a directory")
+    try:
+        with tempfile.TemporaryFile(dir=path.parent):
+            pass
+    except OSError as exc:
+        raise UsageError(f"{option} {path}: not writable ({exc.strerror or exc})") from None
+    return path
+
+
+def lock_if_inside(run_dir: Path, out: Path, command: str):
+    """The run directory's lock when ``out`` goes into it (a writer of the directory),
+    else nothing: a reader writing elsewhere needs no lock."""
+    import contextlib
+
+    from ..storage import DirLock
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise UsageError(f"{run_dir}: not a run directory")
+    inside = Path(os.path.realpath(Path(out).parent)) == Path(os.path.realpath(run_dir))
+    return DirLock(run_dir, command) if inside else contextlib.nullcontext()
+
+
 def input_dir(path: str | os.PathLike, needs: tuple[str, ...] = ()) -> Path:
     """A run directory that must exist and hold the files ``needs``."""
     d = Path(path)

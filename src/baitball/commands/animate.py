@@ -6,10 +6,14 @@ from pathlib import Path
 
 from ..errors import RunDataError, UsageError
 from ..progress import progress_bar
-from ._common import number, positive_float, positive_int
+from ._common import lock_if_inside as _lock, number, output_file, positive_float, positive_int
 
 NAME = "animate"
 HELP = "write an animation of a run directory (GIF through Pillow, MP4 through imageio-ffmpeg)"
+
+
+#: Most frames of a clip by default (--max-frames)
+MAX_FRAMES = 6000
 
 
 def add_arguments(p):
@@ -29,6 +33,9 @@ def add_arguments(p):
     p.add_argument("--trail", type=number(float, 0.0, strict=False), default=4.0, help="trail length [s] (default 4)")
     p.add_argument("--out", metavar="FILE", default=None,
                    help="output file (default RUN_DIR/hunt.gif or RUN_DIR/hunt.mp4)")
+    p.add_argument("--max-frames", type=positive_int, default=MAX_FRAMES, metavar="N",
+                   help=f"refuse a clip of more than N frames (default {MAX_FRAMES:,}: "
+                   "ten minutes at 10 fps)")
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
 
 
@@ -36,6 +43,8 @@ def main(args) -> int:
     from ..viz.animation import MAX_FPS, animate
     from ..viz.rundata import load_run
     run_dir = Path(args.run_dir)
+    if not run_dir.is_dir():
+        raise UsageError(f"{run_dir}: not a run directory")
     fmt = args.format
     if fmt is None:
         suffix = Path(args.out).suffix.lower().lstrip(".") if args.out else ""
@@ -47,23 +56,29 @@ def main(args) -> int:
         raise UsageError(f"--fps {args.fps}: at most {MAX_FPS[fmt]} for {fmt}")
     if args.size < 64 or args.size > 4096:
         raise UsageError(f"--size {args.size}: must be between 64 and 4096 pixels")
-    if not out.parent.is_dir():
-        raise UsageError(f"--out {out}: {out.parent} is not a directory")
-    try:
-        run = load_run(run_dir)
-    except RunDataError as exc:
-        raise UsageError(str(exc)) from None
-    t_end = float(run.trajectory["t"][-1])
-    if args.start >= t_end:
-        raise UsageError(f"--start {args.start}: the run ends at t = {t_end:.1f} s")
+    out = output_file(out)
     if args.end is not None and args.end <= args.start:
         raise UsageError(f"--end {args.end}: must be after --start {args.start}")
-    s = run.summary
-    title = f"seed {s.get('seed', '?')}: {s.get('mode', '?')}, {s.get('controller', '?')}"
-    with progress_bar(f"animate {fmt}", quiet=args.quiet) as bar:
-        info = animate(run.trajectory, out, fmt, fps=args.fps, speed=args.speed,
-                       start=args.start, end=args.end, size=args.size, trail=args.trail,
-                       r2=run.config.predators.r2, title=title, progress=bar)
+    with _lock(run_dir, out, "animate"):
+        try:
+            run = load_run(run_dir, want=("pred_cog_est",))
+        except RunDataError as exc:
+            raise UsageError(str(exc)) from None
+        t_end = float(run.trajectory["t"][-1])
+        if args.start >= t_end:
+            raise UsageError(f"--start {args.start}: the run ends at t = {t_end:.1f} s")
+        end = t_end if args.end is None else min(args.end, t_end)
+        frames = (end - max(args.start, float(run.trajectory["t"][0]))) / args.speed * args.fps
+        if frames > args.max_frames:
+            raise UsageError(f"--speed {args.speed:g}: {frames:,.0f} frames at {args.fps} fps, "
+                             f"more than --max-frames {args.max_frames:,}; raise --speed, "
+                             "lower --fps or shorten --start/--end")
+        s = run.summary
+        title = f"seed {s.get('seed', '?')}: {s.get('mode', '?')}, {s.get('controller', '?')}"
+        with progress_bar(f"animate {fmt}", quiet=args.quiet) as bar:
+            info = animate(run.trajectory, out, fmt, fps=args.fps, speed=args.speed,
+                           start=args.start, end=args.end, size=args.size, trail=args.trail,
+                           r2=run.config.predators.r2, title=title, progress=bar)
     size_kb = out.stat().st_size / 1024
     print(f"{info['frames']} frames, {info['duration']:.1f} s at {args.fps} fps, "
           f"{info['size']}x{info['size']}, {size_kb:.0f} KiB -> {out}")

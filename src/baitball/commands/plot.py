@@ -7,6 +7,7 @@ from pathlib import Path
 
 from ..errors import RunDataError, UsageError
 from ..progress import progress_bar
+from ..storage import DirLock, staged_dir
 
 NAME = "plot"
 HELP = ("write the figures of a run directory into DIR/figures/ (frames, survival, "
@@ -32,17 +33,23 @@ def add_arguments(p):
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
 
 
+#: Trajectory members the figures read
+FIGURE_KEYS = ("food_est_error", "cog_est_error")
+FIGURE_OPTIONAL = ("prey_track_err", "prey_head_err", "pred_track_err", "pred_head_err")
+
+
 def plot_run_dir(run_dir: Path, formats, quiet: bool = False) -> dict:
-    """Write ``run_dir/figures/``; returns :func:`baitball.viz.figures.write_figures`'s dict."""
+    """Write ``run_dir/figures/`` whole (a staging directory moved into place); returns
+    :func:`baitball.viz.figures.write_figures`'s dict. The caller holds the run
+    directory's lock."""
     from ..viz.figures import write_figures
-    from ..viz.rundata import load_run
+    from ..viz.rundata import REQUIRED, load_run
     try:
-        run = load_run(run_dir)
+        run = load_run(run_dir, need=REQUIRED + FIGURE_KEYS, want=FIGURE_OPTIONAL)
     except RunDataError as exc:
         raise UsageError(str(exc)) from None
-    with progress_bar("figures", quiet=quiet) as bar:
-        return write_figures(run.trajectory, run.summary, run_dir / "figures", formats,
-                             progress=bar)
+    with staged_dir(run_dir / "figures") as d, progress_bar("figures", quiet=quiet) as bar:
+        return write_figures(run.trajectory, run.summary, d, formats, progress=bar)
 
 
 def main(args) -> int:
@@ -50,10 +57,11 @@ def main(args) -> int:
     if not d.is_dir():
         raise UsageError(f"{d}: not a directory")
     from .track import is_track_dir, plot_track_dir
-    if is_track_dir(d) and not (d / "trajectory.npz").exists():
-        paths, _ = plot_track_dir(d, args.formats)
-    else:
-        result = plot_run_dir(d, args.formats, args.quiet)
-        paths = [p for r in result.values() for p in r["paths"]]
+    with DirLock(d, "plot"):
+        if is_track_dir(d) and not (d / "trajectory.npz").exists():
+            paths, _ = plot_track_dir(d, args.formats)
+        else:
+            result = plot_run_dir(d, args.formats, args.quiet)
+            paths = [p for r in result.values() for p in r["paths"]]
     print(f"{len(paths)} figures -> {d / 'figures'}")
     return 0

@@ -5,7 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import StoreError, UsageError
-from ._common import input_dir, output_dir, positive_int
+from ..storage import DirLock, staged_dir
+from ._common import REPORT_ENTRIES, check_replaceable, input_dir, output_dir, positive_int
 
 NAME = "report"
 HELP = ("summarise a sweep directory: mean and 95 percent interval of kill ratio, escape "
@@ -22,7 +23,6 @@ def add_arguments(p):
 
 
 def main(args) -> int:
-    from ..recorder import atomic_write
     from ..sweep.report import format_table, plot_key, safe_name, summarize
     from ..sweep.store import MANIFEST, read_manifest, read_runs
 
@@ -35,18 +35,21 @@ def main(args) -> int:
     if df.empty:
         raise UsageError(f"{d}: no finished runs yet")
     out = output_dir(args.out or Path(d) / "report")
-    out.mkdir(parents=True, exist_ok=True)
     table = summarize(df, manifest, bins=args.bins)
-    atomic_write(out / "report.csv", table.to_csv(index=False).encode())
     done = f"{len(df)}/{manifest['n_runs']} runs"
+    written = ["report.csv"]
+    with DirLock(out, "report"):
+        check_replaceable(out, REPORT_ENTRIES)
+        with staged_dir(out) as stage:  # the report whole, or the last one as it was
+            (stage / "report.csv").write_bytes(table.to_csv(index=False).encode())
+            if not args.no_plots:
+                for key in manifest.get("keys", []):
+                    if (table["key"] == key).any():
+                        name = f"{safe_name(key)}.png"
+                        plot_key(table, key, stage / name,
+                                 title=f"{key} ({done}): mean and 95% CI")
+                        written.append(name)
     print(f"{d}: {done}, {manifest['n_points']} points x {manifest['seeds_per_point']} seeds")
     print(format_table(table))
-    written = ["report.csv"]
-    if not args.no_plots:
-        for key in manifest.get("keys", []):
-            if (table["key"] == key).any():
-                name = f"{safe_name(key)}.png"
-                plot_key(table, key, out / name, title=f"{key} ({done}): mean and 95% CI")
-                written.append(name)
     print(f"-> {out}: {', '.join(written)}")
     return 0

@@ -9,9 +9,9 @@ import numpy as np
 
 from ..errors import UsageError
 from ..models.control import CONTROLLERS
-from ..recorder import atomic_write
+from ..storage import DirLock, staged_dir
 from ..tracking import KEYS, simulate_tracking
-from ._common import output_dir, positive_float
+from ._common import TRACK_ENTRIES, check_replaceable, output_dir, positive_float
 
 NAME = "track"
 HELP = ("the paper's single-UAV tracking case: tracking.csv and tracking.png "
@@ -70,36 +70,46 @@ def plot_track_dir(d: Path, formats=("png", "svg")) -> tuple[list[Path], dict]:
     from ..viz.tracking import plot_tracking_comparison
     tables = {name: read_csv(p) for name, p in track_tables(Path(d)).items()}
     fig_dir = Path(d) / "figures"
-    fig_dir.mkdir(exist_ok=True)
-    paths = [fig_dir / f"tracking.{fmt}" for fmt in formats]
-    drawn = plot_tracking_comparison(tables, paths, title="single-UAV tracking (paper Fig. 2)")
-    return paths, drawn
+    with staged_dir(fig_dir) as stage:  # figures/ whole, or as it was
+        drawn = plot_tracking_comparison(tables, [stage / f"tracking.{fmt}" for fmt in formats],
+                                         title="single-UAV tracking (paper Fig. 2)")
+    return [fig_dir / f"tracking.{fmt}" for fmt in formats], drawn
 
 
 def _final_error(data) -> float:
     return max(abs(data[k][-1]) for k in ("x_e", "y_e", "theta_e"))
 
 
+#: Most control steps of a tracking case (t_end / dt)
+MAX_TRACK_STEPS = 10_000_000
+
+
 def main(args) -> int:
+    steps = args.t_end / args.dt
+    if steps > MAX_TRACK_STEPS:
+        raise UsageError(f"--t-end / --dt = {steps:.3g} control steps, more than "
+                         f"{MAX_TRACK_STEPS:,}: raise --dt or lower --t-end")
     out = output_dir(args.out)
-    if args.controller == "all":
-        datasets = {name: simulate_tracking(name, t_end=args.t_end, dt=args.dt)
-                    for name in CONTROLLERS}
-        out.mkdir(parents=True, exist_ok=True)
-        for name, data in datasets.items():
-            atomic_write(out / f"tracking-{name}.csv", csv_text(data).encode())
-        from ..viz.tracking import plot_tracking_comparison
-        plot_tracking_comparison(datasets, out / "tracking.png",
-                                 title="single-UAV tracking (paper Fig. 2)")
-        for name, data in datasets.items():
-            print(f"{name}: final |error| {_final_error(data):.2e}")
-        print(f"-> {out}")
-        return 0
-    data = simulate_tracking(args.controller, t_end=args.t_end, dt=args.dt)
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write(out / "tracking.csv", csv_text(data).encode())
-    from ..viz.tracking import plot_tracking
-    plot_tracking(data, out / "tracking.png", title=f"controller: {args.controller}")
+    with DirLock(out, "track"):
+        check_replaceable(out, TRACK_ENTRIES)
+        if args.controller == "all":
+            datasets = {name: simulate_tracking(name, t_end=args.t_end, dt=args.dt)
+                        for name in CONTROLLERS}
+            from ..viz.tracking import plot_tracking_comparison
+            with staged_dir(out) as d:
+                for name, data in datasets.items():
+                    (d / f"tracking-{name}.csv").write_text(csv_text(data))
+                plot_tracking_comparison(datasets, d / "tracking.png",
+                                         title="single-UAV tracking (paper Fig. 2)")
+            for name, data in datasets.items():
+                print(f"{name}: final |error| {_final_error(data):.2e}")
+            print(f"-> {out}")
+            return 0
+        data = simulate_tracking(args.controller, t_end=args.t_end, dt=args.dt)
+        from ..viz.tracking import plot_tracking
+        with staged_dir(out) as d:
+            (d / "tracking.csv").write_text(csv_text(data))
+            plot_tracking(data, d / "tracking.png", title=f"controller: {args.controller}")
     err = max(abs(data[k][-1]) for k in ("x_e", "y_e", "theta_e"))
     print(f"{args.controller}: final |error| {err:.2e} -> {out}")
     return 0

@@ -6,9 +6,15 @@ import webbrowser
 from pathlib import Path
 
 from ..errors import RunDataError, UsageError
+from ._common import lock_if_inside as _lock, output_file
 
 NAME = "view"
 HELP = "write RUN_DIR/replay.html, a self-contained page that replays the run in a browser"
+
+
+#: Trajectory members the page shows when present
+REPLAY_KEYS = ("pred_cog_est", "pred_target_est", "prey_food_est", "pred_theta",
+               "pred_target")
 
 
 def add_arguments(p):
@@ -23,14 +29,15 @@ def main(args) -> int:
     from ..viz.replay import write_replay
     from ..viz.rundata import load_run
     run_dir = Path(args.run_dir)
-    out = Path(args.out) if args.out else run_dir / "replay.html"
-    try:
-        run = load_run(run_dir)
-    except RunDataError as exc:
-        raise UsageError(str(exc)) from None
-    if not out.parent.is_dir():
-        raise UsageError(f"--out {out}: {out.parent} is not a directory")
-    info = write_replay(run, out)
+    if not run_dir.is_dir():
+        raise UsageError(f"{run_dir}: not a run directory")
+    out = output_file(Path(args.out) if args.out else run_dir / "replay.html")
+    with _lock(run_dir, out, "view"):
+        try:
+            run = load_run(run_dir, want=REPLAY_KEYS)
+        except RunDataError as exc:
+            raise UsageError(str(exc)) from None
+        info = write_replay(run, out)
     print(f"replay page, {info['bytes'] / 1024:.0f} KiB -> {out}")
     if args.open:
         url = out.resolve().as_uri()
