@@ -29,7 +29,7 @@ def main(args) -> int:
     d = input_dir(args.dir, needs=(MANIFEST,))
     try:
         manifest = read_manifest(d)
-        df = read_runs(d)
+        df = read_runs(d, manifest)  # every row checked against the manifest
     except StoreError as exc:
         raise UsageError(str(exc)) from None
     if df.empty:

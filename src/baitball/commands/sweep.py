@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import StoreError, SweepError, UsageError
-from ._common import output_dir, positive_int
+from ._common import output_dir, positive_float, positive_int
 
 NAME = "sweep"
 HELP = "run a parameter sweep (grid and/or random ranges x seeds) locally or on Dask"
@@ -29,6 +29,13 @@ def add_arguments(p):
     p.add_argument("--batch", type=positive_int, metavar="N",
                    help="episodes per simulate call (default: automatic, at most 64); "
                         "results do not depend on it")
+    from ..recorder import MAX_STEPS
+    p.add_argument("--max-steps", type=positive_int, default=MAX_STEPS, metavar="N",
+                   help=f"refuse a point whose runs may take more than N steps, t_max / dt "
+                   f"(default {MAX_STEPS:,})")
+    p.add_argument("--timeout", type=positive_float, default=10.0, metavar="S",
+                   help="seconds to wait for a Dask scheduler and its first worker "
+                   "(default 10)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -36,15 +43,19 @@ def main(args) -> int:
     from ..sweep.runner import run_sweep
     from ..sweep.spec import parse_spec
 
+    from ..sweep.backends import check_address
     backend = args.backend or ("dask" if args.scheduler else "local")
     if args.scheduler and backend != "dask":
         raise UsageError("--scheduler needs --backend dask")
+    if args.scheduler:
+        check_address(args.scheduler)
     spec = parse_spec(args.spec)  # every problem of the spec is refused here, before a run
     out = output_dir(args.out or Path("out") / "sweeps" / Path(args.spec).stem)
     try:
         res = run_sweep(spec, out, backend=backend, workers=args.workers,
                         scheduler=args.scheduler, resume=args.resume,
-                        keep_runs=args.keep_runs, batch=args.batch, quiet=args.quiet)
+                        keep_runs=args.keep_runs, batch=args.batch, quiet=args.quiet,
+                        max_steps=args.max_steps, timeout=args.timeout)
     except StoreError as exc:
         raise UsageError(str(exc)) from None
     except SweepError as exc:

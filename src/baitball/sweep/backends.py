@@ -29,10 +29,11 @@ import signal
 import threading
 import time
 import uuid
+import re
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any, Callable, Iterable
 
 from ..errors import SweepError, UsageError
 from .spec import RunSpec
@@ -40,6 +41,9 @@ from .spec import RunSpec
 POOL_RESTARTS = 3
 KILLED_RESUBMITS = 2
 TASK_RETRIES = 1
+#: Batches in flight per worker slot: the tasks of a sweep are made as they are
+#: submitted, so a sweep of 10^9 runs holds a few batches in memory, not 10^9
+IN_FLIGHT_PER_SLOT = 2
 
 
 @dataclass(frozen=True)
@@ -52,6 +56,7 @@ class Task:
     runs: tuple[RunSpec, ...]
     record: bool
     engine: str = "auto"
+    max_steps: int | None = None
 
     @property
     def seeds(self) -> list[int]:
@@ -69,7 +74,7 @@ OnDone = Callable[[Task, Payload], None]
 
 
 def run_chunk(config: dict[str, Any], seeds: list[int], record: bool,
-              engine: str = "auto") -> Payload:
+              engine: str = "auto", max_steps: int | None = None) -> Payload:
     """Simulate one batch (runs on a worker): ``(cpu_s, [(summary, trajectory), ...])``.
 
     The configuration travels as plain data and is validated here, so a worker needs
@@ -79,7 +84,9 @@ def run_chunk(config: dict[str, Any], seeds: list[int], record: bool,
     from ..recorder import simulate
 
     t0 = time.thread_time()  # this thread's CPU: a Dask worker may run several
-    runs = simulate(validate(config), list(seeds), record=record, backend=engine)
+    # the sweep checked every point's budget before it started
+    runs = simulate(validate(config), list(seeds), record=record, backend=engine,
+                    max_steps=max_steps, max_record_mb=float("inf"))
     return time.thread_time() - t0, [(r.summary, r.trajectory) for r in runs]
 
 
@@ -141,30 +148,47 @@ class LocalBackend:
     def describe(self) -> str:
         return f"local x{self.workers}"
 
-    def execute(self, tasks: list[Task], on_done: OnDone) -> None:
+    def execute(self, tasks: Iterable[Task], on_done: OnDone) -> None:
         if self.workers == 1:  # no pool: the same code, in this process
             for t in tasks:
                 try:
-                    payload = run_chunk(t.config, t.seeds, t.record, t.engine)
+                    payload = run_chunk(t.config, t.seeds, t.record, t.engine, t.max_steps)
                 except Exception as exc:
                     raise SweepError(f"{t.describe()}: {type(exc).__name__}: {exc}") from None
                 on_done(t, payload)
             return
-        pending = {t.id: t for t in tasks}
+        source = iter(tasks)
+        pending: dict[int, Task] = {}   # submitted, not yet accepted
+        limit = IN_FLIGHT_PER_SLOT * self.workers
         restarts = 0
-        while pending:
-            ex = ProcessPoolExecutor(max_workers=min(self.workers, len(pending)),
+        first = next(source, None)
+        if first is None:
+            return
+        retry = [first]
+        while retry or pending:
+            ex = ProcessPoolExecutor(max_workers=self.workers,
                                      mp_context=mp.get_context("spawn"),
                                      initializer=_worker_init, initargs=(os.getpid(),))
             try:
-                futs = {ex.submit(run_chunk, t.config, t.seeds, t.record, t.engine): t
-                        for t in pending.values()}
+                futs = {}
+
+                def fill():
+                    while len(futs) < limit:
+                        t = retry.pop(0) if retry else next(source, None)
+                        if t is None:
+                            return
+                        pending[t.id] = t
+                        futs[ex.submit(run_chunk, t.config, t.seeds, t.record, t.engine,
+                                       t.max_steps)] = t
+
+                fill()
                 while futs:
                     finished, _ = wait(futs, return_when=FIRST_COMPLETED)
                     for f in finished:
                         t = futs.pop(f)
                         on_done(t, _result(t, f))
                         del pending[t.id]
+                    fill()
             except BrokenProcessPool:
                 restarts += 1
                 if restarts > POOL_RESTARTS:
@@ -172,6 +196,8 @@ class LocalBackend:
                                      f"{len(pending)} batches left (rerun with --resume)")
                 logging.getLogger(__name__).warning(
                     "a worker process died; restarting the pool for %d batches", len(pending))
+                retry = sorted(pending.values(), key=lambda t: t.id) + retry
+                pending.clear()
             finally:
                 _stop_pool(ex)
 
@@ -184,10 +210,11 @@ class DaskBackend:
     name = "dask"
 
     def __init__(self, workers: int | None = None, scheduler: str | None = None,
-                 timeout: str = "10s"):
+                 timeout: float = 10.0):
         self.workers = max(1, workers or os.cpu_count() or 1)
         self.scheduler = scheduler
-        self.timeout = timeout
+        # seconds, or Dask's form "10s"
+        self.timeout = float(str(timeout).removesuffix("s"))
         self.client = None
         self.cluster = None
 
@@ -198,13 +225,19 @@ class DaskBackend:
             raise UsageError("--backend dask needs dask[distributed] "
                              "(pip install 'baitball[sweep]')") from None
         if self.scheduler:
+            check_address(self.scheduler)
             try:
-                self.client = Client(self.scheduler, timeout=self.timeout,
+                self.client = Client(self.scheduler, timeout=f"{self.timeout}s",
                                      set_as_default=False)
-            except (OSError, TimeoutError, ValueError) as exc:
-                raise UsageError(f"--scheduler {self.scheduler}: cannot connect "
-                                 f"({str(exc).splitlines()[0] if str(exc) else exc!r})") \
-                    from None
+            except Exception as exc:  # noqa: BLE001 - any failure to connect is one line
+                raise UsageError(f"--scheduler {self.scheduler}: cannot connect within "
+                                 f"{self.timeout:g} s ({_first_line(exc)})") from None
+            try:
+                self.client.wait_for_workers(1, timeout=self.timeout)
+            except Exception as exc:  # noqa: BLE001
+                self.client.close()
+                raise UsageError(f"--scheduler {self.scheduler}: no worker joined within "
+                                 f"{self.timeout:g} s ({_first_line(exc)})") from None
         else:
             self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
                                         processes=True, host="127.0.0.1",
@@ -228,21 +261,35 @@ class DaskBackend:
         where = self.scheduler or "LocalCluster"
         return f"dask {where} x{sum(self.client.nthreads().values())}"
 
-    def execute(self, tasks: list[Task], on_done: OnDone) -> None:
+    def execute(self, tasks: Iterable[Task], on_done: OnDone) -> None:
         from distributed import as_completed
         from distributed.scheduler import KilledWorker
 
         token = uuid.uuid4().hex[:10]
+        source = iter(tasks)
+        limit = IN_FLIGHT_PER_SLOT * self.slots
 
         def submit(t: Task, attempt: int):
             return self.client.submit(run_chunk, t.config, t.seeds, t.record, t.engine,
+                                      t.max_steps,
                                       key=f"baitball-sweep-{token}-{t.id}-{attempt}",
                                       retries=TASK_RETRIES)
 
-        futs = {submit(t, 0): (t, 0) for t in tasks}
+        futs = {}
+        for t in source:
+            futs[submit(t, 0)] = (t, 0)
+            if len(futs) >= limit:
+                break
+        if not futs:
+            return
         ac = as_completed(list(futs), loop=self.client.loop)
         try:
             for f in ac:
+                more = next(source, None)  # one in for one out: the queue stays short
+                if more is not None:
+                    nf = submit(more, 0)
+                    futs[nf] = (more, 0)
+                    ac.add(nf)
                 t, attempt = futs.pop(f)
                 try:
                     payload = f.result()
@@ -264,10 +311,28 @@ class DaskBackend:
                 self.client.cancel(list(futs), force=True)
 
 
-def make_backend(name: str, workers: int | None = None, scheduler: str | None = None):
-    """The backend called ``name`` (``local`` or ``dask``)."""
+_ADDRESS = re.compile(r"^(tcp|tls|ucx|ws|wss)://(\[[0-9a-fA-F:]+\]|[A-Za-z0-9.\-]+):(\d{1,5})$")
+
+
+def check_address(address: str) -> None:
+    """Refuse, before any wait, what is not a scheduler address ``PROTOCOL://HOST:PORT``."""
+    m = _ADDRESS.match(address.strip()) if isinstance(address, str) else None
+    if m is None or not 0 < int(m.group(3)) < 65536:
+        raise UsageError(f"--scheduler {address!r}: expected PROTOCOL://HOST:PORT, e.g. "
+                         "tcp://127.0.0.1:8786")
+
+
+def _first_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    return f"{type(exc).__name__}: {text[:160]}" if text else type(exc).__name__
+
+
+def make_backend(name: str, workers: int | None = None, scheduler: str | None = None,
+                 timeout: float = 10.0):
+    """The backend called ``name`` (``local`` or ``dask``); ``timeout`` bounds the wait
+    for a Dask scheduler and for its first worker [s]."""
     if name == "local":
         return LocalBackend(workers)
     if name == "dask":
-        return DaskBackend(workers, scheduler)
+        return DaskBackend(workers, scheduler, timeout)
     raise ValueError(f"unknown backend {name!r}")

@@ -9,13 +9,14 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any, Iterable, Iterator, TextIO
 
 from .. import __version__
 from ..config import to_dict
 from ..errors import StoreError, SweepError
 from ..progress import count_bar
-from ..recorder import Run, write_run
+from ..recorder import Run, check_budget, write_run
+from ..storage import DirLock
 from .backends import Task, make_backend
 from .spec import RunSpec, Spec
 from .store import (FORMAT, RUNS_DIR, Journal, export_parquet, make_row, read_manifest,
@@ -24,6 +25,9 @@ from .store import (FORMAT, RUNS_DIR, Journal, export_parquet, make_row, read_ma
 #: Most episodes batched into one simulate call: past ~64 point-mass episodes a batch
 #: gains nothing more (docs/sweeps.md); recorded trajectories cost memory per episode.
 MAX_BATCH, MAX_BATCH_RECORD = 64, 8
+#: A sweep of at most this many runs lists every seed in its manifest; a larger one's
+#: seeds follow from root_seed (spec.run_seed), and its runs are enumerated lazily
+MANIFEST_SEEDS = 100_000
 
 
 @dataclass
@@ -64,7 +68,8 @@ def build_manifest(spec: Spec) -> dict[str, Any]:
         "spec": spec.data,
         "base_config": spec.base,
         "points": [p.values for p in spec.points],
-        "seeds": [r.seed for r in spec.runs()],
+        **({"seeds": [r.seed for r in spec.iter_runs()]} if spec.n_runs <= MANIFEST_SEEDS
+           else {}),
     }
 
 
@@ -74,7 +79,7 @@ _IDENTITY = ("version", "spec", "base_config", "points", "seeds")
 def _check_same(out: Path, old: dict[str, Any], new: dict[str, Any]) -> None:
     new = _jsonable(new)
     for key in _IDENTITY:
-        if old.get(key) != new[key]:
+        if old.get(key) != new.get(key):
             if key == "version":
                 raise StoreError(f"{out}: started with baitball {old.get('version')}, this is "
                                  f"{__version__}: results would mix versions (use another --out)")
@@ -113,10 +118,39 @@ def make_tasks(spec: Spec, runs: list[RunSpec], size: int, record: bool,
     return tasks
 
 
+def iter_tasks(spec: Spec, done: Iterable[int], size: int, record: bool,
+               engine: str = "auto", max_steps: int | None = None) -> Iterator[Task]:
+    """:func:`make_tasks` of every run not in ``done``, lazily: a sweep of 10^9 runs
+    yields its first batch at once, and memory holds one batch at a time."""
+    done = set(done)
+    left = [spec.seeds] * len(spec.points)
+    for i in done:
+        if 0 <= i < spec.n_runs:
+            left[i // spec.seeds] -= 1
+    n_task = 0
+    for p, rem in enumerate(left):
+        if rem <= 0:
+            continue
+        config = to_dict(spec.points[p].config)  # plain data travels to any worker
+        n = math.ceil(rem / size)
+        q, extra = divmod(rem, n)
+        k, j, chunk = 0, 0, []
+        while k < spec.seeds:
+            i = p * spec.seeds + k
+            k += 1
+            if i in done:
+                continue
+            chunk.append(spec.run(i))
+            if len(chunk) == q + (j < extra):
+                yield Task(n_task, p, config, tuple(chunk), record, engine, max_steps)
+                n_task, j, chunk = n_task + 1, j + 1, []
+
+
 def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int | None = None,
               scheduler: str | None = None, resume: bool = False, keep_runs: bool = False,
               batch: int | None = None, quiet: bool = False,
-              stream: TextIO | None = None, engine: str = "auto") -> Outcome:
+              stream: TextIO | None = None, engine: str = "auto",
+              max_steps: int | None = None, timeout: float = 10.0) -> Outcome:
     """Run every run of ``spec`` not yet in ``out``'s table.
 
     Parameters
@@ -140,13 +174,28 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
         No progress bar.
     engine : {"auto", "fast", "sparse"}
         The engine backend of every batch (:func:`baitball.engine.init`).
+    max_steps : int, optional
+        The budget of steps a run may take (:func:`baitball.recorder.check_budget`),
+        checked for every point before anything runs.
+    timeout : float
+        Seconds to wait for a Dask scheduler and its first worker.
 
     Raises
     ------
-    StoreError, SweepError, UsageError
-        One line each; what is in the table stays valid.
+    StoreError, SweepError, UsageError, BudgetError, BusyError
+        One line each; what is in the table stays valid. A sweep directory has one
+        writer at a time (:class:`baitball.storage.DirLock`).
     """
     out = Path(out)
+    for p in spec.points:  # a point beyond the budget is refused before any run
+        check_budget(p.config, 1, keep_runs, max_steps)
+    with DirLock(out, "sweep"):
+        return _run_locked(spec, out, backend, workers, scheduler, resume, keep_runs, batch,
+                           quiet, stream, engine, max_steps, timeout)
+
+
+def _run_locked(spec, out, backend, workers, scheduler, resume, keep_runs, batch, quiet,
+                stream, engine, max_steps, timeout) -> Outcome:
     manifest = build_manifest(spec)
     old = read_manifest(out) if out.exists() else None
     if old is not None and not resume:
@@ -157,22 +206,21 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
     elif (out / "runs.jsonl").exists():
         raise StoreError(f"{out}: has runs.jsonl but no manifest.json; use another --out")
 
-    runs = spec.runs()
-    with make_backend(backend, workers, scheduler) as be:  # connects before any write
+    n_runs = spec.n_runs
+    with make_backend(backend, workers, scheduler, timeout) as be:  # connects before writing
         out.mkdir(parents=True, exist_ok=True)
         if old is None:
             write_manifest(out, manifest)
         with Journal(out) as journal:
-            for n, row in journal.done.items():
-                if not 0 <= n < len(runs) or row.get("seed") != runs[n].seed:
+            for n, seed in journal.done.items():
+                if not 0 <= n < n_runs or seed != spec.run(n).seed:
                     raise StoreError(f"{journal.path}: run {n} does not belong to this sweep "
                                      "(index or seed differs from the manifest)")
             before = len(journal.done)
-            todo = [r for r in runs if r.index not in journal.done]
-            size = batch_size(len(todo), be.slots, keep_runs, batch)
-            tasks = make_tasks(spec, todo, size, keep_runs, engine)
-            bar = count_bar("sweep", len(runs), before, quiet=quiet, stream=stream)
-            width = max(6, len(str(len(runs) - 1)))
+            size = batch_size(n_runs - before, be.slots, keep_runs, batch)
+            tasks = iter_tasks(spec, journal.done, size, keep_runs, engine, max_steps)
+            bar = count_bar("sweep", n_runs, before, quiet=quiet, stream=stream)
+            width = max(6, len(str(n_runs - 1)))
             new, cpu = 0, 0.0
 
             def on_done(task: Task, payload: tuple) -> None:
@@ -199,13 +247,13 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
 
             t0 = time.perf_counter()
             try:
-                if tasks:
+                if before < n_runs:
                     be.execute(tasks, on_done)
             finally:
                 bar.close()
             elapsed = time.perf_counter() - t0
             desc = be.describe()
-    if len(journal.done) == len(runs):
+    if len(journal.done) == n_runs:
         try:  # a convenience copy: the table itself is runs.jsonl
             export_parquet(out)
         except ImportError:  # pragma: no cover - pandas/pyarrow are in the sweep extra
@@ -213,4 +261,4 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
         except (TypeError, ValueError) as exc:  # e.g. a swept key of mixed types
             print(f"note: runs.parquet not written ({type(exc).__name__}: {exc})",
                   file=sys.stderr)
-    return Outcome(len(runs), before, new, elapsed, desc, cpu)
+    return Outcome(n_runs, before, new, elapsed, desc, cpu)

@@ -28,7 +28,10 @@ workers.
 
 Every problem (unknown key, empty grid, bad seed count, malformed file) is raised as
 :class:`~baitball.errors.ConfigError` with one line naming the file and the key, before
-anything runs.
+anything runs. A sweep has at most :data:`MAX_POINTS` points (each one's configuration
+is validated up front, and the manifest lists them); its runs, ``points x seeds`` of
+them, are enumerated lazily (:meth:`Spec.iter_runs`), so a sweep of 10^9 seeds starts
+its first runs at once.
 """
 
 from __future__ import annotations
@@ -39,12 +42,13 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import numpy as np
 
 from ..config import Config, load_config, merge, preset_names, read_mapping, to_dict, validate
 from ..errors import ConfigError
+from ..seeds import check_seed
 
 SPEC_KEYS = ("description", "base", "grid", "random", "seeds", "root_seed", "common_seeds")
 BASE_KEYS = ("preset", "config", "set")
@@ -57,6 +61,10 @@ DISTRIBUTIONS = {
     "choice": "[a, b, ...]: one of the listed values, equally likely",
 }
 _RUN_STREAM, _SAMPLE_STREAM = 0, 1
+#: Most points of a sweep (grid combinations x random samples)
+MAX_POINTS = 100_000
+#: Most runs of a sweep: run indices stay exact integers in any table (< 2^53)
+MAX_RUNS = 10 ** 15
 
 
 @dataclass(frozen=True)
@@ -102,15 +110,20 @@ class Spec:
     def n_runs(self) -> int:
         return len(self.points) * self.seeds
 
+    def run(self, i: int) -> RunSpec:
+        """Run ``i`` of the canonical enumeration."""
+        p, k = divmod(i, self.seeds)
+        return RunSpec(i, p, k, run_seed(self.root_seed, k if self.common_seeds else i))
+
+    def iter_runs(self, skip=()) -> "Iterator[RunSpec]":
+        """Every run in canonical order, lazily, but those whose index is in ``skip``."""
+        for i in range(self.n_runs):
+            if i not in skip:
+                yield self.run(i)
+
     def runs(self) -> list[RunSpec]:
-        """Every run in canonical order."""
-        out = []
-        for p in self.points:
-            for k in range(self.seeds):
-                i = p.index * self.seeds + k
-                out.append(RunSpec(i, p.index, k, run_seed(self.root_seed,
-                                                           k if self.common_seeds else i)))
-        return out
+        """Every run in canonical order, as a list (:meth:`iter_runs` for a large sweep)."""
+        return list(self.iter_runs())
 
     def manifest_spec(self) -> dict[str, Any]:
         """What identifies the sweep: a resumed sweep must match it exactly."""
@@ -145,7 +158,7 @@ def _read(path: Path) -> dict[str, Any]:
 
 def _count(where: str, value: Any, least: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
-        raise ConfigError(f"{where}: must be an integer, got {value!r}")
+        raise ConfigError(f"{where}: must be an integer, got {_short(value)}")
     if value < least:
         raise ConfigError(f"{where}: must be >= {least}, got {value}")
     return value
@@ -181,6 +194,11 @@ def _flatten_ranges(where: str, node: Any, prefix: str, out: dict) -> None:
             raise ConfigError(f"{where}.{name}: one distribution per key, got {sorted(value)}")
         kind, params = next(iter(value.items()))
         out[name] = (kind, _check_range(f"{where}.{name}.{kind}", kind, params))
+
+
+def _short(value: Any) -> str:
+    import reprlib
+    return reprlib.repr(value)
 
 
 def _is_number(x: Any) -> bool:
@@ -294,7 +312,7 @@ def parse_spec(path: str | Path) -> Spec:
     if "seeds" not in data:
         raise ConfigError(f"{path}: seeds: missing (how many runs per point)")
     seeds = _count(f"{path}: seeds (runs per point)", data["seeds"], 1)
-    root = _count(f"{path}: root_seed", data.get("root_seed", 0), 0)
+    root = check_seed(data.get("root_seed", 0), f"{path}: root_seed")
     common = data.get("common_seeds", False)
     if not isinstance(common, bool):
         raise ConfigError(f"{path}: common_seeds: must be true or false, got {common!r}")
@@ -339,6 +357,15 @@ def parse_spec(path: str | Path) -> Spec:
             if b.startswith(a + "."):
                 raise ConfigError(f"{path}: {b}: swept inside {a}, which is swept too")
 
+    n_points = (samples if ranges else 1) * math.prod(len(v) for v in grid.values())
+    if n_points > MAX_POINTS:
+        raise ConfigError(f"{path}: {n_points:,} points (grid combinations x random "
+                          f"samples), more than a sweep may have ({MAX_POINTS:,}); sweep "
+                          "fewer values, or more seeds per point")
+    if n_points * seeds > MAX_RUNS:
+        raise ConfigError(f"{path}: seeds: {n_points:,} points x {seeds:,} seeds = "
+                          f"{n_points * seeds:.3g} runs, more than a sweep may have "
+                          f"({MAX_RUNS:.0e})")
     spec = Spec(str(path), data, base, grid, ranges, samples if ranges else 1, seeds, root,
                 common)
     spec.points.extend(_points(spec, path))

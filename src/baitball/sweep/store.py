@@ -30,8 +30,10 @@ import os
 from pathlib import Path
 from typing import Any, Iterable
 
-from ..errors import StoreError
-from ..recorder import atomic_write, json_bytes
+from ..errors import RunDataError, StoreError
+from ..recorder import json_bytes
+from ..schema import check_summary
+from ..storage import atomic_write
 
 MANIFEST = "manifest.json"
 JOURNAL = "runs.jsonl"
@@ -103,14 +105,47 @@ def read_manifest(out: Path) -> dict[str, Any] | None:
         return None
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise StoreError(f"{path}: unreadable manifest ({exc})") from None
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+        raise StoreError(f"{path}: unreadable manifest ({' '.join(str(exc).split())[:120]})") \
+            from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise StoreError(f"{path}: not a baitball sweep manifest (format {FORMAT})")
+    _check_manifest(path, data)
     return data
 
 
+def _check_manifest(path: Path, m: dict[str, Any]) -> None:
+    """The fields a reader of the table relies on, with their types."""
+    def bad(key, what):
+        raise StoreError(f"{path}: {key}: {what}")
+
+    for key in ("n_points", "n_runs", "seeds_per_point"):
+        if not _is_index(m.get(key)) or m[key] < 1:
+            bad(key, "must be an integer >= 1")
+    if not _is_index(m.get("root_seed")):
+        bad("root_seed", "must be an integer >= 0")
+    if m["n_runs"] != m["n_points"] * m["seeds_per_point"]:
+        bad("n_runs", "must be n_points x seeds_per_point")
+    points, keys = m.get("points"), m.get("keys", [])
+    if not isinstance(points, list) or len(points) != m["n_points"] or \
+            not all(isinstance(p, dict) for p in points):
+        bad("points", "must list the swept values of every point")
+    for name in ("keys", "random_keys", "grid_keys"):
+        v = m.get(name, [])
+        if not isinstance(v, list) or not all(isinstance(k, str) for k in v):
+            bad(name, "must be a list of key names")
+    if any(set(p) != set(keys) for p in points):
+        bad("points", "every point must give a value to every swept key")
+    seeds = m.get("seeds")
+    if seeds is not None and (not isinstance(seeds, list) or len(seeds) != m["n_runs"]):
+        bad("seeds", "must list one seed per run")
+
+
 # -- journal ----------------------------------------------------------------------------
+
+def _no_constant(name: str):
+    raise ValueError(f"{name} is not strict JSON")
+
 
 def _parse(path: Path, data: bytes) -> tuple[list[dict[str, Any]], int]:
     """Rows of a journal's bytes and the length of its whole-line prefix."""
@@ -120,35 +155,87 @@ def _parse(path: Path, data: bytes) -> tuple[list[dict[str, Any]], int]:
         if not line.strip():
             continue
         try:
-            row = json.loads(line)
-        except (UnicodeDecodeError, json.JSONDecodeError):
+            row = json.loads(line, parse_constant=_no_constant)
+        except (UnicodeDecodeError, ValueError, RecursionError):
             raise StoreError(f"{path}: line {n} is damaged") from None
-        if not isinstance(row, dict) or not isinstance(row.get("run"), int):
+        if not isinstance(row, dict) or not _is_index(row.get("run")):
             raise StoreError(f"{path}: line {n} is not a run row")
+        row["_line"] = n
         rows.append(row)
     return rows, end
 
 
-def read_rows(out: str | os.PathLike) -> list[dict[str, Any]]:
+def _is_index(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool) and v >= 0
+
+
+def check_row(path: Path, row: dict[str, Any], manifest: dict[str, Any]) -> None:
+    """A row of the table against the sweep's manifest: its run, point, replicate, seed
+    and swept values are the manifest's, and its figures pass the summary schema."""
+    from .spec import run_seed
+
+    n = row.get("_line", "?")
+    where = f"{path}: line {n}"
+    try:
+        spp, n_runs = int(manifest["seeds_per_point"]), int(manifest["n_runs"])
+        points = manifest["points"]
+        run = row["run"]
+        if not run < n_runs:
+            raise StoreError(f"{where}: run {run} is not in this sweep (0..{n_runs - 1})")
+        p, k = divmod(run, spp)
+        if row.get("point") != p or row.get("replicate") != k:
+            raise StoreError(f"{where}: run {run} is point {p}, replicate {k} in this sweep, "
+                             f"not {row.get('point')!r}, {row.get('replicate')!r}")
+        seeds = manifest.get("seeds")
+        expect = seeds[run] if isinstance(seeds, list) and run < len(seeds) else run_seed(
+            int(manifest["root_seed"]), k if manifest.get("common_seeds") else run)
+        if row.get("seed") != expect:
+            raise StoreError(f"{where}: run {run} has seed {row.get('seed')!r}, this sweep's "
+                             f"is {expect}")
+        for key, value in points[p].items():
+            if key not in row or json.dumps(row[key]) != json.dumps(value):
+                raise StoreError(f"{where}: run {run}: {key} is {row.get(key)!r}, its point "
+                                 f"has {value!r}")
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError):
+        raise StoreError(f"{path}: the manifest does not describe this table") from None
+    try:
+        check_summary({k: v for k, v in row.items() if "." not in k}, where)
+    except RunDataError as exc:
+        raise StoreError(str(exc)) from None
+
+
+def read_rows(out: str | os.PathLike,
+              manifest: dict[str, Any] | None = None) -> list[dict[str, Any]]:
     """The finished runs of a sweep directory, one dict per run, sorted by ``run``.
 
-    A torn last line is ignored; should a run appear twice, its first row is kept.
+    A torn last line is ignored; should a run appear twice, its first row is kept. With
+    the sweep's ``manifest``, every row is checked against it (:func:`check_row`): a
+    row of another sweep or with figures out of range is a :class:`StoreError`.
     """
     path = Path(out) / JOURNAL
     if not path.exists():
         return []
-    rows, _ = _parse(path, path.read_bytes())
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise StoreError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    rows, _ = _parse(path, data)
     seen: dict[int, dict[str, Any]] = {}
     for row in rows:
+        if manifest is not None:
+            check_row(path, row, manifest)
         seen.setdefault(row["run"], row)
+    for row in seen.values():
+        row.pop("_line", None)
     return [seen[k] for k in sorted(seen)]
 
 
-def read_runs(out: str | os.PathLike):
-    """The table of a sweep directory as a :class:`pandas.DataFrame` (one row per run)."""
+def read_runs(out: str | os.PathLike, manifest: dict[str, Any] | None = None):
+    """The table of a sweep directory as a :class:`pandas.DataFrame` (one row per run);
+    with the sweep's ``manifest`` every row is checked against it (:func:`read_rows`)."""
     import pandas as pd
 
-    rows = read_rows(out)
+    rows = read_rows(out, manifest)
     if not rows:
         return pd.DataFrame(columns=list(INDEX_COLUMNS))
     return pd.DataFrame.from_records(rows)
@@ -175,7 +262,10 @@ class Journal:
         except BaseException:
             os.close(self.fd)
             raise
-        self.done = {row["run"]: row for row in rows}
+        #: run -> seed of every run in the table (two ints a run, not the row)
+        self.done: dict[int, Any] = {}
+        for row in rows:
+            self.done.setdefault(row["run"], row.get("seed"))
 
     def append(self, rows: Iterable[dict[str, Any]]) -> int:
         """Append the rows of runs not yet in the table; returns how many were new."""
@@ -189,7 +279,7 @@ class Journal:
             view = view[os.write(self.fd, view):]
         os.fsync(self.fd)
         for r in new:
-            self.done[r["run"]] = r
+            self.done[r["run"]] = r.get("seed")
         return len(new)
 
     def close(self) -> None:
