@@ -227,8 +227,8 @@ class DaskBackend:
         if self.scheduler:
             check_address(self.scheduler)
             try:
-                self.client = Client(self.scheduler, timeout=f"{self.timeout}s",
-                                     set_as_default=False)
+                self.client = _within(self.timeout, lambda: Client(
+                    self.scheduler, timeout=f"{self.timeout}s", set_as_default=False))
             except Exception as exc:  # noqa: BLE001 - any failure to connect is one line
                 raise UsageError(f"--scheduler {self.scheduler}: cannot connect within "
                                  f"{self.timeout:g} s ({_first_line(exc)})") from None
@@ -320,6 +320,27 @@ def check_address(address: str) -> None:
     if m is None or not 0 < int(m.group(3)) < 65536:
         raise UsageError(f"--scheduler {address!r}: expected PROTOCOL://HOST:PORT, e.g. "
                          "tcp://127.0.0.1:8786")
+
+
+def _within(seconds: float, make):
+    """``make()`` in a daemon thread, waited for at most ``seconds`` (plus a grace):
+    Dask's own timeout does not cover a peer that accepts and then says nothing."""
+    box: dict[str, Any] = {}
+
+    def target():
+        try:
+            box["value"] = make()
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller
+            box["error"] = exc
+
+    th = threading.Thread(target=target, name="baitball-connect", daemon=True)
+    th.start()
+    th.join(seconds + 2.0)
+    if th.is_alive():
+        raise TimeoutError("no answer")
+    if "error" in box:
+        raise box["error"]
+    return box["value"]
 
 
 def _first_line(exc: BaseException) -> str:
