@@ -73,18 +73,20 @@ BASE_KEYS = ("t", "prey_pos", "prey_alive", "prey_escaped", "pred_pos", "pred_st
              "food", "arena", "kill_time", "escape_time")
 
 _KINDS = {"f": ("f",), "b": ("b",), "i": ("i", "u")}
+#: Bytes per value as the recorder keeps them (8 for the rest; booleans 1)
+_ITEMSIZE = {"pred_state": 1}
 _KIND_WORDS = {"f": "floats", "b": "booleans", "i": "integers"}
 
 
 def frame_bytes(n_prey: int, n_pred: int) -> int:
     """Bytes of one recorded frame (the keys with a ``T`` axis) in memory."""
     total = 0
-    for shape, kind, _, _ in TRAJECTORY.values():
+    for key, (shape, kind, _, _) in TRAJECTORY.items():
         if shape and shape[0] == "T":
             size = 1
             for s in shape[1:]:
                 size *= {"N": n_prey, "P": n_pred}.get(s, s)
-            total += size * (1 if kind == "b" else 8)
+            total += size * (1 if kind == "b" else _ITEMSIZE.get(key, 8))
     return total
 
 

@@ -144,6 +144,9 @@ def output_file(path: Path, option: str = "--out") -> Path:
                          f"{NAME_MAX - 40} bytes)")
     if path.is_dir():
         raise UsageError(f"{option} {path}: is a directory")
+    if path.exists() and not path.is_file():
+        # a device or a pipe: renaming over it would replace the device itself
+        raise UsageError(f"{option} {path}: not a regular file")
     if path.is_symlink() and not path.exists():
         raise UsageError(f"{option} {path}: a dangling symbolic link")
     if not path.parent.is_dir():

@@ -28,11 +28,8 @@ def main(args) -> int:
         raise UsageError(f"--repeats: must be >= 1, got {args.repeats}")
     out = None
     if args.json:
-        out = Path(args.json)
-        if out.is_dir():
-            raise UsageError(f"--json {out}: is a directory")
-        if not out.parent.exists():
-            raise UsageError(f"--json {out}: no directory {out.parent}")
+        from ._common import output_file
+        out = output_file(Path(args.json), "--json")
     rows = bench.run(quick=args.quick, peers=not args.no_peers, repeats=args.repeats)
     if out is not None:
         import json

@@ -36,6 +36,8 @@ def add_arguments(p):
     p.add_argument("--timeout", type=positive_float, default=10.0, metavar="S",
                    help="seconds to wait for a Dask scheduler and its first worker "
                    "(default 10)")
+    p.add_argument("--dry-run", action="store_true",
+                   help="check the spec and print its size (points, runs, steps); run nothing")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -50,6 +52,16 @@ def main(args) -> int:
     if args.scheduler:
         check_address(args.scheduler)
     spec = parse_spec(args.spec)  # every problem of the spec is refused here, before a run
+    if args.dry_run:
+        import math
+
+        from ..recorder import check_budget
+        worst = max(math.ceil(p.config.sim.t_max / p.config.sim.dt) for p in spec.points)
+        for p in spec.points:
+            check_budget(p.config, 1, args.keep_runs, args.max_steps)
+        print(f"{len(spec.points):,} points x {spec.seeds:,} seeds = {spec.n_runs:,} runs, "
+              f"each at most {worst:,} steps")
+        return 0
     out = output_dir(args.out or Path("out") / "sweeps" / Path(args.spec).stem)
     try:
         res = run_sweep(spec, out, backend=backend, workers=args.workers,

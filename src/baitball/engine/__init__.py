@@ -149,6 +149,26 @@ def _agent(st: State, group: str | None, j: int) -> str:
     return "the episode"
 
 
+def _finite_views(st: State) -> list[np.ndarray] | None:
+    """The float fields of :data:`_FINITE` as a few flat views of the one buffer they
+    share on the packed path (adjacent fields merged), or None when they do not share
+    one: checking two views costs a tenth of checking twenty-one arrays."""
+    arrays = [getattr(st, k) for k in _FINITE]
+    base = arrays[0].base
+    if base is None or not all(a.base is base and a.flags.c_contiguous for a in arrays) \
+            or base.ndim != 1 or base.dtype != np.float64:
+        return None
+    start = base.__array_interface__["data"][0]
+    spans = sorted(((a.__array_interface__["data"][0] - start) // 8, a.size) for a in arrays)
+    merged: list[list[int]] = []
+    for o, n in spans:
+        if merged and merged[-1][0] + merged[-1][1] == o:
+            merged[-1][1] += n
+        else:
+            merged.append([o, n])
+    return [base[o:o + n] for o, n in merged]
+
+
 def check_finite(st: State, rows=None) -> None:
     """Raise :class:`~baitball.errors.NonFiniteError` at the first NaN or infinity of a
     float State field (in :data:`_FINITE` order), naming the quantity, agent and time.
@@ -297,6 +317,7 @@ class Runner:
                            (batch.packed_args(eng, self._spare, b, a, count), a[1]))
         else:
             self.state, self._spare = st.copy(), st.copy()
+        self._views = {id(s): _finite_views(s) for s in (self.state, self._spare)}
 
     def step(self, actions: Actions | None = None) -> State:
         """Advance the batch one step; the new state (also ``self.state``)."""
@@ -317,6 +338,9 @@ class Runner:
 
     def check(self) -> None:
         """Check the current state now (see the class); raises NonFiniteError."""
+        views = self._views.get(id(self.state))
+        if views is not None and all(np.isfinite(v).all() for v in views):
+            return
         try:
             check_finite(self.state)
         except NonFiniteError as exc:
