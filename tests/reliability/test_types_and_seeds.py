@@ -135,7 +135,9 @@ def test_every_entry_point_refuses_the_rest(seed, tmp_path):
     for name, call in _entry_points(seed).items():
         if name == "sweep root_seed" and isinstance(seed, (np.generic, list)) \
                 and not isinstance(seed, np.bool_):
-            continue  # a YAML file cannot hold a numpy scalar; a list is tried below
+            continue  # a YAML file cannot hold a numpy scalar
+        if seed is None and name.endswith("reset"):
+            continue  # reset(seed=None) is Gymnasium's "draw the next seed"
         with pytest.raises((ValueError, argparse.ArgumentTypeError, ConfigError)):
             call(tmp_path) if name != "run --seed" else call()
 
