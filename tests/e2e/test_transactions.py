@@ -1,0 +1,158 @@
+"""A run is a transaction: killed at any moment it leaves the old run or the new one,
+whole; a second writer of a run or sweep directory is refused while the first goes on."""
+
+from __future__ import annotations
+
+import json
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+RUN = ["--set", "sim.mode=point-mass", "--set", "sim.t_max=40", "--quiet"]
+#: files whose bytes are a function of the configuration and seed (SVGs carry random ids,
+#: timing.json the wall time: those only have to be there)
+EXACT = (".json", ".npz", ".yaml", ".png")
+
+
+def bb(*args, **kw):
+    return subprocess.Popen([sys.executable, "-m", "baitball.cli", *map(str, args)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+
+
+def finish(p, timeout=300):
+    out, err = p.communicate(timeout=timeout)
+    return p.returncode, out, err
+
+
+def signature(d: Path) -> dict:
+    """What identifies a run directory: every entry, and the bytes of the exact ones."""
+    sig = {}
+    for p in sorted(d.rglob("*")):
+        rel = str(p.relative_to(d))
+        exact = p.is_file() and p.suffix in EXACT and p.name != "timing.json"
+        sig[rel] = p.read_bytes() if exact else p.is_dir()
+    return sig
+
+
+def wait_for(cond, timeout=120, what="a condition"):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if cond():
+            return
+        time.sleep(0.02)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """The old run (seed 0) and the new one (seed 1), each written once, and how long a
+    writing run lasts."""
+    root = tmp_path_factory.mktemp("tx")
+    t0 = time.time()
+    for seed in (0, 1):
+        code, _, err = finish(bb("run", *RUN, "--seed", seed, "--out", root / f"ref{seed}"))
+        assert code == 0, err
+    return root, signature(root / "ref0"), signature(root / "ref1"), (time.time() - t0) / 2
+
+
+def test_sigkill_at_any_moment_leaves_the_old_run_or_the_new_one_whole(runs, tmp_path):
+    root, old, new, duration = runs
+    assert old != new and set(old) == set(new)
+    target = tmp_path / "run"
+    rng = random.Random(20260101)
+    seen = {"old": 0, "new": 0}
+    for attempt in range(10):
+        if target.exists():
+            shutil.rmtree(target)
+        shutil.copytree(root / "ref0", target)
+        p = bb("run", *RUN, "--seed", 1, "--out", target)
+        time.sleep(rng.uniform(0.2, 1.15) * duration)
+        p.send_signal(signal.SIGKILL)
+        p.wait(timeout=60)
+        got = signature(target)
+        assert got in (old, new), f"attempt {attempt}: a mixture of two runs"
+        seen["old" if got == old else "new"] += 1
+    assert seen["old"] and seen["new"], seen  # killed both before and after the switch
+    # what a killed writer left (a staging directory, a lock) does not stop the next one
+    code, _, err = finish(bb("run", *RUN, "--seed", 1, "--out", target))
+    assert code == 0, err
+    assert signature(target) == new
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+def test_a_second_writer_of_a_run_directory_is_refused_in_one_line(runs, tmp_path):
+    root, old, new, _ = runs
+    target = tmp_path / "run"
+    shutil.copytree(root / "ref0", target)
+    first = bb("run", "--set", "sim.mode=point-mass", "--set", "sim.t_max=300", "--quiet",
+               "--seed", 1, "--out", target)
+    wait_for(lambda: (tmp_path / ".run.lock").exists() or first.poll() is not None,
+             what="the first writer's lock")
+    for argv in (["run", *RUN, "--seed", 2, "--out", target], ["plot", target],
+                 ["view", target], ["animate", target, "--fps", 1]):
+        code, out, err = finish(bb(*argv))
+        assert code == 1 and out == "", err
+        assert err.splitlines() == [err.strip()] and "Traceback" not in err
+        assert f"in use by baitball run (pid {first.pid} on " in err, err
+    code, _, err = finish(first)
+    assert code == 0, err
+    assert json.loads((target / "summary.json").read_text())["seed"] == 1
+
+
+SPEC = """\
+base: {set: {sim.mode: point-mass, sim.t_max: 6, prey.count: 4, predators.count: 2}}
+seeds: 40
+root_seed: 3
+"""
+
+
+def _rows(d: Path) -> list[int]:
+    path = d / "runs.jsonl"
+    if not path.exists():
+        return []
+    return [json.loads(x)["run"] for x in path.read_bytes().splitlines() if x.endswith(b"}")]
+
+
+def test_two_resumes_of_one_sweep_one_proceeds_and_each_run_is_written_once(tmp_path):
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(SPEC)
+    out = tmp_path / "sweep"
+    first = bb("sweep", spec, "--out", out, "--workers", 1, "--batch", 1, "--quiet")
+    wait_for(lambda: len(_rows(out)) >= 2 or first.poll() is not None, what="the first rows")
+    second = bb("sweep", spec, "--out", out, "--resume", "--workers", 1, "--quiet")
+    code, out2, err = finish(second)
+    assert code == 1 and out2 == "", err
+    assert err.splitlines() == [err.strip()]
+    assert f"in use by baitball sweep (pid {first.pid} on " in err, err
+    code, _, err = finish(first)
+    assert code == 0, err
+    assert sorted(_rows(out)) == list(range(40))        # each run once
+    code, stdout, err = finish(bb("sweep", spec, "--out", out, "--resume", "--quiet"))
+    assert code == 0 and stdout.startswith("40/40 runs (0 new"), err
+    assert sorted(_rows(out)) == list(range(40))
+
+
+def test_a_sweep_of_a_billion_seeds_writes_rows_at_once(tmp_path):
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(SPEC.replace("seeds: 40", "seeds: 1000000000"))
+    out = tmp_path / "sweep"
+    p = bb("sweep", spec, "--out", out, "--workers", 1, "--batch", 1, "--quiet")
+    try:
+        wait_for(lambda: len(_rows(out)) >= 3 or p.poll() is not None, timeout=90,
+                 what="the first rows of a billion-run sweep")
+        assert p.poll() is None, finish(p)[2]
+    finally:
+        p.send_signal(signal.SIGINT)
+        code, _, err = finish(p, timeout=60)
+    assert code == 130, err
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["n_runs"] == 10 ** 9 and "seeds" not in manifest
+    assert (out / "manifest.json").stat().st_size < 100_000
+    assert _rows(out)[:3] == [0, 1, 2]
+    assert not (tmp_path / ".sweep.lock").exists()  # released on the interrupt
