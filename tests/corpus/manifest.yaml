@@ -104,3 +104,57 @@
 - {id: track-nan-t-end, args: [track, --t-end, nan], expect: [--t-end]}
 - {id: track-unknown-controller, args: [track, --controller, pid], expect: [--controller, pid]}
 - {id: unknown-command, args: [frobnicate], expect: [frobnicate]}
+
+# -- a run is a transaction: a second writer, a directory of the user's ---------------------
+# setup: lock-out holds {out}'s lock (as a running `baitball run` would) during the case
+- {id: out-held-by-another-writer, setup: lock-out, args: [run, --set, sim.t_max=1], expect: ["in use by baitball corpus (pid", "wait for it"]}
+- {id: plot-held-by-another-writer, setup: lock-out, args: [plot, "{out}"], expect: ["in use by baitball corpus"]}
+- {id: out-holds-the-users-files, args: [run, --out, "{cases}"], expect: [--out, "which this command did not write"]}
+- {id: out-is-the-current-directory, args: [run, --out, .], expect: [--out, "name a directory"]}
+
+# -- magnitudes the arithmetic cannot carry -------------------------------------------------
+- {id: overflow-start-center, args: [run, --set, "prey.start.center=[1e308,1e308]"], expect: [prey.start.center, "each coordinate must be within"]}
+- {id: overflow-arena, args: [run, --set, sim.arena=1e300], expect: [sim.arena]}
+- {id: overflow-food, args: [run, --set, "food.position=[-1e200, 0]"], expect: [food.position]}
+- {id: overflow-gain, args: [run, --config, "{case:overflow_gain.yaml}"], expect: [controller.paper.k1]}
+- {id: overflow-radius-toml, args: [run, --config, "{case:overflow_radius.toml}"], expect: [predators.r_sense]}
+- {id: overflow-speed, args: [run, --set, predators.v_max=1e30], expect: [predators.v_max]}
+
+# -- unbounded work ---------------------------------------------------------------------------
+- {id: dt-denormal, args: [run, --set, sim.dt=5e-324], expect: [sim.dt]}
+- {id: dt-relative-to-t-max, args: [run, --set, sim.t_max=1e7, --set, sim.dt=1e-5], expect: [sim, "t_max / dt", steps]}
+- {id: steps-over-budget, args: [run, --set, sim.t_max=1e6, --set, sim.dt=0.01], expect: ["--max-steps", "of work"]}
+- {id: steps-over-a-lowered-budget, args: [run, --max-steps, "100"], expect: ["--max-steps", "3,000 steps"]}
+- {id: record-over-budget, args: [run, --set, prey.count=20000], expect: ["--max-record-mb", "MB"]}
+- {id: sweep-too-many-points, args: [sweep, "{case:sweep_many_points.yaml}", --dry-run], expect: [sweep_many_points.yaml, "1,000,000 points"]}
+- {id: animate-tiny-speed, args: [animate, "{case:run_ok}", --speed, "1e-300", --out, "{tmp}/a.gif"], expect: [--speed, --max-frames]}
+- {id: dask-not-an-address, args: [sweep, "{case:sweep_ok.yaml}", --scheduler, "not-an-address"], expect: [--scheduler, "PROTOCOL://HOST:PORT"]}
+- {id: dask-refused-port, args: [sweep, "{case:sweep_ok.yaml}", --scheduler, "tcp://127.0.0.1:9", --timeout, "2", --out, "{tmp}/sw"], expect: [--scheduler, cannot connect]}
+- {id: track-too-many-steps, args: [track, --t-end, "1e9", --dt, "1e-6"], expect: [--t-end, control steps]}
+
+# -- readers check what they read ------------------------------------------------------------
+- {id: plot-traj-wrong-dtype, args: [plot, "{case:run_bad_dtype}"], expect: [trajectory.npz, pred_state, expected integers]}
+- {id: view-traj-nan, args: [view, "{case:run_nan}", --out, "{tmp}/r.html"], expect: [trajectory.npz, prey_pos, NaN]}
+- {id: animate-traj-wrong-shape, args: [animate, "{case:run_bad_shape}", --out, "{tmp}/a.gif"], expect: [trajectory.npz, pred_state, expected shape]}
+- {id: plot-state-out-of-range, args: [plot, "{case:run_state_range}"], expect: [pred_state, "0..4"]}
+- {id: view-summary-nan, args: [view, "{case:run_summary_nan}", --out, "{tmp}/r.html"], expect: [summary.json, NaN]}
+- {id: plot-summary-counts, args: [plot, "{case:run_summary_counts}"], expect: [summary.json, "killed + escaped + alive"]}
+- {id: view-files-of-two-runs, args: [view, "{case:run_mixed}", --out, "{tmp}/r.html"], expect: [summary.json, n_prey, different runs]}
+- {id: report-foreign-row, args: [report, "{case:sweep_foreign_row}", --out, "{tmp}/rep"], expect: [runs.jsonl, line 2, seed]}
+- {id: report-bad-manifest, args: [report, "{case:sweep_bad_manifest}", --out, "{tmp}/rep"], expect: [manifest.json, n_runs]}
+
+# -- loose types ------------------------------------------------------------------------------
+- {id: set-count-bool, args: [run, --set, prey.count=true], expect: [prey.count, "True"]}
+- {id: set-count-string, args: [run, --set, "prey.count=\"16\""], expect: [prey.count, "'16'"]}
+- {id: set-position-set, args: [run, --set, "food.position=!!set {1, 2}"], expect: [food.position, set]}
+- {id: duplicate-merge-keys, args: [run, --config, "{case:duplicate_merge_keys.yaml}"], expect: [duplicate_merge_keys.yaml, "duplicate key '<<'"]}
+- {id: seed-float, args: [run, --seed, "1.5"], expect: [--seed, "'1.5'"]}
+- {id: seed-exponent, args: [run, --seed, "1e3"], expect: [--seed, non-negative integer]}
+- {id: sweep-root-seed-float, args: [sweep, "{case:sweep_root_seed_float.yaml}", --dry-run], expect: [root_seed, non-negative integer]}
+
+# -- OS errors ---------------------------------------------------------------------------------
+- {id: out-dangling-symlink, args: [run, --out, "{case:dangling_link}"], expect: [--out, dangling symbolic link]}
+- {id: out-name-too-long, args: [run, --out, "{tmp}/xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"], expect: [--out, too long]}
+- {id: view-out-a-device, args: [view, "{case:run_ok}", --out, /dev/null], expect: [--out, /dev/null, not a regular file]}
+- {id: animate-out-under-proc, args: [animate, "{case:run_ok}", --out, /proc/baitball-corpus.gif], expect: [--out, not writable]}
+- {id: bench-json-under-sys, args: [bench, --quick, --json, /sys/baitball-corpus.json], expect: [--json, not writable]}

@@ -13,6 +13,10 @@ Each case of ``manifest.yaml`` runs ``baitball`` as a subprocess
 * not execute anything a YAML tag asks for (the marker file of
   ``python_object_tag.yaml`` is never created).
 
+A case with ``setup: lock-out`` runs while this process holds ``{out}``'s lock, as a
+running ``baitball run`` would. The crafted run and sweep directories of ``cases/`` are
+written by ``make_run_cases.py``.
+
 Cost: one interpreter start per case, about 0.5 s each, 40 s for the corpus.
 """
 
@@ -27,6 +31,7 @@ import pytest
 import yaml
 
 from baitball.config import ConfigError, load_config
+from baitball.storage import DirLock
 
 HERE = Path(__file__).parent
 CASES_DIR = HERE / "cases"
@@ -87,8 +92,13 @@ def test_bad_input_is_refused_cleanly(case, previous, tmp_path):
         big.write_text("# padding\n" * (2 * 2**20 // 10 + 1))
     before = _snapshot(guard)
     argv = _argv(case, scratch, out, file, big)
-    proc = subprocess.run([sys.executable, "-m", "baitball.cli", *argv], cwd=scratch,
-                          capture_output=True, text=True, timeout=120)
+    held = DirLock(out, "corpus").acquire() if case.get("setup") == "lock-out" else None
+    try:
+        proc = subprocess.run([sys.executable, "-m", "baitball.cli", *argv], cwd=scratch,
+                              capture_output=True, text=True, timeout=120)
+    finally:
+        if held is not None:
+            held.release()
     err = proc.stderr
     assert proc.returncode != 0, f"accepted: {argv}"
     assert "Traceback" not in err + proc.stdout

@@ -1,0 +1,2 @@
+seeds: 2
+root_seed: 1.5
