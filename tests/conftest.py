@@ -1,7 +1,7 @@
 """Marks the slow parts of the suite, so ``pytest -m "not slow"`` (``make test-quick``)
 stays short: the property-based suite, the end-to-end runs of the CLI (Dask, worker
 kills, the browser, the paper batch, the corpus of bad inputs, one process a case), the
-bench smoke test and the golden cases."""
+fuzzing of the command line (tests/fuzz), the bench smoke test and the golden cases."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 HERE = Path(__file__).parent
-SLOW = [HERE / "property", HERE / "e2e", HERE / "corpus"]
+SLOW = [HERE / "property", HERE / "e2e", HERE / "corpus", HERE / "fuzz"]
 
 
 def pytest_collection_modifyitems(items):

@@ -15,7 +15,9 @@ needs are read at all.
 from __future__ import annotations
 
 import math
+import struct
 import zipfile
+import zlib
 from typing import Any, Iterable
 
 import numpy as np
@@ -72,6 +74,10 @@ TRAJECTORY: dict[str, tuple[tuple, str, str, str]] = {
 BASE_KEYS = ("t", "prey_pos", "prey_alive", "prey_escaped", "pred_pos", "pred_state",
              "food", "arena", "kill_time", "escape_time")
 
+#: What reading a damaged archive may raise (zlib's and struct's errors are no OSError)
+_READ_ERRORS = (OSError, ValueError, EOFError, KeyError, NotImplementedError, RuntimeError,
+                zipfile.BadZipFile, zipfile.LargeZipFile, zlib.error, struct.error,
+                OverflowError, MemoryError)
 _KINDS = {"f": ("f",), "b": ("b",), "i": ("i", "u")}
 #: Bytes per value as the recorder keeps them (8 for the rest; booleans 1)
 _ITEMSIZE = {"pred_state": 1}
@@ -222,8 +228,9 @@ def read_trajectory(path, need: Iterable[str] = BASE_KEYS, want: Iterable[str] =
     required = set(need) | {"t", "prey_pos", "pred_pos"}
     try:
         zf = zipfile.ZipFile(path)
-    except (OSError, zipfile.BadZipFile, ValueError, EOFError) as exc:
-        raise RunDataError(f"{where}: not an .npz archive ({exc})") from None
+    except _READ_ERRORS as exc:
+        raise RunDataError(f"{where}: not an .npz archive ({' '.join(str(exc).split())[:120]})"
+                           ) from None
     with zf:
         names = set(zf.namelist())
         headers = {}
@@ -234,8 +241,7 @@ def read_trajectory(path, need: Iterable[str] = BASE_KEYS, want: Iterable[str] =
                 continue
             try:
                 shape, fortran, dtype = _member_header(zf, f"{k}.npy")
-            except (OSError, ValueError, zipfile.BadZipFile, EOFError, KeyError,
-                    NotImplementedError, RuntimeError) as exc:
+            except _READ_ERRORS as exc:
                 _fail(where, k, f"not a readable array ({' '.join(str(exc).split())[:120]})")
             if dtype.hasobject or dtype.fields is not None:
                 _fail(where, k, f"expected plain numbers, got dtype {dtype}")
@@ -255,7 +261,7 @@ def read_trajectory(path, need: Iterable[str] = BASE_KEYS, want: Iterable[str] =
             try:
                 with zf.open(f"{k}.npy") as f:
                     arrays[k] = np.lib.format.read_array(f, allow_pickle=False)
-            except (OSError, ValueError, zipfile.BadZipFile, EOFError, RuntimeError) as exc:
+            except _READ_ERRORS as exc:
                 _fail(where, k, f"not a readable array ({' '.join(str(exc).split())[:120]})")
     return check_trajectory(arrays, where, keys=list(arrays))
 
