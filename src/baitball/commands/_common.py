@@ -28,18 +28,23 @@ def config_from_args(args: argparse.Namespace) -> Config:
     return load_config(args.preset, args.config, args.overrides)
 
 
-def number(kind=float, minimum: float = 0.0, strict: bool = True):
-    """An argparse type: a finite ``kind`` above ``minimum`` (or at least it, if not strict)."""
+def number(kind=float, minimum: float = 0.0, strict: bool = True,
+           maximum: float | None = None):
+    """An argparse type: a finite ``kind`` above ``minimum`` (or at least it, if not
+    strict), and at most ``maximum`` if given."""
     word = "an integer" if kind is int else "a number"
     bound = f"> {minimum:g}" if strict else f">= {minimum:g}"
+    if maximum is not None:
+        bound += f" and <= {maximum:g}"
 
     def parse(text: str):
         try:
             value = kind(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"must be {word}, got {text!r}") from None
-        if not math.isfinite(value) or value < minimum or (strict and value == minimum):
-            raise argparse.ArgumentTypeError(f"must be {bound}, got {text}")
+            raise argparse.ArgumentTypeError(f"must be {word}, got {text[:40]!r}") from None
+        if not math.isfinite(value) or value < minimum or (strict and value == minimum) \
+                or (maximum is not None and value > maximum):
+            raise argparse.ArgumentTypeError(f"must be {bound}, got {text[:40]}")
         return value
 
     return parse
@@ -47,6 +52,8 @@ def number(kind=float, minimum: float = 0.0, strict: bool = True):
 
 positive_int = number(int, 1, strict=False)
 positive_float = number(float, 0.0)
+#: A count of worker processes, batches, bins or repeats: at least 1, at most 4096
+small_count = number(int, 1, strict=False, maximum=4096)
 
 
 def seed_type(text: str) -> int:

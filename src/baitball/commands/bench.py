@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import UsageError
+from ._common import small_count
 
 NAME = "bench"
 HELP = "measure steps per second: paper episode, batches, large swarms and peers"
@@ -15,7 +16,7 @@ def add_arguments(p):
                    help="every case, small enough for CI (seconds, not minutes)")
     p.add_argument("--json", metavar="FILE",
                    help="also write the rows to FILE, one JSON object a line")
-    p.add_argument("--repeats", type=int, default=3, metavar="N",
+    p.add_argument("--repeats", type=small_count, default=3, metavar="N",
                    help="timed repeats per case; the median is reported (default 3)")
     p.add_argument("--no-peers", action="store_true",
                    help="skip VMAS and MPE2 even when installed")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ..errors import StoreError, UsageError
 from ..storage import DirLock, staged_dir
-from ._common import REPORT_ENTRIES, check_replaceable, input_dir, output_dir, positive_int
+from ._common import small_count, REPORT_ENTRIES, check_replaceable, input_dir, output_dir, positive_int
 
 NAME = "report"
 HELP = ("summarise a sweep directory: mean and 95 percent interval of kill ratio, escape "
@@ -17,7 +17,7 @@ def add_arguments(p):
     p.add_argument("dir", metavar="DIR", help="a sweep directory (baitball sweep --out)")
     p.add_argument("--out", metavar="DIR", help="where report.csv and plots go "
                    "(default DIR/report)")
-    p.add_argument("--bins", type=positive_int, default=5,
+    p.add_argument("--bins", type=small_count, default=5,
                    help="quantile bins of a randomly drawn key (default 5)")
     p.add_argument("--no-plots", action="store_true", help="table and CSV only")
 

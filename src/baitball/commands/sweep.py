@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import StoreError, SweepError, UsageError
-from ._common import output_dir, positive_float, positive_int
+from ._common import small_count, output_dir, positive_float, positive_int
 
 NAME = "sweep"
 HELP = "run a parameter sweep (grid and/or random ranges x seeds) locally or on Dask"
@@ -17,7 +17,7 @@ def add_arguments(p):
                    help="sweep directory (default out/sweeps/<spec name>)")
     p.add_argument("--backend", choices=("local", "dask"), default=None,
                    help="local: a process pool (default); dask: a Dask distributed cluster")
-    p.add_argument("--workers", type=positive_int, metavar="N",
+    p.add_argument("--workers", type=small_count, metavar="N",
                    help="local processes or LocalCluster workers (default: one per core; "
                         "a --scheduler brings its own workers)")
     p.add_argument("--scheduler", metavar="ADDRESS",
@@ -26,7 +26,7 @@ def add_arguments(p):
                    help="finish the sweep in DIR, skipping the runs already in its table")
     p.add_argument("--keep-runs", action="store_true",
                    help="also write each run's summary.json, trajectory.npz and config.yaml")
-    p.add_argument("--batch", type=positive_int, metavar="N",
+    p.add_argument("--batch", type=small_count, metavar="N",
                    help="episodes per simulate call (default: automatic, at most 64); "
                         "results do not depend on it")
     from ..recorder import MAX_STEPS
