@@ -288,6 +288,9 @@ class HuntCore:
         rewards = np.where(self.in_game, rewards, 0.0)
         self.in_game = self.in_game & (reason == 0)
         self.st = new
+        self._stepped = getattr(self, "_stepped", 0) + 1
+        if self._stepped % engine.GUARD_EVERY == 0:  # as the Runner: NaN never passes quietly
+            engine.check_finite(new)
         rows = np.asarray(restart_rows, dtype=np.int64)
         if rows.size:
             self._restart_rows(rows, restart_seeds)
