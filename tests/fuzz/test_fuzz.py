@@ -36,7 +36,7 @@ import numpy as np
 import pytest
 import tomli_w
 import yaml
-from hypothesis import HealthCheck, event, given, settings, strategies as st
+from hypothesis import HealthCheck, event, example, given, settings, strategies as st
 
 from baitball import cli
 from baitball.config import Config, load_config
@@ -417,6 +417,8 @@ def _apply(d: Path, muts) -> None:
 
 @budget("run_dir")
 @given(muts=run_mutations(), command=st.sampled_from(["plot", "view", "animate"]))
+# found by the large budget: animate read the centre estimates without requiring them
+@example(muts=[("drop", "pred_cog_est", np.array(0.0))], command="animate")
 def test_crafted_run_directories(scratch, tiny_run, muts, command):
     d = _fresh(scratch, "runs")
     run = d / "run"

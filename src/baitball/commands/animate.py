@@ -41,7 +41,7 @@ def add_arguments(p):
 
 def main(args) -> int:
     from ..viz.animation import MAX_FPS, animate
-    from ..viz.rundata import load_run
+    from ..viz.rundata import REQUIRED, load_run
     run_dir = Path(args.run_dir)
     if not run_dir.is_dir():
         raise UsageError(f"{run_dir}: not a run directory")
@@ -61,7 +61,7 @@ def main(args) -> int:
         raise UsageError(f"--end {args.end}: must be after --start {args.start}")
     with _lock(run_dir, out, "animate"):
         try:
-            run = load_run(run_dir, want=("pred_cog_est",))
+            run = load_run(run_dir, need=REQUIRED + ("pred_cog_est",), want=())
         except RunDataError as exc:
             raise UsageError(str(exc)) from None
         t_end = float(run.trajectory["t"][-1])
