@@ -29,7 +29,6 @@ import math
 import os
 import shutil
 import signal
-import zipfile
 from pathlib import Path
 
 import numpy as np

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ..errors import StoreError, UsageError
 from ..storage import DirLock, staged_dir
-from ._common import small_count, REPORT_ENTRIES, check_replaceable, input_dir, output_dir, positive_int
+from ._common import REPORT_ENTRIES, check_replaceable, input_dir, output_dir, small_count
 
 NAME = "report"
 HELP = ("summarise a sweep directory: mean and 95 percent interval of kill ratio, escape "

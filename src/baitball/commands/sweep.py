@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import StoreError, SweepError, UsageError
-from ._common import small_count, output_dir, positive_float, positive_int
+from ._common import output_dir, positive_float, positive_int, small_count
 
 NAME = "sweep"
 HELP = "run a parameter sweep (grid and/or random ranges x seeds) locally or on Dask"

@@ -109,9 +109,10 @@ class Engine:
 
 
 #: Steps between two checks of a Runner's state for NaN and infinity: a check of every
-#: float array costs about one step of the paper episode, so it is made every
-#: GUARD_EVERY steps (under 1% of the stepping), and a failed check replays the run from
-#: its start to name the first step at which a value went non-finite
+#: float array costs about one step of the paper episode (two views of one buffer on the
+#: packed path, a tenth of that), so it is made every GUARD_EVERY steps (0.1% of the
+#: stepping measured, docs/reliability.md), and a failed check replays the run from its
+#: start to name the first step at which a value went non-finite
 GUARD_EVERY = 128
 
 #: Float State fields that must be finite at every step (kill_time and escape_time are
