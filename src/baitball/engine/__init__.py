@@ -115,10 +115,12 @@ class Engine:
 #: start to name the first step at which a value went non-finite
 GUARD_EVERY = 128
 
-#: Float State fields that must be finite at every step (kill_time and escape_time are
-#: NaN until their event), with the quantity's name and the agents its axis 1 counts
-#: ("vehicles": prey then predators; "prey"; "predators"; "alarms": the alarm list)
-_FINITE = {
+#: Float State fields that are NaN by design: until their event
+_NAN_UNTIL_EVENT = ("kill_time", "escape_time")
+#: Names and agent groups of the float State fields, for the guard's line; every other
+#: float field of the State is checked too, named by its field name and grouped by its
+#: shape ("vehicles": prey then predators; "prey"; "predators")
+_QUANTITY = {
     "t": ("time", None), "pos": ("position", "vehicles"), "theta": ("heading", "vehicles"),
     "vel": ("velocity", "vehicles"), "vel_cmd": ("commanded velocity", "vehicles"),
     "theta_d": ("reference heading", "vehicles"),
@@ -137,6 +139,22 @@ _FINITE = {
 }
 
 
+def _guarded(st: State) -> list[tuple[str, np.ndarray]]:
+    """The float fields of ``st`` that must be finite at every step, in State order."""
+    return [(k, a) for k, a in st.arrays().items()
+            if a.dtype.kind == "f" and k not in _NAN_UNTIL_EVENT]
+
+
+def _describe(st: State, name: str, a: np.ndarray) -> tuple[str, str | None]:
+    if name in _QUANTITY:
+        return _QUANTITY[name]
+    N, P = st.n_prey, st.mode.shape[1]
+    n = a.shape[1] if a.ndim > 1 else None
+    group = {N + P: "vehicles", N: "prey", P: "predators"}.get(n) if N != P or n == N + P \
+        else None
+    return name, group
+
+
 def _agent(st: State, group: str | None, j: int) -> str:
     N = st.n_prey
     if group == "vehicles":
@@ -145,16 +163,14 @@ def _agent(st: State, group: str | None, j: int) -> str:
         return f"prey {j}"
     if group == "predators":
         return f"predator {j}"
-    if group == "alarms":
-        return f"alarm entry {j}"
-    return "the episode"
+    return f"entry {j}"
 
 
 def _finite_views(st: State) -> list[np.ndarray] | None:
-    """The float fields of :data:`_FINITE` as a few flat views of the one buffer they
+    """The guarded float fields (:func:`_guarded`) as a few flat views of the one buffer they
     share on the packed path (adjacent fields merged), or None when they do not share
     one: checking two views costs a tenth of checking twenty-one arrays."""
-    arrays = [getattr(st, k) for k in _FINITE]
+    arrays = [a for _, a in _guarded(st)]
     base = arrays[0].base
     if base is None or not all(a.base is base and a.flags.c_contiguous for a in arrays) \
             or base.ndim != 1 or base.dtype != np.float64:
@@ -172,15 +188,16 @@ def _finite_views(st: State) -> list[np.ndarray] | None:
 
 def check_finite(st: State, rows=None) -> None:
     """Raise :class:`~baitball.errors.NonFiniteError` at the first NaN or infinity of a
-    float State field (in :data:`_FINITE` order), naming the quantity, agent and time.
+    float State field (every one but kill_time and escape_time, which are NaN until their
+    event; in State order), naming the quantity, agent and time.
 
     The error's ``row`` is the episode's index in the batch; its ``detail`` the line
     without the episode, for callers that name it by its seed.
     """
-    for name, (what, group) in _FINITE.items():
-        a = getattr(st, name)
-        if a is None or np.isfinite(a).all():
+    for name, a in _guarded(st):
+        if np.isfinite(a).all():
             continue
+        what, group = _describe(st, name, a)
         bad = np.argwhere(~np.isfinite(a))
         if rows is not None:
             bad = bad[np.isin(bad[:, 0], rows)]
