@@ -186,15 +186,17 @@ def _finite_views(st: State) -> list[np.ndarray] | None:
     return [base[o:o + n] for o, n in merged]
 
 
-def check_finite(st: State, rows=None) -> None:
+def check_finite(st: State, rows=None, names=None) -> None:
     """Raise :class:`~baitball.errors.NonFiniteError` at the first NaN or infinity of a
     float State field (every one but kill_time and escape_time, which are NaN until their
     event; in State order), naming the quantity, agent and time.
 
     The error's ``row`` is the episode's index in the batch; its ``detail`` the line
-    without the episode, for callers that name it by its seed.
+    without the episode, for callers that name it by its seed. ``names``: the fields to
+    check, if known (a Runner finds them once).
     """
-    for name, a in _guarded(st):
+    fields = _guarded(st) if names is None else [(k, getattr(st, k)) for k in names]
+    for name, a in fields:
         if np.isfinite(a).all():
             continue
         what, group = _describe(st, name, a)
@@ -336,6 +338,7 @@ class Runner:
         else:
             self.state, self._spare = st.copy(), st.copy()
         self._views = {id(s): _finite_views(s) for s in (self.state, self._spare)}
+        self._names = [k for k, _ in _guarded(st)]
 
     def step(self, actions: Actions | None = None) -> State:
         """Advance the batch one step; the new state (also ``self.state``)."""
@@ -360,7 +363,7 @@ class Runner:
         if views is not None and all(np.isfinite(v).all() for v in views):
             return
         try:
-            check_finite(self.state)
+            check_finite(self.state, names=self._names)
         except NonFiniteError as exc:
             if not self._replayable or getattr(self.eng, "adopted", False):
                 raise
