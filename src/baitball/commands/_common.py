@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import fnmatch
 import math
 import os
+import re
 import tempfile
 from pathlib import Path
 
-from ..errors import UsageError
+from ..errors import ConfigError, UsageError
 from ..config import Config, load_config
+from ..seeds import parse_seed
+from ..storage import NAME_MAX
 
 
 def add_config_arguments(p: argparse.ArgumentParser) -> None:
@@ -24,18 +28,23 @@ def config_from_args(args: argparse.Namespace) -> Config:
     return load_config(args.preset, args.config, args.overrides)
 
 
-def number(kind=float, minimum: float = 0.0, strict: bool = True):
-    """An argparse type: a finite ``kind`` above ``minimum`` (or at least it, if not strict)."""
+def number(kind=float, minimum: float = 0.0, strict: bool = True,
+           maximum: float | None = None):
+    """An argparse type: a finite ``kind`` above ``minimum`` (or at least it, if not
+    strict), and at most ``maximum`` if given."""
     word = "an integer" if kind is int else "a number"
     bound = f"> {minimum:g}" if strict else f">= {minimum:g}"
+    if maximum is not None:
+        bound += f" and <= {maximum:g}"
 
     def parse(text: str):
         try:
             value = kind(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"must be {word}, got {text!r}") from None
-        if not math.isfinite(value) or value < minimum or (strict and value == minimum):
-            raise argparse.ArgumentTypeError(f"must be {bound}, got {text}")
+            raise argparse.ArgumentTypeError(f"must be {word}, got {text[:40]!r}") from None
+        if not math.isfinite(value) or value < minimum or (strict and value == minimum) \
+                or (maximum is not None and value > maximum):
+            raise argparse.ArgumentTypeError(f"must be {bound}, got {text[:40]}")
         return value
 
     return parse
@@ -43,30 +52,131 @@ def number(kind=float, minimum: float = 0.0, strict: bool = True):
 
 positive_int = number(int, 1, strict=False)
 positive_float = number(float, 0.0)
-seed_type = number(int, 0, strict=False)
+#: A count of worker processes, batches, bins or repeats: at least 1, at most 4096
+small_count = number(int, 1, strict=False, maximum=4096)
 
 
-def output_dir(path: str | os.PathLike) -> Path:
+def seed_type(text: str) -> int:
+    """An argparse type: a seed, any non-negative integer (:mod:`baitball.seeds`)."""
+    try:
+        return parse_seed(text)
+    except ConfigError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("--seed: ")) from None
+
+
+def add_budget_arguments(p: argparse.ArgumentParser) -> None:
+    """``--max-steps`` and ``--max-record-mb``: the budget checked before a run starts."""
+    from ..recorder import MAX_RECORD_MB, MAX_STEPS
+    p.add_argument("--max-steps", type=positive_int, default=MAX_STEPS, metavar="N",
+                   help=f"refuse an episode of more than N steps, t_max / dt (default "
+                   f"{MAX_STEPS:,})")
+    p.add_argument("--max-record-mb", type=positive_float, default=MAX_RECORD_MB,
+                   metavar="MB", help=f"refuse a recorded trajectory larger than MB in "
+                   f"memory (default {MAX_RECORD_MB:,})")
+
+
+#: What a run directory holds (written by run, plot, view, animate): anything else in
+#: an existing --out is the user's, and a run that would replace it is refused
+RUN_ENTRIES = ("summary.json", "trajectory.npz", "config.yaml", "frames.png", "figures",
+               "timing.json", "*.html", "*.gif", "*.mp4")
+#: What a track directory holds
+TRACK_ENTRIES = ("tracking.csv", "tracking-*.csv", "tracking.png", "figures")
+#: What a report directory holds
+REPORT_ENTRIES = ("report.csv", "*.png")
+# leftovers of our own temporary files and staging directories
+_OURS = re.compile(r"^\..*(\.tmp|\.(stage|old)-[0-9a-z_]+)$")
+
+
+def check_replaceable(out: Path, entries: tuple[str, ...], option: str = "--out") -> None:
+    """Refuse to replace an existing directory holding anything but ``entries``.
+
+    A command writes its directory whole, replacing the previous one: a file of the
+    user's in it would be lost. Call it holding the directory's lock.
+    """
+    try:
+        names = sorted(os.listdir(out)) if out.is_dir() else []
+    except OSError as exc:
+        raise UsageError(f"{option} {out}: cannot list ({exc.strerror or exc})") from None
+    for name in names:
+        if not any(fnmatch.fnmatchcase(name, pat) for pat in entries) and not _OURS.match(name):
+            raise UsageError(f"{option} {out}: holds {name!r}, which this command did not "
+                             "write; the directory is replaced whole, so choose another "
+                             f"{option} or move it away")
+
+
+def output_dir(path: str | os.PathLike, option: str = "--out") -> Path:
     """Check that ``path`` can receive results before any work starts.
 
-    The directory may exist (its files are replaced one by one, atomically) or not
-    (it is created, with its parents); a file in its place or an unwritable location
-    is refused.
+    The directory may exist (it is replaced whole, see :func:`check_replaceable`) or
+    not (it is created, with its parents); a file in its place, a dangling symbolic
+    link, a name too long, ``.`` or ``..``, or an unwritable location is refused. A
+    symbolic link to a directory stands for that directory.
     """
     out = Path(path)
+    if str(path) == "" or out.name in ("", ".", ".."):
+        raise UsageError(f"{option} {path}: name a directory (not '.', '..' or '/')")
+    for part in out.parts:
+        if len(os.fsencode(part)) > NAME_MAX - 40:
+            raise UsageError(f"{option} {out}: the name {part[:40]!r}... is too long "
+                             f"(at most {NAME_MAX - 40} bytes)")
+    if out.is_symlink():
+        if not out.exists():
+            raise UsageError(f"{option} {out}: a dangling symbolic link "
+                             f"(to {os.readlink(out)})")
+        out = Path(os.path.realpath(out))
     if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out}: exists and is not a directory")
+        raise UsageError(f"{option} {out}: exists and is not a directory")
     probe = out
     while not probe.exists():
         probe = probe.parent
     if not probe.is_dir():
-        raise UsageError(f"--out {out}: {probe} is not a directory")
+        raise UsageError(f"{option} {out}: {probe} is not a directory")
+    # the directory is replaced from beside it: its parent must take new entries
+    probe = out.parent if out.exists() else probe
     try:
         with tempfile.TemporaryFile(dir=probe):
             pass
     except OSError as exc:
-        raise UsageError(f"--out {out}: not writable ({exc.strerror or exc})") from None
+        raise UsageError(f"{option} {out}: not writable ({exc.strerror or exc})") from None
     return out
+
+
+def output_file(path: Path, option: str = "--out") -> Path:
+    """Check that the file ``path`` can be written (atomically, beside itself)."""
+    path = Path(path)
+    if path.name in ("", ".", ".."):
+        raise UsageError(f"{option} {path}: name a file")
+    if len(os.fsencode(path.name)) > NAME_MAX - 40:
+        raise UsageError(f"{option} {path}: the name is too long (at most "
+                         f"{NAME_MAX - 40} bytes)")
+    if path.is_dir():
+        raise UsageError(f"{option} {path}: is a directory")
+    if path.exists() and not path.is_file():
+        # a device or a pipe: renaming over it would replace the device itself
+        raise UsageError(f"{option} {path}: not a regular file")
+    if path.is_symlink() and not path.exists():
+        raise UsageError(f"{option} {path}: a dangling symbolic link")
+    if not path.parent.is_dir():
+        raise UsageError(f"{option} {path}: {path.parent} is not a directory")
+    try:
+        with tempfile.TemporaryFile(dir=path.parent):
+            pass
+    except OSError as exc:
+        raise UsageError(f"{option} {path}: not writable ({exc.strerror or exc})") from None
+    return path
+
+
+def lock_if_inside(run_dir: Path, out: Path, command: str):
+    """The run directory's lock when ``out`` goes into it (a writer of the directory),
+    else nothing: a reader writing elsewhere needs no lock."""
+    import contextlib
+
+    from ..storage import DirLock
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise UsageError(f"{run_dir}: not a run directory")
+    inside = Path(os.path.realpath(Path(out).parent)) == Path(os.path.realpath(run_dir))
+    return DirLock(run_dir, command) if inside else contextlib.nullcontext()
 
 
 def input_dir(path: str | os.PathLike, needs: tuple[str, ...] = ()) -> Path:

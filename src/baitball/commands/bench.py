@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import UsageError
+from ._common import small_count
 
 NAME = "bench"
 HELP = "measure steps per second: paper episode, batches, large swarms and peers"
@@ -15,7 +16,7 @@ def add_arguments(p):
                    help="every case, small enough for CI (seconds, not minutes)")
     p.add_argument("--json", metavar="FILE",
                    help="also write the rows to FILE, one JSON object a line")
-    p.add_argument("--repeats", type=int, default=3, metavar="N",
+    p.add_argument("--repeats", type=small_count, default=3, metavar="N",
                    help="timed repeats per case; the median is reported (default 3)")
     p.add_argument("--no-peers", action="store_true",
                    help="skip VMAS and MPE2 even when installed")
@@ -28,11 +29,8 @@ def main(args) -> int:
         raise UsageError(f"--repeats: must be >= 1, got {args.repeats}")
     out = None
     if args.json:
-        out = Path(args.json)
-        if out.is_dir():
-            raise UsageError(f"--json {out}: is a directory")
-        if not out.parent.exists():
-            raise UsageError(f"--json {out}: no directory {out.parent}")
+        from ._common import output_file
+        out = output_file(Path(args.json), "--json")
     rows = bench.run(quick=args.quick, peers=not args.no_peers, repeats=args.repeats)
     if out is not None:
         import json

@@ -21,12 +21,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config import Config
+from ..errors import NonFiniteError
 from ..geometry import grid_positions
+from ..seeds import check_seeds
 from . import batch, params, streams, warm
 from .state import Actions, Decision, State
 
 __all__ = ["Engine", "init", "step", "decide", "advance", "Runner", "Actions", "Decision",
-           "State", "BACKENDS", "episode_rng"]
+           "State", "BACKENDS", "episode_rng", "check_finite", "GUARD_EVERY"]
 
 #: How neighbours are found (the results are the same bit for bit): "fast", all pairs
 #: or cell lists afresh every step, the batch over threads; "sparse", cell and Verlet
@@ -103,6 +105,114 @@ class Engine:
         for b, j in zip(rows, other_rows):
             self.rngs[b] = other.rngs[j]
             self.streams[b] = other.streams[j]
+        self.adopted = True
+
+
+#: Steps between two checks of a Runner's state for NaN and infinity: a check of every
+#: float array costs about one step of the paper episode (two views of one buffer on the
+#: packed path, a tenth of that), so it is made every GUARD_EVERY steps (0.1% of the
+#: stepping measured, docs/reliability.md), and a failed check replays the run from its
+#: start to name the first step at which a value went non-finite
+GUARD_EVERY = 128
+
+#: Float State fields that are NaN by design: until their event
+_NAN_UNTIL_EVENT = ("kill_time", "escape_time")
+#: Names and agent groups of the float State fields, for the guard's line; every other
+#: float field of the State is checked too, named by its field name and grouped by its
+#: shape ("vehicles": prey then predators; "prey"; "predators")
+_QUANTITY = {
+    "t": ("time", None), "pos": ("position", "vehicles"), "theta": ("heading", "vehicles"),
+    "vel": ("velocity", "vehicles"), "vel_cmd": ("commanded velocity", "vehicles"),
+    "theta_d": ("reference heading", "vehicles"),
+    "err_pos": ("position tracking error", "vehicles"),
+    "err_head": ("heading tracking error", "vehicles"),
+    "track_sq": ("sum of squared tracking errors", "vehicles"),
+    "track_n": ("count of tracking sub-steps", "vehicles"),
+    "w": ("food estimate w", "prey"), "vg": ("school velocity estimate v^g", "prey"),
+    "alarm_pos": ("alarm position", "alarms"), "alarm_ttl": ("alarm lifetime", "alarms"),
+    "t_entered": ("time the state was entered", "predators"),
+    "c2": ("encircle direction c2", "predators"),
+    "wp": ("node-of-interest estimate w_l", "predators"),
+    "vw": ("target velocity estimate v_w", "predators"),
+    "xg": ("centre-of-gravity estimate x^g", "predators"), "home": ("home", "predators"),
+    "vs": ("school velocity as seen", "predators"),
+}
+
+
+def _guarded(st: State) -> list[tuple[str, np.ndarray]]:
+    """The float fields of ``st`` that must be finite at every step, in State order."""
+    return [(k, a) for k, a in st.arrays().items()
+            if a.dtype.kind == "f" and k not in _NAN_UNTIL_EVENT]
+
+
+def _describe(st: State, name: str, a: np.ndarray) -> tuple[str, str | None]:
+    if name in _QUANTITY:
+        return _QUANTITY[name]
+    N, P = st.n_prey, st.mode.shape[1]
+    n = a.shape[1] if a.ndim > 1 else None
+    group = {N + P: "vehicles", N: "prey", P: "predators"}.get(n) if N != P or n == N + P \
+        else None
+    return name, group
+
+
+def _agent(st: State, group: str | None, j: int) -> str:
+    N = st.n_prey
+    if group == "vehicles":
+        return f"prey {j}" if j < N else f"predator {j - N}"
+    if group == "prey":
+        return f"prey {j}"
+    if group == "predators":
+        return f"predator {j}"
+    return f"entry {j}"
+
+
+def _finite_views(st: State) -> list[np.ndarray] | None:
+    """The guarded float fields (:func:`_guarded`) as a few flat views of the one buffer they
+    share on the packed path (adjacent fields merged), or None when they do not share
+    one: checking two views costs a tenth of checking twenty-one arrays."""
+    arrays = [a for _, a in _guarded(st)]
+    base = arrays[0].base
+    if base is None or not all(a.base is base and a.flags.c_contiguous for a in arrays) \
+            or base.ndim != 1 or base.dtype != np.float64:
+        return None
+    start = base.__array_interface__["data"][0]
+    spans = sorted(((a.__array_interface__["data"][0] - start) // 8, a.size) for a in arrays)
+    merged: list[list[int]] = []
+    for o, n in spans:
+        if merged and merged[-1][0] + merged[-1][1] == o:
+            merged[-1][1] += n
+        else:
+            merged.append([o, n])
+    return [base[o:o + n] for o, n in merged]
+
+
+def check_finite(st: State, rows=None, names=None) -> None:
+    """Raise :class:`~baitball.errors.NonFiniteError` at the first NaN or infinity of a
+    float State field (every one but kill_time and escape_time, which are NaN until their
+    event; in State order), naming the quantity, agent and time.
+
+    The error's ``row`` is the episode's index in the batch; its ``detail`` the line
+    without the episode, for callers that name it by its seed. ``names``: the fields to
+    check, if known (a Runner finds them once).
+    """
+    fields = _guarded(st) if names is None else [(k, getattr(st, k)) for k in names]
+    for name, a in fields:
+        if np.isfinite(a).all():
+            continue
+        what, group = _describe(st, name, a)
+        bad = np.argwhere(~np.isfinite(a))
+        if rows is not None:
+            bad = bad[np.isin(bad[:, 0], rows)]
+            if not len(bad):
+                continue
+        b, j = int(bad[0][0]), (int(bad[0][1]) if a.ndim > 1 else -1)
+        value = float(a[tuple(bad[0])])
+        who = _agent(st, group, j) if a.ndim > 1 else "the episode"
+        detail = (f"the {what} of {who} became {value} at t = {float(st.t[b]):.6g} s "
+                  f"(step {int(st.steps[b])})")
+        exc = NonFiniteError(f"{detail}, episode {b} of the batch")
+        exc.row, exc.detail = b, detail
+        raise exc
 
 
 _ANNOUNCED = []
@@ -121,9 +231,9 @@ def _announce_compilation() -> bool:
 
 def init(cfg: Config, seeds: list[int] | int, backend: str = "auto") -> tuple[Engine, State]:
     """Start a batch of episodes, one per seed (MODEL.md §6), on ``backend`` (see Engine)."""
+    seeds = check_seeds(seeds)
     cold = _announce_compilation()
-    seeds = [seeds] if np.isscalar(seeds) else list(seeds)
-    eng = Engine(cfg, [episode_rng(int(s)) for s in seeds], backend)
+    eng = Engine(cfg, [episode_rng(s) for s in seeds], backend)
     B, N, P = len(seeds), cfg.prey.count, cfg.predators.count
     pr, pd = cfg.prey, cfg.predators
     jit = eng.normals(2 * N + 2 * P)
@@ -202,10 +312,22 @@ class Runner:
     ``fast`` backend in point-mass mode each state's fields are views of one buffer per
     dtype, so a step's kernel call carries eight arrays instead of 77; otherwise a step is
     ``step(eng, state, actions, out=spare)``. The results are ``step``'s, bit for bit.
+
+    The runner guards the state: it checks the state it starts from and, every
+    ``check_every`` steps (:data:`GUARD_EVERY`), every float array for NaN and infinity
+    (:func:`check_finite`); a failed check replays the batch from its start, one step at
+    a time, and raises :class:`~baitball.errors.NonFiniteError` for the first step at
+    which a value went non-finite. ``check()`` checks the current state at once (at the
+    end of a run). ``check_every=0`` turns the guard off.
     """
 
-    def __init__(self, eng: Engine, st: State):
+    def __init__(self, eng: Engine, st: State, check_every: int = GUARD_EVERY):
+        check_finite(st)
         self.eng = eng
+        self.check_every = int(check_every)
+        self._taken = 0            # steps since the start
+        self._replayable = True    # no external actions: the start and streams say all
+        self._start, self._streams0 = st.copy(), eng.streams.copy()
         self._packed = eng.backend == "fast" and eng.cfg.sim.mode == "point-mass"
         if self._packed:
             (a, self.state), (b, self._spare) = batch.pack(st), batch.pack(st)
@@ -215,6 +337,8 @@ class Runner:
                            (batch.packed_args(eng, self._spare, b, a, count), a[1]))
         else:
             self.state, self._spare = st.copy(), st.copy()
+        self._views = {id(s): _finite_views(s) for s in (self.state, self._spare)}
+        self._names = [k for k, _ in _guarded(st)]
 
     def step(self, actions: Actions | None = None) -> State:
         """Advance the batch one step; the new state (also ``self.state``)."""
@@ -226,7 +350,37 @@ class Runner:
         if self._packed:
             self._calls = self._calls[::-1]
         self.state, self._spare = self._spare, self.state
+        if actions is not None:
+            self._replayable = False
+        self._taken += 1
+        if self.check_every and self._taken % self.check_every == 0:
+            self.check()
         return self.state
+
+    def check(self) -> None:
+        """Check the current state now (see the class); raises NonFiniteError."""
+        views = self._views.get(id(self.state))
+        if views is not None and all(np.isfinite(v).all() for v in views):
+            return
+        try:
+            check_finite(self.state, names=self._names)
+        except NonFiniteError as exc:
+            if not self._replayable or getattr(self.eng, "adopted", False):
+                raise
+            self._replay(exc.row)
+            raise  # pragma: no cover - the replay raises the earlier step's error
+
+    def _replay(self, row: int) -> None:
+        # the batch again from its start, checked at every step, up to the failure
+        now = self.eng.streams.copy()
+        self.eng.streams[...] = self._streams0
+        try:
+            a, b = self._start.copy(), self._start.copy()
+            for _ in range(self._taken):
+                a, b = step(self.eng, a, out=b), a
+                check_finite(a, rows=[row])
+        finally:
+            self.eng.streams[...] = now
 
 
 def _check_out(eng: Engine, st: State, out: State) -> None:
