@@ -2,7 +2,6 @@ sim:
   dt: 0.1
   t_max: 2.0
   mode: point-mass
-  n_sub: 10
   arena: 10.0
   escape_band: 0.5
   home_tol: 0.3
@@ -12,6 +11,9 @@ vehicle:
   omega_max: 3.0
   u1_margin: 1.2
   integrator: arc
+  h: 0.01
+  tau_omega: 0.2
+  lead_max: 0.5
 controller:
   kind: jiang-nijmeijer
   kind_predators: null
@@ -31,14 +33,14 @@ prey:
   count: 3
   r_c: 3.0
   kappa: 0.01
-  mu: 0.5
-  nu: 0.5
+  mu: 7.0
+  nu: 7.0
   weights: metropolis
   r: 1.0
   lambda: 1.0
   beta: 0.3
   gamma: 1.0
-  gamma_sep: 2.0
+  gamma_sep: 3.0
   v_max: 1.0
   r_d: 2.0
   sigma_p: 0.1
@@ -64,13 +66,14 @@ predators:
   r_sense: 40.0
   r_comm: 40.0
   sigma_g: 0.1
-  mu_g: 0.5
+  mu_g: 7.0
   weights: metropolis
-  nu: 0.5
+  nu: 7.0
   estimator: q-lms
   sigma_d: 0.1
   sigma_u: 0.05
-  v_w_smoothing: 0.5
+  tau_vw: 0.15
+  t_intercept: 0.1
   r1: 4.0
   t_lead: 14.0
   tau_vs: 2.0
