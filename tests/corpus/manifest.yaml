@@ -40,7 +40,7 @@
 - {id: set-neg-predators, args: [run, --set, predators.count=-5], expect: [predators.count]}
 - {id: set-nan-dt, args: [run, --set, sim.dt=.nan], expect: [sim.dt, finite]}
 - {id: dt-above-max, args: [run, --config, "{case:dt_above_max.yaml}"], expect: [sim.dt, "0.5"]}
-- {id: mu-above-one, args: [run, --config, "{case:mu_above_one.toml}"], expect: [prey.mu]}
+- {id: mu-zero, args: [run, --config, "{case:mu_zero.toml}"], expect: [prey.mu]}
 - {id: u1-margin-below-one, args: [run, --config, "{case:u1_margin_below_one.yaml}"], expect: [vehicle.u1_margin]}
 - {id: neg-jitter, args: [run, --config, "{case:neg_jitter.yaml}"], expect: [prey.start.jitter]}
 - {id: neg-gain, args: [run, --config, "{case:neg_gain.yaml}"], expect: [controller.paper.k1]}
