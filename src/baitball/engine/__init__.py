@@ -123,7 +123,7 @@ _NAN_UNTIL_EVENT = ("kill_time", "escape_time")
 _QUANTITY = {
     "t": ("time", None), "pos": ("position", "vehicles"), "theta": ("heading", "vehicles"),
     "vel": ("velocity", "vehicles"), "vel_cmd": ("commanded velocity", "vehicles"),
-    "theta_d": ("reference heading", "vehicles"),
+    "ref": ("reference (x_r, y_r, theta_d, omega_d)", "vehicles"),
     "err_pos": ("position tracking error", "vehicles"),
     "err_head": ("heading tracking error", "vehicles"),
     "track_sq": ("sum of squared tracking errors", "vehicles"),
@@ -136,6 +136,7 @@ _QUANTITY = {
     "vw": ("target velocity estimate v_w", "predators"),
     "xg": ("centre-of-gravity estimate x^g", "predators"), "home": ("home", "predators"),
     "vs": ("school velocity as seen", "predators"),
+    "xm": ("pod's track of the prey", "prey"),
 }
 
 
