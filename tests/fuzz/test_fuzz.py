@@ -432,18 +432,6 @@ def test_crafted_run_directories(scratch, tiny_run, muts, command):
 
 # -- crafted sweep directories ----------------------------------------------------------
 
-@pytest.fixture(scope="module")
-def tiny_sweep(tmp_path_factory):
-    from baitball.sweep.runner import run_sweep
-    from baitball.sweep.spec import parse_spec
-    root = tmp_path_factory.mktemp("tinysweep")
-    (root / "s.yaml").write_text(
-        "base: {set: {sim.mode: point-mass, sim.t_max: 3, prey.count: 3, predators.count: 2}}\n"
-        "grid: {predators.lambda: [1.0, 1.3]}\nseeds: 2\n")
-    run_sweep(parse_spec(root / "s.yaml"), root / "sweep", workers=1, quiet=True)
-    return root / "sweep"
-
-
 @st.composite
 def sweep_mutations(draw):
     muts = []
@@ -484,10 +472,10 @@ def _apply_sweep(d: Path, muts) -> None:
 
 @budget("sweep_dir")
 @given(muts=sweep_mutations(), plots=st.booleans())
-def test_crafted_sweep_directories(scratch, tiny_sweep, muts, plots):
+def test_crafted_sweep_directories(scratch, tiny_sweep_dir, muts, plots):
     d = _fresh(scratch, "sweeps")
     sw = d / "sweep"
-    shutil.copytree(tiny_sweep, sw)
+    shutil.copytree(tiny_sweep_dir, sw)
     _apply_sweep(sw, muts)
     argv = ["report", sw, "--out", d / "rep", *([] if plots else ["--no-plots"])]
     check(bb(*argv, cwd=d), argv)

@@ -152,22 +152,10 @@ def test_non_strict_json_is_refused(tiny, tmp_path):
 
 # -- a sweep's table against its manifest -----------------------------------------------
 
-@pytest.fixture(scope="module")
-def sweep_dir(tmp_path_factory):
-    from baitball.sweep.runner import run_sweep
-    from baitball.sweep.spec import parse_spec
-    root = tmp_path_factory.mktemp("sweep")
-    (root / "spec.yaml").write_text(
-        "base: {set: {sim.mode: point-mass, sim.t_max: 4, prey.count: 3, predators.count: 2}}\n"
-        "grid: {predators.lambda: [1.0, 1.3]}\nseeds: 2\nroot_seed: 5\n")
-    run_sweep(parse_spec(root / "spec.yaml"), root / "out", workers=1, quiet=True)
-    return root / "out"
-
-
-def _with_rows(sweep_dir, tmp_path, edit):
+def _with_rows(tiny_sweep_dir, tmp_path, edit):
     from baitball.sweep.store import JOURNAL
     d = tmp_path / "sw"
-    shutil.copytree(sweep_dir, d)
+    shutil.copytree(tiny_sweep_dir, d)
     rows = [json.loads(x) for x in (d / JOURNAL).read_text().splitlines()]
     edit(rows)
     (d / JOURNAL).write_text("".join(json.dumps(r) + "\n" for r in rows))
@@ -181,18 +169,19 @@ def _with_rows(sweep_dir, tmp_path, edit):
     (lambda rows: rows[2].update({"predators.lambda": 7.0}), r"line 3: run \d: predators.lambda"),
     (lambda rows: rows[3].update(killed=-4), r"line 4: killed: must be an integer >= 0"),
 ])
-def test_report_refuses_a_foreign_or_damaged_row(sweep_dir, tmp_path, edit, problem):
+def test_report_refuses_a_foreign_or_damaged_row(tiny_sweep_dir, tmp_path, edit, problem):
     from baitball.sweep.store import read_manifest, read_runs
-    d = _with_rows(sweep_dir, tmp_path, edit)
+    d = _with_rows(tiny_sweep_dir, tmp_path, edit)
     with pytest.raises(StoreError, match=problem):
         read_runs(d, read_manifest(d))
-    assert len(read_runs(sweep_dir, read_manifest(sweep_dir))) == 4  # the original is fine
+    # the original is fine
+    assert len(read_runs(tiny_sweep_dir, read_manifest(tiny_sweep_dir))) == 4
 
 
-def test_a_mangled_manifest_is_refused(sweep_dir, tmp_path):
+def test_a_mangled_manifest_is_refused(tiny_sweep_dir, tmp_path):
     from baitball.sweep.store import MANIFEST, read_manifest
     d = tmp_path / "sw"
-    shutil.copytree(sweep_dir, d)
+    shutil.copytree(tiny_sweep_dir, d)
     m = json.loads((d / MANIFEST).read_text())
     m["n_runs"] = "four"
     (d / MANIFEST).write_text(json.dumps(m))
