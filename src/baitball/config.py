@@ -43,13 +43,19 @@ MAX_TIME = 1e7
 #: Smallest navigation step [s], and most steps an episode may have (t_max / dt)
 MIN_DT = 1e-6
 MAX_EPISODE_STEPS = 10 ** 9
+#: Most controller sub-steps in one navigation step (``sim.dt / vehicle.h``)
+MAX_SUBSTEPS = 1000
+
+
+def _plain(v: Any) -> Any:
+    """A numpy integer or float as Python's, before strict validation (np.bool_ stays)."""
+    return v.item() if isinstance(v, (np.integer, np.floating)) else v
 
 
 def _plain_scalars(data: Any) -> Any:
-    """numpy scalars of the API as Python's, before strict validation (np.bool_ stays)."""
+    """The numpy scalars of a mapping (the API's) as Python's."""
     if isinstance(data, dict):
-        return {k: (v.item() if isinstance(v, (np.integer, np.floating)) else v)
-                for k, v in data.items()}
+        return {k: _plain(v) for k, v in data.items()}
     return data
 
 
@@ -81,7 +87,7 @@ def _pair(value: Any) -> Any:
         value = tuple(value)
     if not isinstance(value, tuple):
         raise ValueError(f"expected a list of two numbers [x, y], got {type(value).__name__}")
-    return tuple(v.item() if isinstance(v, (np.integer, np.floating)) else v for v in value)
+    return tuple(_plain(v) for v in value)
 
 
 @dataclass(frozen=True)
@@ -280,10 +286,6 @@ class Food(_Section):
     """The food source ``w_o`` the prey forage for (paper Sec. V: at (6, 6))."""
 
     position: Position = Field((6.0, 6.0), description="food position w_o [m]")
-
-
-#: Most controller sub-steps in one navigation step (``sim.dt / vehicle.h``).
-MAX_SUBSTEPS = 1000
 
 
 class Config(_Section):

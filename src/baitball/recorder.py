@@ -62,7 +62,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from .config import Config, dump_yaml
-from .engine import BACKENDS, MAX_PAIRS, Runner, init
+from .engine import BACKENDS, Runner, check_pairs, init
 from .errors import BudgetError, NonFiniteError
 from .geometry import norm
 from .metrics import Monitor, summary
@@ -114,9 +114,7 @@ def check_budget(cfg: Config, episodes: int = 1, record: bool = True,
     max_steps = MAX_STEPS if max_steps is None else max_steps
     max_record_mb = MAX_RECORD_MB if max_record_mb is None else max_record_mb
     N, P = cfg.prey.count, cfg.predators.count
-    if N * P > MAX_PAIRS:  # the engine's own refusal, before any estimate
-        raise MemoryError(f"prey.count x predators.count = {N * P:.3g} prey-predator "
-                          f"pairs, more than a step can hold ({MAX_PAIRS:.3g})")
+    check_pairs(N, P)  # the engine's own refusal, before any estimate
     steps = math.ceil(cfg.sim.t_max / cfg.sim.dt)
     seconds = steps * episodes * (N + P) * _AGENT_STEP_S[cfg.sim.mode]
     record_mb = (steps + 1) * episodes * frame_bytes(N, P) / 2 ** 20 if record else 0.0

@@ -132,12 +132,7 @@ def output_dir(path: str | os.PathLike, option: str = "--out") -> Path:
     if not probe.is_dir():
         raise UsageError(f"{option} {out}: {probe} is not a directory")
     # the directory is replaced from beside it: its parent must take new entries
-    probe = out.parent if out.exists() else probe
-    try:
-        with tempfile.TemporaryFile(dir=probe):
-            pass
-    except OSError as exc:
-        raise UsageError(f"{option} {out}: not writable ({exc.strerror or exc})") from None
+    _check_writable(out.parent if out.exists() else probe, f"{option} {out}")
     return out
 
 
@@ -158,12 +153,17 @@ def output_file(path: Path, option: str = "--out") -> Path:
         raise UsageError(f"{option} {path}: a dangling symbolic link")
     if not path.parent.is_dir():
         raise UsageError(f"{option} {path}: {path.parent} is not a directory")
+    _check_writable(path.parent, f"{option} {path}")
+    return path
+
+
+def _check_writable(directory: Path, what: str) -> None:
+    """Refuse, naming ``what``, a ``directory`` that takes no new file."""
     try:
-        with tempfile.TemporaryFile(dir=path.parent):
+        with tempfile.TemporaryFile(dir=directory):
             pass
     except OSError as exc:
-        raise UsageError(f"{option} {path}: not writable ({exc.strerror or exc})") from None
-    return path
+        raise UsageError(f"{what}: not writable ({exc.strerror or exc})") from None
 
 
 def lock_if_inside(run_dir: Path, out: Path, command: str):

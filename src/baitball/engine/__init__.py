@@ -42,6 +42,16 @@ AUTO_PAIRS = 1 << 16
 MAX_PAIRS = 1 << 31
 
 
+def check_pairs(n_prey: int, n_pred: int) -> None:
+    """Refuse teams whose ``N x P`` exceeds :data:`MAX_PAIRS` with a MemoryError (numpy's
+    own refusal of an array too large is one too: the CLI words both as one line naming
+    the team sizes)."""
+    pairs = n_prey * n_pred
+    if pairs > MAX_PAIRS:
+        raise MemoryError(f"prey.count x predators.count = {pairs:.3g} prey-predator "
+                          f"pairs, more than a step can hold ({MAX_PAIRS:.3g})")
+
+
 def pick_backend(n_prey: int, n_pred: int) -> str:
     """The backend "auto" stands for: "fast" up to AUTO_PAIRS prey-predator pairs."""
     return "fast" if n_prey * n_pred <= AUTO_PAIRS else "sparse"
@@ -70,12 +80,7 @@ class Engine:
     def __post_init__(self):
         if self.backend not in BACKENDS:
             raise ValueError(f"backend {self.backend!r}: expected one of {BACKENDS}")
-        pairs = self.cfg.prey.count * self.cfg.predators.count
-        if pairs > MAX_PAIRS:
-            # numpy's own refusal of an array too large is a MemoryError too: the CLI
-            # words both as one line naming the team sizes
-            raise MemoryError(f"prey.count x predators.count = {pairs:.3g} prey-predator "
-                              f"pairs, more than a step can hold ({MAX_PAIRS:.3g})")
+        check_pairs(self.cfg.prey.count, self.cfg.predators.count)
         if self.backend == "auto":
             self.backend = pick_backend(self.cfg.prey.count, self.cfg.predators.count)
         self._prm = params.table(self.cfg)   # what the kernels take

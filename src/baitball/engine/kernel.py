@@ -419,12 +419,12 @@ def advance_episode(b, unicycle, use_cells, p, N, P, arrays):
 
     Point mass: ``x <- x + dt v``, the heading that of ``v`` (held below ``v_eps``); the
     reference is the vehicle. Unicycle (MODEL.md §2 REVISED): over sub-steps of at most
-    ``vehicle.h`` seconds each vehicle's reference, a virtual leader, moves at the
-    commanded speed ``v_d`` and turns toward the command's heading
-    (:func:`~baitball.models.control.reference_rate`), held within ``lead_max`` of its
-    vehicle (:func:`~baitball.models.control.leash`); the vehicle tracks it by its
-    group's law, the inputs saturated and integrated. Kills are looked for along each sub-step's
-    segment, among the prey within reach of each predator.
+    ``vehicle.h`` seconds each vehicle's reference, a virtual leader, moves with the
+    command ``v`` at its heading ``theta_d``, fed forward with the command's smoothed turn
+    rate ``omega_d`` (:func:`~baitball.models.control.command_rate`), and is held within
+    ``lead_max`` of its vehicle (:func:`~baitball.models.control.leash`); the vehicle
+    tracks it by its group's law, the inputs saturated and integrated. Kills are looked
+    for along each sub-step's segment, among the prey within reach of each predator.
     """
     (pos, theta, ref, alive, escaped, active, v_cmd, raw_mask, raw_u, has_raw, home,
      track_sq, track_n, kill_time, killer, escape_time, steps, o_pos, o_theta, o_ref,

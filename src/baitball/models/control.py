@@ -38,6 +38,7 @@ from typing import Callable
 
 from numba import njit
 
+from .estimation import gain
 from .vec import sinc, wrap
 
 #: Tracking laws, in the order of the schema's ``controller.kind``.
@@ -158,13 +159,13 @@ def command_rate(omega_prev, theta_d, theta_prev, dt, tau):
     """``omega_d``, the turn rate of the command: the wrapped change of its heading over
     ``dt`` (the short way round), smoothed with the time constant ``tau`` [s]:
     ``omega_d <- omega_d + a (wrap(theta_d - theta_prev) / dt - omega_d)``,
-    ``a = 1 - exp(-dt / tau)``.
+    ``a = gain(1 / tau, dt) = 1 - exp(-dt / tau)``.
 
     Smoothed in seconds, not per step: the command carries the estimators' noise, and
     its raw difference quotient grows as ``dt`` shrinks; the smoothed rate does not, and a
     turn of the command is fed forward whole, spread over ``tau`` (MODEL.md §2 REVISED).
     """
-    a = 1.0 - math.exp(-dt / tau)
+    a = gain(1.0 / tau, dt)
     return omega_prev + a * (wrap(theta_d - theta_prev) / dt - omega_prev)
 
 
