@@ -105,9 +105,12 @@ def test_a_second_writer_of_a_run_directory_is_refused_in_one_line(runs, tmp_pat
     assert json.loads((target / "summary.json").read_text())["seed"] == 1
 
 
-SPEC = """\
-base: {set: {sim.mode: point-mass, sim.t_max: 6, prey.count: 4, predators.count: 2}}
-seeds: 40
+# long enough (some 10 s on one core) that the first sweep still runs when the second,
+# a second process to start, asks for its lock
+RUNS = 400
+SPEC = f"""\
+base: {{set: {{sim.mode: point-mass, sim.t_max: 6, prey.count: 4, predators.count: 2}}}}
+seeds: {RUNS}
 root_seed: 3
 """
 
@@ -125,6 +128,7 @@ def test_two_resumes_of_one_sweep_one_proceeds_and_each_run_is_written_once(tmp_
     out = tmp_path / "sweep"
     first = bb("sweep", spec, "--out", out, "--workers", 1, "--batch", 1, "--quiet")
     wait_for(lambda: len(_rows(out)) >= 2 or first.poll() is not None, what="the first rows")
+    assert first.poll() is None, "the first sweep ended before the second could start"
     second = bb("sweep", spec, "--out", out, "--resume", "--workers", 1, "--quiet")
     code, out2, err = finish(second)
     assert code == 1 and out2 == "", err
@@ -132,15 +136,15 @@ def test_two_resumes_of_one_sweep_one_proceeds_and_each_run_is_written_once(tmp_
     assert f"in use by baitball sweep (pid {first.pid} on " in err, err
     code, _, err = finish(first)
     assert code == 0, err
-    assert sorted(_rows(out)) == list(range(40))        # each run once
+    assert sorted(_rows(out)) == list(range(RUNS))        # each run once
     code, stdout, err = finish(bb("sweep", spec, "--out", out, "--resume", "--quiet"))
-    assert code == 0 and stdout.startswith("40/40 runs (0 new"), err
-    assert sorted(_rows(out)) == list(range(40))
+    assert code == 0 and stdout.startswith(f"{RUNS}/{RUNS} runs (0 new"), err
+    assert sorted(_rows(out)) == list(range(RUNS))
 
 
 def test_a_sweep_of_a_billion_seeds_writes_rows_at_once(tmp_path):
     spec = tmp_path / "spec.yaml"
-    spec.write_text(SPEC.replace("seeds: 40", "seeds: 1000000000"))
+    spec.write_text(SPEC.replace(f"seeds: {RUNS}", "seeds: 1000000000"))
     out = tmp_path / "sweep"
     p = bb("sweep", spec, "--out", out, "--workers", 1, "--batch", 1, "--quiet")
     try:
