@@ -90,13 +90,18 @@ def test_a_second_writer_of_a_run_directory_is_refused_in_one_line(runs, tmp_pat
     root, old, new, _ = runs
     target = tmp_path / "run"
     shutil.copytree(root / "ref0", target)
-    first = bb("run", "--set", "sim.mode=point-mass", "--set", "sim.t_max=300", "--quiet",
-               "--seed", 1, "--out", target)
+    # a writer busy for some seconds (some 100,000 steps of 1 ms), and the other four
+    # started at once while it holds the lock
+    first = bb("run", "--set", "sim.mode=point-mass", "--set", "sim.t_max=300", "--set",
+               "sim.dt=0.001", "--quiet", "--seed", 1, "--out", target)
     wait_for(lambda: (tmp_path / ".run.lock").exists() or first.poll() is not None,
              what="the first writer's lock")
-    for argv in (["run", *RUN, "--seed", 2, "--out", target], ["plot", target],
-                 ["view", target], ["animate", target, "--fps", 1]):
-        code, out, err = finish(bb(*argv))
+    assert first.poll() is None, "the first writer ended before the others could start"
+    others = [bb(*argv) for argv in (["run", *RUN, "--seed", 2, "--out", target],
+                                     ["plot", target], ["view", target],
+                                     ["animate", target, "--fps", 1])]
+    for p in others:
+        code, out, err = finish(p)
         assert code == 1 and out == "", err
         assert err.splitlines() == [err.strip()] and "Traceback" not in err
         assert f"in use by baitball run (pid {first.pid} on " in err, err
