@@ -63,7 +63,8 @@ from typing import Callable, Optional
 import numpy as np
 
 from .config import Config, dump_yaml
-from .engine import BACKENDS, Runner, check_pairs, init
+from .engine import (BACKENDS, Actions, Decision, Runner, advance, check_finite,
+                     check_pairs, decide, init)
 from .errors import BudgetError, NonFiniteError
 from .geometry import norm
 from .metrics import Monitor, food_estimate_error, summary
@@ -181,7 +182,8 @@ class Run:
 def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
              progress: Callable[[float], None] | None = None,
              backend: str = "auto", max_steps: int | None = None,
-             max_record_mb: float | None = None) -> list[Run]:
+             max_record_mb: float | None = None,
+             pilot: Callable[[State, Decision], Actions] | None = None) -> list[Run]:
     """Run a batch of episodes to their end, one per seed.
 
     Parameters
@@ -202,6 +204,10 @@ def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
     max_steps, max_record_mb : optional
         The budget (:func:`check_budget`; defaults :data:`MAX_STEPS`,
         :data:`MAX_RECORD_MB`).
+    pilot : callable, optional
+        ``pilot(state, decision)`` gives, before each step moves anything, the
+        :class:`~baitball.engine.Actions` that replace some vehicles' built-in commands
+        (a learned policy: :class:`baitball.learning.team.Pilot`); None flies the model.
 
     Returns
     -------
@@ -228,13 +234,20 @@ def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
         run = Runner(eng, st)  # two states in turn: no allocation per step
         st = run.state
         while not st.done.all():
-            old, st = st, run.step()
+            if pilot is None:
+                old, st = st, run.step()
+            else:
+                old, dec = st, decide(eng, st)
+                st = advance(eng, old, dec, pilot(old, dec))
             mon.update(old, st)
             if record:
                 frames.append(_frame(cfg, st))
             if progress is not None:
                 progress(float(np.min(np.where(st.done, cfg.sim.t_max, st.t))) / cfg.sim.t_max)
-        run.check()
+        if pilot is None:
+            run.check()
+        else:
+            check_finite(st)
     except NonFiniteError as exc:
         row = getattr(exc, "row", None)
         if row is None:

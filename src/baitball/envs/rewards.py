@@ -4,6 +4,8 @@ Predators (paper: the pod hunts cooperatively, §5):
 
 - ``capture`` for each prey this predator kills in the step;
 - ``team_capture`` to every predator for each prey any predator kills;
+- ``team_escape`` to every predator for each prey that leaves the arena in the step
+  (negative by default: a prey driven out of the arena is a prey lost to the pod);
 - ``closing`` per metre the predator closes on its quarry over the step: the nearest
   active prey at the start of the step (the same prey at both ends, so a change of
   nearest prey gives no jump); once no prey is in play, its home (MODEL.md §5.4
@@ -12,11 +14,21 @@ Predators (paper: the pod hunts cooperatively, §5):
 Prey (MODEL.md §4: forage, evade, survive):
 
 - ``survival`` per second survived (``survival * dt`` each step the prey is not killed);
-- ``food`` per metre the prey closes on the food;
-- ``death`` once, when killed; ``escape`` once, when it leaves the arena.
+- ``food`` per metre the prey closes on the food (where the food is at each end of the
+  step: it may move);
+- ``at_food`` per second spent within ``sim.food_tol`` of the food;
+- ``death`` once, when killed; ``escape`` once, when it leaves the arena (negative by
+  default, as much as a death: a prey that leaves is lost to the school, and a school
+  paid only for not being killed learns to flee the arena).
 
 Agents are paid only while they are in the game; the step that removes an agent pays
 its ``death`` or ``escape``.
+
+Why these defaults: with a closing term that outweighed everything and no cost for an
+escape, a learned pod herded the school out of the arena and killed nothing
+(docs/learning.md). Kills pay ten times a metre's closing would over a whole chase,
+an escape costs the pod what a kill pays, and the closing term only breaks the
+initial silence of a sparse reward.
 """
 
 from __future__ import annotations
@@ -35,13 +47,15 @@ from ..engine.state import State
 class RewardWeights:
     """Weights of the reward terms (see the module docstring)."""
 
-    capture: float = 10.0
-    team_capture: float = 0.0
-    closing: float = 1.0
-    survival: float = 1.0
-    food: float = 1.0
-    death: float = -10.0
-    escape: float = 0.0
+    capture: float = 1.0
+    team_capture: float = 1.0
+    team_escape: float = -1.0
+    closing: float = 0.02
+    survival: float = 0.01
+    food: float = 0.02
+    at_food: float = 0.01
+    death: float = -1.0
+    escape: float = -1.0
 
     @classmethod
     def from_mapping(cls, weights) -> RewardWeights:
@@ -84,15 +98,16 @@ def step_rewards(cfg: Config, w: RewardWeights, old: State, new: State,
     q0 = np.where(hunting, q0, old.home)
     q1 = np.where(hunting, q1, old.home)
     closing = norm(q0 - p0) - norm(q1 - p1)
-    r_pred = (w.capture * kills + w.team_capture * kills.sum(axis=1, keepdims=True)
-              + w.closing * closing)
-
-    # --- prey --------------------------------------------------------------------
-    food = np.asarray(cfg.food.position, dtype=float)
     killed = old.alive & ~new.alive
     escaped = ~old.escaped & new.escaped
+    r_pred = (w.capture * kills + w.team_capture * kills.sum(axis=1, keepdims=True)
+              + w.team_escape * escaped.sum(axis=1, keepdims=True) + w.closing * closing)
+
+    # --- prey --------------------------------------------------------------------
+    d1 = norm(x1 - new.food[:, None])
     r_prey = (w.survival * cfg.sim.dt * ~killed
-              + w.food * (norm(x0 - food) - norm(x1 - food))
+              + w.food * (norm(x0 - old.food[:, None]) - d1)
+              + w.at_food * cfg.sim.dt * (new.alive & ~new.escaped & (d1 <= cfg.sim.food_tol))
               + w.death * killed + w.escape * escaped)
 
     return np.concatenate([r_prey, r_pred], axis=1)[:, vehicles]

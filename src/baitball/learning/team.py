@@ -1,0 +1,248 @@
+"""A task's learning agents over the engine's batch: one entry per agent per episode.
+
+:class:`TeamBatch` runs ``B`` episodes of a task on one :class:`~baitball.envs.core.HuntCore`
+and shows each learning agent of each episode as one entry of a ``(B, A)`` grid, so one
+policy (parameter sharing) acts for all ``B * A`` entries in one call. The SB3 and
+TorchRL interfaces (:mod:`.sb3`, :mod:`.torchrl_env`) are thin views of it, and so is
+:class:`Pilot`, which flies a policy inside ``baitball run`` and ``baitball evaluate``.
+
+Conventions, shared by every view:
+
+- **Actions** are in ``[-1, 1]^2`` and scaled by the agent's ``v_max`` to a desired
+  velocity, fed through the same reference and tracking layers as the built-in
+  behaviours (and held to ``v_max`` there).
+- **Observations** are :func:`baitball.envs.observations.observe`'s, divided by a fixed
+  scale (:func:`obs_scale`: metres by the arena's half side, speeds by the fastest
+  ``v_max``), so that a policy sees values of order one and needs no running statistics.
+- **Episodes.** An agent's episode ends when it is killed or escapes, when the hunt
+  ends (resolved, or no prey left in play: a learned pod is not asked to fly home) or at
+  ``sim.t_max`` (truncated). An agent out of the game is *masked*: its entry shows zeros,
+  earns 0 and is marked done at every step (each of its steps is an episode of one step
+  that no action changes), so that a learner's update gives it no weight. An episode
+  whose learners have all left restarts on the next step, with the next seed.
+- **Seeds.** ``reset(seed=S)`` starts episodes ``S, S+1, ..., S+B-1``; every later
+  episode seed is drawn from a generator seeded with ``S``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..engine import Actions
+from ..envs.core import HuntCore, build_config, check_seed, new_generator, next_episode_seed
+from ..envs.observations import ESTIMATES, NEIGHBOUR, OBSTACLE, SELF, ObsSpec, observe
+from ..envs.rewards import RewardWeights
+from .tasks import STATS, get_task
+
+# what each observation component measures: L metres, V speed, 1 a pure number
+_UNITS = {"x": "L", "y": "L", "vx": "V", "vy": "V", "dx": "L", "dy": "L", "dvx": "V",
+          "dvy": "V", "distance": "L"}
+
+
+def _unit(name: str) -> str:
+    if name.endswith(("_dx", "_dy")):
+        return "L"
+    if name.endswith(("_vx", "_vy")):
+        return "V"
+    return _UNITS.get(name, "1")
+
+
+def obs_scale(cfg, spec: ObsSpec, is_prey: np.ndarray) -> np.ndarray:
+    """(A, D) float32 scale of each learner's observation (see the module docstring)."""
+    units = {"L": cfg.sim.arena, "V": max(cfg.prey.v_max, cfg.predators.v_max),
+             "1": 1.0}
+    rows = []
+    for team in ("predator", "prey"):
+        names = (list(SELF) + list(NEIGHBOUR) * (spec.k_prey + spec.k_predators)
+                 + list(ESTIMATES[team]) + list(OBSTACLE) * (spec.k_obstacles or 0))
+        rows.append(np.array([units[_unit(n)] for n in names], dtype=np.float32))
+    return np.where(np.asarray(is_prey)[:, None], rows[1], rows[0])
+
+
+def scaled_observation(core: HuntCore, scale: np.ndarray) -> np.ndarray:
+    """(B, A, D) float32: the core's observations over ``scale``."""
+    return core.observe() / scale
+
+
+@dataclass
+class TeamStep:
+    """What one :meth:`TeamBatch.step` returns, per entry ``(B, A)``.
+
+    ``obs`` is the observation after the step (zeros for a masked entry, the first
+    observation of the new episode for a restarted one); ``final_obs`` the last
+    observation of the entries whose episode ended (``ended``) in the step;
+    ``done`` = ``ended`` or masked; ``truncated`` the ended ones at ``t_max``;
+    ``alive`` the entries in the game after the step; ``episode_return`` and
+    ``episode_length`` the return and steps of the ended entries' episodes;
+    ``finished`` the statistics of the episodes that ended, one dict per episode (keys
+    :data:`~.tasks.STATS` and ``seed``), and ``finished_rows`` their rows.
+    """
+
+    obs: np.ndarray
+    reward: np.ndarray
+    done: np.ndarray
+    ended: np.ndarray
+    truncated: np.ndarray
+    final_obs: np.ndarray
+    alive: np.ndarray
+    episode_return: np.ndarray
+    episode_length: np.ndarray
+    finished: list
+    finished_rows: np.ndarray
+
+
+class TeamBatch:
+    """``num_episodes`` episodes of a task, its learners as a (B, A) grid of entries.
+
+    Parameters
+    ----------
+    task : str or Task
+        ``hunt``, ``evade`` or ``duel`` (:mod:`.tasks`).
+    num_episodes : int
+        ``B``, the episodes stepped together.
+    config : None, Config, path or mapping
+        As :func:`baitball.envs.core.build_config` (the ``paper`` preset by default).
+    overrides : mapping, optional
+        Dotted configuration keys, e.g. ``{"sim.mode": "point-mass"}``.
+    rewards : mapping, optional
+        Reward weights over the task's (:class:`~baitball.envs.rewards.RewardWeights`).
+    obs : ObsSpec, optional
+    """
+
+    def __init__(self, task="hunt", num_episodes: int = 16, config=None,
+                 overrides: dict | None = None, rewards: dict | None = None,
+                 obs: ObsSpec | None = None):
+        if (isinstance(num_episodes, bool) or not isinstance(num_episodes, (int, np.integer))
+                or num_episodes < 1):
+            raise ValueError(f"num_episodes: must be an integer >= 1, got {num_episodes!r}")
+        self.task = get_task(task)
+        cfg = build_config(config, overrides)
+        weights = RewardWeights.from_mapping({**self.task.rewards, **(rewards or {})})
+        self.core = HuntCore(cfg, self.task.learners, "velocity", obs, weights)
+        self.cfg = cfg
+        self.B, self.A = int(num_episodes), self.core.n_learners
+        self.scale = obs_scale(cfg, self.core.obs_spec, self.core.is_prey)
+        self.v_max = np.where(self.core.is_prey, cfg.prey.v_max, cfg.predators.v_max)
+        self.obs_dim = self.core.obs_spec.dim
+        self.rng = new_generator(None)
+        self._restart = np.zeros(self.B, dtype=bool)
+        self._ret = np.zeros((self.B, self.A))
+        self._len = np.zeros((self.B, self.A), dtype=np.int64)
+
+    # -- episodes ---------------------------------------------------------------------
+    def reset(self, seed=None) -> np.ndarray:
+        """Start ``B`` episodes (seeds: module docstring); the (B, A, D) observations."""
+        if seed is not None:
+            s = check_seed(seed)
+            self.rng = new_generator(s)
+            seeds = [s + i for i in range(self.B)]
+        else:
+            seeds = [next_episode_seed(self.rng) for _ in range(self.B)]
+        self.core.reset(seeds)
+        self._restart[:] = False
+        self._ret[:] = 0.0
+        self._len[:] = 0
+        return self.observation()
+
+    def observation(self) -> np.ndarray:
+        """(B, A, D) float32 scaled observations, zeros for entries out of the game."""
+        o = scaled_observation(self.core, self.scale)
+        return np.where(self.core.in_game[..., None], o, np.float32(0.0))
+
+    def state(self) -> np.ndarray:
+        """(B, S) float32 centralised state (:func:`baitball.envs.observations.global_state`)."""
+        return self.core.state()
+
+    @property
+    def alive(self) -> np.ndarray:
+        """(B, A) entries in the game."""
+        return self.core.in_game.copy()
+
+    def velocity(self, action: np.ndarray) -> np.ndarray:
+        """(B, A, 2) desired velocities of (B, A, 2) actions in ``[-1, 1]``."""
+        a = np.clip(np.asarray(action, dtype=float).reshape(self.B, self.A, 2), -1.0, 1.0)
+        return a * self.v_max[:, None]
+
+    def builtin_action(self) -> np.ndarray:
+        """(B, A, 2) actions that fly the model's own behaviour (up to the clip)."""
+        return np.clip(self.core.builtin() / self.v_max[:, None], -1.0, 1.0)
+
+    def step(self, action) -> TeamStep:
+        """Advance every episode one step with (B, A, 2) actions in ``[-1, 1]``."""
+        core = self.core
+        rows = np.nonzero(self._restart)[0]
+        seeds = [next_episode_seed(self.rng) for _ in rows]
+        was = core.in_game.copy()
+        out = core.step(self.velocity(action), was, rows, seeds)
+        st = core.st
+        # a hunt with no prey left in play is over for the learners
+        over = ~(st.alive & ~st.escaped).any(axis=1) & core.in_game.any(axis=1)
+        core.in_game[over] = False
+        ended = was & ~core.in_game
+        truncated = ended & (out.reason == 4)
+        reward = np.where(was, out.rewards, 0.0)
+        self._ret += reward
+        self._len += was
+        final_obs = np.zeros((self.B, self.A, self.obs_dim), np.float32)
+        if ended.any():
+            final_obs[ended] = scaled_observation(core, self.scale)[ended]
+        # a masked step, and the one that restarts its episode, is an episode of its own
+        done = ~was | ~core.in_game
+        fin_rows = np.nonzero(~core.in_game.any(axis=1))[0]
+        finished = [self.stats(b) for b in fin_rows]
+        self._restart[:] = False
+        self._restart[fin_rows] = True
+        ep_return, ep_length = np.where(ended, self._ret, 0.0), np.where(ended, self._len, 0)
+        self._ret[ended], self._len[ended] = 0.0, 0
+        return TeamStep(self.observation(), reward, done, ended, truncated, final_obs,
+                        core.in_game.copy(), ep_return, ep_length, finished, fin_rows)
+
+    def stats(self, b: int) -> dict:
+        """Statistics of episode ``b`` as it stands (keys :data:`~.tasks.STATS`, ``seed``)."""
+        st = self.core.st
+        alive, escaped = st.alive[b], st.escaped[b]
+        s = {"kills": int((~alive).sum()), "escapes": int(escaped.sum()),
+             "survivors": int((alive & ~escaped).sum()), "t_end": float(st.t[b]),
+             "attacks": int(st.attacks[b]), "seed": int(self.core.seeds[b])}
+        return {k: s[k] for k in (*STATS, "seed")}
+
+
+# -- a policy inside the engine's own loop -----------------------------------------
+
+class Pilot:
+    """Flies a policy for one team inside :func:`baitball.recorder.simulate`.
+
+    ``pilot(st, dec)`` returns the :class:`~baitball.engine.Actions` that replace the
+    desired velocities of the team's vehicles in play by the policy's actions on their
+    observations (the same observations, scale and actions as :class:`TeamBatch`); the
+    engine holds them to ``v_max``.
+
+    Parameters
+    ----------
+    cfg : Config
+    team : {"prey", "predators", "all"}
+    act : callable
+        ``act(obs)`` maps (n, D) float32 observations to (n, 2) actions in ``[-1, 1]``.
+    obs : ObsSpec, optional
+    """
+
+    def __init__(self, cfg, team: str, act, obs: ObsSpec | None = None):
+        core = HuntCore(cfg, team, "velocity", obs)
+        self.cfg, self.act = cfg, act
+        self.spec, self.vehicles = core.obs_spec, core.vehicles
+        self.scale = obs_scale(cfg, self.spec, core.is_prey)
+        self.v_max = np.where(core.is_prey, cfg.prey.v_max, cfg.predators.v_max)
+
+    def __call__(self, st, dec) -> Actions:
+        o = observe(self.cfg, self.spec, st, dec.memory, self.vehicles) / self.scale
+        B, A, D = o.shape
+        a = np.clip(np.asarray(self.act(o.reshape(B * A, D)), dtype=float), -1.0, 1.0)
+        M = st.pos.shape[1]
+        mask = np.zeros((B, M), dtype=bool)
+        mask[:, self.vehicles] = True
+        mask[:, :st.n_prey] &= st.alive & ~st.escaped
+        velocity = np.zeros((B, M, 2))
+        velocity[:, self.vehicles] = a.reshape(B, A, 2) * self.v_max[:, None]
+        return Actions(mask, velocity=velocity)
