@@ -6,6 +6,7 @@ import time
 
 from ..progress import progress_bar
 from ..recorder import check_budget, json_bytes, simulate, write_run
+from ..errors import UsageError
 from ..storage import DirLock
 from ._common import (RUN_ENTRIES, add_budget_arguments, add_config_arguments,
                       check_replaceable, config_from_args, output_dir, seed_type)
@@ -24,12 +25,40 @@ def add_arguments(p):
                    "(default out/run)")
     p.add_argument("--no-plots", action="store_true",
                    help="write no figure (neither frames.png nor figures/)")
+    for team in ("prey", "predator"):
+        p.add_argument(f"--{team}-policy", metavar="FILE", help=f"fly the {team} team with a "
+                       "learned policy (a policy file or a baitball train directory)")
     add_budget_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
 
 
+def pilot_from_args(cfg, args):
+    """The pilot of ``--prey-policy`` and ``--predator-policy`` (None without them), and
+    what each team flies, for the summary."""
+    given = {"prey": args.prey_policy, "predators": args.predator_policy}
+    if not any(given.values()):
+        return None, {}
+    from ..learning import require_rl
+    require_rl()
+    from ..learning.evaluate import Chain
+    from ..learning.policy import Policy
+    from ..learning.team import Pilot
+    pilots, flown = [], {}
+    for team, path in given.items():
+        if path:
+            policy = Policy.load(path)
+            if not policy.serves(team):
+                raise UsageError(f"--{team.rstrip('s')}-policy {path}: a policy of the "
+                                 f"{policy.team} team, not the {team}")
+            pilots.append(Pilot(cfg, team, policy.act, policy.obs_spec))
+            flown[team] = {"policy": str(path), "task": policy.meta.get("task"),
+                           "steps": policy.meta.get("steps")}
+    return (pilots[0] if len(pilots) == 1 else Chain(pilots)), flown
+
+
 def main(args) -> int:
     cfg = config_from_args(args)
+    pilot, flown = pilot_from_args(cfg, args)
     check_budget(cfg, 1, True, args.max_steps, args.max_record_mb)
     out = output_dir(args.out)
     with DirLock(out, "run"):
@@ -37,7 +66,9 @@ def main(args) -> int:
         t0 = time.perf_counter()
         with progress_bar("run", quiet=args.quiet) as bar:
             run = simulate(cfg, args.seed, progress=bar, max_steps=args.max_steps,
-                           max_record_mb=args.max_record_mb)[0]
+                           max_record_mb=args.max_record_mb, pilot=pilot)[0]
+        if flown:
+            run.summary["policies"] = flown
         wall = time.perf_counter() - t0
 
         def figures(d):

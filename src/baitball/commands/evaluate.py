@@ -1,0 +1,50 @@
+"""``baitball evaluate``: a learned policy against the paper's and random actions."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ..errors import UsageError
+from ._common import add_config_arguments, config_from_args, output_file, positive_int, seed_type
+
+NAME = "evaluate"
+HELP = ("fly a learned policy, the paper's policy and random actions on the same seeds; "
+        "means and 95 percent intervals of kills, escapes, survivors, t_end and attacks")
+
+
+def add_arguments(p):
+    p.add_argument("policy", metavar="DIR_OR_POLICY",
+                   help="a training directory (baitball train --out) or a policy file")
+    p.add_argument("--episodes", type=positive_int, default=100, metavar="K",
+                   help="episodes per policy (default 100)")
+    p.add_argument("--first-seed", type=seed_type, default=0,
+                   help="seeds first-seed .. first-seed + K - 1 (default 0)")
+    p.add_argument("--out", metavar="FILE", help="the JSON written (default "
+                   "evaluation.json in the training directory, or beside the policy file)")
+    add_config_arguments(p)
+    p.epilog = ("The configuration is the training's config.yaml when DIR has one and "
+                "no --config is given.")
+
+
+def main(args) -> int:
+    from ..learning import require_rl
+    require_rl()
+    from ..learning.evaluate import evaluate, table
+    from ..learning.policy import Policy
+    from ..storage import atomic_write
+
+    src = Path(args.policy)
+    policy = Policy.load(src)
+    if args.config is None and src.is_dir() and (src / "config.yaml").is_file():
+        args.config = str(src / "config.yaml")
+    cfg = config_from_args(args)
+    default = (src / "evaluation.json" if src.is_dir()
+               else src.with_name(f"{src.stem}.evaluation.json"))
+    out = output_file(Path(args.out) if args.out else default)
+    report = evaluate(cfg, policy, episodes=args.episodes, first_seed=args.first_seed)
+    report["policy"] = str(src)
+    atomic_write(out, (json.dumps(report, indent=1) + "\n").encode())
+    print(table(report))
+    print(f"-> {out}")
+    return 0

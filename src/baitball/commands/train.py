@@ -1,0 +1,58 @@
+"""``baitball train``: learn a task's policy (the ``[rl]`` extra)."""
+
+from __future__ import annotations
+
+from ._common import (add_config_arguments, check_replaceable, config_from_args, output_dir,
+                      positive_int, seed_type, small_count)
+
+NAME = "train"
+HELP = ("learn a policy for a task (hunt: the pod, evade: the school, duel: both) with PPO; "
+        "writes policy.pt, curve.csv, TensorBoard logs and the resolved config")
+
+
+def add_arguments(p):
+    from ..learning.tasks import TASKS
+    from ..learning.train import INTERFACES
+    p.add_argument("task", choices=list(TASKS), help="what is learned")
+    p.add_argument("--algo", choices=["ppo"], default="ppo", help="the learner (default ppo)")
+    p.add_argument("--interface", choices=list(INTERFACES), default="sb3",
+                   help="stable-baselines3 or TorchRL over the same batch (default sb3)")
+    p.add_argument("--steps", type=positive_int, default=1_000_000, metavar="N",
+                   help="environment steps of the learning agents (default 1,000,000)")
+    p.add_argument("--seed", type=seed_type, default=0, help="training seed (default 0)")
+    p.add_argument("--out", default="out/train", metavar="DIR",
+                   help="training directory, its previous training replaced (default "
+                   "out/train)")
+    p.add_argument("--episodes", type=small_count, default=32, metavar="B",
+                   help="episodes stepped together (default 32)")
+    p.add_argument("--eval-every", type=positive_int, metavar="N",
+                   help="steps between evaluations (default: a tenth of --steps)")
+    p.add_argument("--eval-episodes", type=small_count, default=16, metavar="K",
+                   help="episodes of each evaluation (default 16)")
+    p.add_argument("--threads", type=small_count, default=1,
+                   help="torch threads (default 1; the engine has its own)")
+    add_config_arguments(p)
+    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+
+
+def main(args) -> int:
+    from ..progress import progress_bar
+    from ..storage import DirLock
+    from ..learning import require_rl
+    require_rl()
+    from ..learning.train import TRAIN_ENTRIES, train
+
+    cfg = config_from_args(args)
+    out = output_dir(args.out)
+    with DirLock(out, "train"):
+        check_replaceable(out, TRAIN_ENTRIES)
+        with progress_bar("train", quiet=args.quiet) as bar:
+            row = train(args.task, out, steps=args.steps, seed=args.seed,
+                        interface=args.interface, algo=args.algo, episodes=args.episodes,
+                        config=cfg, eval_every=args.eval_every,
+                        eval_episodes=args.eval_episodes, threads=args.threads,
+                        progress=bar)
+    print(f"{args.task}: {row['steps']:,} steps in {row['wall_s']:.0f} s; evaluation over "
+          f"{args.eval_episodes} episodes: kills {row['kills']:.2f}, escapes "
+          f"{row['escapes']:.2f}, survivors {row['survivors']:.2f} -> {out}")
+    return 0

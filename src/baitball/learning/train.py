@@ -1,0 +1,222 @@
+"""``baitball train``: learn a task's policy, with logs, evaluations and checkpoints.
+
+:func:`train` learns with PPO through one of two interfaces on the same
+:class:`~.team.TeamBatch`: stable-baselines3 (:mod:`.sb3`, the default) or TorchRL
+(:mod:`.torchrl_ppo`). The output directory holds, as training goes:
+
+==================  ================================================================
+``config.yaml``     the resolved configuration of the training episodes
+``train.json``      the task, interface, algorithm, seed, steps and hyperparameters
+``policy.pt``       the latest checkpoint (:class:`~.policy.Policy`), replaced at each
+                    evaluation
+``model.zip``       SB3's own checkpoint (SB3 only), to resume with SB3's tools
+``curve.csv``       one row per evaluation: steps, wall time, mean training return,
+                    and the deterministic policy's mean kills, escapes, survivors and
+                    ``t_end`` over the evaluation episodes
+``tb/``             TensorBoard logs (the learner's own and the evaluations')
+==================  ================================================================
+
+Evaluations fly the deterministic policy over ``eval_episodes`` fixed seeds
+(:data:`EVAL_SEED` onwards, apart from the seeds ``baitball evaluate`` uses by default),
+so two points of the curve are comparable. The same seed gives the same curve on the
+same machine: the learner's and the episodes' generators are seeded from ``seed``, and
+torch runs on a fixed number of threads.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..config import dump_yaml
+from ..storage import atomic_write
+from .evaluate import pilot_for, run_episodes
+from .policy import Policy, from_sb3, policy_meta
+from .tasks import get_task
+from .team import TeamBatch
+
+INTERFACES = ("sb3", "torchrl")
+ALGOS = ("ppo",)
+#: First seed of the training's evaluation episodes
+EVAL_SEED = 1_000_000
+#: What a training directory holds
+TRAIN_ENTRIES = ("config.yaml", "train.json", "policy.pt", "model.zip", "curve.csv", "tb")
+CURVE = ("steps", "wall_s", "train_return", "kills", "escapes", "survivors", "t_end")
+#: PPO's settings by default (both interfaces); ``n_steps`` is per entry
+PPO_DEFAULTS = {"n_steps": 64, "batch_size": 4096, "n_epochs": 4, "learning_rate": 3e-4,
+                "gamma": 0.99, "gae_lambda": 0.95, "clip_range": 0.2, "ent_coef": 0.0,
+                "hidden": (64, 64)}
+
+
+class Session:
+    """The output directory of a training, written as it goes (module docstring)."""
+
+    def __init__(self, out: Path, team: TeamBatch, meta: dict, eval_episodes: int,
+                 steps: int, progress=None):
+        import torch.utils.tensorboard as tb
+        self.out, self.team, self.meta = Path(out), team, meta
+        self.eval_seeds = range(EVAL_SEED, EVAL_SEED + eval_episodes)
+        self.steps, self.progress = steps, progress
+        self.t0 = time.perf_counter()
+        self.rows: list[dict] = []
+        self.out.mkdir(parents=True, exist_ok=True)
+        atomic_write(self.out / "config.yaml", dump_yaml(team.cfg).encode())
+        atomic_write(self.out / "train.json", json.dumps(meta, indent=2).encode())
+        self.writer = tb.SummaryWriter(str(self.out / "tb" / "eval"))
+
+    def report(self, steps: int, train_return: float, policy: Policy) -> dict:
+        """Evaluate ``policy``, write the checkpoint and a row of the curve."""
+        eps = run_episodes(self.team.cfg, self.eval_seeds, pilot_for(self.team.cfg, policy))
+        row = {"steps": int(steps), "wall_s": round(time.perf_counter() - self.t0, 2),
+               "train_return": float(train_return)}
+        for k in CURVE[3:]:
+            row[k] = float(np.mean([e[k] for e in eps]))
+            self.writer.add_scalar(f"eval/{k}", row[k], steps)
+        self.writer.add_scalar("train/return", row["train_return"], steps)
+        self.writer.flush()
+        self.rows.append(row)
+        policy.meta["steps"] = int(steps)
+        policy.save(self.out / "policy.pt")
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, CURVE, lineterminator="\n")
+        w.writeheader()
+        w.writerows(self.rows)
+        atomic_write(self.out / "curve.csv", buf.getvalue().encode())
+        if self.progress is not None:
+            self.progress(min(1.0, steps / self.steps))
+        return row
+
+    def close(self) -> None:
+        self.writer.close()
+
+
+def _set_threads(threads: int) -> None:
+    import torch
+    torch.set_num_threads(threads)
+    torch.use_deterministic_algorithms(True)
+
+
+def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
+          algo: str = "ppo", episodes: int = 16, config=None, overrides=None,
+          rewards=None, eval_every: int | None = None, eval_episodes: int = 16,
+          threads: int = 1, progress=None, **ppo) -> dict:
+    """Learn ``task`` for ``steps`` entry steps (module docstring); the last curve row.
+
+    Parameters
+    ----------
+    task : {"hunt", "evade", "duel"}
+    out : path
+        The training directory (module docstring).
+    steps : int
+        Environment steps of the learning entries (``episodes x learners`` a step).
+    seed : int
+    interface : {"sb3", "torchrl"}
+    algo : {"ppo"}
+    episodes : int
+        Episodes stepped together (``B``).
+    config, overrides, rewards
+        As :class:`~.team.TeamBatch`.
+    eval_every : int, optional
+        Steps between evaluations (default: ten over the training, at least one
+        rollout apart); one more at the end.
+    eval_episodes : int
+    threads : int
+        Torch's threads (the engine has its own).
+    progress : callable, optional
+        Called with the fraction done after each evaluation.
+    **ppo
+        Over :data:`PPO_DEFAULTS`.
+    """
+    task = get_task(task)
+    if interface not in INTERFACES:
+        raise ValueError(f"interface: {interface!r} is not one of {', '.join(INTERFACES)}")
+    if algo not in ALGOS:
+        raise ValueError(f"algo: {algo!r} is not one of {', '.join(ALGOS)}")
+    unknown = set(ppo) - set(PPO_DEFAULTS)
+    if unknown:
+        raise ValueError(f"{sorted(unknown)[0]}: not a PPO setting (known: "
+                         f"{', '.join(PPO_DEFAULTS)})")
+    hp = {**PPO_DEFAULTS, **ppo}
+    _set_threads(threads)
+    team_kwargs = {"task": task.name, "num_episodes": episodes, "config": config,
+                   "overrides": overrides, "rewards": rewards}
+    probe = TeamBatch(**team_kwargs)
+    n_entries = probe.B * probe.A
+    rollout = hp["n_steps"] * n_entries
+    every = eval_every or max(rollout, steps // 10)
+    meta = policy_meta(task.name, task.learners, probe.core.obs_spec, interface=interface,
+                       algo=algo, seed=int(seed))
+    record = {"task": task.name, "interface": interface, "algo": algo, "seed": int(seed),
+              "steps": int(steps), "episodes": int(episodes), "entries": n_entries,
+              "eval_every": int(every), "eval_episodes": int(eval_episodes),
+              "threads": int(threads), "rewards": dict(probe.core.weights.__dict__),
+              "ppo": {k: list(v) if isinstance(v, tuple) else v for k, v in hp.items()}}
+    session = Session(out, probe, record, eval_episodes, steps, progress)
+    try:
+        if interface == "sb3":
+            _train_sb3(team_kwargs, session, meta, steps, seed, every, hp)
+        else:
+            from .torchrl_ppo import train_torchrl
+            nxt = [every]
+
+            def callback(step_count, mean_reward, policy):
+                if step_count >= nxt[0] or step_count >= steps:
+                    nxt[0] = step_count + every
+                    session.report(step_count, mean_reward, policy)
+
+            policy = train_torchrl(team_kwargs, steps, seed, callback=callback,
+                                   meta=meta, **hp)
+            if not session.rows or session.rows[-1]["steps"] != policy.meta.get("steps"):
+                session.report(policy.meta.get("steps", steps), float("nan"), policy)
+    finally:
+        session.close()
+    return session.rows[-1]
+
+
+def _train_sb3(team_kwargs, session: Session, meta, steps, seed, every, hp) -> None:
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from .sb3 import TeamVecEnv
+
+    env = TeamVecEnv(**team_kwargs)
+    n = hp["n_steps"] * env.num_envs
+    model = PPO("MlpPolicy", env, n_steps=hp["n_steps"],
+                batch_size=min(hp["batch_size"], n), n_epochs=hp["n_epochs"],
+                learning_rate=hp["learning_rate"], gamma=hp["gamma"],
+                gae_lambda=hp["gae_lambda"], clip_range=hp["clip_range"],
+                ent_coef=hp["ent_coef"], seed=seed, verbose=0,
+                policy_kwargs={"net_arch": {"pi": list(hp["hidden"]),
+                                            "vf": list(hp["hidden"])}},
+                tensorboard_log=str(session.out / "tb"))
+
+    class Evaluations(BaseCallback):
+        def __init__(self):
+            super().__init__()
+            self.next = every
+
+        def _on_step(self) -> bool:
+            return True
+
+        def _on_rollout_end(self) -> None:
+            if self.num_timesteps >= self.next:
+                self.next = self.num_timesteps + every
+                self.report()
+
+        def report(self):
+            buf = self.model.ep_info_buffer
+            ret = float(np.mean([e["r"] for e in buf])) if buf else float("nan")
+            session.report(self.num_timesteps, ret, from_sb3(self.model, meta))
+            buf = io.BytesIO()
+            self.model.save(buf)
+            atomic_write(session.out / "model.zip", buf.getvalue())
+
+    cb = Evaluations()
+    model.learn(steps, callback=cb, tb_log_name="sb3")
+    if not session.rows or session.rows[-1]["steps"] != model.num_timesteps:
+        cb.report()
