@@ -14,8 +14,8 @@ from baitball.recorder import simulate
 
 from envhelpers import builtin_rollout, small_config
 
-W = {"capture": 7.0, "team_capture": 1.5, "closing": 2.0, "survival": 0.5, "food": 0.25,
-     "death": -4.0, "escape": 3.0}
+W = {"capture": 7.0, "team_capture": 1.5, "team_escape": -2.5, "closing": 2.0,
+     "survival": 0.5, "food": 0.25, "at_food": 0.75, "death": -4.0, "escape": 3.0}
 
 
 def expected_rewards(cfg, tr, k, w):
@@ -28,6 +28,7 @@ def expected_rewards(cfg, tr, k, w):
     t1 = tr["t"][k + 1]
     kills = [sum(1 for j in range(N) if tr["kill_time"][j] == t1 and tr["killer"][j] == l)
              for l in range(P)]
+    escapes = sum(1 for j in range(N) if esc1[j] and not esc0[j])
     out = {}
     for l in range(P):
         active = [j for j in range(N) if alive0[j] and not esc0[j]]
@@ -38,13 +39,15 @@ def expected_rewards(cfg, tr, k, w):
             a = b = tr["pred_home"][l]
         closing = math.dist(a, p0[l]) - math.dist(b, p1[l])
         out[f"predator_{l}"] = w["capture"] * kills[l] + w["team_capture"] * sum(kills) \
-            + w["closing"] * closing
+            + w["team_escape"] * escapes + w["closing"] * closing
     food = tr["food"]
     for j in range(N):
         killed = alive0[j] and not alive1[j]
         escaped = esc1[j] and not esc0[j]
         out[f"prey_{j}"] = (w["survival"] * cfg.sim.dt * (not killed)
                             + w["food"] * (math.dist(x0[j], food) - math.dist(x1[j], food))
+                            + w["at_food"] * cfg.sim.dt * (alive1[j] and not esc1[j] and
+                                                           math.dist(x1[j], food) <= cfg.sim.food_tol)
                             + w["death"] * killed + w["escape"] * escaped)
     return out
 

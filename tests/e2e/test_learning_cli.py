@@ -1,0 +1,93 @@
+"""``baitball train``, ``evaluate`` and ``run --prey-policy`` end to end, as a user runs
+them: each task through each interface, for a few thousand steps."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+SMALL = ["sim.mode=point-mass", "sim.t_max=12", "prey.count=6", "predators.count=3",
+         "prey.start.cols=3", "predators.start.cols=3"]
+SETS = [a for kv in SMALL for a in ("--set", kv)]
+
+
+def bb(*args):
+    return subprocess.run([sys.executable, "-m", "baitball.cli", *args], capture_output=True,
+                          text=True, timeout=900)
+
+
+def train(out, task, interface, seed=0, steps=3000):
+    return bb("train", task, "--interface", interface, "--steps", str(steps), "--seed",
+              str(seed), "--episodes", "2", "--eval-episodes", "2", "--out", str(out),
+              "--quiet", *SETS)
+
+
+def curve(d):
+    with open(d / "curve.csv") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("interface", ["sb3", "torchrl"])
+@pytest.mark.parametrize("task, flag", [("hunt", "--predator-policy"),
+                                        ("evade", "--prey-policy"),
+                                        ("duel", "--prey-policy")])
+def test_train_evaluate_replay(tmp_path, task, flag, interface):
+    d = tmp_path / "t"
+    r = train(d, task, interface)
+    assert r.returncode == 0, r.stderr
+    for name in ("config.yaml", "train.json", "policy.pt", "curve.csv", "tb"):
+        assert (d / name).exists(), name
+    rows = curve(d)
+    assert rows and int(rows[-1]["steps"]) >= 3000
+    assert json.loads((d / "train.json").read_text())["interface"] == interface
+    r = bb("evaluate", str(d), "--episodes", "3")
+    assert r.returncode == 0, r.stderr
+    rep = json.loads((d / "evaluation.json").read_text())
+    assert rep["seeds"] == [0, 1, 2] and set(rep["results"]) == {"learned", "paper", "random"}
+    run = tmp_path / "run"
+    r = bb("run", flag, str(d / "policy.pt"), "--out", str(run), "--quiet", *SETS)
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["policies"], summary
+    assert (run / "frames.png").is_file() and (run / "trajectory.npz").is_file()
+
+
+@pytest.mark.slow
+def test_same_seed_same_learning_curve(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    for d in (a, b):
+        assert train(d, "evade", "sb3", seed=3, steps=4000).returncode == 0
+    strip = lambda rows: [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]
+    assert strip(curve(a)) == strip(curve(b))
+    c = tmp_path / "c"
+    assert train(c, "evade", "sb3", seed=4, steps=4000).returncode == 0
+    assert strip(curve(c)) != strip(curve(a))
+
+
+@pytest.mark.parametrize("args, message", [
+    (["train", "chase"], "invalid choice: 'chase'"),
+    (["train", "hunt", "--steps", "0"], "--steps: must be >= 1"),
+    (["train", "hunt", "--set", "prey.count=-2"], "prey.count"),
+    (["evaluate", "missing.pt"], "policy missing.pt: no such file"),
+    (["run", "--prey-policy", "missing.pt"], "policy missing.pt: no such file"),
+])
+def test_bad_input_is_one_line(tmp_path, args, message):
+    r = subprocess.run([sys.executable, "-m", "baitball.cli", *args], capture_output=True,
+                       text=True, cwd=tmp_path, timeout=300)
+    assert r.returncode == 2, r.stderr
+    assert message in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_a_yaml_file_is_not_a_policy(tmp_path):
+    p = tmp_path / "cfg.yaml"
+    p.write_text("sim:\n  dt: 0.1\n")
+    r = bb("evaluate", str(p))
+    assert r.returncode == 2 and "not a readable baitball policy" in r.stderr
+    assert not (tmp_path / "cfg.evaluation.json").exists()
