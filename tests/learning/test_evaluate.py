@@ -25,7 +25,8 @@ def still(team):
         net[-1].weight.zero_()
         net[-1].bias.zero_()
     return Policy(net, {**policy_meta("duel", team, spec), "obs_dim": spec.dim,
-                        "hidden": [4], "activation": "tanh", "squash": "clip"})
+                        "hidden": [4], "activation": "tanh", "squash": "clip",
+                        "action": "absolute"})
 
 
 def test_mean_ci_is_students_t():

@@ -150,7 +150,7 @@ def test_pilot_holds_prey_still_in_point_mass():
     cfg = build_config(None, SMALL)
     from baitball.engine import advance, decide, init
     eng, st = init(cfg, [0])
-    pilot = Pilot(cfg, "prey", lambda o: np.zeros((o.shape[0], 2)))
+    pilot = Pilot(cfg, "prey", lambda o: np.zeros((o.shape[0], 2)), action="absolute")
     for _ in range(20):
         dec = decide(eng, st)
         new = advance(eng, st, dec, pilot(st, dec))
@@ -158,3 +158,29 @@ def test_pilot_holds_prey_still_in_point_mass():
         np.testing.assert_array_equal(new.pos[:, :6][play], st.pos[:, :6][play])
         st = new
     assert not np.array_equal(st.pos[:, 6:], init(cfg, [0])[1].pos[:, 6:])
+
+
+def test_zero_residual_actions_fly_the_paper_bit_for_bit():
+    """``residual`` zeros are the built-in commands: every step's positions are those
+    of ``baitball run`` for the same seed."""
+    cfg = build_config(None, SMALL)
+    tr = simulate(cfg, [7])[0].trajectory
+    team = TeamBatch("duel", 1, overrides=SMALL)
+    team.reset(7)
+    for k in range(1, len(tr["t"])):
+        team.step(np.zeros((1, 9, 2)))
+        assert np.array_equal(team.core.st.pos[0, :6], tr["prey_pos"][k])
+        assert np.array_equal(team.core.st.pos[0, 6:], tr["pred_pos"][k])
+
+
+def test_absolute_and_residual_commands():
+    team = TeamBatch("hunt", 1, overrides=SMALL, action="absolute")
+    team.reset(0)
+    a = np.array([[[0.5, -2.0], [0.0, 0.0], [1.0, 1.0]]])
+    v_max = team.cfg.predators.v_max
+    np.testing.assert_array_equal(team.velocity(a), np.array([[[0.5, -1.0], [0, 0], [1, 1]]]) * v_max)
+    res = TeamBatch("hunt", 1, overrides=SMALL)
+    res.reset(0)
+    np.testing.assert_allclose(res.velocity(a), res.core.builtin() + team.velocity(a))
+    with pytest.raises(ValueError, match="action: 'delta' is not one of residual, absolute"):
+        TeamBatch("hunt", 1, action="delta")

@@ -40,9 +40,8 @@ def pilot_from_args(cfg, args):
         return None, {}
     from ..learning import require_rl
     require_rl()
-    from ..learning.evaluate import Chain
+    from ..learning.evaluate import Chain, pilot_for
     from ..learning.policy import Policy
-    from ..learning.team import Pilot
     pilots, flown = [], {}
     for team, path in given.items():
         if path:
@@ -50,7 +49,7 @@ def pilot_from_args(cfg, args):
             if not policy.serves(team):
                 raise UsageError(f"--{team.rstrip('s')}-policy {path}: a policy of the "
                                  f"{policy.team} team, not the {team}")
-            pilots.append(Pilot(cfg, team, policy.act, policy.obs_spec))
+            pilots.append(pilot_for(cfg, policy, [team]))
             flown[team] = {"policy": str(path), "task": policy.meta.get("task"),
                            "steps": policy.meta.get("steps")}
     return (pilots[0] if len(pilots) == 1 else Chain(pilots)), flown

@@ -23,6 +23,9 @@ def add_arguments(p):
     p.add_argument("--out", default="out/train", metavar="DIR",
                    help="training directory, its previous training replaced (default "
                    "out/train)")
+    p.add_argument("--action", choices=["residual", "absolute"], default="residual",
+                   help="residual: the action corrects the paper's command; absolute: it is "
+                   "the command (default residual)")
     p.add_argument("--episodes", type=small_count, default=32, metavar="B",
                    help="episodes stepped together (default 32)")
     p.add_argument("--eval-every", type=positive_int, metavar="N",
@@ -49,6 +52,7 @@ def main(args) -> int:
         with progress_bar("train", quiet=args.quiet) as bar:
             row = train(args.task, out, steps=args.steps, seed=args.seed,
                         interface=args.interface, algo=args.algo, episodes=args.episodes,
+                        action=args.action,
                         config=cfg, eval_every=args.eval_every,
                         eval_episodes=args.eval_episodes, threads=args.threads,
                         progress=bar)

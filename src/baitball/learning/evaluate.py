@@ -2,8 +2,8 @@
 
 :func:`evaluate` runs ``K`` episodes three times with the same seeds: the team flown
 by the learned :class:`~.policy.Policy`, by the paper's behaviour (MODEL.md §4-5), and
-by random actions (uniform in ``[-1, 1]^2`` each step, from one generator seeded with
-the first seed). Every other vehicle flies the paper's behaviour. Each episode is the
+by random actions (desired velocities uniform in ``[-v_max, v_max]^2`` each step, from
+one generator seeded with the first seed). Every other vehicle flies the paper's behaviour. Each episode is the
 engine's own (:func:`baitball.recorder.simulate` with a :class:`~.team.Pilot`), so
 the numbers are those ``baitball run`` would print for the same seeds and pilots.
 
@@ -48,11 +48,12 @@ class Chain:
         return out
 
 
-def pilot_for(cfg, policy: Policy, teams=None, act=None):
-    """The pilot that flies ``teams`` (default: the policy's) with ``act`` (default:
-    the policy's own)."""
+def pilot_for(cfg, policy: Policy, teams=None, act=None, action=None):
+    """The pilot that flies ``teams`` (default: the policy's) with ``act`` and
+    ``action`` (default: the policy's own)."""
     teams = teams or teams_of(policy)
-    pilots = [Pilot(cfg, t, act or policy.act, policy.obs_spec) for t in teams]
+    action = action or policy.meta.get("action", "absolute")
+    pilots = [Pilot(cfg, t, act or policy.act, policy.obs_spec, action) for t in teams]
     return pilots[0] if len(pilots) == 1 else Chain(pilots)
 
 
@@ -93,7 +94,7 @@ def evaluate(cfg, policy: Policy, episodes: int = 100, first_seed: int = 0,
     seeds = list(range(first_seed, first_seed + episodes))
     rng = np.random.default_rng(first_seed)
     pilots = {"learned": pilot_for(cfg, policy), "paper": None,
-              "random": pilot_for(cfg, policy,
+              "random": pilot_for(cfg, policy, action="absolute",
                                   act=lambda o: rng.uniform(-1.0, 1.0, (o.shape[0], 2)))}
     per = {name: run_episodes(cfg, seeds, pilots[name]) for name in which}
     results = {name: {k: mean_ci([e[k] for e in eps]) for k in STATS}

@@ -21,6 +21,7 @@ from torch import nn
 from ..envs.observations import ObsSpec
 from ..errors import ConfigError
 from ..storage import atomic_write
+from .team import ACTIONS
 
 FORMAT = "baitball-policy/1"
 ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU}
@@ -48,7 +49,8 @@ class Policy:
     meta : dict
         ``task``, ``team`` (``prey``, ``predators`` or ``all``), ``obs`` (the
         :class:`~baitball.envs.observations.ObsSpec` fields), ``obs_dim``, ``hidden``,
-        ``activation``, ``squash`` (``clip`` or ``tanh``), and how it was trained
+        ``activation``, ``squash`` (``clip`` or ``tanh``), ``action`` (``residual`` or
+        ``absolute``: :mod:`.team`), and how it was trained
         (``interface``, ``algo``, ``seed``, ``steps``).
     """
 
@@ -112,8 +114,9 @@ class Policy:
             meta = data["meta"]
             net = mlp(meta["obs_dim"], meta["hidden"], 2, meta["activation"])
             net.load_state_dict(data["weights"])
-            if meta["squash"] not in SQUASH or meta["team"] not in ("prey", "predators", "all"):
-                raise ValueError("unknown squash or team")
+            if (meta["squash"] not in SQUASH or meta["team"] not in ("prey", "predators", "all")
+                    or meta.get("action", "absolute") not in ACTIONS):
+                raise ValueError("unknown squash, team or action")
         except Exception as exc:  # noqa: BLE001 - any failure is one line about the file
             reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise ConfigError(f"policy {path}: not a readable baitball policy "

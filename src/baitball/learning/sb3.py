@@ -41,8 +41,8 @@ class TeamVecEnv(VecEnv):
     """
 
     def __init__(self, task="hunt", num_episodes: int = 16, config=None, overrides=None,
-                 rewards=None, obs=None):
-        self.team = TeamBatch(task, num_episodes, config, overrides, rewards, obs)
+                 rewards=None, obs=None, action="residual"):
+        self.team = TeamBatch(task, num_episodes, config, overrides, rewards, obs, action)
         self.render_mode = None
         obs_space, act_space = team_spaces(self.team)
         super().__init__(self.team.B * self.team.A, obs_space, act_space)

@@ -8,9 +8,11 @@ TorchRL interfaces (:mod:`.sb3`, :mod:`.torchrl_env`) are thin views of it, and 
 
 Conventions, shared by every view:
 
-- **Actions** are in ``[-1, 1]^2`` and scaled by the agent's ``v_max`` to a desired
-  velocity, fed through the same reference and tracking layers as the built-in
-  behaviours (and held to ``v_max`` there).
+- **Actions** are in ``[-1, 1]^2``, scaled by the agent's ``v_max``. ``residual`` (the
+  default) adds them to the model's own desired velocity, so that a zero action flies
+  the paper's behaviour and learning starts from it (residual policy learning);
+  ``absolute`` takes them as the desired velocity. Either is fed through the same
+  reference and tracking layers as the built-in behaviours, and held to ``v_max``.
 - **Observations** are :func:`baitball.envs.observations.observe`'s, divided by a fixed
   scale (:func:`obs_scale`: metres by the arena's half side, speeds by the fastest
   ``v_max``), so that a policy sees values of order one and needs no running statistics.
@@ -37,6 +39,9 @@ from ..envs.rewards import RewardWeights
 from .tasks import STATS, get_task
 
 # what each observation component measures: L metres, V speed, 1 a pure number
+#: How an action becomes a desired velocity (module docstring)
+ACTIONS = ("residual", "absolute")
+
 _UNITS = {"x": "L", "y": "L", "vx": "V", "vy": "V", "dx": "L", "dy": "L", "dvx": "V",
           "dvy": "V", "distance": "L"}
 
@@ -59,6 +64,19 @@ def obs_scale(cfg, spec: ObsSpec, is_prey: np.ndarray) -> np.ndarray:
                  + list(ESTIMATES[team]) + list(OBSTACLE) * (spec.k_obstacles or 0))
         rows.append(np.array([units[_unit(n)] for n in names], dtype=np.float32))
     return np.where(np.asarray(is_prey)[:, None], rows[1], rows[0])
+
+
+def check_action_mode(action: str) -> str:
+    if action not in ACTIONS:
+        raise ValueError(f"action: {action!r} is not one of {', '.join(ACTIONS)}")
+    return action
+
+
+def command(action: np.ndarray, builtin: np.ndarray, v_max: np.ndarray, mode: str) -> np.ndarray:
+    """(B, A, 2) desired velocities of (B, A, 2) actions, given the model's own
+    commands ``builtin`` and the agents' ``v_max`` (A,) (module docstring)."""
+    v = np.clip(action, -1.0, 1.0) * v_max[:, None]
+    return builtin + v if mode == "residual" else v
 
 
 def scaled_observation(core: HuntCore, scale: np.ndarray) -> np.ndarray:
@@ -109,11 +127,14 @@ class TeamBatch:
     rewards : mapping, optional
         Reward weights over the task's (:class:`~baitball.envs.rewards.RewardWeights`).
     obs : ObsSpec, optional
+    action : {"residual", "absolute"}
+        How an action becomes a desired velocity (module docstring).
     """
 
     def __init__(self, task="hunt", num_episodes: int = 16, config=None,
                  overrides: dict | None = None, rewards: dict | None = None,
-                 obs: ObsSpec | None = None):
+                 obs: ObsSpec | None = None, action: str = "residual"):
+        self.action = check_action_mode(action)
         if (isinstance(num_episodes, bool) or not isinstance(num_episodes, (int, np.integer))
                 or num_episodes < 1):
             raise ValueError(f"num_episodes: must be an integer >= 1, got {num_episodes!r}")
@@ -162,11 +183,14 @@ class TeamBatch:
 
     def velocity(self, action: np.ndarray) -> np.ndarray:
         """(B, A, 2) desired velocities of (B, A, 2) actions in ``[-1, 1]``."""
-        a = np.clip(np.asarray(action, dtype=float).reshape(self.B, self.A, 2), -1.0, 1.0)
-        return a * self.v_max[:, None]
+        a = np.asarray(action, dtype=float).reshape(self.B, self.A, 2)
+        return command(a, self.core.builtin(), self.v_max, self.action)
 
     def builtin_action(self) -> np.ndarray:
-        """(B, A, 2) actions that fly the model's own behaviour (up to the clip)."""
+        """(B, A, 2) actions that fly the model's own behaviour: zeros for ``residual``
+        (exactly), the command over ``v_max`` for ``absolute`` (up to the clip)."""
+        if self.action == "residual":
+            return np.zeros((self.B, self.A, 2))
         return np.clip(self.core.builtin() / self.v_max[:, None], -1.0, 1.0)
 
     def step(self, action) -> TeamStep:
@@ -226,9 +250,12 @@ class Pilot:
     act : callable
         ``act(obs)`` maps (n, D) float32 observations to (n, 2) actions in ``[-1, 1]``.
     obs : ObsSpec, optional
+    action : {"residual", "absolute"}
     """
 
-    def __init__(self, cfg, team: str, act, obs: ObsSpec | None = None):
+    def __init__(self, cfg, team: str, act, obs: ObsSpec | None = None,
+                 action: str = "residual"):
+        self.action = check_action_mode(action)
         core = HuntCore(cfg, team, "velocity", obs)
         self.cfg, self.act = cfg, act
         self.spec, self.vehicles = core.obs_spec, core.vehicles
@@ -238,11 +265,12 @@ class Pilot:
     def __call__(self, st, dec) -> Actions:
         o = observe(self.cfg, self.spec, st, dec.memory, self.vehicles) / self.scale
         B, A, D = o.shape
-        a = np.clip(np.asarray(self.act(o.reshape(B * A, D)), dtype=float), -1.0, 1.0)
+        a = np.asarray(self.act(o.reshape(B * A, D)), dtype=float).reshape(B, A, 2)
         M = st.pos.shape[1]
         mask = np.zeros((B, M), dtype=bool)
         mask[:, self.vehicles] = True
         mask[:, :st.n_prey] &= st.alive & ~st.escaped
         velocity = np.zeros((B, M, 2))
-        velocity[:, self.vehicles] = a.reshape(B, A, 2) * self.v_max[:, None]
+        velocity[:, self.vehicles] = command(a, dec.v_cmd[:, self.vehicles], self.v_max,
+                                             self.action)
         return Actions(mask, velocity=velocity)

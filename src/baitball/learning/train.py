@@ -50,7 +50,7 @@ CURVE = ("steps", "wall_s", "train_return", "kills", "escapes", "survivors", "t_
 #: PPO's settings by default (both interfaces); ``n_steps`` is per entry
 PPO_DEFAULTS = {"n_steps": 64, "batch_size": 4096, "n_epochs": 4, "learning_rate": 3e-4,
                 "gamma": 0.99, "gae_lambda": 0.95, "clip_range": 0.2, "ent_coef": 0.0,
-                "hidden": (64, 64)}
+                "hidden": (64, 64), "log_std_init": -1.0}
 
 
 class Session:
@@ -103,7 +103,8 @@ def _set_threads(threads: int) -> None:
 
 def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
           algo: str = "ppo", episodes: int = 16, config=None, overrides=None,
-          rewards=None, eval_every: int | None = None, eval_episodes: int = 16,
+          rewards=None, action: str = "residual", eval_every: int | None = None,
+          eval_episodes: int = 16,
           threads: int = 1, progress=None, **ppo) -> dict:
     """Learn ``task`` for ``steps`` entry steps (module docstring); the last curve row.
 
@@ -119,7 +120,7 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
     algo : {"ppo"}
     episodes : int
         Episodes stepped together (``B``).
-    config, overrides, rewards
+    config, overrides, rewards, action
         As :class:`~.team.TeamBatch`.
     eval_every : int, optional
         Steps between evaluations (default: ten over the training, at least one
@@ -144,14 +145,15 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
     hp = {**PPO_DEFAULTS, **ppo}
     _set_threads(threads)
     team_kwargs = {"task": task.name, "num_episodes": episodes, "config": config,
-                   "overrides": overrides, "rewards": rewards}
+                   "overrides": overrides, "rewards": rewards, "action": action}
     probe = TeamBatch(**team_kwargs)
     n_entries = probe.B * probe.A
     rollout = hp["n_steps"] * n_entries
     every = eval_every or max(rollout, steps // 10)
-    meta = policy_meta(task.name, task.learners, probe.core.obs_spec, interface=interface,
-                       algo=algo, seed=int(seed))
+    meta = policy_meta(task.name, task.learners, probe.core.obs_spec, action=action,
+                       interface=interface, algo=algo, seed=int(seed))
     record = {"task": task.name, "interface": interface, "algo": algo, "seed": int(seed),
+              "action": action,
               "steps": int(steps), "episodes": int(episodes), "entries": n_entries,
               "eval_every": int(every), "eval_episodes": int(eval_episodes),
               "threads": int(threads), "rewards": dict(probe.core.weights.__dict__),
@@ -192,7 +194,8 @@ def _train_sb3(team_kwargs, session: Session, meta, steps, seed, every, hp) -> N
                 gae_lambda=hp["gae_lambda"], clip_range=hp["clip_range"],
                 ent_coef=hp["ent_coef"], seed=seed, verbose=0,
                 policy_kwargs={"net_arch": {"pi": list(hp["hidden"]),
-                                            "vf": list(hp["hidden"])}},
+                                            "vf": list(hp["hidden"])},
+                               "log_std_init": hp["log_std_init"]},
                 tensorboard_log=str(session.out / "tb"))
 
     class Evaluations(BaseCallback):
