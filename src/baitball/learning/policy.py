@@ -95,7 +95,9 @@ class Policy:
 
     @classmethod
     def load(cls, path) -> "Policy":
-        """Read a policy file, or the ``policy.pt`` of a training directory.
+        """Read a policy file, the ``policy.pt`` of a training directory, or a policy
+        shipped with the package by its name (:func:`shipped`: ``hunt``, ``evade``,
+        ``duel``) when no such file or directory exists.
 
         Raises
         ------
@@ -103,6 +105,8 @@ class Policy:
             One line: the file is missing, not a policy, or damaged.
         """
         path = Path(path)
+        if not path.exists() and str(path) in shipped():
+            path = shipped()[str(path)]
         if path.is_dir():
             path = path / "policy.pt"
         if not path.is_file():
@@ -154,3 +158,13 @@ def is_policy_path(path) -> bool:
     """Whether ``path`` names a policy file or a directory holding one."""
     p = Path(os.fspath(path))
     return p.is_file() or (p / "policy.pt").is_file()
+
+
+#: Where the package keeps its trained policies (``<task>.pt``, with the training's
+#: ``<task>.curve.csv`` and ``<task>.train.json``)
+SHIPPED = Path(__file__).resolve().parent.parent / "policies"
+
+
+def shipped() -> dict[str, Path]:
+    """The policies shipped with the package, by name."""
+    return {p.stem: p for p in sorted(SHIPPED.glob("*.pt"))}
