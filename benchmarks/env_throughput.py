@@ -8,10 +8,12 @@ actions drawn in advance, so only the environments' ``step`` is timed:
 - baitball's vector env over the engine batch (``num_envs`` episodes in one step), also
   as ``gymnasium.make_vec("baitball/Hunt-v0", num_envs=256)`` (the predator team);
 - MPE2 ``simple_tag`` (continuous actions), at its default size (3 adversaries, 1
-  good agent) and at baitball's (6 adversaries, 16 good agents).
+  good agent) and at baitball's (6 adversaries, 16 good agents): the newest
+  ``simple_tag_v<N>`` the installed MPE2 ships (1.2 renamed v3 to v4), named in the output.
 
-MPE2 is optional: ``pip install mpe2`` (it is imported only here). Run from the
-repository root::
+MPE2 is optional: ``pip install mpe2`` (it is imported only here). Without it the MPE2
+rows say "not installed"; with an MPE2 that ships no ``simple_tag`` they say so and the
+script exits 1. Run from the repository root::
 
     python benchmarks/env_throughput.py [--seconds 3] [--json results.json]
 """
@@ -112,6 +114,7 @@ def gym_make_vec(num_envs, seconds):
 
 
 def mpe2_simple_tag(num_good, num_adversaries, seconds):
+    """MPE2's simple_tag (:func:`baitball.bench.simple_tag`: its newest version)."""
     from baitball.bench import simple_tag
 
     env = simple_tag().parallel_env(num_good=num_good, num_adversaries=num_adversaries,
@@ -119,11 +122,36 @@ def mpe2_simple_tag(num_good, num_adversaries, seconds):
     return _parallel_case(env, seconds)
 
 
+def mpe2_found():
+    """The MPE2 simple_tag the cases run.
+
+    Returns
+    -------
+    tag : str or None
+        Its module's name, e.g. ``"simple_tag_v4"``; None when there is none.
+    note : str
+        What was found (``"mpe2 1.2.0, mpe2.simple_tag_v4"``), or why nothing was.
+    broken : bool
+        True when MPE2 is installed but ships no simple_tag (not installed: False).
+    """
+    from baitball.bench import PeerScenarioMissing, simple_tag_source
+
+    try:
+        module, where = simple_tag_source()
+    except ModuleNotFoundError as exc:
+        return None, f"{exc.name} not installed: pip install mpe2", False
+    except PeerScenarioMissing as exc:
+        return None, str(exc), True
+    return module.rsplit(".", 1)[-1], f"{where}, {module}", False
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seconds", type=float, default=3.0, help="time per case (default 3)")
     p.add_argument("--json", metavar="FILE", help="also write the figures to FILE")
     args = p.parse_args(argv)
+    tag, mpe2_note, mpe2_broken = mpe2_found()
+    label = f"MPE2 {tag or 'simple_tag'}"
     cases = [
         ("baitball parallel, point-mass, 22 agents", lambda: baitball_parallel("point-mass", args.seconds)),
         ("baitball parallel, unicycle, 22 agents", lambda: baitball_parallel("unicycle", args.seconds)),
@@ -131,26 +159,29 @@ def main(argv=None) -> int:
         ("baitball vector x64, point-mass, 22 agents", lambda: baitball_vector("point-mass", 64, args.seconds)),
         ("baitball vector x16, unicycle, 22 agents", lambda: baitball_vector("unicycle", 16, args.seconds)),
         ("gymnasium.make_vec Hunt-v0 x256, predators", lambda: gym_make_vec(256, args.seconds)),
-        ("MPE2 simple_tag, default, 4 agents", lambda: mpe2_simple_tag(1, 3, args.seconds)),
-        ("MPE2 simple_tag, 16 good + 6 adversaries", lambda: mpe2_simple_tag(16, 6, args.seconds)),
+        (f"{label}, default, 4 agents", lambda: mpe2_simple_tag(1, 3, args.seconds)),
+        (f"{label}, 16 good + 6 adversaries", lambda: mpe2_simple_tag(16, 6, args.seconds)),
     ]
     rows = []
     print(f"python {platform.python_version()}, numpy {np.__version__}, {platform.machine()}")
+    print(f"MPE2: {mpe2_note}")
     print(f"{'case':<46} {'agent-steps/s':>14} {'env steps/s':>12}")
     baitball_parallel("point-mass", 0.2)  # load (or compile) the kernels before timing
     for name, run in cases:
-        try:
-            agent_rate, step_rate = run()
-        except ImportError as exc:
-            print(f"{name:<46} {'skipped':>14}  ({exc.name} not installed: pip install mpe2)")
+        if name.startswith("MPE2") and tag is None:
+            print(f"{name:<46} {'skipped':>14}  ({mpe2_note})")
             continue
-        rows.append({"case": name, "agent_steps_per_s": agent_rate, "steps_per_s": step_rate})
+        agent_rate, step_rate = run()
+        row = {"case": name, "agent_steps_per_s": agent_rate, "steps_per_s": step_rate}
+        if name.startswith("MPE2"):
+            row["peer_source"] = mpe2_note
+        rows.append(row)
         print(f"{name:<46} {agent_rate:>14,.0f} {step_rate:>12,.0f}")
         sys.stdout.flush()
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=2)
-    return 0
+    return 1 if mpe2_broken else 0  # not installed is no failure
 
 
 if __name__ == "__main__":
