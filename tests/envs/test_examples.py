@@ -1,12 +1,14 @@
-"""The example script, the first snippet of docs/envs.md and the throughput benchmark run
-(tiny settings, no timing asserted)."""
+"""The example script, every python snippet of docs/envs.md (run as written) and the
+throughput benchmark run (tiny settings, no timing asserted)."""
 
 from __future__ import annotations
 
 import importlib.util
+import re
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from baitball.envs import parallel_env
 
@@ -41,13 +43,27 @@ def test_scripted_pursuit_heads_for_the_nearest_prey():
     np.testing.assert_allclose(a, expected, atol=1e-5)
 
 
-def test_first_docs_snippet_runs_as_written():
-    text = (ROOT / "docs" / "envs.md").read_text()
-    snippet = text.split("```python\n", 1)[1].split("```", 1)[0]
-    assert "policy" in snippet and "while env.agents" in snippet
-    scope: dict = {}
-    exec(compile(snippet, "docs/envs.md", "exec"), scope)
-    assert not scope["env"].agents                  # the episode was played to its end
+def _doc_snippets(rel: str) -> list[str]:
+    """The ```python blocks of a Markdown file, in order."""
+    text = (ROOT / rel).read_text()
+    return re.findall(r"^```python\n(.*?)^```", text, flags=re.M | re.S)
+
+
+ENVS_SNIPPETS = _doc_snippets("docs/envs.md")
+
+
+def test_docs_snippets_are_found():
+    assert len(ENVS_SNIPPETS) >= 2
+    first = ENVS_SNIPPETS[0]
+    assert "policy" in first and "while env.agents" in first
+
+
+@pytest.mark.parametrize("i", range(len(ENVS_SNIPPETS)))
+def test_docs_snippet_runs_as_written(i):
+    scope: dict = {"__name__": "__docs__"}
+    exec(compile(ENVS_SNIPPETS[i], f"docs/envs.md, python block {i + 1}", "exec"), scope)
+    if i == 0:
+        assert not scope["env"].agents              # the episode was played to its end
 
 
 def test_benchmark_cases_run():
@@ -56,3 +72,30 @@ def test_benchmark_cases_run():
     assert agent_rate > 0 and step_rate > 0
     agent_rate, step_rate = bench.baitball_vector("point-mass", 2, 0.05)
     assert agent_rate > 0
+
+
+def test_benchmark_mpe2_case_names_its_simple_tag():
+    pytest.importorskip("mpe2")
+    bench = _load("benchmarks/env_throughput.py")
+    tag, note, broken = bench.mpe2_found()
+    assert re.fullmatch(r"simple_tag_v\d+", tag) and note.endswith(f"mpe2.{tag}")
+    assert not broken
+    agent_rate, step_rate = bench.mpe2_simple_tag(2, 3, 0.05)
+    assert agent_rate > 0 and step_rate > 0
+
+
+def test_benchmark_tells_not_installed_from_no_simple_tag(monkeypatch):
+    import baitball.bench as peers
+    bench = _load("benchmarks/env_throughput.py")
+
+    def absent():
+        raise ModuleNotFoundError("MPE2 is not installed", name="mpe2")
+
+    def without():
+        raise peers.PeerScenarioMissing("mpe2 9.9.0 is installed but ships no simple_tag")
+
+    monkeypatch.setattr(peers, "simple_tag_source", absent)
+    assert bench.mpe2_found() == (None, "mpe2 not installed: pip install mpe2", False)
+    monkeypatch.setattr(peers, "simple_tag_source", without)
+    assert bench.mpe2_found() == (None, "mpe2 9.9.0 is installed but ships no simple_tag",
+                                  True)
