@@ -169,7 +169,7 @@ def main(argv=None) -> int:
     baitball_parallel("point-mass", 0.2)  # load (or compile) the kernels before timing
     for name, run in cases:
         if name.startswith("MPE2") and tag is None:
-            print(f"{name:<46} {'skipped':>14}  ({mpe2_note})")
+            print(f"{name:<46} {'failed' if mpe2_broken else 'skipped':>14}  ({mpe2_note})")
             continue
         agent_rate, step_rate = run()
         row = {"case": name, "agent_steps_per_s": agent_rate, "steps_per_s": step_rate}
