@@ -228,7 +228,29 @@ class HuntCore:
         self.eng, self.st = engine.init(self.cfg, seeds)
         self.seeds = _seed_array(seeds)
         self.in_game = np.ones((len(seeds), self.n_learners), dtype=bool)
+        self._decide()
+
+    def _decide(self) -> None:
+        # the generators' states before the draw are kept for restart()
+        self._streams_before = self.eng.streams.copy()
         self.dec = engine.decide(self.eng, self.st)
+
+    def restart(self, rows, seeds) -> None:
+        """Replace episodes ``rows`` by new ones with ``seeds`` now, between two steps.
+
+        The coming step's decision is made again for the whole batch, every other
+        episode's generator first set back to its state before the last decision: those
+        episodes draw the same noise again and keep their decision bit for bit, so that
+        each episode still draws its noise once a step, as ``baitball run`` does.
+        """
+        rows = np.asarray(rows, dtype=np.int64)
+        if not rows.size:
+            return
+        keep = np.ones(len(self.in_game), dtype=bool)
+        keep[rows] = False
+        self.eng.streams[keep] = self._streams_before[keep]
+        self._restart_rows(rows, seeds)
+        self._decide()
 
     def _restart_rows(self, rows: np.ndarray, seeds) -> None:
         """Replace episodes ``rows`` by new ones (the caller decides afterwards)."""
@@ -305,7 +327,7 @@ class HuntCore:
             self._restart_rows(rows, restart_seeds)
             for z in (rewards, terminated, truncated, reason):
                 z[rows] = 0
-        self.dec = engine.decide(self.eng, self.st)
+        self._decide()
         return StepOut(rewards, terminated, truncated, reason)
 
     # -- views ------------------------------------------------------------------------

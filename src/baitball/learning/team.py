@@ -19,7 +19,8 @@ Conventions, shared by every view:
   ``sim.t_max`` (truncated). An agent out of the game is *masked*: its entry shows zeros,
   earns 0 and is marked done at every step (each of its steps is an episode of one step
   that no action changes), so that a learner's update gives it no weight. An episode
-  whose learners have all left restarts on the next step, with the next seed.
+  whose learners have all left restarts on the next step, with the next seed (or,
+  with ``auto_restart=False``, waits until :meth:`TeamBatch.restart` restarts it).
 - **Seeds.** ``reset(seed=S)`` starts episodes ``S, S+1, ..., S+B-1``; every later
   episode seed is drawn from a generator seeded with ``S``.
 """
@@ -109,11 +110,15 @@ class TeamBatch:
     rewards : mapping, optional
         Reward weights over the task's (:class:`~baitball.envs.rewards.RewardWeights`).
     obs : ObsSpec, optional
+    auto_restart : bool
+        Restart an episode whose learners have all left on the next step (default);
+        False: it stays over (its entries masked, its engine row under the built-in
+        behaviour) until :meth:`restart`.
     """
 
     def __init__(self, task="hunt", num_episodes: int = 16, config=None,
                  overrides: dict | None = None, rewards: dict | None = None,
-                 obs: ObsSpec | None = None):
+                 obs: ObsSpec | None = None, auto_restart: bool = True):
         if (isinstance(num_episodes, bool) or not isinstance(num_episodes, (int, np.integer))
                 or num_episodes < 1):
             raise ValueError(f"num_episodes: must be an integer >= 1, got {num_episodes!r}")
@@ -127,6 +132,7 @@ class TeamBatch:
         self.v_max = np.where(self.core.is_prey, cfg.prey.v_max, cfg.predators.v_max)
         self.obs_dim = self.core.obs_spec.dim
         self.rng = new_generator(None)
+        self.auto_restart = bool(auto_restart)
         self._restart = np.zeros(self.B, dtype=bool)
         self._ret = np.zeros((self.B, self.A))
         self._len = np.zeros((self.B, self.A), dtype=np.int64)
@@ -144,6 +150,17 @@ class TeamBatch:
         self._restart[:] = False
         self._ret[:] = 0.0
         self._len[:] = 0
+        return self.observation()
+
+    def restart(self, rows) -> np.ndarray:
+        """Restart episodes ``rows`` now (not on the next step), with the generator's next
+        seeds drawn in row order; the (B, A, D) observations."""
+        rows = np.unique(np.asarray(rows, dtype=np.int64))
+        seeds = [next_episode_seed(self.rng) for _ in rows]
+        self.core.restart(rows, seeds)
+        self._restart[rows] = False
+        self._ret[rows] = 0.0
+        self._len[rows] = 0
         return self.observation()
 
     def observation(self) -> np.ndarray:
@@ -190,10 +207,11 @@ class TeamBatch:
             final_obs[ended] = scaled_observation(core, self.scale)[ended]
         # a masked step, and the one that restarts its episode, is an episode of its own
         done = ~was | ~core.in_game
-        fin_rows = np.nonzero(~core.in_game.any(axis=1))[0]
+        # an episode over before the step (waiting for restart()) does not finish again
+        fin_rows = np.nonzero(was.any(axis=1) & ~core.in_game.any(axis=1))[0]
         finished = [self.stats(b) for b in fin_rows]
         self._restart[:] = False
-        self._restart[fin_rows] = True
+        self._restart[fin_rows] = self.auto_restart
         ep_return, ep_length = np.where(ended, self._ret, 0.0), np.where(ended, self._len, 0)
         self._ret[ended], self._len[ended] = 0.0, 0
         return TeamStep(self.observation(), reward, done, ended, truncated, final_obs,
