@@ -163,18 +163,7 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
         if interface == "sb3":
             _train_sb3(team_kwargs, session, meta, steps, seed, every, hp)
         else:
-            from .torchrl_ppo import train_torchrl
-            nxt = [every]
-
-            def callback(step_count, mean_reward, policy):
-                if step_count >= nxt[0] or step_count >= steps:
-                    nxt[0] = step_count + every
-                    session.report(step_count, mean_reward, policy)
-
-            policy = train_torchrl(team_kwargs, steps, seed, callback=callback,
-                                   meta=meta, **hp)
-            if not session.rows or session.rows[-1]["steps"] != policy.meta.get("steps"):
-                session.report(policy.meta.get("steps", steps), float("nan"), policy)
+            _train_torchrl(team_kwargs, session, meta, steps, seed, every, hp, probe.A)
     finally:
         session.close()
     return session.rows[-1]
@@ -223,3 +212,26 @@ def _train_sb3(team_kwargs, session: Session, meta, steps, seed, every, hp) -> N
     model.learn(steps, callback=cb, tb_log_name="sb3")
     if not session.rows or session.rows[-1]["steps"] != model.num_timesteps:
         cb.report()
+
+
+def _train_torchrl(team_kwargs, session: Session, meta, steps, seed, every, hp, A) -> None:
+    from .torchrl_ppo import train_torchrl
+
+    # TorchRL counts frames (one step of one episode, its A learners together)
+    B = team_kwargs["num_episodes"]
+    nxt, seen = [every], {}
+
+    def callback(frames, mean_reward, policy):
+        seen.update(frames=frames, reported=frames * A >= nxt[0])
+        if seen["reported"]:
+            nxt[0] = frames * A + every
+            session.report(frames * A, mean_reward, policy)
+
+    policy = train_torchrl(
+        team_kwargs, -(-steps // A), seed, hidden=tuple(hp["hidden"]),
+        frames_per_batch=hp["n_steps"] * B, lr=hp["learning_rate"], epochs=hp["n_epochs"],
+        minibatch=max(1, hp["batch_size"] // A), gamma=hp["gamma"], lmbda=hp["gae_lambda"],
+        clip_epsilon=hp["clip_range"], entropy_coeff=hp["ent_coef"], callback=callback,
+        meta=meta)
+    if not seen.get("reported"):
+        session.report(seen.get("frames", 0) * A, float("nan"), policy)
