@@ -260,7 +260,8 @@ class Pilot:
     ``pilot(st, dec)`` returns the :class:`~baitball.engine.Actions` that replace the
     desired velocities of the team's vehicles in play by the policy's actions on their
     observations (the same observations, scale and actions as :class:`TeamBatch`); the
-    engine holds them to ``v_max``.
+    engine holds them to ``v_max``. Once no prey is in play, predators fly the model's
+    RETURN home (the hunt is over for the learners, as in :class:`TeamBatch`).
 
     Parameters
     ----------
@@ -288,7 +289,11 @@ class Pilot:
         M = st.pos.shape[1]
         mask = np.zeros((B, M), dtype=bool)
         mask[:, self.vehicles] = True
-        mask[:, :st.n_prey] &= st.alive & ~st.escaped
+        play = st.alive & ~st.escaped
+        mask[:, :st.n_prey] &= play
+        # with no prey in play the hunt is over for a learned pod, as in TeamBatch: the
+        # model's RETURN flies it home
+        mask[:, st.n_prey:] &= play.any(axis=1)[:, None]
         velocity = np.zeros((B, M, 2))
         velocity[:, self.vehicles] = command(a, dec.v_cmd[:, self.vehicles], self.v_max,
                                              self.action)
