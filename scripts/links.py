@@ -8,6 +8,9 @@ markdown row each: the network's food-estimate error averaged over the first
 follows who is alive and where, not the links), the kill ratio of the whole run, each
 with its standard error over the runs, and the end time.
 
+The school's delays are measured twice: with the paper's still food, and with the
+``drift`` preset's moving food (the same scenario, the food circling the arena).
+
 Usage: ``python scripts/links.py [--seeds 50] [--mode point-mass]``.
 """
 
@@ -26,17 +29,18 @@ DELAYS = (0, 2, 5, 10, 20)
 T_FORAGE = 30.0
 
 
-def row(net: str, key: str, value, seeds: int, mode: str) -> str:
+def row(net: str, key: str, value, seeds: int, mode: str, preset: str = "paper") -> str:
     over = [f"sim.mode={mode}", f"{net}.links.{key}={value}"]
-    cfg = load_config("paper", overrides=over)
+    cfg = load_config(preset, overrides=over)
     runs = simulate(cfg, list(range(seeds)), record=False)
-    early = simulate(load_config("paper", overrides=over + [f"sim.t_max={T_FORAGE}"]),
+    early = simulate(load_config(preset, overrides=over + [f"sim.t_max={T_FORAGE}"]),
                      list(range(seeds)), record=False)
     err = np.array([r.summary["food_estimate_error"]["mean"] for r in early])
     kill = np.array([r.summary["killed"] / cfg.prey.count for r in runs])
     t = np.array([r.summary["t_end"] for r in runs])
     se = lambda a: a.std(ddof=1) / np.sqrt(len(a))  # noqa: E731
-    return (f"| {net} | {key} {value} | {err.mean():.3f} ± {se(err):.3f} | "
+    food = "" if preset == "paper" else f" ({preset}: moving food)"
+    return (f"| {net} | {key} {value}{food} | {err.mean():.3f} ± {se(err):.3f} | "
             f"{kill.mean():.3f} ± {se(kill):.3f} | {t.mean():.1f} |")
 
 
@@ -53,6 +57,9 @@ def main() -> None:
             print(row(net, "loss", loss, args.seeds, args.mode), flush=True)
         for delay in DELAYS[1:]:
             print(row(net, "delay", delay, args.seeds, args.mode), flush=True)
+    # the school's delays with a moving food, where a stale estimate lags the target
+    for delay in DELAYS:
+        print(row("prey", "delay", delay, args.seeds, args.mode, "drift"), flush=True)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,52 @@
+"""The policies shipped with the package, and the results table of docs/learning.md
+they must reproduce."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from baitball.config import load_config
+from baitball.learning.evaluate import evaluate
+from baitball.learning.policy import SHIPPED, Policy, shipped
+
+DOC = Path(__file__).resolve().parents[2] / "docs" / "learning.md"
+STATS = ("kills", "escapes", "survivors", "t_end")
+
+
+def doc_rows() -> dict:
+    """{(task, policy): [cells]} of the results table."""
+    rows = {}
+    for line in DOC.read_text().splitlines():
+        m = re.match(r"\| (hunt|evade|duel) \| (learned|paper|random) \| (.*) \|$", line)
+        if m:
+            rows[m.group(1), m.group(2)] = [c.strip() for c in m.group(3).split("|")]
+    return rows
+
+
+def test_every_task_ships_a_small_policy_with_its_curve():
+    assert set(shipped()) == {"hunt", "evade", "duel"}
+    for name, path in shipped().items():
+        p = Policy.load(name)
+        assert p.meta["task"] == name and path.stat().st_size < 1_000_000
+        assert (SHIPPED / f"{name}.curve.csv").is_file()
+        assert (SHIPPED / f"{name}.train.json").is_file()
+
+
+def test_the_table_has_a_row_per_task_and_policy():
+    rows = doc_rows()
+    assert set(rows) == {(t, p) for t in ("hunt", "evade", "duel")
+                         for p in ("learned", "paper", "random")}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", ["hunt", "evade", "duel"])
+def test_the_learned_rows_are_the_shipped_policies(task):
+    """``python scripts/learning.py`` wrote the table: the learned row again, 100 seeds."""
+    rep = evaluate(load_config("paper"), Policy.load(task), episodes=100, which=("learned",))
+    res = rep["results"]["learned"]
+    cells = [f"{res[k]['mean']:.{1 if k == 't_end' else 2}f} [{res[k]['lo']:.{1 if k == 't_end' else 2}f}, "
+             f"{res[k]['hi']:.{1 if k == 't_end' else 2}f}]" for k in STATS]
+    assert doc_rows()[task, "learned"] == cells
