@@ -35,6 +35,8 @@ def test_entries_are_the_team_batch_grid(task, A):
         np.testing.assert_array_equal(rew, r.reward.reshape(-1).astype(np.float32))
         np.testing.assert_array_equal(done, r.done.reshape(-1))
         assert [i["alive"] for i in infos] == list(r.alive.reshape(-1))
+        state = ref.state()
+        assert all(np.array_equal(info["state"], state[i // A]) for i, info in enumerate(infos))
         for i, info in enumerate(infos):
             b, k = divmod(i, A)
             assert ("terminal_observation" in info) == bool(r.ended[b, k])

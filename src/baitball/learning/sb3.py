@@ -9,7 +9,9 @@ Each learning agent of each episode is one entry of the vector (``num_envs = B *
 entry ``b * A + a`` being agent ``a`` of episode ``b``. The episodes run as one engine
 batch, so a step is one vectorised engine step, never a loop over copies of single
 episodes. An agent out of the game is masked as :mod:`.team` says: its entry shows
-zeros, earns 0 and is done at every step, and ``infos[i]["alive"]`` is False; the step
+zeros, earns 0 and is done at every step, and ``infos[i]["alive"]`` is False;
+``infos[i]["state"]`` is the centralised state of its episode (one array per episode,
+shared by its entries: for a centralised critic). The step
 that ends an agent's episode puts its last observation under ``terminal_observation``,
 ``TimeLimit.truncated`` when the episode reached ``sim.t_max``, ``episode`` (return
 ``r`` and length ``l``, as SB3's ``Monitor`` writes it, so the learner's logs show the
@@ -69,7 +71,9 @@ class TeamVecEnv(VecEnv):
         r = self.team.step(self._actions)
         n = self.num_envs
         alive = r.alive.reshape(n)
-        infos = [{"alive": bool(a)} for a in alive]
+        state = self.team.state()
+        A = self.team.A
+        infos = [{"alive": bool(a), "state": state[i // A]} for i, a in enumerate(alive)]
         for b, a in zip(*np.nonzero(r.ended)):
             info = infos[b * self.team.A + a]
             info["terminal_observation"] = r.final_obs[b, a]
