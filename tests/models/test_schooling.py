@@ -124,6 +124,18 @@ def test_couzin_ignores_a_neighbour_in_its_blind_angle():
     assert angle(v) == pytest.approx(-30.0, abs=1e-12)
 
 
+@pytest.mark.parametrize("heading", [0.0, 4.0, 5.0, 10.0, 30.0])
+def test_couzin_with_a_full_field_of_perception_sees_straight_behind(heading):
+    # alpha = 360: no blind sector. A neighbour straight behind, in the zoo, flying +y:
+    # the prey aligns with it, whatever its own heading (at 4, 5, 10 deg the cosine of
+    # the bearing rounds below cos(180 deg) = -1)
+    a = math.radians(heading)
+    h = [math.cos(a), math.sin(a)]
+    x = [[0.0, 0.0], [-1.5 * h[0], -1.5 * h[1]]]
+    v = school("couzin", x, [h, [0.0, 1.0]], sets=FAST + ["prey.couzin.alpha=360"])
+    np.testing.assert_allclose(v, [0.0, VMAX], atol=1e-15)
+
+
 def test_couzin_aligns_in_the_zone_of_orientation_and_closes_in_the_zone_of_attraction():
     # zoo only: d = sum u(v_j)
     x = [[0.0, 0.0], [1.5, 0.0], [0.0, 1.5]]

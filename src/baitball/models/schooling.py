@@ -105,8 +105,11 @@ def couzin(k, x, vel, ptr, idx, dist, member, hx, hy, gx, gy, r_r, r_o, r_a, alp
     individuals add theirs, ``d' = u(d) + g`` [R]; the direction gets a Gaussian angular
     noise ``sigma xi`` (wrapped), and the prey turns toward it by at most ``theta dt``
     (``alpha``, ``theta`` in degrees and degrees a second) and flies at the constant speed
-    ``s``. A coincident neighbour repels along :func:`~.vec.tie_direction`, seen or not.
+    ``s``. A coincident neighbour repels along :func:`~.vec.tie_direction`, seen or not;
+    at ``alpha = 360`` nothing is blind (no test, which rounding could fail straight
+    behind).
     """
+    blind = alpha < 360.0
     cos_half = math.cos(math.radians(alpha) / 2)
     rx, ry, ox, oy, ax, ay = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     nr, no, na = 0, 0, 0
@@ -117,7 +120,7 @@ def couzin(k, x, vel, ptr, idx, dist, member, hx, hy, gx, gy, r_r, r_o, r_a, alp
             continue
         if d > 0:
             ux, uy = (x[l, 0] - x[k, 0]) / d, (x[l, 1] - x[k, 1]) / d
-            if ux * hx + uy * hy < cos_half:
+            if blind and ux * hx + uy * hy < cos_half:
                 continue  # in the blind sector
         else:
             ux, uy = tie_direction(k, l)
