@@ -262,10 +262,13 @@ class Couzin(_Section):
     length = 1 m (the school's rest spacing ``prey.r``); the zones end at the network's
     radius (the source's r_o = 6 and r_a = 14 body lengths do not fit in ``r_c``)."""
 
-    r_r: float = _pos(1.0, description="zone of repulsion [m] (source: 1 body length)")
-    r_o: float = _pos(2.0, description="outer edge of the zone of orientation [m]")
-    r_a: float = _pos(3.0, description="outer edge of the zone of attraction [m], at most "
-                      "the neighbour lists' max(prey.r_c, prey.r)")
+    r_r: float = _pos(1.0, description="zone of repulsion [m] (source: 1 body length), at "
+                      "most r_o")
+    r_o: float = _pos(2.0, description="outer edge of the zone of orientation [m], between "
+                      "r_r and r_a")
+    r_a: float = _pos(3.0, description="outer edge of the zone of attraction [m], at least "
+                      "r_o; under prey.strategy couzin at most the neighbour lists' "
+                      "max(prey.r_c, prey.r)")
     alpha: float = Field(270.0, gt=0, le=360, description="field of perception [deg] "
                          "(source: 270, a blind sector of 90 behind)")
     theta: float = Field(40.0, gt=0, le=36000, description="turn rate limit [deg/s] "
@@ -288,7 +291,8 @@ class Vicsek(_Section):
     eta: float = Field(2.0, ge=0, le=2 * math.pi, description="width of the uniform "
                        "angular noise [rad] per step, U[-eta/2, eta/2] (source: 2)")
     r: float = _pos(1.0, description="interaction radius [m] (source: 1 unit, here the "
-                    "school's rest spacing prey.r)")
+                    "school's rest spacing prey.r); under prey.strategy vicsek at most the "
+                    "neighbour lists' max(prey.r_c, prey.r)")
 
 
 class Boids(_Section):
@@ -296,8 +300,11 @@ class Boids(_Section):
     = 1 m (the separation radius = ``prey.r``), 2 px/frame = ``prey.v_max`` = 1 m/s, so
     a frame is 0.08 s and the steering limit 0.03 px/frame^2 is 0.19 m/s^2."""
 
-    r_sep: float = _pos(1.0, description="separation radius [m] (source: 25 px)")
-    r_nbr: float = _pos(2.0, description="alignment and cohesion radius [m] (source: 50 px)")
+    r_sep: float = _pos(1.0, description="separation radius [m] (source: 25 px); under "
+                        "prey.strategy boids at most the neighbour lists' max(prey.r_c, "
+                        "prey.r)")
+    r_nbr: float = _pos(2.0, description="alignment and cohesion radius [m] (source: 50 px); "
+                        "under prey.strategy boids at most max(prey.r_c, prey.r)")
     w_sep: float = _nonneg(1.5, description="weight of separation (source: 1.5)")
     w_ali: float = _nonneg(1.0, description="weight of alignment (source: 1.0)")
     w_coh: float = _nonneg(1.0, description="weight of cohesion (source: 1.0)")
