@@ -12,7 +12,9 @@ task        learners        against
 
 Each task's reward is the sum of the named terms of
 :class:`baitball.envs.rewards.RewardWeights` (defaults there, overridden per task here
-and by the user), paid to each learning agent.
+and by the user), paid to each learning agent; each task also sets the PPO settings its
+shipped policy was trained with (:data:`baitball.learning.train.PPO_DEFAULTS` under
+them). Why these values: docs/learning.md.
 """
 
 from __future__ import annotations
@@ -31,12 +33,28 @@ class Task:
     learners: str
     description: str
     rewards: dict = field(default_factory=dict)
+    ppo: dict = field(default_factory=dict)
+
+    def score(self, row: dict) -> float:
+        """How good an evaluation is for the learners (higher is better): the pod's mean
+        kills, minus the school's for ``evade``; 0 for ``duel`` (each side's gain is the
+        other's loss: the latest checkpoint stands)."""
+        return {"predators": row["kills"], "prey": -row["kills"]}.get(self.learners, 0.0)
 
 
 TASKS = {
-    "hunt": Task("hunt", "predators", "the pod learns, against the paper's school"),
-    "evade": Task("evade", "prey", "the school learns, against the paper's pod"),
-    "duel": Task("duel", "all", "both teams learn, one shared policy"),
+    # the pod paid as a team only: kills, less escapes
+    "hunt": Task("hunt", "predators", "the pod learns, against the paper's school",
+                 rewards={"capture": 0.0, "closing": 0.0},
+                 ppo={"learning_rate": 3e-5, "log_std_init": -2.5}),
+    # each prey paid for surviving, and charged for a death or an escape
+    "evade": Task("evade", "prey", "the school learns, against the paper's pod",
+                  rewards={"survival": 0.05, "food": 0.0, "at_food": 0.0},
+                  ppo={"log_std_init": -0.5, "n_epochs": 8}),
+    "duel": Task("duel", "all", "both teams learn, one shared policy",
+                 rewards={"capture": 0.0, "closing": 0.0, "survival": 0.05, "food": 0.0,
+                          "at_food": 0.0},
+                 ppo={"learning_rate": 1e-4, "log_std_init": -1.5}),
 }
 
 

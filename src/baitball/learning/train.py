@@ -9,6 +9,8 @@
 ``train.json``      the task, interface, algorithm, seed, steps and hyperparameters
 ``policy.pt``       the latest checkpoint (:class:`~.policy.Policy`), replaced at each
                     evaluation
+``best.pt``         the checkpoint of the best evaluation so far, by the task's score
+                    (:meth:`~.tasks.Task.score`; the latest for ``duel``)
 ``model.zip``       SB3's own checkpoint (SB3 only), to resume with SB3's tools
 ``curve.csv``       one row per evaluation: steps, wall time, mean training return,
                     and the deterministic policy's mean kills, escapes, survivors and
@@ -45,7 +47,8 @@ ALGOS = ("ppo",)
 #: First seed of the training's evaluation episodes
 EVAL_SEED = 1_000_000
 #: What a training directory holds
-TRAIN_ENTRIES = ("config.yaml", "train.json", "policy.pt", "model.zip", "curve.csv", "tb")
+TRAIN_ENTRIES = ("config.yaml", "train.json", "policy.pt", "best.pt", "model.zip", "curve.csv",
+                 "tb")
 CURVE = ("steps", "wall_s", "train_return", "kills", "escapes", "survivors", "t_end")
 #: PPO's settings by default (both interfaces); ``n_steps`` is per entry
 PPO_DEFAULTS = {"n_steps": 64, "batch_size": 4096, "n_epochs": 4, "learning_rate": 3e-4,
@@ -64,6 +67,7 @@ class Session:
         self.steps, self.progress = steps, progress
         self.t0 = time.perf_counter()
         self.rows: list[dict] = []
+        self.task, self.best = get_task(meta["task"]), None
         self.out.mkdir(parents=True, exist_ok=True)
         atomic_write(self.out / "config.yaml", dump_yaml(team.cfg).encode())
         atomic_write(self.out / "train.json", json.dumps(meta, indent=2).encode())
@@ -82,6 +86,10 @@ class Session:
         self.rows.append(row)
         policy.meta["steps"] = int(steps)
         policy.save(self.out / "policy.pt")
+        score = self.task.score(row)
+        if self.best is None or score >= self.best:
+            self.best = score
+            policy.save(self.out / "best.pt")
         buf = io.StringIO()
         w = csv.DictWriter(buf, CURVE, lineterminator="\n")
         w.writeheader()
@@ -131,7 +139,7 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
     progress : callable, optional
         Called with the fraction done after each evaluation.
     **ppo
-        Over :data:`PPO_DEFAULTS`.
+        Over the task's (:attr:`~.tasks.Task.ppo`), over :data:`PPO_DEFAULTS`.
     """
     task = get_task(task)
     if interface not in INTERFACES:
@@ -142,7 +150,7 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
     if unknown:
         raise ValueError(f"{sorted(unknown)[0]}: not a PPO setting (known: "
                          f"{', '.join(PPO_DEFAULTS)})")
-    hp = {**PPO_DEFAULTS, **ppo}
+    hp = {**PPO_DEFAULTS, **task.ppo, **ppo}
     _set_threads(threads)
     team_kwargs = {"task": task.name, "num_episodes": episodes, "config": config,
                    "overrides": overrides, "rewards": rewards, "action": action}
