@@ -41,7 +41,7 @@ def test_train_evaluate_replay(tmp_path, task, flag, interface):
     d = tmp_path / "t"
     r = train(d, task, interface)
     assert r.returncode == 0, r.stderr
-    for name in ("config.yaml", "train.json", "policy.pt", "curve.csv", "tb"):
+    for name in ("config.yaml", "train.json", "policy.pt", "best.pt", "curve.csv", "tb"):
         assert (d / name).exists(), name
     rows = curve(d)
     assert rows and int(rows[-1]["steps"]) >= 3000

@@ -23,6 +23,12 @@ def rollout(team, seed, steps, act=None):
     return out
 
 
+def test_scores_rank_evaluations_for_the_learners():
+    row = {"kills": 12.0}
+    assert TASKS["hunt"].score(row) == 12.0 and TASKS["evade"].score(row) == -12.0
+    assert TASKS["duel"].score(row) == 0.0
+
+
 def test_unknown_task_names_the_known_ones():
     with pytest.raises(ValueError, match="task: 'chase' is not one of hunt, evade, duel"):
         get_task("chase")

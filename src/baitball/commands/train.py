@@ -23,9 +23,9 @@ def add_arguments(p):
     p.add_argument("--out", default="out/train", metavar="DIR",
                    help="training directory, its previous training replaced (default "
                    "out/train)")
-    p.add_argument("--action", choices=["residual", "absolute"], default="residual",
+    p.add_argument("--action", choices=["residual", "absolute"],
                    help="residual: the action corrects the paper's command; absolute: it is "
-                   "the command (default residual)")
+                   "the command (default: the task's, docs/learning.md)")
     p.add_argument("--episodes", type=small_count, default=32, metavar="B",
                    help="episodes stepped together (default 32)")
     p.add_argument("--eval-every", type=positive_int, metavar="N",

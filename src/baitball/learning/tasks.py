@@ -12,8 +12,8 @@ task        learners        against
 
 Each task's reward is the sum of the named terms of
 :class:`baitball.envs.rewards.RewardWeights` (defaults there, overridden per task here
-and by the user), paid to each learning agent; each task also sets the PPO settings its
-shipped policy was trained with (:data:`baitball.learning.train.PPO_DEFAULTS` under
+and by the user), paid to each learning agent; each task also sets the actions (:mod:`.team`) and the
+PPO settings its shipped policy was trained with (:data:`baitball.learning.train.PPO_DEFAULTS` under
 them). Why these values: docs/learning.md.
 """
 
@@ -34,6 +34,7 @@ class Task:
     description: str
     rewards: dict = field(default_factory=dict)
     ppo: dict = field(default_factory=dict)
+    action: str = "residual"
 
     def score(self, row: dict) -> float:
         """How good an evaluation is for the learners (higher is better): the pod's mean
@@ -50,7 +51,7 @@ TASKS = {
     # each prey paid for surviving, and charged for a death or an escape
     "evade": Task("evade", "prey", "the school learns, against the paper's pod",
                   rewards={"survival": 0.05, "food": 0.0, "at_food": 0.0},
-                  ppo={"log_std_init": -0.5, "n_epochs": 8}),
+                  ppo={"log_std_init": 0.0}, action="absolute"),
     "duel": Task("duel", "all", "both teams learn, one shared policy",
                  rewards={"capture": 0.0, "closing": 0.0, "survival": 0.05, "food": 0.0,
                           "at_food": 0.0},

@@ -111,7 +111,7 @@ def _set_threads(threads: int) -> None:
 
 def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
           algo: str = "ppo", episodes: int = 16, config=None, overrides=None,
-          rewards=None, action: str = "residual", eval_every: int | None = None,
+          rewards=None, action: str | None = None, eval_every: int | None = None,
           eval_episodes: int = 16,
           threads: int = 1, progress=None, **ppo) -> dict:
     """Learn ``task`` for ``steps`` entry steps (module docstring); the last curve row.
@@ -129,7 +129,7 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
     episodes : int
         Episodes stepped together (``B``).
     config, overrides, rewards, action
-        As :class:`~.team.TeamBatch`.
+        As :class:`~.team.TeamBatch`; ``action`` None takes the task's.
     eval_every : int, optional
         Steps between evaluations (default: ten over the training, at least one
         rollout apart); one more at the end.
@@ -151,6 +151,7 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
         raise ValueError(f"{sorted(unknown)[0]}: not a PPO setting (known: "
                          f"{', '.join(PPO_DEFAULTS)})")
     hp = {**PPO_DEFAULTS, **task.ppo, **ppo}
+    action = action or task.action
     _set_threads(threads)
     team_kwargs = {"task": task.name, "num_episodes": episodes, "config": config,
                    "overrides": overrides, "rewards": rewards, "action": action}
