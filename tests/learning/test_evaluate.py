@@ -45,6 +45,10 @@ def test_paper_row_is_the_engine_runs():
     assert rep["results"]["paper"]["t_end"]["mean"] == pytest.approx(
         np.mean([r.summary["t_end"] for r in runs]))
     assert rep["seeds"] == [4, 5, 6] and set(rep["results"]) == {"learned", "paper", "random"}
+    # time in play by hand: each prey to its kill, its escape or the end
+    s = runs[0].summary
+    times = list(s["kill_times"]) + list(s["escape_times"]) + [s["t_end"]] * s["alive"]
+    assert rep["episodes"]["paper"][0]["in_play"] == pytest.approx(sum(times) / 6)
     assert "learned" in table(rep)
 
 

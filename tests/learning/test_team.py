@@ -10,6 +10,7 @@ from baitball.envs.core import build_config, new_generator, next_episode_seed
 from baitball.envs.observations import SELF, ObsSpec
 from baitball.learning.tasks import STATS, TASKS, get_task
 from baitball.learning.team import Pilot, TeamBatch, obs_scale
+from baitball.learning.evaluate import episode_stats
 from baitball.recorder import simulate
 
 from learnhelpers import SMALL
@@ -24,8 +25,8 @@ def rollout(team, seed, steps, act=None):
 
 
 def test_scores_rank_evaluations_for_the_learners():
-    row = {"kills": 12.0}
-    assert TASKS["hunt"].score(row) == 12.0 and TASKS["evade"].score(row) == -12.0
+    row = {"kills": 12.0, "in_play": 40.0}
+    assert TASKS["hunt"].score(row) == 12.0 and TASKS["evade"].score(row) == 40.0
     assert TASKS["duel"].score(row) == 0.0
 
 
@@ -109,6 +110,8 @@ def test_episodes_restart_on_the_next_step_with_seeds_from_the_generator():
     assert seeds[2:4] == [next_episode_seed(rng), next_episode_seed(rng)]
     assert all(set(STATS) <= set(f) for f in finished)
     assert all(f["t_end"] == pytest.approx(3.0) for f in finished)
+    # nobody killed or escaped in 3 s: every prey in play to the end
+    assert all(f["in_play"] == pytest.approx(3.0) for f in finished if f["kills"] + f["escapes"] == 0)
 
 
 def test_same_seed_same_steps_bit_for_bit():
@@ -136,6 +139,7 @@ def test_builtin_actions_play_the_engine_episode():
     for run in simulate(cfg, [0, 1, 2], record=False):
         s = run.summary
         assert (got[run.seed]["kills"], got[run.seed]["escapes"]) == (s["killed"], s["escaped"])
+        assert got[run.seed]["in_play"] == pytest.approx(episode_stats(s)["in_play"])
 
 
 def test_hunt_over_when_no_prey_is_left_in_play():

@@ -8,7 +8,8 @@ engine's own (:func:`baitball.recorder.simulate` with a :class:`~.team.Pilot`), 
 the numbers are those ``baitball run`` would print for the same seeds and pilots.
 
 The statistics per episode are the kills, escapes, survivors (prey neither killed nor
-escaped at the end), ``t_end`` and attacks; :func:`evaluate` gives each one's mean and
+escaped at the end), ``t_end``, attacks and ``in_play``, the mean time a prey stays in
+play (until it is killed or leaves the arena, or to the end); :func:`evaluate` gives each one's mean and
 95% confidence interval (Student's t over the episodes).
 """
 
@@ -69,9 +70,11 @@ def mean_ci(values) -> dict:
 
 def episode_stats(summary: dict) -> dict:
     """The statistics of one episode (keys :data:`~.tasks.STATS`) from its summary."""
+    out = sum(summary["kill_times"]) + sum(summary["escape_times"])
     return {"kills": summary["killed"], "escapes": summary["escaped"],
             "survivors": summary["alive"], "t_end": summary["t_end"],
-            "attacks": summary["attacks"]}
+            "attacks": summary["attacks"],
+            "in_play": (out + summary["alive"] * summary["t_end"]) / summary["n_prey"]}
 
 
 def run_episodes(cfg, seeds, pilot=None) -> list[dict]:

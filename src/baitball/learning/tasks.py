@@ -21,8 +21,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-#: Episode statistics every task reports at an episode's end
-STATS = ("kills", "escapes", "survivors", "t_end", "attacks")
+#: Episode statistics every task reports at an episode's end; ``in_play`` is the mean
+#: time a prey stays in play (until it is killed or escapes, or to the end) [s]
+STATS = ("kills", "escapes", "survivors", "t_end", "attacks", "in_play")
 
 
 @dataclass(frozen=True)
@@ -38,9 +39,10 @@ class Task:
 
     def score(self, row: dict) -> float:
         """How good an evaluation is for the learners (higher is better): the pod's mean
-        kills, minus the school's for ``evade``; 0 for ``duel`` (each side's gain is the
-        other's loss: the latest checkpoint stands)."""
-        return {"predators": row["kills"], "prey": -row["kills"]}.get(self.learners, 0.0)
+        kills; for the school, the mean time a prey stays in play (a school that
+        leaves the arena at once is killed by nobody, and scores nothing); 0 for
+        ``duel`` (each side's gain is the other's loss: the latest checkpoint stands)."""
+        return {"predators": row["kills"], "prey": row["in_play"]}.get(self.learners, 0.0)
 
 
 TASKS = {

@@ -246,9 +246,12 @@ class TeamBatch:
         """Statistics of episode ``b`` as it stands (keys :data:`~.tasks.STATS`, ``seed``)."""
         st = self.core.st
         alive, escaped = st.alive[b], st.escaped[b]
+        play = alive & ~escaped
+        out = np.nansum(st.kill_time[b]) + np.nansum(st.escape_time[b])
         s = {"kills": int((~alive).sum()), "escapes": int(escaped.sum()),
-             "survivors": int((alive & ~escaped).sum()), "t_end": float(st.t[b]),
-             "attacks": int(st.attacks[b]), "seed": int(self.core.seeds[b])}
+             "survivors": int(play.sum()), "t_end": float(st.t[b]),
+             "attacks": int(st.attacks[b]), "seed": int(self.core.seeds[b]),
+             "in_play": float((out + play.sum() * st.t[b]) / len(alive))}
         return {k: s[k] for k in (*STATS, "seed")}
 
 

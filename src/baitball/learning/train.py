@@ -13,8 +13,8 @@
                     (:meth:`~.tasks.Task.score`; the latest for ``duel``)
 ``model.zip``       SB3's own checkpoint (SB3 only), to resume with SB3's tools
 ``curve.csv``       one row per evaluation: steps, wall time, mean training return,
-                    and the deterministic policy's mean kills, escapes, survivors and
-                    ``t_end`` over the evaluation episodes
+                    and the deterministic policy's mean kills, escapes, survivors,
+                    ``t_end`` and ``in_play`` over the evaluation episodes
 ``tb/``             TensorBoard logs (the learner's own and the evaluations')
 ==================  ================================================================
 
@@ -49,7 +49,8 @@ EVAL_SEED = 1_000_000
 #: What a training directory holds
 TRAIN_ENTRIES = ("config.yaml", "train.json", "policy.pt", "best.pt", "model.zip", "curve.csv",
                  "tb")
-CURVE = ("steps", "wall_s", "train_return", "kills", "escapes", "survivors", "t_end")
+CURVE = ("steps", "wall_s", "train_return", "kills", "escapes", "survivors", "t_end",
+         "in_play")
 #: PPO's settings by default (both interfaces); ``n_steps`` is per entry
 PPO_DEFAULTS = {"n_steps": 64, "batch_size": 4096, "n_epochs": 4, "learning_rate": 3e-4,
                 "gamma": 0.99, "gae_lambda": 0.95, "clip_range": 0.2, "ent_coef": 0.0,
