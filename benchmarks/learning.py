@@ -51,19 +51,20 @@ def sb3_team(task: str, seconds: float) -> tuple[float, float]:
 def torchrl_team(task: str, seconds: float) -> float:
     from baitball.learning.torchrl_ppo import train_torchrl
 
+    A = 16 if task == "evade" else 6  # a TorchRL frame is one step of the A learners
     seen = []
 
     def callback(steps, reward, policy):
         seen.append((time.perf_counter(), steps))
 
     team = {"task": task, "num_episodes": 32}
-    steps = 64 * 32 * (16 if task == "evade" else 6)
-    train_torchrl(team, steps, 0, callback=callback)  # warm
+    frames = 64 * 32
+    train_torchrl(team, frames, 0, callback=callback, frames_per_batch=frames)  # warm
     seen.clear()
     t0 = time.perf_counter()
-    budget = int(steps * max(2, seconds / 5))
-    train_torchrl(team, budget, 0, callback=callback)
-    return seen[-1][1] / (seen[-1][0] - t0)
+    while not seen or seen[-1][0] - t0 < seconds:
+        train_torchrl(team, frames, 0, callback=callback, frames_per_batch=frames)
+    return A * frames * len(seen) / (seen[-1][0] - t0)
 
 
 def recipe(seconds: float) -> float:
