@@ -26,26 +26,26 @@ from baitball.learning.evaluate import evaluate  # noqa: E402
 from baitball.learning.policy import SHIPPED, Policy, shipped  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
-STATS = ("kills", "escapes", "survivors", "t_end")
+STATS = ("kills", "escapes", "survivors", "t_end", "in_play")
 
 
 def cell(r: dict, digits: int = 2) -> str:
     return f"{r['mean']:.{digits}f} [{r['lo']:.{digits}f}, {r['hi']:.{digits}f}]"
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--episodes", type=int, default=100)
-    args = ap.parse_args()
+def table(episodes: int) -> None:
     cfg = load_config("paper")
-    print("| task | policy | kills | escapes | survivors | t_end [s] |")
-    print("|---|---|---|---|---|---|")
+    print("| task | policy | kills | escapes | survivors | t_end [s] | in play [s] |")
+    print("|---|---|---|---|---|---|---|")
     for task in shipped():
         policy = Policy.load(task)
-        rep = evaluate(cfg, policy, episodes=args.episodes)
+        rep = evaluate(cfg, policy, episodes=episodes)
         for name, res in rep["results"].items():
-            print(f"| {task} | {name} | " + " | ".join(cell(res[k], 1 if k == "t_end" else 2)
+            print(f"| {task} | {name} | " + " | ".join(cell(res[k], 1 if k in ("t_end", "in_play") else 2)
                                                        for k in STATS) + " |")
+
+
+def figure() -> None:
     fig, axes = plt.subplots(1, len(shipped()), figsize=(4.2 * len(shipped()), 3.2),
                              squeeze=False)
     for ax, task in zip(axes[0], shipped()):
@@ -55,6 +55,12 @@ def main() -> None:
         steps = [int(r["steps"]) / 1e6 for r in rows]
         for key in ("kills", "escapes", "survivors"):
             ax.plot(steps, [float(r[key]) for r in rows], marker=".", label=key)
+        if "in_play" in rows[0]:
+            right = ax.twinx()
+            right.plot(steps, [float(r["in_play"]) for r in rows], "k--", lw=1,
+                       label="in play [s]")
+            right.set_ylabel("mean time a prey is in play [s]", fontsize=8)
+            right.legend(fontsize=8, loc="lower right")
         ax.set_title(f"{task}: {meta['interface']} PPO, {meta['action']}, seed {meta['seed']}",
                      fontsize=9)
         ax.set_xlabel("training steps [millions]")
@@ -65,6 +71,16 @@ def main() -> None:
     out = ROOT / "docs" / "img" / "learning_curves.png"
     fig.savefig(out, dpi=110)
     print(f"-> {out.relative_to(ROOT)}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--episodes", type=int, default=100)
+    ap.add_argument("--figure-only", action="store_true", help="the figure, not the table")
+    args = ap.parse_args()
+    if not args.figure_only:
+        table(args.episodes)
+    figure()
 
 
 if __name__ == "__main__":

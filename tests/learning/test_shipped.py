@@ -13,7 +13,7 @@ from baitball.learning.evaluate import evaluate
 from baitball.learning.policy import SHIPPED, Policy, shipped
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "learning.md"
-STATS = ("kills", "escapes", "survivors", "t_end")
+STATS = ("kills", "escapes", "survivors", "t_end", "in_play")
 
 
 def doc_rows() -> dict:
@@ -47,6 +47,7 @@ def test_the_learned_rows_are_the_shipped_policies(task):
     """``python scripts/learning.py`` wrote the table: the learned row again, 100 seeds."""
     rep = evaluate(load_config("paper"), Policy.load(task), episodes=100, which=("learned",))
     res = rep["results"]["learned"]
-    cells = [f"{res[k]['mean']:.{1 if k == 't_end' else 2}f} [{res[k]['lo']:.{1 if k == 't_end' else 2}f}, "
-             f"{res[k]['hi']:.{1 if k == 't_end' else 2}f}]" for k in STATS]
+    d = {k: 1 if k in ("t_end", "in_play") else 2 for k in STATS}
+    cells = [f"{res[k]['mean']:.{d[k]}f} [{res[k]['lo']:.{d[k]}f}, {res[k]['hi']:.{d[k]}f}]"
+             for k in STATS]
     assert doc_rows()[task, "learned"] == cells
