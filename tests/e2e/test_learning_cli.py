@@ -91,3 +91,11 @@ def test_a_yaml_file_is_not_a_policy(tmp_path):
     r = bb("evaluate", str(p))
     assert r.returncode == 2 and "not a readable baitball policy" in r.stderr
     assert not (tmp_path / "cfg.evaluation.json").exists()
+
+
+def test_the_command_line_loads_no_torch_before_a_learning_command():
+    """Every command parses its arguments without torch (a second per command)."""
+    code = ("import sys, baitball.cli as c; c.build_parser(); "
+            "print(sorted(m for m in ('torch', 'stable_baselines3', 'torchrl') if m in sys.modules))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.strip() == "[]", r.stdout + r.stderr

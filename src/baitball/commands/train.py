@@ -11,8 +11,7 @@ HELP = ("learn a policy for a task (hunt: the pod, evade: the school, duel: both
 
 
 def add_arguments(p):
-    from ..learning.tasks import TASKS
-    from ..learning.train import INTERFACES
+    from ..learning.tasks import INTERFACES, TASKS  # light: no torch before a command runs
     p.add_argument("task", choices=list(TASKS), help="what is learned")
     p.add_argument("--algo", choices=["ppo"], default="ppo", help="the learner (default ppo)")
     p.add_argument("--interface", choices=list(INTERFACES), default="sb3",

@@ -21,6 +21,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+#: The learner interfaces ``baitball train`` runs on (:mod:`.sb3`, :mod:`.torchrl_env`)
+INTERFACES = ("sb3", "torchrl")
 #: Episode statistics every task reports at an episode's end; ``in_play`` is the mean
 #: time a prey stays in play (until it is killed or escapes, or to the end) [s]
 STATS = ("kills", "escapes", "survivors", "t_end", "attacks", "in_play")

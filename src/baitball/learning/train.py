@@ -39,10 +39,9 @@ from ..config import dump_yaml
 from ..storage import atomic_write
 from .evaluate import pilot_for, run_episodes
 from .policy import Policy, from_sb3, policy_meta
-from .tasks import get_task
+from .tasks import INTERFACES, get_task
 from .team import TeamBatch
 
-INTERFACES = ("sb3", "torchrl")
 ALGOS = ("ppo",)
 #: First seed of the training's evaluation episodes
 EVAL_SEED = 1_000_000
