@@ -21,9 +21,10 @@ browser:
 test: $(VENV)/.installed browser
 	$(PY) -m pytest
 
-# the suite without the tests marked slow: under 90 s on 2 cores once the kernels are cached
+# the suite without the tests marked slow, on both cores (pytest-xdist): some 100 s on 2
+# cores once the kernels are cached (175 s on one)
 test-quick: $(VENV)/.installed
-	$(PY) -m pytest -m "not slow" -q
+	$(PY) -m pytest -m "not slow" -q -n 2
 
 bench: $(VENV)/.installed
 	$(PY) benchmarks/episode.py
