@@ -11,7 +11,7 @@ values only, nothing executed.
 
 from __future__ import annotations
 
-import os
+import io
 from pathlib import Path
 
 import numpy as np
@@ -85,7 +85,6 @@ class Policy:
     # -- files ------------------------------------------------------------------------
     def save(self, path) -> Path:
         """Write ``path`` atomically (a temporary file renamed over it)."""
-        import io
         buf = io.BytesIO()
         torch.save({"format": FORMAT, "meta": self.meta, "weights": self.net.state_dict()},
                    buf)
@@ -152,12 +151,6 @@ def policy_meta(task: str, team: str, obs: ObsSpec, **trained) -> dict:
     return {"task": task, "team": team,
             "obs": {"k_prey": obs.k_prey, "k_predators": obs.k_predators,
                     "radius": obs.radius, "k_obstacles": obs.k_obstacles}, **trained}
-
-
-def is_policy_path(path) -> bool:
-    """Whether ``path`` names a policy file or a directory holding one."""
-    p = Path(os.fspath(path))
-    return p.is_file() or (p / "policy.pt").is_file()
 
 
 #: Where the package keeps its trained policies (``<task>.pt``, with the training's
