@@ -153,7 +153,9 @@ def test_a_sweep_of_a_billion_seeds_writes_rows_at_once(tmp_path):
     out = tmp_path / "sweep"
     p = bb("sweep", spec, "--out", out, "--workers", 1, "--batch", 1, "--quiet")
     try:
-        wait_for(lambda: len(_rows(out)) >= 3 or p.poll() is not None, timeout=90,
+        # rows within minutes, not after a billion seeds; the margin is for a worker that
+        # compiles the kernels first (a minute and more on a busy 2-core machine)
+        wait_for(lambda: len(_rows(out)) >= 3 or p.poll() is not None, timeout=300,
                  what="the first rows of a billion-run sweep")
         assert p.poll() is None, finish(p)[2]
     finally:
