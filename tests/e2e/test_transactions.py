@@ -20,9 +20,16 @@ RUN = ["--set", "sim.mode=point-mass", "--set", "sim.t_max=40", "--quiet"]
 EXACT = (".json", ".npz", ".yaml", ".png")
 
 
+def _interruptible():
+    # A command started from a background job of a non-interactive shell inherits SIGINT
+    # ignored, and Python then never raises KeyboardInterrupt: these tests send Ctrl-C
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def bb(*args, **kw):
     return subprocess.Popen([sys.executable, "-m", "baitball.cli", *map(str, args)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_interruptible, **kw)
 
 
 def finish(p, timeout=300):

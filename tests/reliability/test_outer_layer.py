@@ -130,9 +130,16 @@ def test_library_warnings_do_not_break_the_one_line(monkeypatch, capsys):
 
 # -- across processes ---------------------------------------------------------------------
 
+def _interruptible():
+    # A command started from a background job of a non-interactive shell inherits SIGINT
+    # ignored, and Python then never raises KeyboardInterrupt: these tests send Ctrl-C
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _bb(*args, **kw):
     return subprocess.Popen([sys.executable, "-m", "baitball.cli", *map(str, args)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_interruptible, **kw)
 
 
 def _into_closed_pipe(argv):
@@ -164,8 +171,9 @@ def test_help_into_a_closed_pipe_says_nothing(argv):
 
 def test_ctrl_c_is_one_line_status_130_and_the_old_run_stays(old_run):
     out, before = old_run
-    p = _bb("run", "--set", "sim.mode=point-mass", "--set", "sim.t_max=2000", "--no-plots",
-            "--quiet", "--out", out)
+    # a pod that barely moves never ends the hunt: the run lasts its whole t_max (seconds)
+    p = _bb("run", "--set", "sim.mode=point-mass", "--set", "sim.t_max=2000", "--set",
+            "predators.v_max=0.01", "--no-plots", "--quiet", "--out", out)
     lock = out.parent / ".old.lock"
     deadline = time.time() + 60
     while not lock.exists() and time.time() < deadline:
