@@ -196,6 +196,8 @@ class HuntCore:
         self.names = resolve_learners(cfg, learners)
         self.vehicles = np.array([vehicle_index(cfg, n) for n in self.names], dtype=np.int64)
         self.is_prey = self.vehicles < cfg.prey.count
+        #: (A,) each learner's speed limit, its group's ``v_max``
+        self.v_max = np.where(self.is_prey, cfg.prey.v_max, cfg.predators.v_max)
         self.action_mode = action_mode
         self.obs_spec = (obs or ObsSpec()).for_world(cfg)
         self.weights = RewardWeights.from_mapping(rewards)
@@ -212,8 +214,7 @@ class HuntCore:
 
     def action_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """(low, high), each (A, 2) float64, of the learners' actions."""
-        cfg = self.cfg
-        v_max = np.where(self.is_prey, cfg.prey.v_max, cfg.predators.v_max)
+        cfg, v_max = self.cfg, self.v_max
         if self.action_mode == "velocity":
             high = np.stack([v_max, v_max], axis=-1)
             return -high, high
@@ -292,7 +293,7 @@ class HuntCore:
         mask[:, self.vehicles] = given
         if self.action_mode == "velocity":
             # the built-in command is already clipped (up to rounding): it passes unchanged
-            v_max = np.where(self.is_prey, cfg.prey.v_max, cfg.predators.v_max)
+            v_max = self.v_max
             n = norm(a)
             over = n > v_max * (1.0 + _CLIP_TOL)
             v = np.where(over[..., None], a * (v_max / np.where(over, n, 1.0))[..., None], a)

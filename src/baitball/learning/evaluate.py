@@ -22,7 +22,7 @@ from scipy import stats as sps
 
 from ..recorder import simulate
 from .policy import Policy
-from .tasks import STATS
+from .tasks import STATS, time_in_play
 from .team import Pilot
 
 #: The three policies of an evaluation, in the order they are shown
@@ -70,11 +70,12 @@ def mean_ci(values) -> dict:
 
 def episode_stats(summary: dict) -> dict:
     """The statistics of one episode (keys :data:`~.tasks.STATS`) from its summary."""
-    out = sum(summary["kill_times"]) + sum(summary["escape_times"])
+    exits = sum(summary["kill_times"]) + sum(summary["escape_times"])
     return {"kills": summary["killed"], "escapes": summary["escaped"],
             "survivors": summary["alive"], "t_end": summary["t_end"],
             "attacks": summary["attacks"],
-            "in_play": (out + summary["alive"] * summary["t_end"]) / summary["n_prey"]}
+            "in_play": time_in_play(exits, summary["alive"], summary["t_end"],
+                                    summary["n_prey"])}
 
 
 def run_episodes(cfg, seeds, pilot=None) -> list[dict]:

@@ -28,6 +28,12 @@ INTERFACES = ("sb3", "torchrl")
 STATS = ("kills", "escapes", "survivors", "t_end", "attacks", "in_play")
 
 
+def time_in_play(exits: float, survivors: int, t_end: float, n_prey: int) -> float:
+    """``in_play``: the mean over the prey of the time each stays in play, from the sum
+    of the kill and escape times ``exits`` and the ``survivors`` in play to ``t_end``."""
+    return (exits + survivors * t_end) / n_prey
+
+
 @dataclass(frozen=True)
 class Task:
     """A learning task (see the module docstring)."""

@@ -37,7 +37,7 @@ from ..engine import Actions
 from ..envs.core import HuntCore, build_config, check_seed, new_generator, next_episode_seed
 from ..envs.observations import ESTIMATES, NEIGHBOUR, OBSTACLE, SELF, ObsSpec, observe
 from ..envs.rewards import RewardWeights
-from .tasks import STATS, get_task
+from .tasks import get_task, time_in_play
 
 # what each observation component measures: L metres, V speed, 1 a pure number
 #: How an action becomes a desired velocity (module docstring)
@@ -151,7 +151,7 @@ class TeamBatch:
         self.cfg = cfg
         self.B, self.A = int(num_episodes), self.core.n_learners
         self.scale = obs_scale(cfg, self.core.obs_spec, self.core.is_prey)
-        self.v_max = np.where(self.core.is_prey, cfg.prey.v_max, cfg.predators.v_max)
+        self.v_max = self.core.v_max
         self.obs_dim = self.core.obs_spec.dim
         self.rng = new_generator(None)
         self.auto_restart = bool(auto_restart)
@@ -185,9 +185,11 @@ class TeamBatch:
         self._len[rows] = 0
         return self.observation()
 
-    def observation(self) -> np.ndarray:
-        """(B, A, D) float32 scaled observations, zeros for entries out of the game."""
-        o = scaled_observation(self.core, self.scale)
+    def observation(self, o: np.ndarray | None = None) -> np.ndarray:
+        """(B, A, D) float32 scaled observations (``o``, if already made), zeros for
+        entries out of the game."""
+        if o is None:
+            o = scaled_observation(self.core, self.scale)
         return np.where(self.core.in_game[..., None], o, np.float32(0.0))
 
     def state(self) -> np.ndarray:
@@ -227,9 +229,8 @@ class TeamBatch:
         reward = np.where(was, out.rewards, 0.0)
         self._ret += reward
         self._len += was
-        final_obs = np.zeros((self.B, self.A, self.obs_dim), np.float32)
-        if ended.any():
-            final_obs[ended] = scaled_observation(core, self.scale)[ended]
+        o = scaled_observation(core, self.scale)  # once: the last ones and the next ones
+        final_obs = np.where(ended[..., None], o, np.float32(0.0))
         # a masked step, and the one that restarts its episode, is an episode of its own
         done = ~was | ~core.in_game
         # an episode over before the step (waiting for restart()) does not finish again
@@ -239,20 +240,19 @@ class TeamBatch:
         self._restart[fin_rows] = self.auto_restart
         ep_return, ep_length = np.where(ended, self._ret, 0.0), np.where(ended, self._len, 0)
         self._ret[ended], self._len[ended] = 0.0, 0
-        return TeamStep(self.observation(), reward, done, ended, truncated, final_obs,
+        return TeamStep(self.observation(o), reward, done, ended, truncated, final_obs,
                         core.in_game.copy(), ep_return, ep_length, finished, fin_rows)
 
     def stats(self, b: int) -> dict:
         """Statistics of episode ``b`` as it stands (keys :data:`~.tasks.STATS`, ``seed``)."""
         st = self.core.st
         alive, escaped = st.alive[b], st.escaped[b]
-        play = alive & ~escaped
-        out = np.nansum(st.kill_time[b]) + np.nansum(st.escape_time[b])
-        s = {"kills": int((~alive).sum()), "escapes": int(escaped.sum()),
-             "survivors": int(play.sum()), "t_end": float(st.t[b]),
-             "attacks": int(st.attacks[b]), "seed": int(self.core.seeds[b]),
-             "in_play": float((out + play.sum() * st.t[b]) / len(alive))}
-        return {k: s[k] for k in (*STATS, "seed")}
+        survivors, t = int((alive & ~escaped).sum()), float(st.t[b])
+        exits = float(np.nansum(st.kill_time[b]) + np.nansum(st.escape_time[b]))
+        return {"kills": int((~alive).sum()), "escapes": int(escaped.sum()),
+                "survivors": survivors, "t_end": t, "attacks": int(st.attacks[b]),
+                "in_play": time_in_play(exits, survivors, t, len(alive)),
+                "seed": int(self.core.seeds[b])}
 
 
 # -- a policy inside the engine's own loop -----------------------------------------
@@ -283,7 +283,7 @@ class Pilot:
         self.cfg, self.act = cfg, act
         self.spec, self.vehicles = core.obs_spec, core.vehicles
         self.scale = obs_scale(cfg, self.spec, core.is_prey)
-        self.v_max = np.where(core.is_prey, cfg.prey.v_max, cfg.predators.v_max)
+        self.v_max = core.v_max
 
     def __call__(self, st, dec) -> Actions:
         o = observe(self.cfg, self.spec, st, dec.memory, self.vehicles) / self.scale
