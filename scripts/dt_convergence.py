@@ -2,7 +2,7 @@
 t_end with standard errors per mode and dt over the same seeds, and each dt against the
 next smaller one in standard errors of the difference.
 
-    python scripts/dt_convergence.py [--seeds 100] [--dt 0.2 0.1 0.05 0.025]
+    python scripts/dt_convergence.py [--seeds 100] [--first-seed 0] [--dt 0.2 0.1 0.05 0.025]
         [--mode unicycle point-mass] [--set key=value ...]
 """
 
@@ -27,11 +27,12 @@ def figures(cfg, seeds: list[int]) -> dict:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seeds", type=int, default=100)
+    p.add_argument("--first-seed", type=int, default=0)
     p.add_argument("--dt", type=float, nargs="+", default=[0.2, 0.1, 0.05, 0.025])
     p.add_argument("--mode", nargs="+", default=["unicycle", "point-mass"])
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     a = p.parse_args(argv)
-    seeds = list(range(a.seeds))
+    seeds = list(range(a.first_seed, a.first_seed + a.seeds))
     print("| mode | dt [s] | kills | escapes | t_end [s] | vs the next dt (SE of the "
           "difference): kills, escapes, t_end |")
     print("|---|---:|---:|---:|---:|---|")
