@@ -18,11 +18,12 @@ demo: $(VENV)/.installed
 browser:
 	scripts/install-browser.sh
 
+# the whole suite, on both cores (pytest-xdist)
 test: $(VENV)/.installed browser
-	$(PY) -m pytest
+	$(PY) -m pytest -n 2
 
-# the suite without the tests marked slow, on both cores (pytest-xdist): some 100 s on 2
-# cores once the kernels are cached (175 s on one)
+# the suite without the tests marked slow, on both cores: some 85 s on 2 cores once the
+# kernels are cached (175 s on one)
 test-quick: $(VENV)/.installed
 	$(PY) -m pytest -m "not slow" -q -n 2
 

@@ -15,6 +15,7 @@ import errno
 import importlib
 import os
 import pkgutil
+import signal
 import sys
 import warnings
 
@@ -116,6 +117,7 @@ def main(argv: list[str] | None = None) -> int:
                  "predators.count or the number of episodes")
             return 2
         except KeyboardInterrupt:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C: same status
             _say(f"{name}: interrupted")
             return 130
         except BrokenPipeError:
