@@ -16,7 +16,8 @@ from pettingzoo.test import parallel_api_test, parallel_seed_test
 from baitball import world
 from baitball.config import CircleObstacle
 from baitball.envs import HuntVectorEnv, parallel_env
-from baitball.envs.observations import K_OBSTACLES, ObsSpec, obstacle_block, obstacle_state
+from baitball.envs.observations import (K_OBSTACLES, ObsSpec, hide_unseen, obstacle_block,
+                                       obstacle_state)
 
 from envhelpers import SMALL, small_config
 
@@ -233,3 +234,59 @@ def test_vector_env_with_obstacles():
     for _ in range(20):
         assert obs in envs.observation_space
         obs, *_ = envs.step(envs.action_space.sample())
+
+
+
+def _cut(ob, a, b, margin):
+    """Does the segment a-b pass through obstacle ``ob`` deeper than ``margin`` (True),
+    miss it by more than ``margin`` (False), or graze it (None)? Discs in closed form,
+    polygons by shapely."""
+    seg = shapely.LineString([a, b])
+    if isinstance(ob, CircleObstacle):
+        d = seg.distance(shapely.Point(ob.center)) - ob.radius    # < 0: through the disc
+    else:
+        poly = shapely.Polygon(ob.points)
+        d = seg.distance(poly)
+        if d == 0.0:
+            d = -2.0 * margin if seg.intersects(poly.buffer(-margin)) else 0.0
+    return True if d < -margin else False if d > margin else None
+
+
+def test_hide_unseen_closed_form():
+    cfg = hand_built(DISC)                      # the unit disc about (3, 0)
+    pos = np.array([[0.0, 0.0], [6.0, 0.0], [0.0, 3.0], [6.0, 3.0], [3.0, -1.5]])
+    ok = np.ones((1, 5, 5), dtype=bool)
+    hide_unseen(world.arrays(cfg), pos[None], np.arange(5), ok)
+    disc = CircleObstacle(center=(3.0, 0.0), radius=1.0)
+    want = np.array([[not _cut(disc, a, b, 1e-3) for b in pos] for a in pos])
+    assert (~want).sum() == 2 * 3                # 0-1, 1-4 and 0-4 cross it; the rest pass
+    np.testing.assert_array_equal(ok[0], want)
+    sub = np.ones((1, 2, 5), dtype=bool)         # a subset of observers: the same rows
+    hide_unseen(world.arrays(cfg), pos[None], np.array([4, 1]), sub)
+    np.testing.assert_array_equal(sub[0], want[[4, 1]])
+
+
+def test_the_neighbour_blocks_list_only_what_an_obstacle_leaves_in_sight():
+    far = {"obs_radius": 20.0}                # every pair in range: sight decides
+    hidden = {}
+    for occlusion in (None, False):
+        off = {} if occlusion is None else {"world__occlusion": occlusion}
+        env = parallel_env(learners="all", **{**FIELD, **far, **off})
+        obstacles, lay = world.obstacles(env.cfg), env.observation_layout
+        obs, infos = env.reset(seed=5)
+        listed = hid = 0
+        while env.agents:
+            pos = env.core.st.pos[0]
+            for a in env.agents:
+                i = env.core.vehicles[env.possible_agents.index(a)]
+                for name in ("prey", "predators"):
+                    for dx, dy, _, _, present in obs[a][lay[name]].reshape(-1, 5):
+                        if present:
+                            b = pos[i] + (dx, dy)
+                            listed += 1
+                            hid += any(_cut(ob, pos[i], b, 1e-6) is True for ob in obstacles)
+            obs, *_, infos = env.step({a: infos[a]["builtin_action"] for a in env.agents})
+        assert listed > 0
+        hidden[occlusion] = hid
+    assert hidden[None] == 0          # occlusion (on with obstacles): nothing hidden is listed
+    assert hidden[False] > 0          # off: the blocks list by range, hidden ones too

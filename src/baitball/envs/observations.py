@@ -33,7 +33,8 @@ step. The estimates are the model's own, noisy ones, after this step's sensing
 Range: by default each pair of groups uses the model's own radius: a prey sees prey
 within ``prey.r_c`` and predators within ``prey.r_d``; a predator sees prey within
 ``predators.r_sense`` and predators within ``predators.r_comm``. ``radius`` replaces all
-four. Escaped and dead prey are never seen.
+four. Escaped and dead prey are never seen, nor, when obstacles block sight
+(``world.occlusion``), a vehicle behind one (:func:`hide_unseen`).
 
 Obstacles (:mod:`baitball.world`): ``(dx, dy)`` is the vector from the agent to the
 nearest point of the obstacle's surface and ``distance`` the signed distance to it
@@ -59,7 +60,7 @@ from .. import world as world_mod
 from ..config import CircleObstacle, Config
 from ..geometry import norm
 from ..engine.state import State, alarm_table
-from ..models.obstacles import BOX, count, surface
+from ..models.obstacles import BOX, blocked, count, surface
 
 SELF = ("x", "y", "cos_theta", "sin_theta", "vx", "vy", "t_frac", "is_predator")
 NEIGHBOUR = ("dx", "dy", "dvx", "dvy", "present")
@@ -211,6 +212,24 @@ def nearest_surfaces(world, pos, r, out):
             m = min(m + 1, k)
 
 
+@njit(cache=True)
+def hide_unseen(world, pos, vehicles, ok):
+    """Clear ``ok[b, a, j]`` where an obstacle cuts the line of sight from vehicle
+    ``vehicles[a]`` to vehicle ``j`` of episode ``b``: the pairs the model's neighbour
+    lists leave out (:func:`baitball.models.obstacles.blocked`, each pair tested from
+    its lower vehicle index, as the step tests it, so both ends agree)."""
+    B, A, M = ok.shape
+    for b in range(B):
+        for a in range(A):
+            i = vehicles[a]
+            for j in range(M):
+                if ok[b, a, j]:
+                    lo, hi = (i, j) if i < j else (j, i)
+                    if blocked(world, pos[b, lo, 0], pos[b, lo, 1], pos[b, hi, 0],
+                               pos[b, hi, 1]):
+                        ok[b, a, j] = False
+
+
 def obstacle_block(cfg: Config, pos: np.ndarray, r, k: int) -> np.ndarray:
     """The obstacle block of any batch of points (:func:`nearest_surfaces`).
 
@@ -295,6 +314,9 @@ def observe(cfg: Config, spec: ObsSpec, st: State, memory: dict,
     r_col = np.where(np.arange(M) < N, r[:, :1], r[:, 1:])               # (A, M)
     seen = np.concatenate([st.alive & ~st.escaped, np.ones((B, M - N), dtype=bool)], axis=1)
     ok = seen[:, None] & (np.arange(M) != vehicles[:, None]) & (d <= r_col)
+    if world_mod.occluding(cfg):  # what an obstacle hides is not seen
+        hide_unseen(world_mod.arrays(cfg), np.ascontiguousarray(st.pos, dtype=float),
+                    vehicles.astype(np.int64), ok)
     theta = st.theta[:, vehicles]
     t_frac = np.minimum(st.t / cfg.sim.t_max, 1.0)
     own = np.concatenate([me_pos, np.cos(theta)[..., None], np.sin(theta)[..., None], me_vel,
