@@ -254,6 +254,7 @@ def test_train_returns_the_actors_deterministic_policy(tmp_path, monkeypatch):
         assert np.abs(p.act(obs.numpy()) - want).max() < 1e-5
 
 
+@pytest.mark.slow
 def test_same_seed_same_curve():
     curves = [[(n, r) for n, r, _ in _train(seed)[1]] for seed in (3, 3, 4)]
     assert curves[0] == curves[1]

@@ -143,6 +143,7 @@ def test_wolf_ignores_a_teammate_whose_link_is_cut_or_beyond_the_band():
     np.testing.assert_allclose(v, VMAX * u(-(np.array(xp[1]) - xp[0])), atol=1e-14)
 
 
+@pytest.mark.slow
 def test_wolves_spread_round_the_prey():
     # four wolves bunched on one side of a prey at rest spread round it
     prey = np.array([[0.0, 0.0]])

@@ -481,6 +481,7 @@ def test_slide_never_enters_a_polygon(name, ax, ay, m):
                        ay + m[1] * math.sin(m[0]))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", SEEDS[:3])
 def test_slide_never_enters_an_obstacle_of_a_random_field(seed):
     cfg = field_config(seed)

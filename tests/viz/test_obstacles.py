@@ -177,6 +177,7 @@ def obstacle_run(obstacle_run_dir):
     return load_run(obstacle_run_dir)
 
 
+@pytest.mark.slow  # the obstacle run: a `baitball run` with its figures
 def test_the_obstacle_run_draws_its_obstacles_in_every_frame(obstacle_run, tmp_path):
     obs = world_obstacles(obstacle_run.config)
     assert len(obs) == 7 and occluding(obstacle_run.config)
@@ -188,6 +189,7 @@ def test_the_obstacle_run_draws_its_obstacles_in_every_frame(obstacle_run, tmp_p
     assert (tmp_path / "frames.svg").read_text().count(OBSTACLE_COLOR) >= 8 * len(obs)
 
 
+@pytest.mark.slow  # the obstacle run: a `baitball run` with its figures
 def test_the_page_carries_the_obstacles(obstacle_run):
     obs = world_obstacles(obstacle_run.config)
     d = embedded(replay_html(obstacle_run))
@@ -209,6 +211,7 @@ def test_the_page_of_a_run_without_obstacles_has_none(paper):
     assert "food_pos" not in d["arrays"]
 
 
+@pytest.mark.slow  # the obstacle run: a `baitball run` with its figures
 def test_the_page_carries_a_moving_food(obstacle_run):
     from dataclasses import replace
     tr = dict(obstacle_run.trajectory)
