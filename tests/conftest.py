@@ -1,7 +1,8 @@
 """Marks the slow parts of the suite, so ``pytest -m "not slow"`` (``make test-quick``)
 stays short: the property-based suite, the end-to-end runs of the CLI (Dask, worker
 kills, the browser, the paper batch, the corpus of bad inputs, one process a case), the
-fuzzing of the command line (tests/fuzz), the bench smoke test and the golden cases."""
+fuzzing of the command line (tests/fuzz), the bench smoke test and the golden cases;
+elsewhere a few heavier cases carry the mark themselves."""
 
 from __future__ import annotations
 
