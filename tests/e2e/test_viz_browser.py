@@ -386,15 +386,19 @@ def test_a_moving_food_moves_on_the_page(browser, obstacle_run, tmp_path):
     for j in (0, T // 3, T - 1):
         s = seek(page, j)
         assert np.abs(np.array(s["food"]) - tr["food_pos"][j]).max() <= TOL, j
-    # between two steps the star is interpolated like the vehicles
-    page.click("#play")
-    page.wait_for_function("window.baitball.state().t > 0.3")
-    page.click("#play")
-    s = state(page)
-    assert not s["playing"], s["t"]
+    # between two steps the star is interpolated like the vehicles; a pause can land on a
+    # step's time on a busy machine (one frame drawn in a step's span), so play on then
     t = tr["t"]
+    for _ in range(5):
+        page.click("#play")
+        page.wait_for_function(f"window.baitball.state().t > {state(page)['t'] + 0.3}")
+        page.click("#play")
+        s = state(page)
+        assert not s["playing"], s["t"]
+        if not np.isclose(s["t"], t).any():
+            break
+    assert not np.isclose(s["t"], t).any(), s["t"]
     want = [np.interp(s["t"], t, tr["food_pos"][:, c]) for c in (0, 1)]
-    assert not np.isclose(s["t"], t).any()
     assert np.abs(np.array(s["food"]) - want).max() <= TOL
     assert log["errors"] == []
     page.close()
