@@ -316,7 +316,7 @@ def observe(cfg: Config, spec: ObsSpec, st: State, memory: dict,
     ok = seen[:, None] & (np.arange(M) != vehicles[:, None]) & (d <= r_col)
     if world_mod.occluding(cfg):  # what an obstacle hides is not seen
         hide_unseen(world_mod.arrays(cfg), np.ascontiguousarray(st.pos, dtype=float),
-                    vehicles.astype(np.int64), ok)
+                    np.asarray(vehicles, dtype=np.int64), ok)
     theta = st.theta[:, vehicles]
     t_frac = np.minimum(st.t / cfg.sim.t_max, 1.0)
     own = np.concatenate([me_pos, np.cos(theta)[..., None], np.sin(theta)[..., None], me_vel,
