@@ -16,7 +16,8 @@ from pathlib import Path
 HERE = Path(__file__).parent
 sys.path.insert(0, str(HERE))
 
-from cases import BATCH_SEEDS, BATCHES, CASES, SEEDS, config, fingerprints  # noqa: E402
+from cases import (BATCH_SEEDS, BATCHES, CASES, SEEDS, config, fingerprints,  # noqa: E402
+                   platform)
 
 from baitball.engine import init, step  # noqa: E402
 
@@ -32,7 +33,7 @@ def main() -> None:
         out[name] = {str(s): r for s, r in zip(BATCH_SEEDS, rows)}
         print(name, [r["killed"] for r in rows], flush=True)
     tmp = HERE / "golden.json.tmp"
-    tmp.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
+    tmp.write_text(json.dumps({"platform": platform(), "runs": out}, sort_keys=True) + "\n")
     tmp.replace(HERE / "golden.json")
 
 

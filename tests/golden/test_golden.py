@@ -1,7 +1,9 @@
 """The engine against the golden fingerprints (cases.py, golden.json), on both backends.
 
 Each case's seeds run as one batch, so the batch-equals-singles promise is checked on
-the way: a fingerprint is one episode's, whatever batch it ran in.
+the way: a fingerprint is one episode's, whatever batch it ran in. The positions at the
+checkpoints of ``POSITIONS`` are checked on every platform; the chains, bit for bit, on
+the platform that made them (cases.py).
 """
 
 from __future__ import annotations
@@ -9,19 +11,26 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from cases import BATCH_SEEDS, BATCHES, CASES, SEEDS, config, fingerprints
+from cases import ATOL, BATCH_SEEDS, BATCHES, CASES, SEEDS, config, fingerprints, platform
 
 from baitball.engine import init, step
 
-GOLDEN = json.loads((Path(__file__).parent / "golden.json").read_text())
+_FILE = json.loads((Path(__file__).parent / "golden.json").read_text())
+GOLDEN = _FILE["runs"]
+#: the chains are compared bit for bit on the platform that made them
+SAME_PLATFORM = _FILE["platform"] == platform()
 
 
 def _compare(name, rows, seeds):
     for s, got in zip(seeds, rows):
         want = GOLDEN[name][str(s)]
-        if got["chain"] != want["chain"]:
+        for n, pos in want["positions"].items():
+            np.testing.assert_allclose(got["positions"].get(n), pos, rtol=0, atol=ATOL,
+                                       err_msg=f"{name}, seed {s}: positions at step {n}")
+        if SAME_PLATFORM and got["chain"] != want["chain"]:
             parted = [c for c in sorted(want["checkpoints"], key=int)
                       if got["checkpoints"].get(c) != want["checkpoints"][c]]
             pytest.fail(f"{name}, seed {s}: trajectory differs (first checkpoint off: step "
