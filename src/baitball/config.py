@@ -149,6 +149,9 @@ class Sim(_Section):
     food_tol: float = _pos(1.5, description="survivor counts as at the food within this distance")
     v_eps: float = _pos(1e-6, description="below this desired speed the command has no "
                         "heading: the reference keeps its own")
+    noise_hold: float = Field(0.1, ge=0, le=MAX_TIME, description="correlation time [s] "
+                              "of the measurement noise: each observer-target pair's noise "
+                              "is drawn once in a window this long and held (0: every step)")
 
     @model_validator(mode="after")
     def _steps(self) -> "Sim":

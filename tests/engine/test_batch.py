@@ -165,7 +165,7 @@ def test_decide_and_advance_with_actions_match_step(monkeypatch):
 
 @pytest.mark.parametrize("cells", [False, True])
 def test_sparse_equals_fast(monkeypatch, cells):
-    # the same noise and the same lists: only the alarm list's capacity differs
+    # the same noise and the same lists: only the capacities of the alarm and held lists differ
     cfg = load_config("paper", overrides=["sim.mode=point-mass"])
     ref = _episode(cfg, [0, 1], "fast")
     if cells:
@@ -175,8 +175,11 @@ def test_sparse_equals_fast(monkeypatch, cells):
     N, P = cfg.prey.count, cfg.predators.count
     for i, (a, b) in enumerate(zip(ref, sp)):
         for k, va in a.arrays().items():
-            if not k.startswith("alarm"):
+            if not k.startswith(("alarm", "held")):
                 assert np.array_equal(va, getattr(b, k), equal_nan=True), f"{k} at step {i}"
+        n = (a.held_key >= 0).sum(axis=1).max()  # the same held noise, listed alike
+        np.testing.assert_array_equal(a.held_key[:, :n], b.held_key[:, :n])
+        np.testing.assert_array_equal(a.held[:, :n], b.held[:, :n])
         for x, y in zip(alarm_table(a.alarm_key, a.alarm_pos, a.alarm_ttl, N, P),
                         alarm_table(b.alarm_key, b.alarm_pos, b.alarm_ttl, N, P)):
             np.testing.assert_array_equal(x, y)
@@ -203,7 +206,17 @@ def test_sparse_scale_case_is_valid_and_has_no_dense_arrays():
     for _ in range(8):
         states.append(step(eng, states[-1]))
     for s in states:
-        assert max(a.size for a in s.arrays().values()) < n * p
+        assert max(a.size for k, a in s.arrays().items() if not k.startswith("held")) < n * p
+    # the held noise lists a step's measurements, no more: each live prey's food, each
+    # pair within a detection or sighting radius, at most one node of interest a predator
+    for before, after in zip(states, states[1:]):
+        x, xp = before.pos[0, :n], before.pos[0, n:]
+        act = before.alive[0] & ~before.escaped[0]
+        d = np.linalg.norm(x[act, None] - xp[None], axis=2)
+        pairs = (d <= cfg.prey.r_d).sum() + (d <= cfg.predators.r_sense).sum()
+        listed = (after.held_key[0] >= 0).sum()
+        assert after.held_key.shape[1] == listed
+        assert 0 <= listed - before.alive[0].sum() - pairs <= p
     check = scale_check(cfg, states)
     assert check["valid"], check
     assert check["killed"] + check["escaped"] + check["alive"] == n
@@ -302,7 +315,7 @@ def test_fused_step_reads_decideds_arguments_where_it_expects_them():
     mem = {k: getattr(st, k).copy() for k in kernels._MEMORY}
     v = np.zeros_like(st.vel)
     args = kernels._decided(st, mem, v, np.zeros(1, dtype=np.int64))
-    assert len(args) == 53  # the tuple decide_episode unpacks
-    got = [args[i] for i in (0, 2, 3, 18, 46, 51)]
+    assert len(args) == 57  # the tuple decide_episode unpacks
+    got = [args[i] for i in (0, 2, 3, 18, 48, 55)]
     want = (st.pos, st.alive, st.escaped, st.home, mem["food"], v)
     assert all(a is b for a, b in zip(got, want))

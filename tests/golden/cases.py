@@ -52,7 +52,7 @@ CASES = {
 BATCHES = {"batch-point-mass": ["sim.mode=point-mass"], "batch-unicycle": []}
 BATCH_SEEDS = list(range(100, 116))
 #: State fields left out of the fingerprint (see the module docstring)
-INTERNAL = ("alarm_pos", "alarm_ttl", "alarm_key", "held", "held_at")
+INTERNAL = ("alarm_pos", "alarm_ttl", "alarm_key", "held_key", "held")
 #: Fields added since the golden runs were made, constant in every case (the static
 #: food): left out, so that the fingerprints still say the runs are the same bit for bit
 ADDED = ("food", "detour", "msg", "bad", "heard")

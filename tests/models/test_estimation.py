@@ -405,3 +405,46 @@ def test_smooth_rate_is_a_first_order_filter_in_seconds():
     for _ in range(400):
         v = est.smooth_rate(*v, c[0] * 0.1, c[1] * 0.1, 0.1, tau)
     np.testing.assert_allclose(v, c, rtol=1e-8)
+
+
+# ---------------------------------------------------------------- noise held in time
+
+
+@pytest.mark.parametrize("dt, per", [(0.1, 1), (0.05, 2), (0.025, 4), (0.02, 5)])
+def test_noise_window_holds_whole_steps_of_hold_seconds(dt, per):
+    # the engine's clock: t = round(steps dt, 10)
+    got = [est.noise_window(round(k * dt, 10), dt, 0.1) for k in range(2000)]
+    assert got == [k // per for k in range(2000)]
+
+
+def test_noise_window_of_long_steps_and_of_no_hold():
+    # steps longer than a window are each in a window of their own; hold 0 is one
+    # window a step
+    assert [est.noise_window(0.2 * k, 0.2, 0.1) for k in range(4)] == [1, 3, 5, 7]
+    assert [est.noise_window(round(0.05 * k, 10), 0.05, 0.0) for k in range(5)] == \
+        [0, 1, 2, 3, 4]
+
+
+def test_held_keys_are_distinct_for_every_pair_and_kind():
+    N, P = 5, 3
+    keys = [est.held_key(est.FOOD, N, P, k, 0) for k in range(N)]
+    keys += [est.held_key(est.THREAT, N, P, k, q) for k in range(N) for q in range(P)]
+    keys += [est.held_key(kind, N, P, q, n) for kind in (est.SIGHT, est.TARGET)
+             for q in range(P) for n in range(N)]
+    assert sorted(keys) == list(range(N + 3 * N * P))
+
+
+def test_held_noise_keeps_a_draw_while_measured_within_its_window():
+    old_key = np.array([3, 7, 12])
+    old = np.array([[1.0, 2.0, 3.0, 5.0], [4.0, 5.0, 6.0, 5.0], [7.0, 8.0, 9.0, 4.0]])
+    new_key, new = np.full(4, -1), np.zeros((4, 4))
+    fresh = (-1.0, -2.0, -3.0)
+    # measured at the last step in this window (5): held
+    assert est.held_noise(old_key, old, new_key, new, 0, 7, 5, *fresh) == (4.0, 5.0, 6.0)
+    # measured at the last step, in the window before: fresh
+    assert est.held_noise(old_key, old, new_key, new, 1, 12, 5, *fresh) == fresh
+    # not measured at the last step: fresh
+    assert est.held_noise(old_key, old, new_key, new, 2, 8, 5, *fresh) == fresh
+    # this step's list: each key with what it used and the window
+    assert new_key.tolist() == [7, 12, 8, -1]
+    np.testing.assert_array_equal(new[:3], [[4, 5, 6, 5], [-1, -2, -3, 5], [-1, -2, -3, 5]])

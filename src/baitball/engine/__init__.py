@@ -147,6 +147,7 @@ _QUANTITY = {
     "xm": ("pod's track of the prey", "prey"), "food": ("food position w_o", None),
     "detour": ("side round an obstacle", "vehicles"),
     "msg": ("network message", None), "heard": ("position heard by a predator", "predators"),
+    "held": ("held measurement noise", None),
 }
 
 
@@ -275,6 +276,7 @@ def init(cfg: Config, seeds: list[int] | int, backend: str = "auto") -> tuple[En
     # the alarm memory, a list (State): room for every pair on the fast backend; the
     # sparse backend grows it as it fills
     C = 1 if eng.backend == "sparse" else N * P
+    D = 1 if eng.backend == "sparse" else batch.held_room(N, P)
     st = State(
         n_prey=N, t=zeros(), steps=np.zeros(B, dtype=np.int64), done=np.zeros(B, dtype=bool),
         end_reason=np.zeros(B, dtype=np.int8), pos=pos, theta=theta, vel=zeros(M, 2),
@@ -291,7 +293,8 @@ def init(cfg: Config, seeds: list[int] | int, backend: str = "auto") -> tuple[En
         attacks=np.zeros(B, dtype=np.int64), vs=zeros(P, 2), xm=x.copy(),
         food=np.repeat(food[None], B, axis=0), detour=zeros(M),
         msg=zeros(max(pr.links.delay, pd.links.delay) + 1, M, 4),
-        bad=np.zeros((B, M), dtype=bool), heard=np.repeat(xp[:, None], P, axis=1).copy())
+        bad=np.zeros((B, M), dtype=bool), heard=np.repeat(xp[:, None], P, axis=1).copy(),
+        held_key=np.full((B, D), -1, dtype=np.int64), held=zeros(D, 4))
     if cold:
         warm.compile(eng, st)
     return eng, st

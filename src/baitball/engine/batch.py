@@ -17,8 +17,8 @@ from numba import njit
 from ..models import estimation
 from . import streams
 from ..models.vec import clip, norm
-from .kernel import (advance_episode, decide_episode, history, neighbour_radius, noise_size,
-                     occludes, strategy_noise)
+from .kernel import (advance_episode, decide_episode, held_room, history, neighbour_radius,
+                     noise_size, occludes, strategy_noise)
 from .neighbours import make_grid, moved_far, prey_pairs, structures, structures_listed
 from .params import option
 from .state import Actions, Decision, State
@@ -78,7 +78,7 @@ def _step_range(b0, b1, unicycle, use_cells, prm, world, rng, N, P, done, dec, r
     # placeholders of the raw inputs (_NO_RAW), then advance_episode's arrays that dec
     # does not hold (see step). The flags come from Python, not as constants, so that
     # _advance_range has the types of a call of its own (warm.py)
-    pos, alive, escaped, home, food, v = dec[0], dec[2], dec[3], dec[18], dec[46], dec[51]
+    pos, alive, escaped, home, food, v = dec[0], dec[2], dec[3], dec[18], dec[48], dec[55]
     _decide_range(b0, b1, use_cells, prm, world, rng, N, P, done, dec)
     active = np.empty(alive.shape, dtype=np.bool_)
     for b in range(b0, b1):
@@ -132,6 +132,7 @@ def _unpack(f, i, c, s, B, N, P, H):
     detour, o = _cut(f, o, (B, M))
     msg, o = _cut(f, o, (B, H, M, 4))
     heard, o = _cut(f, o, (B, P, P, 2))
+    held, o = _cut(f, o, (B, held_room(N, P), 4))
     steps, o = _cut(i, 0, (B,))
     rr, o = _cut(i, o, (B,))
     attacks, o = _cut(i, o, (B,))
@@ -140,6 +141,7 @@ def _unpack(f, i, c, s, B, N, P, H):
     trap, o = _cut(i, o, (B, P))
     kills, o = _cut(i, o, (B, P))
     alarm_key, o = _cut(i, o, (B, N * P))
+    held_key, o = _cut(i, o, (B, held_room(N, P)))
     done, o = _cut(c, 0, (B,))
     alive, o = _cut(c, o, (B, N))
     escaped, o = _cut(c, o, (B, N))
@@ -148,8 +150,9 @@ def _unpack(f, i, c, s, B, N, P, H):
     mode, o = _cut(s, o, (B, P))
     return (t, pos, theta, vel, vel_cmd, ref, err_pos, err_head, track_sq, track_n,
             kill_time, escape_time, w, vg, alarm_pos, alarm_ttl, t_entered, c2, wp, vw,
-            xg, home, vs, xm, food, detour, msg, heard, steps, rr, attacks, killer, target,
-            trap, kills, alarm_key, done, alive, escaped, bad, end_reason, mode)
+            xg, home, vs, xm, food, detour, msg, heard, held, steps, rr, attacks, killer,
+            target, trap, kills, alarm_key, held_key, done, alive, escaped, bad, end_reason,
+            mode)
 
 @njit(cache=True, nogil=True)
 def _step_packed(b0, b1, prm, world, rng, fa, ia, ca, sa, fb, ib, cb, sb, count):
@@ -164,22 +167,22 @@ def _step_packed(b0, b1, prm, world, rng, fa, ia, ca, sa, fb, ib, cb, sb, count)
     has_raw = raw_mask[0, 0]  # False, as a value: _advance_range keeps its one signature
     (t, pos, theta, vel, vel_cmd, ref, err_pos, err_head, track_sq, track_n,
      kill_time, escape_time, w, vg, alarm_pos, alarm_ttl, t_entered, c2, wp, vw, xg,
-     home, vs, xm, food, detour, msg, heard, steps, rr, attacks, killer, target, trap, kills,
-     alarm_key, done, alive, escaped, bad, end_reason, mode) = _unpack(fa, ia, ca, sa, B, N,
-                                                                       P, H)
+     home, vs, xm, food, detour, msg, heard, held, steps, rr, attacks, killer, target, trap,
+     kills, alarm_key, held_key, done, alive, escaped, bad, end_reason, mode) = _unpack(
+        fa, ia, ca, sa, B, N, P, H)
     (o_t, o_pos, o_theta, o_vel, o_vel_cmd, o_ref, o_err_pos, o_err_head, o_track_sq,
      o_track_n, o_kill_time, o_escape_time, o_w, o_vg, o_alarm_pos, o_alarm_ttl,
      o_t_entered, o_c2, o_wp, o_vw, o_xg, o_home, o_vs, o_xm, o_food, o_detour, o_msg,
-     o_heard, o_steps, o_rr, o_attacks, o_killer, o_target, o_trap, o_kills, o_alarm_key,
-     o_done, o_alive, o_escaped, o_bad, o_end_reason, o_mode) = _unpack(fb, ib, cb, sb, B, N,
-                                                                         P, H)
+     o_heard, o_held, o_steps, o_rr, o_attacks, o_killer, o_target, o_trap, o_kills,
+     o_alarm_key, o_held_key, o_done, o_alive, o_escaped, o_bad, o_end_reason,
+     o_mode) = _unpack(fb, ib, cb, sb, B, N, P, H)
     _step_range(b0, b1, unicycle, use_cells, prm, world, rng, N, P, done,
                 (pos, vel, alive, escaped, t, w, vg, alarm_pos, alarm_ttl, alarm_key, mode,
                  t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks, vs, xm,
-                 food, detour, msg, bad, heard, o_w, o_vg, o_alarm_pos, o_alarm_ttl,
-                 o_alarm_key, o_mode, o_t_entered, o_c2, o_target, o_trap, o_wp, o_vw, o_xg,
-                 o_rr, o_attacks, o_vs, o_xm, o_food, o_detour, o_msg, o_bad, o_heard,
-                 o_vel_cmd, count),
+                 food, detour, msg, bad, heard, held_key, held, o_w, o_vg, o_alarm_pos,
+                 o_alarm_ttl, o_alarm_key, o_mode, o_t_entered, o_c2, o_target, o_trap, o_wp,
+                 o_vw, o_xg, o_rr, o_attacks, o_vs, o_xm, o_food, o_detour, o_msg, o_bad,
+                 o_heard, o_held_key, o_held, o_vel_cmd, count),
                 (raw_mask, raw_u, has_raw, theta, ref, track_sq, track_n, kill_time,
                  killer, escape_time, steps, o_pos, o_theta, o_ref, o_err_pos,
                  o_err_head, o_track_sq, o_track_n, o_alive, o_escaped, o_kill_time,
@@ -192,7 +195,10 @@ def _step_packed(b0, b1, prm, world, rng, fa, ia, ca, sa, fb, ib, cb, sb, count)
 # the behaviours' State fields, in the order of decide_episode's outputs
 _MEMORY = ("w", "vg", "alarm_pos", "alarm_ttl", "alarm_key", "mode", "t_entered", "c2",
            "target", "trap", "wp", "vw", "xg", "rr", "attacks", "vs", "xm", "food", "detour",
-           "msg", "bad", "heard")
+           "msg", "bad", "heard", "held_key", "held")
+# the lists of the sparse backend, grown as a step needs (keys first), and their fields
+_LISTS = (("alarm_key", "alarm_pos", "alarm_ttl"), ("held_key", "held"))
+_LISTED = sum(_LISTS, ())
 # the State fields advance writes, in the order of advance_episode's outputs
 _MOVED = ("pos", "theta", "ref", "err_pos", "err_head", "track_sq", "track_n", "alive",
           "escaped", "kill_time", "killer", "escape_time", "kills", "end_reason", "done", "t",
@@ -295,6 +301,19 @@ def _freeze(done, new: dict, old: State) -> None:
             a[rows] = getattr(old, name)[rows]
 
 
+def _room(st: State, names, cap: int) -> dict:
+    """Arrays for the list fields ``names`` (keys first) with room for ``cap`` entries;
+    finished episodes keep their rows (the kernels skip them)."""
+    out = {}
+    for k in names:
+        a = getattr(st, k)
+        out[k] = np.full((a.shape[0], cap) + a.shape[2:], -1 if k == names[0] else 0,
+                         dtype=a.dtype)
+        keep = min(cap, a.shape[1])
+        out[k][:, :keep] = a[:, :keep]
+    return out
+
+
 def _outputs(st: State, names, out: State | None) -> dict:
     """Arrays for the fields ``names`` of the next state: ``out``'s, or new ones."""
     d = st.__dict__ if out is None else out.__dict__
@@ -304,7 +323,7 @@ def _outputs(st: State, names, out: State | None) -> dict:
 def _result(st: State, moved: dict, memory: dict, out: State | None) -> State:
     if out is None:
         return State(n_prey=st.n_prey, home=st.home, **moved, **memory)
-    for k in ("alarm_pos", "alarm_ttl", "alarm_key"):  # a sparse list may have grown
+    for k in _LISTED:  # a sparse list may have grown
         setattr(out, k, memory[k])
     out.home = st.home
     return out
@@ -315,11 +334,8 @@ def _decided(st, mem, v, count):
     return (st.pos, st.vel, st.alive, st.escaped, st.t, st.w, st.vg, st.alarm_pos,
             st.alarm_ttl, st.alarm_key, st.mode, st.t_entered, st.c2, st.target, st.trap,
             st.wp, st.vw, st.xg, st.home, st.kills, st.rr, st.attacks, st.vs, st.xm, st.food,
-            st.detour, st.msg, st.bad, st.heard, mem["w"], mem["vg"], mem["alarm_pos"],
-            mem["alarm_ttl"], mem["alarm_key"], mem["mode"], mem["t_entered"], mem["c2"],
-            mem["target"], mem["trap"], mem["wp"], mem["vw"], mem["xg"], mem["rr"],
-            mem["attacks"], mem["vs"], mem["xm"], mem["food"], mem["detour"], mem["msg"],
-            mem["bad"], mem["heard"], v, count)
+            st.detour, st.msg, st.bad, st.heard, st.held_key, st.held,
+            *(mem[k] for k in _MEMORY), v, count)
 
 
 def decide(eng, st, out=None):
@@ -338,31 +354,31 @@ def decide(eng, st, out=None):
              _decided(st, mem, v, count))
         _freeze(st.done, mem, st)
         return Decision(mem, v, st.alive & ~st.escaped)
-    # sparse: the Verlet lists bound how many entries the alarm list can take
-    mem = _outputs(st, _MEMORY[:2] + _MEMORY[5:], out)
-    structs, bound = [None] * B, np.zeros(B, np.int64)
+    # sparse: the lists get the room the step can fill, bound by the sensing lists
+    mem = _outputs(st, [k for k in _MEMORY if k not in _LISTED], out)
+    structs = [None] * B
+    room = np.array([(getattr(st, names[0]) >= 0).sum(axis=1) for names in _LISTS])
     for b in np.flatnonzero(~st.done):
         S = _sparse_structures(eng, b, use_cells, st.pos[b, :N], st.alive[b], st.escaped[b],
                                st.pos[b, N:])
         ptr, sidx, sflag = S[0], S[4], S[5]
         structs[b] = S
         # k hears p only through a neighbour l that detects p
-        bound[b] = int(np.diff(ptr)[sidx[(sflag & 2) > 0]].sum())
-    n_old = (st.alarm_key >= 0).sum(axis=1)
-    cap = max(int((n_old + bound).max()), 1)
-    alarm = (np.zeros((B, cap, 2)), np.zeros((B, cap)), np.full((B, cap), -1, dtype=np.int64))
-    keep = min(cap, st.alarm_key.shape[1])  # done episodes keep their memory
-    for a, o in zip(alarm, (st.alarm_pos, st.alarm_ttl, st.alarm_key)):
-        a[:, :keep] = o[:, :keep]
-    arrays = _decided(st, {**mem, **dict(zip(_MEMORY[2:5], alarm))}, v, count)
+        room[0, b] += np.diff(ptr)[sidx[(sflag & 2) > 0]].sum()
+        # the food, the nodes of interest, one per sighting and one per detection
+        room[1, b] = N + P + ((sflag & 1) > 0).sum() + ((sflag & 2) > 0).sum()
+    lists = {}
+    for names, cap in zip(_LISTS, room):
+        lists.update(_room(st, names, max(int(cap.max()), 1)))
+    arrays = _decided(st, {**mem, **lists}, v, count)
     for b in np.flatnonzero(~st.done):
         S = structs[b]  # at most two normals per flag of the sensing lists
         noise = np.empty(2 * N + 4 * P + 4 * len(S[4]) + 2 + N)  # grown for the links
         _decide_one(int(b), p, eng._world, eng.streams, noise, N, P, *S, arrays)
     _freeze(st.done, mem, st)
-    n = max(int(count.max()), int((st.alarm_key[st.done] >= 0).sum(axis=1).max(initial=0)), 1)
-    for k, a in zip(_MEMORY[2:5], alarm):
-        mem[k] = np.ascontiguousarray(a[:, :n])
+    for names in _LISTS:
+        n = max(int((lists[names[0]] >= 0).sum(axis=1).max()), 1)
+        mem.update({k: np.ascontiguousarray(lists[k][:, :n]) for k in names})
     return Decision(mem, v, st.alive & ~st.escaped)
 
 
@@ -390,8 +406,9 @@ PACKED = (
     (np.float64, ("t", "pos", "theta", "vel", "vel_cmd", "ref", "err_pos", "err_head",
                   "track_sq", "track_n", "kill_time", "escape_time", "w", "vg", "alarm_pos",
                   "alarm_ttl", "t_entered", "c2", "wp", "vw", "xg", "home", "vs", "xm", "food",
-                  "detour", "msg", "heard")),
-    (np.int64, ("steps", "rr", "attacks", "killer", "target", "trap", "kills", "alarm_key")),
+                  "detour", "msg", "heard", "held")),
+    (np.int64, ("steps", "rr", "attacks", "killer", "target", "trap", "kills", "alarm_key",
+                "held_key")),
     (np.bool_, ("done", "alive", "escaped", "bad")),
     (np.int8, ("end_reason", "mode")))
 

@@ -135,6 +135,30 @@ def _messages(p, b, noise, o, ptr, idx, n, first, psi, extra, bad, o_bad, o_msg,
 
 
 @njit(cache=True)
+def _ascending(keys, vals, m):
+    # a list of m entries sorted by key (it is filled nearly in order), cleared after
+    for i in range(1, m):
+        j = i
+        while j > 0 and keys[j - 1] > keys[j]:
+            keys[j - 1], keys[j] = keys[j], keys[j - 1]
+            for c in range(vals.shape[1]):
+                vals[j - 1, c], vals[j, c] = vals[j, c], vals[j - 1, c]
+            j -= 1
+    for i in range(m, keys.shape[0]):
+        keys[i] = -1
+        for c in range(vals.shape[1]):
+            vals[i, c] = 0.0
+
+
+@njit(cache=True)
+def held_room(N, P):
+    """Entries of the held noise a step can fill (the fast backend's room): each prey's
+    food, each predator's node of interest, every prey-predator pair's detection and
+    sighting (``estimation.held_noise``)."""
+    return N + P + 2 * N * P
+
+
+@njit(cache=True)
 def _heard_lists(ptr, idx, dist, arrived):
     # the neighbour lists of the entries whose message arrived
     n = ptr.shape[0] - 1
@@ -168,13 +192,16 @@ def decide_episode(b, p, world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n
     node-of-interest measurements and the coins, then one pair per detection of a
     predator by a prey and one per prey seen by a predator, in the lists' order, then
     the random-walk food's pair, then the links' (prey links by list entry, the prey's
-    bursts, pod links by ordered pair, the pod's bursts).
+    bursts, pod links by ordered pair, the pod's bursts). A measurement's noise is the
+    step's normals only when its pair has none held from the window
+    (``sim.noise_hold``; :func:`~baitball.models.estimation.held_noise`): the draws are
+    the same at every step, and with windows of one step so are the results.
     """
     (pos, vel, alive, escaped, t, st_w, st_vg, al_pos, al_ttl, al_key, mode, t_entered, c2,
      target, trap, wp, vw, xg, home, kills, rr, attacks, vs, xm, food, detour, msg, bad,
-     pod_heard, o_w, o_vg, o_al_pos, o_al_ttl, o_al_key, o_mode, o_t_entered, o_c2, o_target,
-     o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_vs, o_xm, o_food, o_detour, o_msg, o_bad,
-     o_heard, o_v, o_count) = arrays
+     pod_heard, held_key, held, o_w, o_vg, o_al_pos, o_al_ttl, o_al_key, o_mode, o_t_entered,
+     o_c2, o_target, o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_vs, o_xm, o_food, o_detour,
+     o_msg, o_bad, o_heard, o_held_key, o_held, o_v, o_count) = arrays
     dt = p.sim_dt
     x = pos[b, :N]
     xp = pos[b, N:]
@@ -209,6 +236,14 @@ def decide_episode(b, p, world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n
                 o_msg[b, j, i, c] = msg[b, j, i, c]
     for i in range(N + P):
         o_bad[b, i] = bad[b, i]
+    # the measurement noise held in its window (estimation.held_noise): the last step's
+    # measurements (hk, hz) and this step's (nk, nz, m_h entries), ascending by key
+    win = estimation.noise_window(t[b], dt, p.sim_noise_hold)
+    n_held = 0
+    while n_held < held_key.shape[1] and held_key[b, n_held] >= 0:
+        n_held += 1
+    hk, hz, nk, nz = held_key[b, :n_held], held[b], o_held_key[b], o_held[b]
+    m_h = 0
 
     # --- prey: ATC of the food estimate w_k and the school velocity v^g (§4.1-4.3) ----
     r_c = p.prey_r_c
@@ -221,8 +256,11 @@ def decide_episode(b, p, world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n
     for k in range(N):
         wx, wy = st_w[b, k, 0], st_w[b, k, 1]
         if alive[b, k]:
-            qx, qy = estimation.noisy_food(food_x, food_y, x[k, 0], x[k, 1], sqk,
-                                           noise[o_wo + 2 * k], noise[o_wo + 2 * k + 1])
+            e0, e1, _ = estimation.held_noise(
+                hk, hz, nk, nz, m_h, estimation.held_key(estimation.FOOD, N, P, k, 0), win,
+                noise[o_wo + 2 * k], noise[o_wo + 2 * k + 1], 0.0)
+            m_h += 1
+            qx, qy = estimation.noisy_food(food_x, food_y, x[k, 0], x[k, 1], sqk, e0, e1)
             psi_w[k, 0], psi_w[k, 1] = estimation.adapt(wx, wy, qx, qy, mu)
         else:
             psi_w[k, 0], psi_w[k, 1] = wx, wy
@@ -271,6 +309,13 @@ def decide_episode(b, p, world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n
                 l = sidx[j]
                 dp[dfill[l]] = q
                 dfill[l] += 1
+    thr = np.empty((max(n_det, 1), 2))  # the noise of each detection, in dp's order
+    for l in range(N):
+        for jd in range(dptr[l], dptr[l + 1]):
+            thr[jd, 0], thr[jd, 1], _ = estimation.held_noise(
+                hk, hz, nk, nz, m_h, estimation.held_key(estimation.THREAT, N, P, l, dp[jd]),
+                win, noise[o_thr + 2 * jd], noise[o_thr + 2 * jd + 1], 0.0)
+            m_h += 1
     sig_p, t_alarm = p.prey_sigma_p, p.prey_t_alarm
     best = np.full(P, np.inf)
     src = np.full(P, -1, dtype=np.int64)
@@ -305,8 +350,7 @@ def decide_episode(b, p, world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n
                 jdet = dptr[l]  # rank of the detection (l, q): its noise
                 while dp[jdet] != q:
                     jdet += 1
-                px = xp[q, 0] + sig_p * noise[o_thr + 2 * jdet]
-                py = xp[q, 1] + sig_p * noise[o_thr + 2 * jdet + 1]
+                px, py = xp[q, 0] + sig_p * thr[jdet, 0], xp[q, 1] + sig_p * thr[jdet, 1]
                 ttl_old = 0.0
                 i += 1
                 if p_old == p_new:
@@ -380,8 +424,11 @@ def decide_episode(b, p, world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n
                 n = sidx[j]
                 off = o_meas + 2 * m
                 vn[m] = n
-                vmx[m] = x[n, 0] + sig_g * noise[off]
-                vmy[m] = x[n, 1] + sig_g * noise[off + 1]
+                e0, e1, _ = estimation.held_noise(
+                    hk, hz, nk, nz, m_h, estimation.held_key(estimation.SIGHT, N, P, q, n),
+                    win, noise[off], noise[off + 1], 0.0)
+                m_h += 1
+                vmx[m], vmy[m] = x[n, 0] + sig_g * e0, x[n, 1] + sig_g * e1
                 m += 1
         vptr[q + 1] = m
     seen = np.empty(P, dtype=np.bool_)
@@ -529,9 +576,13 @@ def decide_episode(b, p, world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n
             o_wp[b, q, 0], o_wp[b, q, 1] = ox, oy
             o_vw[b, q, 0], o_vw[b, q, 1] = 0.0, 0.0
             continue
-        d, ux, uy = estimation.measure_target(
-            xp[q, 0], xp[q, 1], x[tgt, 0], x[tgt, 1], p.predators_sigma_d,
-            p.predators_sigma_u, noise[o_d + q], noise[o_u + 2 * q], noise[o_u + 2 * q + 1])
+        e_d, e_ux, e_uy = estimation.held_noise(
+            hk, hz, nk, nz, m_h, estimation.held_key(estimation.TARGET, N, P, q, tgt), win,
+            noise[o_d + q], noise[o_u + 2 * q], noise[o_u + 2 * q + 1])
+        m_h += 1
+        d, ux, uy = estimation.measure_target(xp[q, 0], xp[q, 1], x[tgt, 0], x[tgt, 1],
+                                              p.predators_sigma_d, p.predators_sigma_u,
+                                              e_d, e_ux, e_uy)
         if tgt != target[b, q]:  # a new node of interest: start at its measurement
             nx_, ny_ = xp[q, 0] + d * ux, xp[q, 1] + d * uy
             o_vw[b, q, 0], o_vw[b, q, 1] = 0.0, 0.0
@@ -541,6 +592,7 @@ def decide_episode(b, p, world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n
             o_vw[b, q, 0], o_vw[b, q, 1] = estimation.smooth_rate(
                 vw[b, q, 0], vw[b, q, 1], nx_ - ox, ny_ - oy, dt, p.predators_tau_vw)
         o_wp[b, q, 0], o_wp[b, q, 1] = nx_, ny_
+    _ascending(nk, nz, m_h)
 
     # --- predators: behave (§5.1, §5.4; a plug-in strategy, docs/model.md §10) ----------
     strategy = p.predators_strategy

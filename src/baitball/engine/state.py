@@ -53,6 +53,12 @@ msg                (B, H, M, 4)     the networks' messages of the last H steps (
 bad                (B, M)           receiver in a bad burst (Gilbert-Elliott)
 heard              (B, P, P, 2)     where predator k last heard predator l was (its own
                                     position for l = k): its ring slot and turn use it
+held_key           (B, D)           the last step's measurements as a list: the key of
+                                    each observer-target pair (``estimation.held_key``;
+                                    ascending, -1 after the last); D = N + P + 2 N P on
+                                    the fast backend, grown as needed on the sparse one
+held               (B, D, 4)        the noise each holds in its window and the window
+                                    (``sim.noise_hold``, ``estimation.held_noise``)
 home               (B, P, 2)        start positions, where predators return
 kills              (B, P)           kills by each predator in the last step
 rr                 (B,)             round-robin pointer of the next attacker
@@ -117,6 +123,8 @@ class State:
     msg: np.ndarray
     bad: np.ndarray
     heard: np.ndarray
+    held_key: np.ndarray
+    held: np.ndarray
 
     @property
     def batch(self) -> int:

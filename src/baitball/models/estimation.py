@@ -114,6 +114,55 @@ def combine(ptr, idx, a, psi, k):
     return s0, s1
 
 
+#: The measurements whose noise is held (:func:`held_noise`), each observer-target pair
+#: by a key (:func:`held_key`): prey ``k`` measuring the food; prey ``l`` detecting
+#: predator ``q``; predator ``q`` seeing prey ``n`` (x^g); predator ``q`` measuring its
+#: node of interest ``n`` (distance, direction).
+FOOD, THREAT, SIGHT, TARGET = 0, 1, 2, 3
+
+
+@njit(cache=True)
+def held_key(kind, N, P, observer, target):
+    """The key of an observer-target pair of measurement ``kind``: the food's ``N``
+    first, then the ``N * P`` detections, ``P * N`` sightings and ``P * N`` nodes of
+    interest, each by observer, then target."""
+    if kind == FOOD:
+        return observer
+    if kind == THREAT:
+        return N + observer * P + target
+    return N + (kind - 1) * N * P + observer * N + target
+
+
+@njit(cache=True)
+def noise_window(t, dt, hold):
+    """The window of the measurement noise that holds the step at time ``t``: windows of
+    ``hold`` seconds from t = 0, or one per step when ``hold`` is 0 (docs/model.md §5.4,
+    "dt"). The half step keeps a step on a window's edge in the window it opens."""
+    if hold <= 0.0:
+        return int(math.floor(t / dt + 0.5))
+    return int(math.floor((t + 0.5 * dt) / hold))
+
+
+@njit(cache=True)
+def held_noise(old_key, old, new_key, new, m, key, window, e0, e1, e2):
+    """The noise ``eps`` of the measurement ``key`` in ``window``: the one it held at the
+    last step if that was in the same window, else the step's fresh normals ``(e0, e1,
+    e2)``. ``old_key`` (ascending) and ``old`` (normals, window) list the last step's
+    measurements; this one goes into entry ``m`` of this step's, ``new_key`` and ``new``.
+
+    Sensor noise with a correlation time of one window (``sim.noise_hold``) rather than
+    a fresh draw every step: its effect on an estimate then depends on the time it acts,
+    not on how many steps that time is cut into. A pair not measured at the last step
+    starts afresh; with windows of one step every draw is fresh.
+    """
+    i = np.searchsorted(old_key, key)
+    if i < old_key.shape[0] and old_key[i] == key and old[i, 3] == window:
+        e0, e1, e2 = old[i, 0], old[i, 1], old[i, 2]
+    new_key[m] = key
+    new[m, 0], new[m, 1], new[m, 2], new[m, 3] = e0, e1, e2, window
+    return e0, e1, e2
+
+
 @njit(cache=True)
 def noisy_food(food_x, food_y, xk_x, xk_y, sqrt_kappa, e0, e1):
     """Prey ``k``'s measurement of the food ``q_k = w_o + sqrt(kappa) ||w_o - x_k|| eps``
