@@ -2,8 +2,8 @@
 
 A fingerprint is the sha256 of every State field (the alarm memory and the held noise
 aside: they are the engine's internal layout, and what they hold reaches the other
-fields one step later) after every step, chained over the episode, plus the same digest at a few checkpoints so
-a mismatch says when the runs parted. ``generate.py`` writes ``golden.json`` from these;
+fields one step later) after every step, chained over the episode, plus the same digest
+at a few checkpoints so a mismatch says when the runs parted. ``generate.py`` writes ``golden.json`` from these;
 ``test_golden.py`` checks the engine against it.
 
 Bit for bit holds on one platform: the C library's mathematical functions (glibc picks
