@@ -18,6 +18,8 @@ from baitball.engine.params import DTYPE, leaves, option, record
 PROBES = {
     "sim.t_max": (30.0, []),
     "sim.v_eps": (0.5, []),
+    # at the preset's dt every step opens a window: holding over two shows
+    "sim.noise_hold": (0.2, []),
     # with the bait ball few escape and survive: the straight chase lets more
     "sim.food_tol": (0.2, ["predators.t_lead=0"]),
     "sim.escape_band": (None, ["predators.t_lead=0"]),

@@ -44,10 +44,18 @@ def test_the_table_has_a_row_per_task_and_policy():
 @pytest.mark.slow
 @pytest.mark.parametrize("task", ["hunt", "evade", "duel"])
 def test_the_learned_rows_are_the_shipped_policies(task):
-    """``python scripts/learning.py`` wrote the table: the learned row again, 100 seeds."""
+    """``python scripts/learning.py`` wrote the table: the learned row again, 100 seeds.
+
+    Each mean falls inside the table's 95% interval (to its rounding). Not digit for
+    digit: the network's arithmetic follows the CPU (its vector kernels), and a last-bit
+    difference in an action parts an episode; on another machine the hunt's means moved
+    by 0.06 kills and 0.6 s, within their intervals.
+    """
     rep = evaluate(load_config("paper"), Policy.load(task), episodes=100, which=("learned",))
     res = rep["results"]["learned"]
-    d = {k: 1 if k in ("t_end", "in_play") else 2 for k in STATS}
-    cells = [f"{res[k]['mean']:.{d[k]}f} [{res[k]['lo']:.{d[k]}f}, {res[k]['hi']:.{d[k]}f}]"
-             for k in STATS]
-    assert doc_rows()[task, "learned"] == cells
+    for stat, cell in zip(STATS, doc_rows()[task, "learned"]):
+        m = re.match(r"(\S+) \[(\S+), (\S+)\]$", cell)
+        digits = len(m.group(1).split(".")[1])
+        lo, hi = float(m.group(2)), float(m.group(3))
+        slack = 0.5 * 10.0 ** -digits
+        assert lo - slack <= res[stat]["mean"] <= hi + slack, (stat, res[stat], cell)

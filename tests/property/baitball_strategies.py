@@ -24,6 +24,7 @@ from hypothesis import settings, strategies as st
 from baitball.config import Config, validate
 from baitball.world import obstacles
 from baitball.engine import init, step
+from baitball.engine.batch import LISTED, LISTS
 from baitball.engine.params import leaves
 from baitball.geometry import norm
 from baitball.models.predators import RETURN, S2, S3
@@ -370,15 +371,16 @@ def check_step(cfg: Config, old: State, new: State) -> None:
     # finished episodes are frozen
     sparse = new.alarm_key is not None
     for name, a in old.arrays().items():
-        if sparse and name.startswith("alarm"):
+        if sparse and name in LISTED:
             continue  # a list whose capacity follows the batch: compared as entries below
         b = getattr(new, name)
         assert np.array_equal(a[old.done], b[old.done], equal_nan=a.dtype.kind == "f"), \
             f"finished episode changed State.{name}"
     if sparse:
         for b in np.flatnonzero(old.done):
-            assert _alarm_entries(old, b) == _alarm_entries(new, b), \
-                "finished episode changed its alarm memory"
+            for names in LISTS:
+                assert _entries(old, b, names) == _entries(new, b, names), \
+                    f"finished episode changed its {names[0]}"
     run_ = ~old.done
     assert (new.steps[run_] == old.steps[run_] + 1).all()
     # killed and escaped prey stay so, and their times do not change
@@ -439,21 +441,22 @@ def check_step(cfg: Config, old: State, new: State) -> None:
     assert not (resolved & ~new.done).any(), "a resolved episode kept running"
 
 
-def _alarm_entries(s: State, b: int) -> dict:
-    """Episode ``b``'s alarm memory as {k * P + p: (position, life)}."""
-    keys = s.alarm_key[b]
-    return {int(k): (tuple(s.alarm_pos[b, i]), float(s.alarm_ttl[b, i]))
-            for i, k in enumerate(keys) if k >= 0}
+def _entries(s: State, b: int, names) -> dict:
+    """Episode ``b``'s list ``names`` (keys first, as ``batch.LISTS``) as {key: values}."""
+    return {int(k): tuple(np.ravel(getattr(s, n)[b, i]).tolist() for n in names[1:])
+            for i, k in enumerate(getattr(s, names[0])[b]) if k >= 0}
 
 
 def assert_states_equal(a: State, b: State, where: str = "") -> None:
-    """Bit-for-bit equality of two states (NaN equal to NaN); the alarm memory is
-    compared entry by entry (its capacity follows the backend and the batch)."""
+    """Bit-for-bit equality of two states (NaN equal to NaN); the lists (the alarm
+    memory, the held noise) are compared entry by entry (their capacity follows the
+    backend and the batch)."""
     assert a.n_prey == b.n_prey and a.batch == b.batch
     for r in range(a.batch):
-        assert _alarm_entries(a, r) == _alarm_entries(b, r), f"{where}alarm memory differs"
+        for names in LISTS:
+            assert _entries(a, r, names) == _entries(b, r, names), f"{where}{names[0]} differs"
     for name, x in a.arrays().items():
-        if name.startswith("alarm"):
+        if name in LISTED:
             continue
         y = getattr(b, name)
         assert x.dtype == y.dtype and x.shape == y.shape, f"{where}State.{name} shape/dtype"

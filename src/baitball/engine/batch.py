@@ -197,8 +197,8 @@ _MEMORY = ("w", "vg", "alarm_pos", "alarm_ttl", "alarm_key", "mode", "t_entered"
            "target", "trap", "wp", "vw", "xg", "rr", "attacks", "vs", "xm", "food", "detour",
            "msg", "bad", "heard", "held_key", "held")
 # the lists of the sparse backend, grown as a step needs (keys first), and their fields
-_LISTS = (("alarm_key", "alarm_pos", "alarm_ttl"), ("held_key", "held"))
-_LISTED = sum(_LISTS, ())
+LISTS = (("alarm_key", "alarm_pos", "alarm_ttl"), ("held_key", "held"))
+LISTED = sum(LISTS, ())
 # the State fields advance writes, in the order of advance_episode's outputs
 _MOVED = ("pos", "theta", "ref", "err_pos", "err_head", "track_sq", "track_n", "alive",
           "escaped", "kill_time", "killer", "escape_time", "kills", "end_reason", "done", "t",
@@ -323,7 +323,7 @@ def _outputs(st: State, names, out: State | None) -> dict:
 def _result(st: State, moved: dict, memory: dict, out: State | None) -> State:
     if out is None:
         return State(n_prey=st.n_prey, home=st.home, **moved, **memory)
-    for k in _LISTED:  # a sparse list may have grown
+    for k in LISTED:  # a sparse list may have grown
         setattr(out, k, memory[k])
     out.home = st.home
     return out
@@ -355,9 +355,9 @@ def decide(eng, st, out=None):
         _freeze(st.done, mem, st)
         return Decision(mem, v, st.alive & ~st.escaped)
     # sparse: the lists get the room the step can fill, bound by the sensing lists
-    mem = _outputs(st, [k for k in _MEMORY if k not in _LISTED], out)
+    mem = _outputs(st, [k for k in _MEMORY if k not in LISTED], out)
     structs = [None] * B
-    room = np.array([(getattr(st, names[0]) >= 0).sum(axis=1) for names in _LISTS])
+    room = np.array([(getattr(st, names[0]) >= 0).sum(axis=1) for names in LISTS])
     for b in np.flatnonzero(~st.done):
         S = _sparse_structures(eng, b, use_cells, st.pos[b, :N], st.alive[b], st.escaped[b],
                                st.pos[b, N:])
@@ -368,7 +368,7 @@ def decide(eng, st, out=None):
         # the food, the nodes of interest, one per sighting and one per detection
         room[1, b] = N + P + ((sflag & 1) > 0).sum() + ((sflag & 2) > 0).sum()
     lists = {}
-    for names, cap in zip(_LISTS, room):
+    for names, cap in zip(LISTS, room):
         lists.update(_room(st, names, max(int(cap.max()), 1)))
     arrays = _decided(st, {**mem, **lists}, v, count)
     for b in np.flatnonzero(~st.done):
@@ -376,7 +376,7 @@ def decide(eng, st, out=None):
         noise = np.empty(2 * N + 4 * P + 4 * len(S[4]) + 2 + N)  # grown for the links
         _decide_one(int(b), p, eng._world, eng.streams, noise, N, P, *S, arrays)
     _freeze(st.done, mem, st)
-    for names in _LISTS:
+    for names in LISTS:
         n = max(int((lists[names[0]] >= 0).sum(axis=1).max()), 1)
         mem.update({k: np.ascontiguousarray(lists[k][:, :n]) for k in names})
     return Decision(mem, v, st.alive & ~st.escaped)
