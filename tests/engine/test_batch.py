@@ -205,23 +205,35 @@ def test_sparse_scale_case_is_valid_and_has_no_dense_arrays():
     states = [st]
     for _ in range(8):
         states.append(step(eng, states[-1]))
-    for s in states:
-        assert max(a.size for k, a in s.arrays().items() if not k.startswith("held")) < n * p
-    # the held noise lists a step's measurements, no more: each live prey's food, each
-    # pair within a detection or sighting radius, at most one node of interest a predator
-    for before, after in zip(states, states[1:]):
-        x, xp = before.pos[0, :n], before.pos[0, n:]
-        act = before.alive[0] & ~before.escaped[0]
-        d = np.linalg.norm(x[act, None] - xp[None], axis=2)
-        pairs = (d <= cfg.prey.r_d).sum() + (d <= cfg.predators.r_sense).sum()
-        listed = (after.held_key[0] >= 0).sum()
-        assert after.held_key.shape[1] == listed
-        assert 0 <= listed - before.alive[0].sum() - pairs <= p
+    for s in states:  # at the preset's dt every step opens a window: no held noise
+        assert max(a.size for a in s.arrays().values()) < n * p
     check = scale_check(cfg, states)
     assert check["valid"], check
     assert check["killed"] + check["escaped"] + check["alive"] == n
     # the school keeps the paper's density: nearest neighbours about 0.8 apart
     assert 0.3 < check["min_prey_distance"] <= 0.8 + 4 * cfg.prey.start.jitter
+
+
+def test_sparse_held_noise_lists_a_steps_measurements_and_no_more():
+    # each live prey's food, each pair within a detection or sighting radius, at most
+    # one node of interest a predator; the last step of a window keeps none
+    n, p = 1500, 12
+    cfg = load_config("paper", overrides=ScaleScenario().overrides(n, p, "unicycle")
+                      + ["sim.dt=0.05"])
+    eng, st = init(cfg, [5], backend="sparse")
+    for i in range(6):
+        new = step(eng, st)
+        x, xp = st.pos[0, :n], st.pos[0, n:]
+        act = st.alive[0] & ~st.escaped[0]
+        d = np.linalg.norm(x[act, None] - xp[None], axis=2)
+        pairs = (d <= cfg.prey.r_d).sum() + (d <= cfg.predators.r_sense).sum()
+        listed = (new.held_key[0] >= 0).sum()
+        if i % 2:
+            assert listed == 0
+        else:
+            assert new.held_key.shape[1] == listed
+            assert 0 <= listed - st.alive[0].sum() - pairs <= p
+        st = new
 
 
 def test_scale_scenario_fits_the_school_in_the_arena():

@@ -55,23 +55,24 @@ def test_the_stream_gives_the_same_draws_at_any_hold():
 
 @pytest.mark.parametrize("kind", [est.FOOD, est.SIGHT])
 def test_a_pairs_noise_is_held_within_its_window_and_drawn_anew_after(kind):
-    # dt = 0.025, windows of 0.1 s: steps 0-3 share window 0, steps 4-7 window 1
+    # dt = 0.025, windows of 0.1 s: steps 0-3 share window 0, steps 4-7 window 1. A
+    # step lists what it measured for the next; the last of a window lists nothing
     _, sts = _run(["sim.dt=0.025", "sim.noise_hold=0.1"], 8)
     by_step = [_held(st, kind) for st in sts[1:]]  # the measurements of steps 0..7
-    pairs = set(by_step[0]).intersection(*by_step[1:])
+    assert by_step[3] == {} and by_step[7] == {}
+    pairs = set(by_step[0]).intersection(*by_step[1:3], *by_step[4:7])
     assert len(pairs) >= 6  # every prey's food; predators seeing the school
     for pair in pairs:
-        first, second = [by_step[i][pair] for i in (0, 4)]
-        assert all(by_step[i][pair] == first for i in range(4))
-        assert all(by_step[i][pair] == second for i in range(4, 8))
+        first, second = by_step[0][pair], by_step[4][pair]
+        assert all(by_step[i][pair] == first for i in range(3))
+        assert all(by_step[i][pair] == second for i in range(4, 7))
         assert first != second
 
 
-def test_without_a_hold_every_step_draws_anew():
-    _, sts = _run(["sim.dt=0.025", "sim.noise_hold=0"], 4)
-    by_step = [_held(st, est.FOOD) for st in sts[1:]]
-    for pair in by_step[0]:
-        assert len({by_step[i][pair] for i in range(4)}) == 4
+def test_without_a_hold_nothing_is_kept():
+    # every step opens a window: each measurement takes the step's own draws
+    _, sts = _run(["sim.dt=0.025", "sim.noise_hold=0"], 6)
+    assert all((st.held_key < 0).all() for st in sts)
 
 
 def test_sparse_holds_what_fast_holds():

@@ -237,12 +237,17 @@ def decide_episode(b, p, world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n
     for i in range(N + P):
         o_bad[b, i] = bad[b, i]
     # the measurement noise held in its window (estimation.held_noise): the last step's
-    # measurements (hk, hz) and this step's (nk, nz, m_h entries), ascending by key
+    # measurements (hk, hz), looked up only within a window, and this step's (nk, nz,
+    # m_h entries), ascending by key, kept only if the next step is in this window too
     win = estimation.noise_window(t[b], dt, p.sim_noise_hold)
     n_held = 0
     while n_held < held_key.shape[1] and held_key[b, n_held] >= 0:
         n_held += 1
-    hk, hz, nk, nz = held_key[b, :n_held], held[b], o_held_key[b], o_held[b]
+    if n_held > 0 and held[b, 0, 3] != win:
+        n_held = 0
+    keep = estimation.noise_window(t[b] + dt, dt, p.sim_noise_hold) == win
+    hk, hz = held_key[b, :n_held], held[b]
+    nk, nz = o_held_key[b, :o_held_key.shape[1] if keep else 0], o_held[b]
     m_h = 0
 
     # --- prey: ATC of the food estimate w_k and the school velocity v^g (§4.1-4.3) ----
@@ -592,7 +597,7 @@ def decide_episode(b, p, world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n
             o_vw[b, q, 0], o_vw[b, q, 1] = estimation.smooth_rate(
                 vw[b, q, 0], vw[b, q, 1], nx_ - ox, ny_ - oy, dt, p.predators_tau_vw)
         o_wp[b, q, 0], o_wp[b, q, 1] = nx_, ny_
-    _ascending(nk, nz, m_h)
+    _ascending(o_held_key[b], nz, m_h if keep else 0)
 
     # --- predators: behave (§5.1, §5.4; a plug-in strategy, docs/model.md §10) ----------
     strategy = p.predators_strategy

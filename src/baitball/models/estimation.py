@@ -148,18 +148,26 @@ def held_noise(old_key, old, new_key, new, m, key, window, e0, e1, e2):
     """The noise ``eps`` of the measurement ``key`` in ``window``: the one it held at the
     last step if that was in the same window, else the step's fresh normals ``(e0, e1,
     e2)``. ``old_key`` (ascending) and ``old`` (normals, window) list the last step's
-    measurements; this one goes into entry ``m`` of this step's, ``new_key`` and ``new``.
+    measurements; this one goes into entry ``m`` of this step's, ``new_key`` and ``new``
+    (none if ``new_key`` is empty: the next step opens a window).
 
     Sensor noise with a correlation time of one window (``sim.noise_hold``) rather than
     a fresh draw every step: its effect on an estimate then depends on the time it acts,
     not on how many steps that time is cut into. A pair not measured at the last step
     starts afresh; with windows of one step every draw is fresh.
     """
-    i = np.searchsorted(old_key, key)
-    if i < old_key.shape[0] and old_key[i] == key and old[i, 3] == window:
-        e0, e1, e2 = old[i, 0], old[i, 1], old[i, 2]
-    new_key[m] = key
-    new[m, 0], new[m, 1], new[m, 2], new[m, 3] = e0, e1, e2, window
+    lo, hi = 0, old_key.shape[0]  # bisection: the first entry not below key
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if old_key[mid] < key:
+            lo = mid + 1
+        else:
+            hi = mid
+    if lo < old_key.shape[0] and old_key[lo] == key and old[lo, 3] == window:
+        e0, e1, e2 = old[lo, 0], old[lo, 1], old[lo, 2]
+    if m < new_key.shape[0]:
+        new_key[m] = key
+        new[m, 0], new[m, 1], new[m, 2], new[m, 3] = e0, e1, e2, window
     return e0, e1, e2
 
 
