@@ -199,3 +199,12 @@ def test_segment_distance_against_dense_sampling():
         want = brute_segment_distance(p0, p1, q0, q1)
         assert got <= want + 1e-12
         assert got == pytest.approx(want, abs=1e-6)
+
+
+def test_find_is_the_position_of_a_value_in_a_sorted_slice():
+    rng = np.random.default_rng(7)
+    a = np.unique(rng.integers(0, 60, 30))
+    for lo, hi in ((0, a.size), (3, 17), (5, 5)):
+        for v in range(-1, 62):
+            hit = np.flatnonzero(a[lo:hi] == v)
+            assert vec.find(a, lo, hi, v) == (lo + hit[0] if hit.size else -1)

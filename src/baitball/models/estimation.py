@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .vec import unit
+from .vec import find, unit
 
 #: Combination rules, in the order of the schema's ``prey.weights``.
 UNIFORM, METROPOLIS, RELATIVE_DEGREE = 0, 1, 2
@@ -156,15 +156,9 @@ def held_noise(old_key, old, new_key, new, m, key, window, e0, e1, e2):
     not on how many steps that time is cut into. A pair not measured at the last step
     starts afresh; with windows of one step every draw is fresh.
     """
-    lo, hi = 0, old_key.shape[0]  # bisection: the first entry not below key
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if old_key[mid] < key:
-            lo = mid + 1
-        else:
-            hi = mid
-    if lo < old_key.shape[0] and old_key[lo] == key and old[lo, 3] == window:
-        e0, e1, e2 = old[lo, 0], old[lo, 1], old[lo, 2]
+    i = find(old_key, 0, old_key.shape[0], key)
+    if i >= 0 and old[i, 3] == window:
+        e0, e1, e2 = old[i, 0], old[i, 1], old[i, 2]
     if m < new_key.shape[0]:
         new_key[m] = key
         new[m, 0], new[m, 1], new[m, 2], new[m, 3] = e0, e1, e2, window

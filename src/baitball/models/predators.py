@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .vec import TINY, TWO_PI, clip, norm, remainder, saturate_unit, unit, wrap
+from .vec import TINY, TWO_PI, clip, find, norm, remainder, saturate_unit, unit, wrap
 
 S0, S1, S2, S3, RETURN = 0, 1, 2, 3, 4
 STATE_NAMES = ("S0", "S1", "S2", "S3", "RETURN")
@@ -92,24 +92,10 @@ def transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, r_g, r1, r
 
 
 @njit(cache=True)
-def _find(a, lo, hi, v):
-    # position of v in the ascending a[lo:hi], -1 if absent (a bisection written out:
-    # numba's searchsorted costs a quarter second of compile time)
-    end = hi
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if a[mid] < v:
-            lo = mid + 1
-        else:
-            hi = mid
-    return lo if lo < end and a[lo] == v else -1
-
-
-@njit(cache=True)
 def trapped_distance(p, trap, vptr, vn, vg):
     """Measured distance from ``x^g_p`` of the outlier ``trap`` (inf if ``p`` does not
     see it)."""
-    j = _find(vn, vptr[p], vptr[p + 1], max(trap, 0))
+    j = find(vn, vptr[p], vptr[p + 1], max(trap, 0))
     return vg[j] if j >= 0 else np.inf
 
 
@@ -140,7 +126,7 @@ def select_trap(new, dwelt, trap, vptr, vn, vg, vd, N, r_g, r2):
     trapper = 0
     for p in range(P):
         if new[p] == S1 and dwelt[p]:
-            j = _find(vn, vptr[p], vptr[p + 1], star)
+            j = find(vn, vptr[p], vptr[p + 1], star)
             if j >= 0 and vg[j] > r_g and vd[j] <= lim and vd[j] < dbest:
                 dbest = vd[j]
                 trapper = p

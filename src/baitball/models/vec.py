@@ -119,6 +119,20 @@ def segment_distance(p0x, p0y, p1x, p1y, q0x, q0y, q1x, q1y):
 
 
 @njit(cache=True)
+def find(a, lo, hi, v):
+    """Position of ``v`` in the ascending ``a[lo:hi]``, -1 if absent: a bisection written
+    out, because numba's ``searchsorted`` costs a quarter second of compile time."""
+    end = hi
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if a[mid] < v:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo if lo < end and a[lo] == v else -1
+
+
+@njit(cache=True)
 def sort_small(a):
     """Sort the 1-D array ``a`` in place, ascending: insertion sort (quick on the short,
     nearly sorted lists of neighbours), heapsort beyond 64 items. Written out because
