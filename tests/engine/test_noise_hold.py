@@ -81,6 +81,7 @@ def test_sparse_holds_what_fast_holds():
             for backend in ("fast", "sparse")]
     for i, (a, b) in enumerate(zip(*runs)):
         n = (a.held_key[0] >= 0).sum()
+        assert (np.diff(a.held_key[0, :n]) > 0).all(), f"step {i}: keys not ascending"
         assert (b.held_key[0] >= 0).sum() == n, f"step {i}"
         np.testing.assert_array_equal(a.held_key[0, :n], b.held_key[0, :n])
         np.testing.assert_array_equal(a.held[0, :n], b.held[0, :n])

@@ -135,15 +135,8 @@ def _messages(p, b, noise, o, ptr, idx, n, first, psi, extra, bad, o_bad, o_msg,
 
 
 @njit(cache=True)
-def _ascending(keys, vals, m):
-    # a list of m entries sorted by key (it is filled nearly in order), cleared after
-    for i in range(1, m):
-        j = i
-        while j > 0 and keys[j - 1] > keys[j]:
-            keys[j - 1], keys[j] = keys[j], keys[j - 1]
-            for c in range(vals.shape[1]):
-                vals[j - 1, c], vals[j, c] = vals[j, c], vals[j - 1, c]
-            j -= 1
+def _clear_after(keys, vals, m):
+    # a list's free entries after its m first, cleared (keys -1)
     for i in range(m, keys.shape[0]):
         keys[i] = -1
         for c in range(vals.shape[1]):
@@ -238,7 +231,9 @@ def decide_episode(b, p, world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n
         o_bad[b, i] = bad[b, i]
     # the measurement noise held in its window (estimation.held_noise): the last step's
     # measurements (hk, hz), looked up only within a window, and this step's (nk, nz,
-    # m_h entries), ascending by key, kept only if the next step is in this window too
+    # m_h entries), kept only if the next step is in this window too. It fills in
+    # ascending key order: the food by prey, the detections by prey then predator, the
+    # sightings by predator then prey (the sensing lists' order), the targets by predator
     win = estimation.noise_window(t[b], dt, p.sim_noise_hold)
     n_held = 0
     while n_held < held_key.shape[1] and held_key[b, n_held] >= 0:
@@ -597,7 +592,7 @@ def decide_episode(b, p, world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n
             o_vw[b, q, 0], o_vw[b, q, 1] = estimation.smooth_rate(
                 vw[b, q, 0], vw[b, q, 1], nx_ - ox, ny_ - oy, dt, p.predators_tau_vw)
         o_wp[b, q, 0], o_wp[b, q, 1] = nx_, ny_
-    _ascending(o_held_key[b], nz, m_h if keep else 0)
+    _clear_after(o_held_key[b], nz, m_h if keep else 0)
 
     # --- predators: behave (§5.1, §5.4; a plug-in strategy, docs/model.md §10) ----------
     strategy = p.predators_strategy
