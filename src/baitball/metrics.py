@@ -13,6 +13,7 @@ import numpy as np
 from . import __version__
 from .config import Config
 from .geometry import differences, norm
+from .models.events import in_play
 from .models.predators import RETURN, S0, S1, STATE_NAMES, ring_gap
 from .engine.state import END_REASONS, State
 
@@ -71,7 +72,7 @@ def unresolved(cfg: Config, st: State, b: int) -> list[str]:
     """Why episode ``b`` is not resolved (empty when it is): the conditions of the end
     (MODEL.md §4.7) it misses, for a run that reached ``t_max``."""
     N = st.n_prey
-    alive, play = st.alive[b], st.alive[b] & ~st.escaped[b]
+    alive, play = st.alive[b], in_play(st.alive[b], st.escaped[b])
     why = []
     if play.any():
         lost = (st.mode[b] == RETURN).all()
@@ -141,7 +142,7 @@ class Monitor:
         self.rechase += np.where(run & (old.attacks > 0), self.cfg.sim.dt
                                  * (new.mode == S0).sum(axis=1), 0.0)
         for b in np.flatnonzero(run & (new.attacks > old.attacks)):
-            active = old.alive[b] & ~old.escaped[b]
+            active = in_play(old.alive[b], old.escaped[b])
             centre = old.prey_pos[b, active].mean(axis=0) if active.any() \
                 else old.prey_pos[b].mean(axis=0)
             ring = old.pred_pos[b, old.mode[b] == S1]
@@ -187,7 +188,7 @@ def summary(cfg: Config, st: State, mon: Monitor, b: int, seed: int) -> dict:
         "n_predators": st.mode.shape[1],
         "killed": int((~alive).sum()),
         "escaped": int(escaped.sum()),
-        "alive": int((alive & ~escaped).sum()),
+        "alive": int(in_play(alive, escaped).sum()),
         "t_end": float(st.t[b]),
         "steps": int(st.steps[b]),
         "end_reason": END_REASONS[st.end_reason[b]],

@@ -68,6 +68,7 @@ from .engine import (BACKENDS, Actions, Decision, Runner, advance, check_finite,
 from .errors import BudgetError, NonFiniteError
 from .geometry import norm
 from .metrics import Monitor, food_estimate_error, summary
+from .models.events import in_play
 from .engine.state import State
 from .schema import frame_bytes
 from .seeds import check_seeds
@@ -161,7 +162,7 @@ def _frame(cfg: Config, st: State) -> dict[str, np.ndarray]:
         out[key] = a.copy()
     x = st.prey_pos
     out["food_est_error"] = food_estimate_error(st)
-    active = st.alive & ~st.escaped
+    active = in_play(st.alive, st.escaped)
     n_act = active.sum(axis=1)
     cog = np.where(active[..., None], x, 0.0).sum(axis=1) / np.maximum(n_act, 1)[:, None]
     err = norm(st.xg - cog[:, None]).mean(axis=1)
@@ -228,26 +229,7 @@ def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
         return []
     check_budget(cfg, len(seeds), record, max_steps, max_record_mb)
     try:
-        eng, st = init(cfg, seeds, backend=backend)
-        mon = Monitor(cfg, st)
-        frames = [_frame(cfg, st)] if record else None
-        run = Runner(eng, st)  # two states in turn: no allocation per step
-        st = run.state
-        while not st.done.all():
-            if pilot is None:
-                old, st = st, run.step()
-            else:
-                old, dec = st, decide(eng, st)
-                st = advance(eng, old, dec, pilot(old, dec))
-            mon.update(old, st)
-            if record:
-                frames.append(_frame(cfg, st))
-            if progress is not None:
-                progress(float(np.min(np.where(st.done, cfg.sim.t_max, st.t))) / cfg.sim.t_max)
-        if pilot is None:
-            run.check()
-        else:
-            check_finite(st)
+        st, mon, frames = _play(cfg, seeds, record, progress, backend, pilot)
     except NonFiniteError as exc:
         row = getattr(exc, "row", None)
         if row is None:
@@ -255,19 +237,45 @@ def simulate(cfg: Config, seeds: list[int] | int, record: bool = True,
         raise NonFiniteError(f"{exc.detail} in the episode of seed {seeds[row]}: the "
                              "configuration takes the model beyond what float64 carries"
                              ) from None
-    runs = []
-    for b, seed in enumerate(seeds):
-        traj = None
+    return [Run(int(seed), cfg, summary(cfg, st, mon, b, seed),
+                _trajectory(cfg, st, frames, b) if record else None)
+            for b, seed in enumerate(seeds)]
+
+
+def _play(cfg, seeds, record, progress, backend, pilot):
+    # the batch to its end: the last state, its monitor and the frames (or None)
+    eng, st = init(cfg, seeds, backend=backend)
+    mon = Monitor(cfg, st)
+    frames = [_frame(cfg, st)] if record else None
+    run = Runner(eng, st)  # two states in turn: no allocation per step
+    st = run.state
+    while not st.done.all():
+        if pilot is None:
+            old, st = st, run.step()
+        else:
+            old, dec = st, decide(eng, st)
+            st = advance(eng, old, dec, pilot(old, dec))
+        mon.update(old, st)
         if record:
-            T = int(st.steps[b]) + 1
-            traj = {k: np.stack([f[k][b] for f in frames[:T]]) for k in frames[0]}
-            traj.update(pred_home=st.home[b].copy(),
-                        food=traj["food_pos"][0].copy(),
-                        kill_time=st.kill_time[b].copy(), killer=st.killer[b].copy(),
-                        escape_time=st.escape_time[b].copy(),
-                        arena=np.asarray(cfg.sim.arena, dtype=float))
-        runs.append(Run(int(seed), cfg, summary(cfg, st, mon, b, seed), traj))
-    return runs
+            frames.append(_frame(cfg, st))
+        if progress is not None:
+            progress(float(np.min(np.where(st.done, cfg.sim.t_max, st.t))) / cfg.sim.t_max)
+    if pilot is None:
+        run.check()
+    else:
+        check_finite(st)
+    return st, mon, frames
+
+
+def _trajectory(cfg, st, frames, b) -> dict:
+    # episode b's frames as one array per quantity, with its events
+    T = int(st.steps[b]) + 1
+    traj = {k: np.stack([f[k][b] for f in frames[:T]]) for k in frames[0]}
+    traj.update(pred_home=st.home[b].copy(), food=traj["food_pos"][0].copy(),
+                kill_time=st.kill_time[b].copy(), killer=st.killer[b].copy(),
+                escape_time=st.escape_time[b].copy(),
+                arena=np.asarray(cfg.sim.arena, dtype=float))
+    return traj
 
 
 # -- writing --------------------------------------------------------------------------

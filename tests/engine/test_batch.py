@@ -17,6 +17,8 @@ import numpy as np
 import pytest
 
 from baitball.engine import batch as kernels
+from baitball.engine import layout
+from baitball.engine.state import State
 from baitball.bench import ScaleScenario, scale_check
 from baitball.config import load_config
 from baitball.engine import Actions, Runner, advance, decide, init, step
@@ -104,15 +106,32 @@ def test_runner_equals_stepping(backend, mode):
 def test_packed_states_are_views_of_their_buffers():
     cfg = load_config("paper", overrides=["sim.mode=point-mass"])
     eng, st = init(cfg, [3, 4], backend="fast")
-    (bufs, _), packed = kernels.pack(st)
+    bufs, views = layout.pack(st.arrays())
+    packed = State(n_prey=st.n_prey, **{**st.arrays(), **views})
     _assert_same(st, packed)
-    for (dtype, names), buf in zip(kernels.PACKED, bufs):
+    assert layout.buffers(packed) is not None
+    for (dtype, names), buf in zip(layout.PACKED, bufs):
         assert buf.dtype == dtype
         assert sum(getattr(packed, k).size for k in names) == buf.size
         for k in names:
             assert np.shares_memory(getattr(packed, k), buf), k
-    names = [k for _, group in kernels.PACKED for k in group]
-    assert sorted(names) == sorted(st.arrays())  # every field of a dense state
+    names = [k for _, group in layout.PACKED for k in group]
+    # every field of a dense state but the message ring, which a runner's states share
+    assert sorted(names + list(layout.SHARED)) == sorted(st.arrays())
+    # a state whose fields are separate arrays is not packed
+    assert layout.buffers(State(n_prey=st.n_prey, **{k: a.copy() for k, a in
+                                                     st.arrays().items()})) is None
+
+
+def test_the_compiled_unpack_cuts_the_buffers_as_pack_lays_them_out():
+    cfg = load_config("paper", overrides=["sim.mode=point-mass"])
+    _, st = init(cfg, [3, 4], backend="fast")
+    g = layout.unpack(layout.buffers(st), layout.groups(st).messages, 2, st.n_prey,
+                      st.mode.shape[1], 1)
+    for group, names in layout.GROUP_FIELDS.items():
+        for k in names:
+            np.testing.assert_array_equal(getattr(getattr(g, group), k), getattr(st, k),
+                                          err_msg=k)
 
 
 def test_batch_with_finished_episodes_equals_its_single_episodes():
@@ -319,15 +338,3 @@ def test_targets_read_the_rows():
     assert "<= 20" in lines[-2] and ">= 400,000" in lines[-3]
 
 
-def test_fused_step_reads_decideds_arguments_where_it_expects_them():
-    # batch._step_range picks pos, alive, escaped, home, the next food and v out of
-    # _decided by index
-    cfg = load_config("paper", overrides=["sim.mode=point-mass"])
-    _, st = init(cfg, [0], backend="fast")
-    mem = {k: getattr(st, k).copy() for k in kernels._MEMORY}
-    v = np.zeros_like(st.vel)
-    args = kernels._decided(st, mem, v, np.zeros(1, dtype=np.int64))
-    assert len(args) == 57  # the tuple decide_episode unpacks
-    got = [args[i] for i in (0, 2, 3, 18, 48, 55)]
-    want = (st.pos, st.alive, st.escaped, st.home, mem["food"], v)
-    assert all(a is b for a, b in zip(got, want))

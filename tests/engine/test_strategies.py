@@ -10,7 +10,8 @@ import pytest
 
 from baitball.config import PredatorStrategy, PreyStrategy, load_config
 from baitball.engine import Runner, init, step
-from baitball.engine.kernel import strategy_noise
+from baitball.engine.batch import _NO_LISTS
+from baitball.engine.kernel import draws
 from baitball.engine.params import record
 from baitball.models import predators as pm
 from baitball.recorder import simulate
@@ -62,9 +63,9 @@ def test_a_strategy_episode_resolves_with_predators_home(key, value):
 
 def test_only_the_noisy_rules_extend_the_noise_layout():
     for value in get_args(PreyStrategy):
-        n = strategy_noise(record(load_config("paper", overrides=[f"prey.strategy={value}"])),
-                           16)
-        assert n == (16 if value in ("couzin", "vicsek") else 0)
+        d = draws(record(load_config("paper", overrides=[f"prey.strategy={value}"])), 16, 6,
+                  _NO_LISTS, np.zeros(1))
+        assert d.size - d.strategy == (16 if value in ("couzin", "vicsek") else 0)
 
 
 @pytest.mark.parametrize("value", ["couzin", "vicsek"])

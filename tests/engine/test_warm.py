@@ -25,8 +25,9 @@ for _ in range(3):
     run.step()
 print(json.dumps({
     "structures_compiled": sum(neighbours.structures.stats.cache_misses.values()),
-    "advance_compiled": sum(batch._advance_range.stats.cache_misses.values()),
-    "advance_loaded": sum(batch._advance_range.stats.cache_hits.values()),
+    "advance_compiled": sum(kernel.advance_episode.stats.cache_misses.values()),
+    "advance_loaded": sum(kernel.advance_episode.stats.cache_hits.values()),
+    "entry_signatures": len(batch._fast.signatures),
     "decide_signatures": len(kernel.decide_episode.signatures),
 }))
 """
@@ -35,7 +36,7 @@ SIGNATURES = """
 import json, sys, numpy as np
 from numba.core.registry import CPUDispatcher
 import baitball.engine as E
-from baitball.engine import warm, kernel, batch, neighbours
+from baitball.engine import warm, kernel, batch, layout, neighbours
 from baitball.models import (control, dynamics, estimation, events, food, obstacles, predators,
                              prey, spacing, vec)
 from baitball.config import load_config
@@ -44,9 +45,11 @@ if sys.argv[1] == "helper":
     warm._helper("unicycle")
 else:
     eng, st = E.init(load_config("paper"), [0])
-    N, P = st.n_prey, st.mode.shape[1]
-    warm._compile(kernel.decide_episode, 0, eng._params, eng._world, np.zeros(1), N, P,
-                  *warm._no_neighbours(N, P), warm._decided(st))
+    g = layout.groups(st)
+    warm._compile(kernel.decide_episode, 0, eng._params, eng._world, st.n_prey,
+                  st.mode.shape[1], g, g, batch._NO_LISTS,
+                  kernel.draws(eng._params, st.n_prey, st.mode.shape[1], batch._NO_LISTS,
+                               np.zeros(1)))
 out = {}
 for mod in (kernel, batch, neighbours, control, dynamics, estimation, events, food, obstacles,
             predators, prey, spacing, vec):
@@ -70,8 +73,8 @@ def test_the_step_loads_what_the_helper_compiled(mode, tmp_path):
     got = _python(COLD_RUN, [mode], tmp_path)
     assert got["structures_compiled"] == 0
     assert got["advance_compiled"] == 0 and got["advance_loaded"] >= 1
-    # compiled once, for the types warm.py gave it: the step's own
-    assert got["decide_signatures"] == 1
+    # compiled once, for the types warm.py gave it: the step's own; one entry point
+    assert got["decide_signatures"] == 1 and got["entry_signatures"] == 1
 
 
 def test_both_sides_compile_a_shared_behaviour_for_the_same_types(tmp_path):

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -26,7 +26,7 @@ from ..errors import NonFiniteError
 from ..geometry import grid_positions
 from ..models import food as food_motion, obstacles
 from ..seeds import check_seeds
-from . import batch, params, streams, warm
+from . import batch, layout, params, streams, warm
 from .state import Actions, Decision, State
 
 __all__ = ["Engine", "init", "step", "decide", "advance", "Runner", "Actions", "Decision",
@@ -78,6 +78,10 @@ class Engine:
     rngs: list[np.random.Generator]
     #: one of BACKENDS; "auto" is replaced by the backend it picks
     backend: str = "auto"
+    #: some episode goes on with another's generator (:meth:`adopt`): no replay
+    adopted: bool = False
+    #: the sparse backend's Verlet lists, by episode (``batch._sparse_lists``)
+    verlet: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if self.backend not in BACKENDS:
@@ -267,34 +271,21 @@ def init(cfg: Config, seeds: list[int] | int, backend: str = "auto") -> tuple[En
     # prey face the food, predators the school: the first command needs no U-turn
     face = np.concatenate([food - x, x.mean(axis=1, keepdims=True) - xp], axis=1)
     theta = np.arctan2(face[..., 1], face[..., 0])
-    M = N + P
-    zeros = lambda *s: np.zeros((B,) + s)  # noqa: E731
     # the first estimates: the first measurements (MODEL.md §4.2, §5.2)
-    w, xg = zeros(N, 2), zeros(P, 2)
+    w, xg = np.zeros((B, N, 2)), np.zeros((B, P, 2))
     batch.init_estimates(eng.streams, food[0], food[1], math.sqrt(pr.kappa), pd.r_sense,
                          pd.sigma_g, x, xp, x.mean(axis=1), w, xg)
-    # the alarm memory, a list (State): room for every pair on the fast backend; the
-    # sparse backend grows it as it fills
-    C = 1 if eng.backend == "sparse" else N * P
-    D = 1 if eng.backend == "sparse" else batch.held_room(N, P)
-    st = State(
-        n_prey=N, t=zeros(), steps=np.zeros(B, dtype=np.int64), done=np.zeros(B, dtype=bool),
-        end_reason=np.zeros(B, dtype=np.int8), pos=pos, theta=theta, vel=zeros(M, 2),
-        vel_cmd=zeros(M, 2), ref=np.concatenate([pos, theta[..., None], zeros(M, 1)], axis=2), err_pos=zeros(M), err_head=zeros(M),
-        track_sq=zeros(M, 2), track_n=zeros(M), alive=np.ones((B, N), dtype=bool),
-        escaped=np.zeros((B, N), dtype=bool), kill_time=np.full((B, N), np.nan),
-        killer=np.full((B, N), -1, dtype=np.int64), escape_time=np.full((B, N), np.nan),
-        w=w, vg=zeros(N, 2), alarm_pos=zeros(C, 2), alarm_ttl=zeros(C),
-        alarm_key=np.full((B, C), -1, dtype=np.int64),
-        mode=np.zeros((B, P), dtype=np.int8), t_entered=zeros(P), c2=np.ones((B, P)),
-        target=np.full((B, P), -1, dtype=np.int64), trap=np.full((B, P), -1, dtype=np.int64),
-        wp=xp.copy(), vw=zeros(P, 2), xg=xg, home=xp.copy(),
-        kills=np.zeros((B, P), dtype=np.int64), rr=np.zeros(B, dtype=np.int64),
-        attacks=np.zeros(B, dtype=np.int64), vs=zeros(P, 2), xm=x.copy(),
-        food=np.repeat(food[None], B, axis=0), detour=zeros(M),
-        msg=zeros(max(pr.links.delay, pd.links.delay) + 1, M, 4),
-        bad=np.zeros((B, M), dtype=bool), heard=np.repeat(xp[:, None], P, axis=1).copy(),
-        held_key=np.full((B, D), -1, dtype=np.int64), held=zeros(D, 4))
+    # the lists (alarms, held noise): room for every entry on the fast backend; the
+    # sparse backend grows them as they fill
+    sparse = eng.backend == "sparse"
+    arrays = layout.blank(layout.sizes(B, N, P, batch.history(eng._params),
+                                       1 if sparse else N * P,
+                                       1 if sparse else layout.held_room(N, P)))
+    arrays.update(pos=pos, theta=theta, w=w, xg=xg, wp=xp.copy(), home=xp.copy(),
+                  xm=x.copy(), food=np.repeat(food[None], B, axis=0),
+                  heard=np.repeat(xp[:, None], P, axis=1).copy(),
+                  ref=np.concatenate([pos, theta[..., None], np.zeros((B, N + P, 1))], axis=2))
+    st = State(n_prey=N, **arrays).copy()  # packed
     if cold:
         warm.compile(eng, st)
     return eng, st
@@ -354,23 +345,21 @@ class Runner:
         self._taken = 0            # steps since the start
         self._replayable = True    # no external actions: the start and streams say all
         self._start, self._streams0 = st.copy(), eng.streams.copy()
-        self._packed = eng.backend == "fast" and eng.cfg.sim.mode == "point-mass"
-        if self._packed:
-            (a, self.state), (b, self._spare) = batch.pack(st), batch.pack(st)
-            count = np.zeros(st.batch, dtype=np.int64)
-            # the kernel's arguments both ways, made once: (args, fields written)
-            self._calls = ((batch.packed_args(eng, self.state, a, b, count), b[1]),
-                           (batch.packed_args(eng, self._spare, b, a, count), a[1]))
-        else:
-            self.state, self._spare = st.copy(), st.copy()
+        # two states of its own, taken in turn, sharing the message ring
+        self.state, self._spare = st.copy(), st.copy()
+        for k in layout.SHARED:
+            setattr(self._spare, k, getattr(self.state, k))
+        self._packed = eng.backend == "fast"
+        if self._packed:  # the kernel's arguments both ways, made once
+            self._calls = (batch.packed_args(eng, self.state, self._spare),
+                           batch.packed_args(eng, self._spare, self.state))
         self._views = {id(s): _finite_views(s) for s in (self.state, self._spare)}
         self._names = [k for k, _ in _guarded(st)]
 
     def step(self, actions: Actions | None = None) -> State:
         """Advance the batch one step; the new state (also ``self.state``)."""
         if self._packed and actions is None:
-            args, written = self._calls[0]
-            batch.step_packed(args, self.state, written)
+            batch.step_packed(self._calls[0], self.state, self._spare)
         else:
             step(self.eng, self.state, actions, out=self._spare)
         if self._packed:
@@ -391,7 +380,7 @@ class Runner:
         try:
             check_finite(self.state, names=self._names)
         except NonFiniteError as exc:
-            if not self._replayable or getattr(self.eng, "adopted", False):
+            if not self._replayable or self.eng.adopted:
                 raise
             self._replay(exc.row)
             raise  # pragma: no cover - the replay raises the earlier step's error

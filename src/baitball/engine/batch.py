@@ -1,10 +1,13 @@
-"""The batch: the kernels over a batch's episodes, threads, noise, packed states.
+"""The batch: the kernel over a batch's episodes, threads, noise, packed states.
 
-The engine's machinery around :mod:`.kernel`: each episode of a batch is stepped by
-``decide_episode`` and ``advance_episode`` with its own noise stream, on ``THREADS``
-threads for large batches; finished episodes are skipped and keep their rows. The
-``sparse`` backend finds each episode's neighbours through Verlet lists kept here, and
-draws noise only for the pairs in range.
+The engine's machinery around :mod:`.kernel`, one compiled entry point per backend:
+:func:`_fast` steps a range of episodes from one packed state into another (the fields
+views of one buffer per dtype, :mod:`.layout`), finding every neighbour afresh; on
+``THREADS`` threads for large batches. :func:`_sparse` steps one episode whose neighbour
+lists come from the Verlet lists kept here, its alarm and held-noise lists grown to the
+room the step can fill. Each episode draws its noise from its own stream; finished
+episodes are skipped and keep their rows. Either entry decides, advances, or both
+(``engine.decide``, ``engine.advance``, ``engine.step``).
 """
 
 from __future__ import annotations
@@ -15,12 +18,14 @@ import numpy as np
 from numba import njit
 
 from ..models import estimation
-from . import streams
+from ..models.events import in_play
+from ..models.sensing import sees
 from ..models.vec import clip, norm
-from .kernel import (advance_episode, decide_episode, held_room, history, neighbour_radius,
-                     noise_size, occludes, strategy_noise)
+from . import layout, streams
+from .kernel import (Commands, Lists, advance_episode, decide_episode, draws, history,
+                     neighbour_radius, occludes)
+from .layout import LISTED, LISTS, held_room  # noqa: F401  (held_room: init's room)
 from .neighbours import make_grid, moved_far, prey_pairs, structures, structures_listed
-from .params import option
 from .state import Actions, Decision, State
 
 #: Prey counts from which neighbours are found with cell lists rather than all pairs.
@@ -28,213 +33,64 @@ from .state import Actions, Decision, State
 CELL_THRESHOLD = 64
 #: Episodes per thread below which a batch runs on one thread.
 PARALLEL_THRESHOLD = 8
-_UNICYCLE = option("sim.mode", "unicycle")
 
 
 @njit(cache=True)
-def _decide_one(b, prm, world, rng, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det,
-                arrays):
-    # draw the step's normals of episode b from its stream, then decide. The kernels
-    # take the parameters as an array of one record: numba types a record argument
-    # slowly (6 us a call), an array at once
-    n = noise_size(prm[0], N, P, sflag, idx.shape[0]) + strategy_noise(prm[0], N)
-    if n > noise.shape[0]:
-        noise = np.empty(n)
-    streams.fill(rng, b, noise, 0, n)
-    decide_episode(b, prm[0], world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det,
-                   arrays)
+def _noise_buffer(p, N, P):
+    # room for the step's normals of the paper's scenario (draws grows it for the links)
+    return np.empty(2 * N + 4 * P + 4 * N * P + 2 + N)
 
 
 @njit(cache=True, nogil=True)
-def _decide_range(b0, b1, use_cells, prm, world, rng, N, P, done, arrays):
-    # all pairs or cell lists, found afresh every step
+def _fast(b0, b1, decide, advance, unicycle, use_cells, prm, world, rng, N, P, old_bufs,
+          new_bufs, messages, cmd):
+    """Episodes ``b0:b1`` of a packed state (``old_bufs``, and the ``messages`` ring) one
+    step on: decided, advanced, or both, into ``new_bufs``. The parameters come as an
+    array of one record: numba types a record argument slowly (6 us a call), an array at
+    once."""
     p = prm[0]
-    pos, alive, escaped = arrays[0], arrays[2], arrays[3]
-    noise = np.empty(2 * N + 4 * P + 4 * N * P + 2 + strategy_noise(p, N))
-    occl = occludes(p, world)
+    B = messages.bad.shape[0]
+    old = layout.unpack(old_bufs, messages, B, N, P, history(p))
+    new = layout.unpack(new_bufs, messages, B, N, P, history(p))
+    buf, occl = _noise_buffer(p, N, P), occludes(p, world)
+    pos, sch = old.vehicles.pos, old.school
     for b in range(b0, b1):
-        if not done[b]:
-            ptr, idx, pd_, sptr, sidx, sflag, n_det = structures(
-                use_cells, neighbour_radius(p), p.prey_r_d, p.predators_r_sense, pos[b, :N],
-                alive[b], escaped[b], pos[b, N:], world, occl)
-            n = noise_size(p, N, P, sflag, idx.shape[0]) + strategy_noise(p, N)
-            if n > noise.shape[0]:  # the links draw by list entry
-                noise = np.empty(n)
-            streams.fill(rng, b, noise, 0, n)
-            decide_episode(b, p, world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det,
-                           arrays)
+        if old.clock.done[b]:
+            continue
+        if decide:
+            lists = Lists(*structures(use_cells, neighbour_radius(p), p.prey_r_d,
+                                      p.predators_r_sense, pos[b, :N], sch.alive[b],
+                                      sch.escaped[b], pos[b, N:], world, occl))
+            noise = draws(p, N, P, lists, buf)
+            buf = noise.buf
+            streams.fill(rng, b, buf, 0, noise.size)
+            decide_episode(b, p, world, N, P, old, new, lists, noise)
+        if advance:
+            advance_episode(b, p, world, N, P, unicycle, use_cells, old, new, cmd)
 
-
-@njit(cache=True, nogil=True)
-def _advance_range(b0, b1, unicycle, use_cells, prm, world, N, P, done, arrays):
-    for b in range(b0, b1):
-        if not done[b]:
-            advance_episode(b, unicycle, use_cells, prm[0], world, N, P, arrays)
-
-
-@njit(cache=True, nogil=True)
-def _step_range(b0, b1, unicycle, use_cells, prm, world, rng, N, P, done, dec, rest):
-    # decide then advance in one call (no actions). dec: _decided(...); rest: the
-    # placeholders of the raw inputs (_NO_RAW), then advance_episode's arrays that dec
-    # does not hold (see step). The flags come from Python, not as constants, so that
-    # _advance_range has the types of a call of its own (warm.py)
-    pos, alive, escaped, home, food, v = dec[0], dec[2], dec[3], dec[18], dec[48], dec[55]
-    _decide_range(b0, b1, use_cells, prm, world, rng, N, P, done, dec)
-    active = np.empty(alive.shape, dtype=np.bool_)
-    for b in range(b0, b1):
-        for k in range(N):
-            active[b, k] = alive[b, k] and not escaped[b, k]
-    _advance_range(b0, b1, unicycle, use_cells, prm, world, N, P, done,
-                   (pos, rest[3], rest[4], alive, escaped, active, v, rest[0], rest[1], rest[2],
-                    home, food) + rest[5:])
-
-
-# --- packed states: each field a view of one buffer per dtype (engine.Runner) ------
 
 @njit(cache=True)
-def _cut(buf, o, shape):
-    # the next field of a buffer: a view of ``shape`` at offset o, and the next offset
-    n = 1
-    for d in shape:
-        n *= d
-    return buf[o:o + n].reshape(shape), o + n
-
-@njit(cache=True)
-def _unpack(f, i, c, s, B, N, P, H):
-    """The fields of a packed state (PACKED order), as views of its buffers (the alarm
-    list at the fast backend's capacity, N * P entries; H steps of messages)."""
-    M = N + P
-    t, o = _cut(f, 0, (B,))
-    pos, o = _cut(f, o, (B, M, 2))
-    theta, o = _cut(f, o, (B, M))
-    vel, o = _cut(f, o, (B, M, 2))
-    vel_cmd, o = _cut(f, o, (B, M, 2))
-    ref, o = _cut(f, o, (B, M, 4))
-    err_pos, o = _cut(f, o, (B, M))
-    err_head, o = _cut(f, o, (B, M))
-    track_sq, o = _cut(f, o, (B, M, 2))
-    track_n, o = _cut(f, o, (B, M))
-    kill_time, o = _cut(f, o, (B, N))
-    escape_time, o = _cut(f, o, (B, N))
-    w, o = _cut(f, o, (B, N, 2))
-    vg, o = _cut(f, o, (B, N, 2))
-    alarm_pos, o = _cut(f, o, (B, N * P, 2))
-    alarm_ttl, o = _cut(f, o, (B, N * P))
-    t_entered, o = _cut(f, o, (B, P))
-    c2, o = _cut(f, o, (B, P))
-    wp, o = _cut(f, o, (B, P, 2))
-    vw, o = _cut(f, o, (B, P, 2))
-    xg, o = _cut(f, o, (B, P, 2))
-    home, o = _cut(f, o, (B, P, 2))
-    vs, o = _cut(f, o, (B, P, 2))
-    xm, o = _cut(f, o, (B, N, 2))
-    food, o = _cut(f, o, (B, 2))
-    detour, o = _cut(f, o, (B, M))
-    msg, o = _cut(f, o, (B, H, M, 4))
-    heard, o = _cut(f, o, (B, P, P, 2))
-    held, o = _cut(f, o, (B, held_room(N, P), 4))
-    steps, o = _cut(i, 0, (B,))
-    rr, o = _cut(i, o, (B,))
-    attacks, o = _cut(i, o, (B,))
-    killer, o = _cut(i, o, (B, N))
-    target, o = _cut(i, o, (B, P))
-    trap, o = _cut(i, o, (B, P))
-    kills, o = _cut(i, o, (B, P))
-    alarm_key, o = _cut(i, o, (B, N * P))
-    held_key, o = _cut(i, o, (B, held_room(N, P)))
-    done, o = _cut(c, 0, (B,))
-    alive, o = _cut(c, o, (B, N))
-    escaped, o = _cut(c, o, (B, N))
-    bad, o = _cut(c, o, (B, M))
-    end_reason, o = _cut(s, 0, (B,))
-    mode, o = _cut(s, o, (B, P))
-    return (t, pos, theta, vel, vel_cmd, ref, err_pos, err_head, track_sq, track_n,
-            kill_time, escape_time, w, vg, alarm_pos, alarm_ttl, t_entered, c2, wp, vw,
-            xg, home, vs, xm, food, detour, msg, heard, held, steps, rr, attacks, killer,
-            target, trap, kills, alarm_key, held_key, done, alive, escaped, bad, end_reason,
-            mode)
-
-@njit(cache=True, nogil=True)
-def _step_packed(b0, b1, prm, world, rng, fa, ia, ca, sa, fb, ib, cb, sb, count):
-    # _step_range on packed states: eight buffers through the dispatcher, not 77 arrays.
-    # The dispatcher types each argument of every call (about 0.3 us each, a tuple some
-    # us): the sizes and flags come from the parameters and the shapes instead
+def _sparse(b, decide, advance, unicycle, use_cells, prm, world, rng, old, new, lists, cmd):
+    """Episode ``b`` one step on (see :func:`_fast`), its neighbour lists given, the
+    state as groups (:func:`.layout.groups`)."""
     p = prm[0]
-    B, N, P, H = rng.shape[0], p.prey_count, p.predators_count, history(p)
-    use_cells = N > CELL_THRESHOLD
-    unicycle = p.sim_mode == _UNICYCLE
-    raw_mask, raw_u = np.zeros((1, 1), dtype=np.bool_), np.zeros((1, 1, 2))
-    has_raw = raw_mask[0, 0]  # False, as a value: _advance_range keeps its one signature
-    (t, pos, theta, vel, vel_cmd, ref, err_pos, err_head, track_sq, track_n,
-     kill_time, escape_time, w, vg, alarm_pos, alarm_ttl, t_entered, c2, wp, vw, xg,
-     home, vs, xm, food, detour, msg, heard, held, steps, rr, attacks, killer, target, trap,
-     kills, alarm_key, held_key, done, alive, escaped, bad, end_reason, mode) = _unpack(
-        fa, ia, ca, sa, B, N, P, H)
-    (o_t, o_pos, o_theta, o_vel, o_vel_cmd, o_ref, o_err_pos, o_err_head, o_track_sq,
-     o_track_n, o_kill_time, o_escape_time, o_w, o_vg, o_alarm_pos, o_alarm_ttl,
-     o_t_entered, o_c2, o_wp, o_vw, o_xg, o_home, o_vs, o_xm, o_food, o_detour, o_msg,
-     o_heard, o_held, o_steps, o_rr, o_attacks, o_killer, o_target, o_trap, o_kills,
-     o_alarm_key, o_held_key, o_done, o_alive, o_escaped, o_bad, o_end_reason,
-     o_mode) = _unpack(fb, ib, cb, sb, B, N, P, H)
-    _step_range(b0, b1, unicycle, use_cells, prm, world, rng, N, P, done,
-                (pos, vel, alive, escaped, t, w, vg, alarm_pos, alarm_ttl, alarm_key, mode,
-                 t_entered, c2, target, trap, wp, vw, xg, home, kills, rr, attacks, vs, xm,
-                 food, detour, msg, bad, heard, held_key, held, o_w, o_vg, o_alarm_pos,
-                 o_alarm_ttl, o_alarm_key, o_mode, o_t_entered, o_c2, o_target, o_trap, o_wp,
-                 o_vw, o_xg, o_rr, o_attacks, o_vs, o_xm, o_food, o_detour, o_msg, o_bad,
-                 o_heard, o_held_key, o_held, o_vel_cmd, count),
-                (raw_mask, raw_u, has_raw, theta, ref, track_sq, track_n, kill_time,
-                 killer, escape_time, steps, o_pos, o_theta, o_ref, o_err_pos,
-                 o_err_head, o_track_sq, o_track_n, o_alive, o_escaped, o_kill_time,
-                 o_killer, o_escape_time, o_kills, o_end_reason, o_done, o_t, o_steps,
-                 o_vel, o_vel_cmd))
+    N, P = old.school.alive.shape[1], old.pod.mode.shape[1]
+    if decide:
+        noise = draws(p, N, P, lists, _noise_buffer(p, N, P))
+        streams.fill(rng, b, noise.buf, 0, noise.size)
+        decide_episode(b, p, world, N, P, old, new, lists, noise)
+    if advance:
+        advance_episode(b, p, world, N, P, unicycle, use_cells, old, new, cmd)
 
 
 # --- Python side ------------------------------------------------------------------------
 
-# the behaviours' State fields, in the order of decide_episode's outputs
-_MEMORY = ("w", "vg", "alarm_pos", "alarm_ttl", "alarm_key", "mode", "t_entered", "c2",
-           "target", "trap", "wp", "vw", "xg", "rr", "attacks", "vs", "xm", "food", "detour",
-           "msg", "bad", "heard", "held_key", "held")
-# the lists of the sparse backend, grown as a step needs (keys first), and their fields
-LISTS = (("alarm_key", "alarm_pos", "alarm_ttl"), ("held_key", "held"))
-LISTED = sum(LISTS, ())
-# the State fields advance writes, in the order of advance_episode's outputs
-_MOVED = ("pos", "theta", "ref", "err_pos", "err_head", "track_sq", "track_n", "alive",
-          "escaped", "kill_time", "killer", "escape_time", "kills", "end_reason", "done", "t",
-          "steps", "vel", "vel_cmd")
 # placeholders for the raw unicycle inputs when there are none: mask, inputs, flag
 _NO_RAW = (np.zeros((1, 1), dtype=bool), np.zeros((1, 1, 2)), False)
-
-
-def external_commands(cfg, st: State, v_cmd: np.ndarray, actions: Actions | None):
-    """The desired velocities with ``actions``' velocities in (clipped to each group's
-    ``v_max``), and the raw unicycle inputs ``(mask, inputs)`` or None."""
-    if actions is None:
-        return v_cmd, None
-    N, P = st.n_prey, st.mode.shape[1]
-    raw = None
-    if actions.velocity is not None:
-        v_ext = np.ascontiguousarray(actions.velocity, dtype=float)
-        v_cmd = _clipped(v_ext, actions.mask, v_cmd, N, cfg.prey.v_max, cfg.predators.v_max)
-    if actions.inputs is not None:
-        if cfg.sim.mode != "unicycle":
-            raise ValueError("raw unicycle inputs need sim.mode = unicycle")
-        raw = (np.ascontiguousarray(actions.mask, dtype=bool),
-               np.ascontiguousarray(actions.inputs, dtype=float))
-    return v_cmd, raw
-
-
-@njit(cache=True)
-def _clipped(v_ext, mask, v_cmd, N, v_prey, v_pred):
-    # v_cmd with the masked vehicles' external velocities in, held to their group's v_max
-    out = v_cmd.copy()
-    for b in range(v_ext.shape[0]):
-        for i in range(v_ext.shape[1]):
-            if mask[b, i]:
-                out[b, i, 0], out[b, i, 1] = clip(v_ext[b, i, 0], v_ext[b, i, 1],
-                                                  v_prey if i < N else v_pred)
-    return out
+# an advance's neighbour lists (none: it finds its own), by type
+_NO_LISTS = Lists(np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0),
+                  np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64),
+                  np.zeros(0, dtype=np.int8), 0)
 
 
 def _threads() -> int:
@@ -266,6 +122,100 @@ def _run(kernel, B, *args):
         f.result()
 
 
+def commands(cfg, st: State, v_cmd: np.ndarray, actions: Actions | None) -> Commands:
+    """The step's commands: the desired velocities with ``actions``' velocities in
+    (clipped to each group's ``v_max``, :func:`clipped`), dead prey still, and the raw
+    unicycle inputs, if any."""
+    if actions is None:
+        return Commands(v_cmd, *_NO_RAW)
+    N = st.n_prey
+    raw = _NO_RAW
+    if actions.velocity is not None:
+        v_ext = np.ascontiguousarray(actions.velocity, dtype=float)
+        v_cmd = clipped(v_ext, actions.mask, v_cmd, N, cfg.prey.v_max, cfg.predators.v_max)
+    if actions.inputs is not None:
+        if cfg.sim.mode != "unicycle":
+            raise ValueError("raw unicycle inputs need sim.mode = unicycle")
+        raw = (np.ascontiguousarray(actions.mask, dtype=bool),
+               np.ascontiguousarray(actions.inputs, dtype=float), True)
+    movable = np.concatenate([st.alive, np.ones((st.batch, st.mode.shape[1]), dtype=bool)],
+                             axis=1)
+    return Commands(np.where(movable[..., None], v_cmd, 0.0), *raw)
+
+
+@njit(cache=True)
+def clipped(v_ext, mask, v_cmd, N, v_prey, v_pred):
+    """``v_cmd`` with the masked vehicles' external velocities in, each held to its
+    group's ``v_max`` (:func:`~baitball.models.vec.clip`)."""
+    out = v_cmd.copy()
+    for b in range(v_ext.shape[0]):
+        for i in range(v_ext.shape[1]):
+            if mask[b, i]:
+                out[b, i, 0], out[b, i, 1] = clip(v_ext[b, i, 0], v_ext[b, i, 1],
+                                                  v_prey if i < N else v_pred)
+    return out
+
+
+def new_state(st: State, lists: dict | None = None) -> State:
+    """A state for the step after ``st``'s: packed, uninitialised, but the messages (the
+    ring goes on: a copy) and ``home``; ``lists``: list fields of other room."""
+    shapes = {k: (lists or {}).get(k, a) for k, a in st.arrays().items()}
+    _, views = layout.pack(shapes, copy=False)
+    views.update({k: getattr(st, k).copy() for k in layout.SHARED})
+    views["home"][...] = st.home
+    return State(n_prey=st.n_prey, **views)
+
+
+def _packed(st: State) -> tuple:
+    # the buffers of st, packed if it is not (a hand-built state: a copy)
+    bufs = layout.buffers(st)
+    return bufs if bufs is not None else layout.pack(st.arrays())[0]
+
+
+def _share_ring(st: State, out: State) -> None:
+    # out continues st's message ring: the same arrays (a runner's states), or a copy
+    for k in layout.SHARED:
+        if getattr(out, k) is not getattr(st, k):
+            getattr(out, k)[...] = getattr(st, k)
+
+
+def _freeze(st: State, out: State, names) -> None:
+    """Finished episodes keep their rows: the kernels skip them (a sparse list of other
+    room kept them when it was made, :func:`_room`)."""
+    if st.done.any():
+        rows = np.flatnonzero(st.done)
+        for k in names:
+            a, o = getattr(st, k), getattr(out, k)
+            if a is not o and a.shape == o.shape:
+                o[rows] = a[rows]
+
+
+def _fast_call(eng, st: State, out: State, decide: bool, advance: bool, cmd):
+    # one call of the fast entry from st into out (packed for the call if it is not)
+    bufs = layout.buffers(out)
+    target = out
+    if bufs is None:
+        views = layout.pack(out.arrays())[1]
+        views.update({k: getattr(out, k) for k in layout.SHARED})
+        target = State(n_prey=out.n_prey, **views)
+    if decide:
+        _share_ring(st, target)
+    if cmd is None:
+        cmd = Commands(target.vel_cmd, *_NO_RAW)
+    _run(_fast, st.batch, decide, advance, eng.cfg.sim.mode == "unicycle",
+         st.n_prey > CELL_THRESHOLD, eng._prm, eng._world, eng.streams, st.n_prey,
+         st.mode.shape[1], _packed(st), layout.buffers(target), layout.groups(target).messages,
+         cmd)
+    if target is not out:  # out is not packed: the results copied into its arrays
+        for k, a in target.arrays().items():
+            if k not in layout.SHARED:
+                getattr(out, k)[...] = a
+
+
+def _no_commands(st: State) -> Commands:
+    return Commands(np.zeros((st.batch, st.pos.shape[1], 2)), *_NO_RAW)
+
+
 #: Skin [m] of the sparse backend's prey neighbour lists: the pairs within max(r_c, r) +
 #: skin, of all prey, are listed once and filtered every step until some prey has moved
 #: skin / 2 from where the list was made (Verlet lists; 0 turns them off). The pairs in
@@ -273,32 +223,24 @@ def _run(kernel, B, *args):
 VERLET_SKIN = 1.0
 
 
-def _sparse_structures(eng, b, use_cells, x, alive, escaped, xp):
-    """``structures`` of episode ``b`` of a sparse engine, through its Verlet list."""
+def _sparse_lists(eng, b, use_cells, x, alive, escaped, xp) -> Lists:
+    """The neighbour lists of episode ``b`` of a sparse engine, through its Verlet list
+    (``eng.verlet``)."""
     p = eng._params
     R = neighbour_radius.py_func(p)
     world, occl = eng._world, occludes.py_func(p, eng._world)
     if VERLET_SKIN <= 0:
-        return structures(use_cells, R, p.prey_r_d, p.predators_r_sense, x, alive, escaped, xp,
-                          world, occl)
-    lists = eng.__dict__.setdefault("_verlet", {})
-    v = lists.get(b)
+        return Lists(*structures(use_cells, R, p.prey_r_d, p.predators_r_sense, x, alive,
+                                 escaped, xp, world, occl))
+    v = eng.verlet.get(b)
     if v is None or v[0].shape != x.shape or v[3] != VERLET_SKIN \
             or moved_far(x, v[0], VERLET_SKIN / 2):
         everyone = np.ones(x.shape[0], dtype=bool)
         ptr, idx, _ = prey_pairs(use_cells, make_grid(use_cells, x, everyone, R + VERLET_SKIN),
                                  x, everyone, R + VERLET_SKIN)
-        v = lists[b] = (x.copy(), ptr, idx, VERLET_SKIN)
-    return structures_listed(use_cells, R, p.prey_r_d, p.predators_r_sense, x, alive, escaped,
-                             xp, v[1], v[2], world, occl)
-
-
-def _freeze(done, new: dict, old: State) -> None:
-    """Finished episodes keep their rows: the kernels skip them."""
-    if done.any():
-        rows = np.flatnonzero(done)
-        for name, a in new.items():
-            a[rows] = getattr(old, name)[rows]
+        v = eng.verlet[b] = (x.copy(), ptr, idx, VERLET_SKIN)
+    return Lists(*structures_listed(use_cells, R, p.prey_r_d, p.predators_r_sense, x, alive,
+                                    escaped, xp, v[1], v[2], world, occl))
 
 
 def _room(st: State, names, cap: int) -> dict:
@@ -314,152 +256,116 @@ def _room(st: State, names, cap: int) -> dict:
     return out
 
 
-def _outputs(st: State, names, out: State | None) -> dict:
-    """Arrays for the fields ``names`` of the next state: ``out``'s, or new ones."""
-    d = st.__dict__ if out is None else out.__dict__
-    return {k: np.empty_like(d[k]) if out is None else d[k] for k in names}
-
-
-def _result(st: State, moved: dict, memory: dict, out: State | None) -> State:
-    if out is None:
-        return State(n_prey=st.n_prey, home=st.home, **moved, **memory)
-    for k in LISTED:  # a sparse list may have grown
-        setattr(out, k, memory[k])
-    out.home = st.home
-    return out
-
-
-def _decided(st, mem, v, count):
-    """The arguments of decide_episode after the neighbour structures."""
-    return (st.pos, st.vel, st.alive, st.escaped, st.t, st.w, st.vg, st.alarm_pos,
-            st.alarm_ttl, st.alarm_key, st.mode, st.t_entered, st.c2, st.target, st.trap,
-            st.wp, st.vw, st.xg, st.home, st.kills, st.rr, st.attacks, st.vs, st.xm, st.food,
-            st.detour, st.msg, st.bad, st.heard, st.held_key, st.held,
-            *(mem[k] for k in _MEMORY), v, count)
-
-
-def decide(eng, st, out=None):
-    """``engine.decide``; returns an ``engine.Decision``.
-
-    The behaviours' memory goes into ``out``'s arrays when given (see ``step``).
-    """
-    N, (B, P) = st.n_prey, st.mode.shape
-    use_cells = N > CELL_THRESHOLD
-    p = eng._prm
-    v = np.zeros((B, N + P, 2))
-    count = np.zeros(B, dtype=np.int64)
-    if eng.backend == "fast":
-        mem = _outputs(st, _MEMORY, out)
-        _run(_decide_range, B, use_cells, p, eng._world, eng.streams, N, P, st.done,
-             _decided(st, mem, v, count))
-        _freeze(st.done, mem, st)
-        return Decision(mem, v, st.alive & ~st.escaped)
-    # sparse: the lists get the room the step can fill, bound by the sensing lists
-    mem = _outputs(st, [k for k in _MEMORY if k not in LISTED], out)
-    structs = [None] * B
+def _sparse_decided(eng, st: State, rows) -> tuple[State, dict]:
+    # the next state with the lists' room the step can fill, bound by the sensing lists
+    N = st.n_prey
+    structs = {}
     room = np.array([(getattr(st, names[0]) >= 0).sum(axis=1) for names in LISTS])
-    for b in np.flatnonzero(~st.done):
-        S = _sparse_structures(eng, b, use_cells, st.pos[b, :N], st.alive[b], st.escaped[b],
-                               st.pos[b, N:])
-        ptr, sidx, sflag = S[0], S[4], S[5]
+    for b in rows:
+        S = _sparse_lists(eng, b, N > CELL_THRESHOLD, st.pos[b, :N], st.alive[b],
+                          st.escaped[b], st.pos[b, N:])
         structs[b] = S
         # k hears p only through a neighbour l that detects p
-        room[0, b] += np.diff(ptr)[sidx[(sflag & 2) > 0]].sum()
+        room[0, b] += np.diff(S.ptr)[S.sidx[(S.sflag & 2) > 0]].sum()
         # the food, the nodes of interest, one per sighting and one per detection
-        room[1, b] = N + P + ((sflag & 1) > 0).sum() + ((sflag & 2) > 0).sum()
+        room[1, b] = N + st.mode.shape[1] + ((S.sflag & 1) > 0).sum() + ((S.sflag & 2) > 0).sum()
     lists = {}
     for names, cap in zip(LISTS, room):
         lists.update(_room(st, names, max(int(cap.max()), 1)))
-    arrays = _decided(st, {**mem, **lists}, v, count)
-    for b in np.flatnonzero(~st.done):
-        S = structs[b]  # at most two normals per flag of the sensing lists
-        noise = np.empty(2 * N + 4 * P + 4 * len(S[4]) + 2 + N)  # grown for the links
-        _decide_one(int(b), p, eng._world, eng.streams, noise, N, P, *S, arrays)
-    _freeze(st.done, mem, st)
-    for names in LISTS:
-        n = max(int((lists[names[0]] >= 0).sum(axis=1).max()), 1)
-        mem.update({k: np.ascontiguousarray(lists[k][:, :n]) for k in names})
-    return Decision(mem, v, st.alive & ~st.escaped)
+    new = new_state(st, lists)
+    for k, a in lists.items():
+        setattr(new, k, a)
+    return new, structs
 
 
-def advance(eng, st, dec, actions=None, out=None):
+def _sparse_steps(eng, st: State, decide: bool, advance: bool, cmd, new=None) -> State:
+    """A step of a sparse engine, episode by episode: decided (into a new state), advanced
+    (into ``new``), or both."""
+    rows = np.flatnonzero(~st.done)
+    structs = {}
+    if decide:
+        new, structs = _sparse_decided(eng, st, rows)
+    if cmd is None:
+        cmd = Commands(new.vel_cmd, *_NO_RAW)
+    old_g, new_g = layout.groups(st), layout.groups(new)
+    for b in rows:
+        _sparse(int(b), decide, advance, eng.cfg.sim.mode == "unicycle",
+                st.n_prey > CELL_THRESHOLD, eng._prm, eng._world, eng.streams, old_g, new_g,
+                structs.get(b, _NO_LISTS), cmd)
+    if decide:
+        for names in LISTS:
+            n = max(int((getattr(new, names[0]) >= 0).sum(axis=1).max()), 1)
+            for k in names:
+                setattr(new, k, np.ascontiguousarray(getattr(new, k)[:, :n]))
+    return new
+
+
+def decide(eng, st: State) -> Decision:
+    """``engine.decide``: the behaviours' memory and commands, in a new state."""
+    if eng.backend == "sparse":
+        new = _sparse_steps(eng, st, True, False, None)
+    else:
+        new = new_state(st)
+        _fast_call(eng, st, new, True, False, _no_commands(st))
+    _freeze(st, new, layout.DECIDED + ("vel_cmd",))
+    return Decision({k: getattr(new, k) for k in layout.DECIDED}, new.vel_cmd,
+                    in_play(st.alive, st.escaped), new)
+
+
+def advance(eng, st: State, dec: Decision, actions=None, out: State | None = None) -> State:
     """``engine.advance`` (into ``out``'s arrays when given)."""
-    cfg = eng.cfg
-    N, (B, P) = st.n_prey, st.mode.shape
-    v_cmd, raw = external_commands(cfg, st, dec.v_cmd, actions)  # dead prey: 0 (decide)
-    raw_mask, raw_u, has_raw = _NO_RAW if raw is None else (*raw, True)
-    if actions is not None:
-        movable = np.concatenate([st.alive, np.ones((B, P), dtype=bool)], axis=1)
-        v_cmd = np.where(movable[..., None], v_cmd, 0.0)
-    o = _outputs(st, _MOVED, out)
-    _run(_advance_range, B, cfg.sim.mode == "unicycle", N > CELL_THRESHOLD, eng._prm,
-         eng._world, N, P, st.done,
-         (st.pos, st.theta, st.ref, st.alive, st.escaped, dec.active, v_cmd, raw_mask, raw_u,
-          has_raw, st.home, dec.memory["food"], st.track_sq, st.track_n, st.kill_time,
-          st.killer, st.escape_time, st.steps, *o.values()))
-    _freeze(st.done, o, st)
-    return _result(st, o, dec.memory, out)
+    new = dec.state if dec.state is not None else new_state(st, dec.memory)
+    if out is not None and out is not new:
+        for k in layout.DECIDED:
+            getattr(out, k)[...] = getattr(new, k)
+        new = out
+    elif dec.state is None:
+        for k, a in dec.memory.items():
+            getattr(new, k)[...] = a
+    cmd = commands(eng.cfg, st, dec.v_cmd, actions)
+    if eng.backend == "sparse":
+        _sparse_steps(eng, st, False, True, cmd, new)
+    else:
+        _fast_call(eng, st, new, False, True, cmd)
+    _freeze(st, new, layout.ADVANCED)
+    return new
 
 
-#: The fields of a packed state by buffer, in the order of _unpack.
-PACKED = (
-    (np.float64, ("t", "pos", "theta", "vel", "vel_cmd", "ref", "err_pos", "err_head",
-                  "track_sq", "track_n", "kill_time", "escape_time", "w", "vg", "alarm_pos",
-                  "alarm_ttl", "t_entered", "c2", "wp", "vw", "xg", "home", "vs", "xm", "food",
-                  "detour", "msg", "heard", "held")),
-    (np.int64, ("steps", "rr", "attacks", "killer", "target", "trap", "kills", "alarm_key",
-                "held_key")),
-    (np.bool_, ("done", "alive", "escaped", "bad")),
-    (np.int8, ("end_reason", "mode")))
-
-
-def pack(st: State) -> tuple[tuple, State]:
-    """A copy of a fast backend's state whose fields are views of one buffer per dtype,
-    and ``(buffers, fields)``: ``step_packed`` hands a kernel the buffers, not 77 arrays."""
-    bufs, views = [], {}
-    for dtype, names in PACKED:
-        arrays = [getattr(st, k) for k in names]
-        buf = np.empty(sum(a.size for a in arrays), dtype=dtype)
-        o = 0
-        for k, a in zip(names, arrays):
-            views[k] = buf[o:o + a.size].reshape(a.shape)
-            views[k][...] = a
-            o += a.size
-        bufs.append(buf)
-    return (tuple(bufs), views), State(n_prey=st.n_prey, **views)
-
-
-def packed_args(eng, st: State, packed: tuple, out_packed: tuple,
-                count: np.ndarray) -> tuple:
-    """The arguments of a point-mass step of the fast backend from the packed ``st`` into
-    the packed ``out`` (``pack``'s; their fields not reassigned since), made once: a
-    runner then steps with ``step_packed(args, st, out_fields)``. ``count`` (B,) int64
-    is scratch."""
-    return (st.batch, eng._prm, eng._world, eng.streams, *packed[0], *out_packed[0], count)
-
-
-def step_packed(args: tuple, st: State, out_fields: dict) -> None:
-    """A step with ``packed_args``'s arguments; finished rows of ``st`` kept."""
-    _run(_step_packed, *args)
-    _freeze(st.done, out_fields, st)
-
-
-def step(eng, st, actions=None, out=None):
+def step(eng, st: State, actions: Actions | None = None, out: State | None = None) -> State:
     """``engine.step``."""
-    if eng.backend == "sparse" or actions is not None or eng.cfg.sim.mode == "unicycle":
-        return advance(eng, st, decide(eng, st, out), actions, out)
-    # point-mass, fast: one kernel call for the whole step
-    N, (B, P) = st.n_prey, st.mode.shape
-    mem = _outputs(st, _MEMORY, out)
-    o = _outputs(st, _MOVED, out)
-    _run(_step_range, B, False, N > CELL_THRESHOLD, eng._prm, eng._world, eng.streams, N, P,
-         st.done,
-         _decided(st, mem, o["vel_cmd"], np.zeros(B, dtype=np.int64)),
-         _NO_RAW + (st.theta, st.ref, st.track_sq, st.track_n, st.kill_time, st.killer,
-          st.escape_time, st.steps, *o.values()))
-    _freeze(st.done, mem, st)
-    _freeze(st.done, o, st)
-    return _result(st, o, mem, out)
+    if actions is not None:
+        return advance(eng, st, decide(eng, st), actions, out)
+    if eng.backend == "sparse":
+        new = _sparse_steps(eng, st, True, True, None)
+        if out is not None:
+            for k, a in new.arrays().items():
+                if k in LISTED:
+                    setattr(out, k, a)
+                else:
+                    getattr(out, k)[...] = a
+            new = out
+    else:
+        new = new_state(st) if out is None else out
+        _fast_call(eng, st, new, True, True, None)
+    _freeze(st, new, layout.DECIDED + layout.ADVANCED)
+    return new
+
+
+def packed_args(eng, st: State, out: State) -> tuple:
+    """The arguments of a step of the fast backend from the packed ``st`` into the packed
+    ``out`` (sharing ``st``'s messages), made once: a runner then steps with
+    ``step_packed(args, st, out)``."""
+    cmd = Commands(out.vel_cmd, *_NO_RAW)
+    return (st.batch, True, True, eng.cfg.sim.mode == "unicycle",
+            st.n_prey > CELL_THRESHOLD, eng._prm, eng._world, eng.streams, st.n_prey,
+            st.mode.shape[1], layout.buffers(st), layout.buffers(out),
+            layout.groups(out).messages, cmd)
+
+
+def step_packed(args: tuple, st: State, out: State) -> None:
+    """A step with :func:`packed_args`'s arguments; finished rows of ``st`` kept."""
+    _run(_fast, *args)
+    _freeze(st, out, layout.DECIDED + layout.ADVANCED)
 
 
 @njit(cache=True)
@@ -473,7 +379,8 @@ def init_estimates(rng, food_x, food_y, sqrt_kappa, r_sense, sigma_g, x, xp, fal
         seen = 0
         for q in range(P):
             for n in range(N):
-                seen += norm(xp[b, q, 0] - x[b, n, 0], xp[b, q, 1] - x[b, n, 1]) <= r_sense
+                d = norm(xp[b, q, 0] - x[b, n, 0], xp[b, q, 1] - x[b, n, 1])
+                seen += sees(d, r_sense)
         noise = np.empty(2 * N + 2 * seen)
         streams.fill(rng, b, noise, 0, noise.shape[0])
         for k in range(N):
@@ -484,7 +391,7 @@ def init_estimates(rng, food_x, food_y, sqrt_kappa, r_sense, sigma_g, x, xp, fal
         for q in range(P):
             s0, s1, cnt = 0.0, 0.0, 0
             for n in range(N):
-                if norm(xp[b, q, 0] - x[b, n, 0], xp[b, q, 1] - x[b, n, 1]) <= r_sense:
+                if sees(norm(xp[b, q, 0] - x[b, n, 0], xp[b, q, 1] - x[b, n, 1]), r_sense):
                     s0 += x[b, n, 0] + sigma_g * noise[m]
                     s1 += x[b, n, 1] + sigma_g * noise[m + 1]
                     m += 2

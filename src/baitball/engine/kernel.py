@@ -1,18 +1,25 @@
-"""The stepping kernel: one navigation step of one episode, composed of the behaviours.
+"""The stepping kernel: one navigation step of one episode, as a sequence of phases.
 
-``decide_episode`` is MODEL.md's order: sense (the neighbour lists, found by
-:mod:`.neighbours`), estimate (ATC of the food and the school's velocity, the one-hop
-alarm, ATC of x^g), behave (the prey's rules, the pod's state machine, the node of
-interest, Table I's desired velocities); ``advance_episode`` moves every vehicle
-(reference, tracking law, unicycle, or the point mass) and applies the events (kills,
-escapes, the end). Every rule is a function of :mod:`baitball.models`; this module only
-loops over agents, lays out the noise and the memory, and reads the parameters from the
-configuration's record (:mod:`.params`). The batch loops are in :mod:`.batch`.
+:func:`decide_episode` is MODEL.md's order, one phase each: sense (the neighbour lists,
+found by :mod:`.neighbours`, handed in), the school's estimates (ATC of the food and the
+school's velocity), the alarms (one-hop), the school's behaviour, the pod's estimates
+(x^g by ATC, the prey's tracks), the pod's state machine (skipped under a plug-in pod),
+the pod's targets (the node of interest by LMS), the pod's behaviour, the food's motion.
+:func:`advance_episode`: the kill candidates, the motion (point mass, or the unicycles'
+references, tracking laws and integration), the kills, the events.
+
+Every phase reads the state before the step (``old``) and writes the state after it
+(``new``), both :data:`~.layout.Groups` of the batch's arrays (:mod:`.layout`), for
+episode ``b``; what passes between phases besides is named (the namedtuples below). Every
+rule is a function of :mod:`baitball.models`; a phase only loops over agents. The
+messages (``new.messages``) are a ring written in place: the batch hands the kernel the
+same arrays as old and new.
 """
 
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -22,26 +29,54 @@ from ..models import (control, dynamics, estimation, events, food as fd, hunting
                       schooling as sc)
 from ..models.spacing import spacing_separation
 from ..models.vec import TINY, norm, segment_distance, sort_small
+from .neighbours import candidates, make_grid
 
-from .neighbours import candidates, make_grid, structures
+
+#: A phase, or a part of one: inlined into the step by numba (its IR, not a call), so
+#: that the groups of arrays it takes are not passed as arguments, and LLVM optimises the
+#: step once; a phase called alone (a test) compiles on its own.
+phase = njit(cache=True, inline="always")
+
+
+def _named(name, fields):
+    cls = namedtuple(name, fields)
+    cls.__module__ = __name__  # numba's cache pickles the type by reference
+    return cls
+
+
+#: The neighbour lists of the step (:func:`~.neighbours.structures`): prey pairs (CSR
+#: ``ptr, idx, dist``) and the sensing lists by predator (``sptr, sidx, sflag``; bit 1 the
+#: predator sees the prey, bit 2 the prey detects it; ``n_det`` detections).
+Lists = _named("Lists", ("ptr", "idx", "dist", "sptr", "sidx", "sflag", "n_det"))
+#: The step's normals (``buf``) and where each use starts in it (:func:`draws`).
+Draws = _named("Draws", ("buf", "food", "dist", "unit", "tie", "threat", "sight", "walk",
+                         "links", "pod_links", "strategy", "size"))
+#: The held measurement noise (``estimation.held_noise``): the last step's list
+#: (``hk, hz``), looked up within the window ``win``, and this step's (``nk, nz``), kept
+#: when the next step shares the window (``keep``).
+Window = _named("Window", ("hk", "hz", "nk", "nz", "win", "keep"))
+#: Who is in play: ``act`` the prey in the arena alive, ``member`` the school's network
+#: (the prey in play during the hunt, the survivors after it), ``hunting`` any in play.
+Play = _named("Play", ("act", "member", "hunting"))
+#: The message ring's slot of this step, its length and the oldest age a message has.
+Ring = _named("Ring", ("slot", "H", "age_max"))
+#: The live threats of each prey (CSR by prey): predator ``tp``, known position ``txy``.
+Threats = _named("Threats", ("tptr", "tp", "txy"))
+#: The prey each predator sees (CSR by predator): prey ``vn``, measured position
+#: ``vx, vy``, its tracked distances from the predator's x^g (``dg``) and from it (``dd``).
+Sightings = _named("Sightings", ("vptr", "vn", "vx", "vy", "dg", "dd"))
+#: The pod's graph, all pairs: CSR ``pptr, pidx``, distances ``pdist`` (inf where an
+#: obstacle cuts the link), ATC weights ``ap``.
+PodGraph = _named("PodGraph", ("pptr", "pidx", "pdist", "ap"))
+#: The kill candidates: the prey within reach of each predator over the step (CSR
+#: ``cptr, cn``) and the least distance ``kd`` of each pair along the step.
+Reach = _named("Reach", ("cptr", "cn", "kd"))
 
 
 @njit(cache=True)
 def neighbour_radius(p):
     """Prey pairs are listed within ``max(r_c, r)``: the network and the spacing."""
     return max(p.prey_r_c, p.prey_r)
-
-
-@njit(cache=True)
-def _gains(p, kind):
-    if kind == control.PAPER:
-        g = p.controller_paper_k1, p.controller_paper_k2, p.controller_paper_eps
-    elif kind == control.KANAYAMA:
-        g = p.controller_kanayama_kx, p.controller_kanayama_ky, p.controller_kanayama_kth
-    else:
-        g = (p.controller_jiang_nijmeijer_c1, p.controller_jiang_nijmeijer_gamma,
-             p.controller_jiang_nijmeijer_c2)
-    return g
 
 
 @njit(cache=True)
@@ -52,38 +87,38 @@ def occludes(p, world):
 
 
 @njit(cache=True)
-def link_draws(p, N, P, n_links):
-    """Normals the imperfect links draw in a step (:mod:`baitball.models.links`): per
-    entry of the prey's neighbour lists (``n_links``) and per ordered pair of predators,
-    those of one link; one per node for its bursts."""
-    n = n_links * lk.draws_per_link(p.prey_links_loss, p.prey_links_burst,
-                                    p.prey_links_delay_random, p.prey_links_delay)
-    n += P * P * lk.draws_per_link(p.predators_links_loss, p.predators_links_burst,
-                                   p.predators_links_delay_random, p.predators_links_delay)
-    return n + (N if p.prey_links_burst else 0) + (P if p.predators_links_burst else 0)
-
-
-@njit(cache=True)
 def history(p):
-    """Steps of messages the networks keep (the longest delay, and the current one)."""
+    """Steps of messages the networks keep, ``H`` (the longest delay, and the current)."""
     return max(p.prey_links_delay, p.predators_links_delay) + 1
 
 
 @njit(cache=True)
-def noise_size(p, N, P, sflag, n_links):
-    """Normals one episode draws in a step: 2 per prey (food), 4 per predator (distance,
-    direction, coin), 2 per detection of a predator by a prey and 2 per prey seen by a
-    predator (``sflag`` of :func:`~.neighbours.sense`), 2 for a random-walk food, and
-    those of the imperfect links (:func:`link_draws`; ``n_links`` entries in the prey's
-    neighbour lists)."""
-    n = 2 * N + 4 * P + (2 if p.food_motion_kind == fd.RANDOM_WALK else 0)
-    n += link_draws(p, N, P, n_links)
-    for f in sflag:
+def draws(p, N, P, lists, buf):
+    """The layout of the step's normals in ``buf`` (grown when short): 2 per prey (the
+    food), per predator 1 distance, 2 direction and 1 coin, 2 per detection of a predator
+    by a prey, 2 per prey seen by a predator (in the lists' order), 2 for a random-walk
+    food, those of the imperfect links (prey links by list entry, the prey's bursts, pod
+    links by ordered pair, the pod's bursts), then a prey strategy's, one per prey
+    (:func:`~baitball.models.schooling.draws`). Only ``size`` normals are drawn."""
+    nvis = 0
+    for f in lists.sflag:
         if f & 1:
-            n += 2
-        if f & 2:
-            n += 2
-    return n
+            nvis += 1
+    threat = 2 * N + 4 * P
+    sight = threat + 2 * lists.n_det
+    walk = sight + 2 * nvis
+    links = walk + (2 if p.food_motion_kind == fd.RANDOM_WALK else 0)
+    pod_links = links + lists.idx.shape[0] * lk.draws_per_link(
+        p.prey_links_loss, p.prey_links_burst, p.prey_links_delay_random, p.prey_links_delay)
+    pod_links += N if p.prey_links_burst else 0
+    strategy = pod_links + P * P * lk.draws_per_link(
+        p.predators_links_loss, p.predators_links_burst, p.predators_links_delay_random,
+        p.predators_links_delay) + (P if p.predators_links_burst else 0)
+    size = strategy + (N if sc.draws(p.prey_strategy) else 0)
+    if size > buf.shape[0]:
+        buf = np.empty(size)
+    return Draws(buf, 0, 2 * N, 2 * N + P, 2 * N + 3 * P, threat, sight, walk, links,
+                 pod_links, strategy, size)
 
 
 @njit(cache=True)
@@ -106,22 +141,86 @@ def _grown2(a, cap):
 
 
 @njit(cache=True)
-def _messages(p, b, noise, o, ptr, idx, n, first, psi, extra, bad, o_bad, o_msg, slot,
-              age_max, arrived, age, loss, burst, burst_s, bad_share, delay, delay_random):
+def _ring_slot(t, dt, H):
+    # the ring's slot of the step at t, and the step's index (the oldest a message is)
+    age_max = int(t / dt + 0.5)
+    return Ring(age_max % H, H, age_max)
+
+
+# --- sense ------------------------------------------------------------------------------
+
+@phase
+def in_play(b, N, old):
+    """Phase *sense*: who is in play (:data:`Play`; ``events.in_play``)."""
+    act = np.empty(N, dtype=np.bool_)
+    hunting = False
+    for k in range(N):
+        act[k] = events.in_play(old.school.alive[b, k], old.school.escaped[b, k])
+        hunting = hunting or act[k]
+    member = np.empty(N, dtype=np.bool_)
+    for k in range(N):  # during the hunt the network is the prey in the arena
+        member[k] = act[k] if hunting else old.school.alive[b, k]
+    return Play(act, member, hunting)
+
+
+@phase
+def held_window(b, p, old, new):
+    """Phase *sense*: the held measurement noise of the step (:data:`Window`). The list
+    fills in ascending key order: the food by prey, the detections by prey then predator,
+    the sightings by predator then prey (the sensing lists' order), the targets by
+    predator."""
+    dt, hold, t = p.sim_dt, p.sim_noise_hold, old.clock.t[b]
+    win = estimation.noise_window(t, dt, hold)
+    key, held = old.held.held_key, old.held.held
+    n_held = 0
+    while n_held < key.shape[1] and key[b, n_held] >= 0:
+        n_held += 1
+    if n_held > 0 and held[b, 0, 3] != win:
+        n_held = 0
+    keep = estimation.noise_window(t + dt, dt, hold) == win
+    nkey = new.held.held_key
+    return Window(key[b, :n_held], held[b], nkey[b, :nkey.shape[1] if keep else 0],
+                  new.held.held[b], win, keep)
+
+
+@njit(cache=True)
+def _held(w, m, kind, N, P, observer, target, z0, z1, z2):
+    # the noise of one measurement, the m-th of the step (estimation.held_noise)
+    return estimation.held_noise(w.hk, w.hz, w.nk, w.nz, m,
+                                 estimation.held_key(kind, N, P, observer, target), w.win,
+                                 z0, z1, z2)
+
+
+@njit(cache=True)
+def _close_window(keys, vals, m):
+    # this step's held list ends after its m entries: the free entries cleared (keys -1)
+    for i in range(m, keys.shape[0]):
+        keys[i] = -1
+        for c in range(vals.shape[1]):
+            vals[i, c] = 0.0
+
+
+# --- the networks' messages -------------------------------------------------------------
+
+@phase
+def _messages(p, b, noise, o, ptr, idx, n, first, psi, extra, msgs, ring, arrived, age, loss,
+              burst, burst_s, bad_share, delay, delay_random):
     """One network's messages of the step (:mod:`baitball.models.links`): each node's
     ``psi`` (and ``extra``: the school velocity's psi, or the sender's position) into
-    the history ``o_msg[b, slot, first + i]``, each receiver's burst state, and for each
+    the ring ``msgs.msg[b, slot, first + i]``, each receiver's burst state, and for each
     list entry whether its message arrived and how old it is. ``o``: the offset of the
     network's draws in ``noise``; returns the offset after them."""
+    msg, bad = msgs.msg, msgs.bad
     for i in range(n):
-        o_msg[b, slot, first + i, 0], o_msg[b, slot, first + i, 1] = psi[i, 0], psi[i, 1]
-        o_msg[b, slot, first + i, 2], o_msg[b, slot, first + i, 3] = extra[i, 0], extra[i, 1]
+        msg[b, ring.slot, first + i, 0], msg[b, ring.slot, first + i, 1] = psi[i, 0], psi[i, 1]
+        msg[b, ring.slot, first + i, 2], msg[b, ring.slot, first + i, 3] = extra[i, 0], \
+            extra[i, 1]
     per = lk.draws_per_link(loss, burst, delay_random, delay)
     o_burst = o + per * idx.shape[0]
     if burst:
         for i in range(n):
-            o_bad[b, first + i] = lk.burst_step(bad[b, first + i], noise[o_burst + i], burst_s,
-                                                bad_share, p.sim_dt)
+            bad[b, first + i] = lk.burst_step(bad[b, first + i], noise[o_burst + i], burst_s,
+                                              bad_share, p.sim_dt)
     for k in range(n):
         for q in range(ptr[k], ptr[k + 1]):
             zl = noise[o + per * q] if loss > 0.0 else 0.0
@@ -130,30 +229,14 @@ def _messages(p, b, noise, o, ptr, idx, n, first, psi, extra, bad, o_bad, o_msg,
                 arrived[q], age[q] = True, 0
             else:
                 arrived[q], age[q] = lk.message(loss, delay, delay_random, zl, zd,
-                                                o_bad[b, first + k], age_max)
+                                                bad[b, first + k], ring.age_max)
     return o_burst + (n if burst else 0)
 
 
 @njit(cache=True)
-def _clear_after(keys, vals, m):
-    # a list's free entries after its m first, cleared (keys -1)
-    for i in range(m, keys.shape[0]):
-        keys[i] = -1
-        for c in range(vals.shape[1]):
-            vals[i, c] = 0.0
-
-
-@njit(cache=True)
-def held_room(N, P):
-    """Entries of the held noise a step can fill (the fast backend's room): each prey's
-    food, each predator's node of interest, every prey-predator pair's detection and
-    sighting (``estimation.held_noise``)."""
-    return N + P + 2 * N * P
-
-
-@njit(cache=True)
-def _heard_lists(ptr, idx, dist, arrived):
-    # the neighbour lists of the entries whose message arrived
+def _heard_lists(lists, arrived):
+    # the prey's neighbour lists of the entries whose message arrived
+    ptr, idx, dist = lists.ptr, lists.idx, lists.dist
     n = ptr.shape[0] - 1
     nptr = np.zeros(n + 1, dtype=np.int64)
     nidx, nd = np.empty(idx.shape[0], dtype=np.int64), np.empty(idx.shape[0])
@@ -167,134 +250,75 @@ def _heard_lists(ptr, idx, dist, arrived):
     return nptr, nidx[:m].copy(), nd[:m].copy()
 
 
-@njit(cache=True)
-def decide_episode(b, p, world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n_det,
-                   arrays):
-    """Sense, estimate and behave for episode ``b``: the memory into ``o_*``, the desired
-    velocity of every vehicle into ``o_v``, the food's next position into ``o_food``.
+# --- the school: estimates, alarms, behaviour (§4) --------------------------------------
 
-    ``world``: the obstacles and the food's path (:mod:`baitball.models.obstacles`); the
-    neighbour lists come without the pairs an obstacle hides (:func:`occludes`).
-
-    ``arrays`` is the batch's state and outputs as one tuple (``batch._decided``): passed
-    whole, not spread into 39 arguments, it compiles in seconds less.
-
-    The alarm memory is a list: entry ``k * P + q`` in ``al_key`` (ascending, -1 after the
-    last) for prey ``k``'s knowledge of predator ``q``, its position and life beside it.
-    ``noise`` holds the step's normals (:func:`noise_size`): the food measurements, the
-    node-of-interest measurements and the coins, then one pair per detection of a
-    predator by a prey and one per prey seen by a predator, in the lists' order, then
-    the random-walk food's pair, then the links' (prey links by list entry, the prey's
-    bursts, pod links by ordered pair, the pod's bursts). A measurement's noise is the
-    step's normals only when its pair has none held from the window
-    (``sim.noise_hold``; :func:`~baitball.models.estimation.held_noise`): the draws are
-    the same at every step, and with windows of one step so are the results.
-    """
-    (pos, vel, alive, escaped, t, st_w, st_vg, al_pos, al_ttl, al_key, mode, t_entered, c2,
-     target, trap, wp, vw, xg, home, kills, rr, attacks, vs, xm, food, detour, msg, bad,
-     pod_heard, held_key, held, o_w, o_vg, o_al_pos, o_al_ttl, o_al_key, o_mode, o_t_entered,
-     o_c2, o_target, o_trap, o_wp, o_vw, o_xg, o_rr, o_attacks, o_vs, o_xm, o_food, o_detour,
-     o_msg, o_bad, o_heard, o_held_key, o_held, o_v, o_count) = arrays
-    dt = p.sim_dt
-    x = pos[b, :N]
-    xp = pos[b, N:]
-    n_links = idx.shape[0]  # entries of the prey's lists: the links' draws
-    food_x, food_y = food[b, 0], food[b, 1]
-    r_av, k_av = p.world_r_avoid, p.world_k_avoid
-    act = np.empty(N, dtype=np.bool_)
-    hunting = False
-    for k in range(N):
-        act[k] = alive[b, k] and not escaped[b, k]
-        hunting = hunting or act[k]
-    # during the hunt the network is the prey in the arena; afterwards, the survivors
-    member = np.empty(N, dtype=np.bool_)
-    for k in range(N):
-        member[k] = act[k] if hunting else alive[b, k]
-    o_wo, o_d, o_thr = 0, 2 * N, 2 * N + 4 * P
-    o_u, o_tie = o_d + P, o_d + 3 * P
-    nvis = 0
-    for j in range(sidx.shape[0]):
-        if sflag[j] & 1:
-            nvis += 1
-    o_meas = o_thr + 2 * n_det
-    o_rw = o_meas + 2 * nvis
-    o_lk = o_rw + (2 if p.food_motion_kind == fd.RANDOM_WALK else 0)  # the links' draws
-    # the networks' messages: kept H steps (slot of this step), copied on
-    H = history(p)
-    slot = int(t[b] / dt + 0.5) % H
-    age_max = int(t[b] / dt + 0.5)
-    for j in range(H):
-        for i in range(N + P):
-            for c in range(4):
-                o_msg[b, j, i, c] = msg[b, j, i, c]
-    for i in range(N + P):
-        o_bad[b, i] = bad[b, i]
-    # the measurement noise held in its window (estimation.held_noise): the last step's
-    # measurements (hk, hz), looked up only within a window, and this step's (nk, nz,
-    # m_h entries), kept only if the next step is in this window too. It fills in
-    # ascending key order: the food by prey, the detections by prey then predator, the
-    # sightings by predator then prey (the sensing lists' order), the targets by predator
-    win = estimation.noise_window(t[b], dt, p.sim_noise_hold)
-    n_held = 0
-    while n_held < held_key.shape[1] and held_key[b, n_held] >= 0:
-        n_held += 1
-    if n_held > 0 and held[b, 0, 3] != win:
-        n_held = 0
-    keep = estimation.noise_window(t[b] + dt, dt, p.sim_noise_hold) == win
-    hk, hz = held_key[b, :n_held], held[b]
-    nk, nz = o_held_key[b, :o_held_key.shape[1] if keep else 0], o_held[b]
-    m_h = 0
-
-    # --- prey: ATC of the food estimate w_k and the school velocity v^g (§4.1-4.3) ----
-    r_c = p.prey_r_c
-    a = np.empty(idx.shape[0])
-    estimation.network_weights(p.prey_weights, member, ptr, idx, pd_, r_c, a)
+@phase
+def _school_adapt(b, p, N, P, old, play, noise, window, m_h):
+    # each prey's adapt step of w_k (its food measurement) and v^g_k (its velocity)
+    x, sch = old.vehicles.pos[b], old.school
+    food_x, food_y = old.food.food[b, 0], old.food.food[b, 1]
     sqk = math.sqrt(p.prey_kappa)
-    mu, nu = estimation.gain(p.prey_mu, dt), estimation.gain(p.prey_nu, dt)
-    psi_w = np.empty((N, 2))
-    psi_v = np.empty((N, 2))
+    mu, nu = estimation.gain(p.prey_mu, p.sim_dt), estimation.gain(p.prey_nu, p.sim_dt)
+    psi_w, psi_v = np.empty((N, 2)), np.empty((N, 2))
     for k in range(N):
-        wx, wy = st_w[b, k, 0], st_w[b, k, 1]
-        if alive[b, k]:
-            e0, e1, _ = estimation.held_noise(
-                hk, hz, nk, nz, m_h, estimation.held_key(estimation.FOOD, N, P, k, 0), win,
-                noise[o_wo + 2 * k], noise[o_wo + 2 * k + 1], 0.0)
+        wx, wy = sch.w[b, k, 0], sch.w[b, k, 1]
+        if sch.alive[b, k]:
+            e0, e1, _ = _held(window, m_h, estimation.FOOD, N, P, k, 0,
+                              noise.buf[noise.food + 2 * k], noise.buf[noise.food + 2 * k + 1],
+                              0.0)
             m_h += 1
             qx, qy = estimation.noisy_food(food_x, food_y, x[k, 0], x[k, 1], sqk, e0, e1)
             psi_w[k, 0], psi_w[k, 1] = estimation.adapt(wx, wy, qx, qy, mu)
         else:
             psi_w[k, 0], psi_w[k, 1] = wx, wy
-        gx, gy = st_vg[b, k, 0], st_vg[b, k, 1]
-        if member[k]:
-            psi_v[k, 0], psi_v[k, 1] = estimation.adapt(gx, gy, vel[b, k, 0], vel[b, k, 1],
-                                                        nu)
+        gx, gy = sch.vg[b, k, 0], sch.vg[b, k, 1]
+        if play.member[k]:
+            psi_v[k, 0], psi_v[k, 1] = estimation.adapt(
+                gx, gy, old.vehicles.vel[b, k, 0], old.vehicles.vel[b, k, 1], nu)
         else:
             psi_v[k, 0], psi_v[k, 1] = gx, gy
+    return psi_w, psi_v, m_h
+
+
+@phase
+def school_estimates(b, p, N, P, old, new, lists, play, noise, window, ring, m_h):
+    """Phase *estimate the school* (§4.1-4.3): ATC of the food estimate ``w_k`` and the
+    school velocity ``v^g_k`` over the links that carried a message (docs/model.md §9).
+    Returns the lists the alarm goes over (the links heard) and the held-noise count."""
+    ptr, idx = lists.ptr, lists.idx
+    a = np.empty(idx.shape[0])
+    estimation.network_weights(p.prey_weights, play.member, ptr, idx, lists.dist, p.prey_r_c,
+                               a)
+    psi_w, psi_v, m_h = _school_adapt(b, p, N, P, old, play, noise, window, m_h)
     lossy = lk.imperfect(p.prey_links_loss, p.prey_links_burst, p.prey_links_delay)
     arrived = np.ones(idx.shape[0] if lossy else 0, dtype=np.bool_)
     age = np.zeros(idx.shape[0] if lossy else 0, dtype=np.int64)
-    if lossy:  # which messages arrive, how old (docs/model.md §9)
-        o_lk = _messages(p, b, noise, o_lk, ptr, idx, N, 0, psi_w, psi_v, bad, o_bad, o_msg,
-                         slot, age_max, arrived, age, p.prey_links_loss, p.prey_links_burst,
-                         p.prey_links_burst_s, p.prey_links_bad_share, p.prey_links_delay,
-                         p.prey_links_delay_random)
+    if lossy:  # which messages arrive, how old
+        _messages(p, b, noise.buf, noise.links, ptr, idx, N, 0, psi_w, psi_v, new.messages,
+                  ring, arrived, age, p.prey_links_loss, p.prey_links_burst,
+                  p.prey_links_burst_s, p.prey_links_bad_share, p.prey_links_delay,
+                  p.prey_links_delay_random)
+    w, vg, hist = new.school.w, new.school.vg, new.messages.msg[b]
     for k in range(N):
-        if not alive[b, k]:  # dead prey are in no list: a_kk = 1
-            o_w[b, k, 0], o_w[b, k, 1] = psi_w[k, 0], psi_w[k, 1]
-            o_vg[b, k, 0], o_vg[b, k, 1] = psi_v[k, 0], psi_v[k, 1]
+        if not old.school.alive[b, k]:  # dead prey are in no list: a_kk = 1
+            w[b, k, 0], w[b, k, 1] = psi_w[k, 0], psi_w[k, 1]
+            vg[b, k, 0], vg[b, k, 1] = psi_v[k, 0], psi_v[k, 1]
         elif lossy:
-            o_w[b, k, 0], o_w[b, k, 1] = lk.combine_heard(ptr, idx, a, arrived, age,
-                                                          o_msg[b], slot, H, k, 0)
-            o_vg[b, k, 0], o_vg[b, k, 1] = lk.combine_heard(ptr, idx, a, arrived, age,
-                                                            o_msg[b], slot, H, k, 2)
+            w[b, k, 0], w[b, k, 1] = lk.combine_heard(ptr, idx, a, arrived, age, hist,
+                                                      ring.slot, ring.H, k, 0)
+            vg[b, k, 0], vg[b, k, 1] = lk.combine_heard(ptr, idx, a, arrived, age, hist,
+                                                        ring.slot, ring.H, k, 2)
         else:
-            o_w[b, k, 0], o_w[b, k, 1] = estimation.combine(ptr, idx, a, psi_w, k)
-            o_vg[b, k, 0], o_vg[b, k, 1] = estimation.combine(ptr, idx, a, psi_v, k)
-    # the alarm goes over the links that carried a message
-    hptr, hidx, hpd = _heard_lists(ptr, idx, pd_, arrived) if lossy else (ptr, idx, pd_)
+            w[b, k, 0], w[b, k, 1] = estimation.combine(ptr, idx, a, psi_w, k)
+            vg[b, k, 0], vg[b, k, 1] = estimation.combine(ptr, idx, a, psi_v, k)
+    heard = _heard_lists(lists, arrived) if lossy else (ptr, idx, lists.dist)
+    return heard, m_h
 
-    # --- prey: threats with a one-hop alarm (§4.6) ------------------------------------
-    # detections by prey: CSR by l of the predators it detects, ascending
+
+@phase
+def _detections(N, P, lists, noise, window, m_h):
+    # the predators each prey detects (CSR by prey, ascending) and each detection's noise
+    sptr, sidx, sflag = lists.sptr, lists.sidx, lists.sflag
     dptr = np.zeros(N + 1, dtype=np.int64)
     for j in range(sidx.shape[0]):
         if sflag[j] & 2:
@@ -302,550 +326,707 @@ def decide_episode(b, p, world, noise, N, P, ptr, idx, pd_, sptr, sidx, sflag, n
     for k in range(N):
         dptr[k + 1] += dptr[k]
     dfill = dptr[:-1].copy()
-    dp = np.empty(max(n_det, 1), dtype=np.int64)
+    dp = np.empty(max(lists.n_det, 1), dtype=np.int64)
     for q in range(P):
         for j in range(sptr[q], sptr[q + 1]):
             if sflag[j] & 2:
                 l = sidx[j]
                 dp[dfill[l]] = q
                 dfill[l] += 1
-    thr = np.empty((max(n_det, 1), 2))  # the noise of each detection, in dp's order
+    thr = np.empty((max(lists.n_det, 1), 2))  # in dp's order
     for l in range(N):
         for jd in range(dptr[l], dptr[l + 1]):
-            thr[jd, 0], thr[jd, 1], _ = estimation.held_noise(
-                hk, hz, nk, nz, m_h, estimation.held_key(estimation.THREAT, N, P, l, dp[jd]),
-                win, noise[o_thr + 2 * jd], noise[o_thr + 2 * jd + 1], 0.0)
+            thr[jd, 0], thr[jd, 1], _ = _held(window, m_h, estimation.THREAT, N, P, l, dp[jd],
+                                              noise.buf[noise.threat + 2 * jd],
+                                              noise.buf[noise.threat + 2 * jd + 1], 0.0)
             m_h += 1
-    sig_p, t_alarm = p.prey_sigma_p, p.prey_t_alarm
-    best = np.full(P, np.inf)
-    src = np.full(P, -1, dtype=np.int64)
-    heard = np.empty(P, dtype=np.int64)
-    # the live threats of each prey: (predator, known position), ascending predator
-    tptr = np.zeros(N + 1, dtype=np.int64)
-    cap = 16
-    tp = np.empty(cap, dtype=np.int64)
-    txy = np.empty((cap, 2))
-    m = 0
-    n_new = 0
-    kptr = np.zeros(N + 1, dtype=np.int64)  # old list entries of each prey
+    return dptr, dp, thr, m_h
+
+
+@phase
+def _old_alarms(b, N, P, key):
+    # the old list's entries of each prey (CSR by prey)
+    kptr = np.zeros(N + 1, dtype=np.int64)
     n_old = 0
-    while n_old < al_key.shape[1] and al_key[b, n_old] >= 0:
-        kptr[al_key[b, n_old] // P + 1] += 1
+    while n_old < key.shape[1] and key[b, n_old] >= 0:
+        kptr[key[b, n_old] // P + 1] += 1
         n_old += 1
     for k in range(N):
         kptr[k + 1] += kptr[k]
+    return kptr
+
+
+@phase
+def _alarm_entry(b, p, k, P, q, heard_now, src, dptr, dp, thr, xp, old, qo):
+    # prey k's knowledge of predator q: its known position and old life
+    if heard_now:
+        l = src[q]
+        jdet = dptr[l]  # rank of the detection (l, q): its noise
+        while dp[jdet] != q:
+            jdet += 1
+        sig = p.prey_sigma_p
+        return xp[q, 0] + sig * thr[jdet, 0], xp[q, 1] + sig * thr[jdet, 1], 0.0
+    al = old.alarms
+    return al.alarm_pos[b, qo, 0], al.alarm_pos[b, qo, 1], al.alarm_ttl[b, qo]
+
+
+@phase
+def alarms(b, p, N, P, old, new, lists, heard, play, noise, window, m_h):
+    """Phase *alarms* (§4.6): each prey's knowledge of the predators, its own detections
+    and its neighbours' one-hop alarm over the links heard, merged with what it knew (the
+    alarm list, ascending key); returns the live threats of the prey in play
+    (:data:`Threats`) and the held-noise count."""
+    hptr, hidx, hpd = heard
+    dptr, dp, thr, m_h = _detections(N, P, lists, noise, window, m_h)
+    xp = old.vehicles.pos[b, N:]
+    best, src = np.full(P, np.inf), np.full(P, -1, dtype=np.int64)
+    heard_q = np.empty(P, dtype=np.int64)
+    tptr, tp, txy = np.zeros(N + 1, dtype=np.int64), np.empty(16, dtype=np.int64), \
+        np.empty((16, 2))
+    kptr = _old_alarms(b, N, P, old.alarms.alarm_key)
+    out, m, n_new = new.alarms, 0, 0
     for k in range(N):
-        nh = pr.alarm_sources(k, member, hptr, hidx, hpd, r_c, dptr, dp, best, src, heard)
-        if m + P > cap:
-            cap = 2 * (m + P)
-            tp, txy = _grown(tp[:m], cap), _grown2(txy[:m], cap)
-        # merge k's old entries (ascending predator) with what k hears now
-        i, qo = 0, kptr[k]
+        nh = pr.alarm_sources(k, play.member, hptr, hidx, hpd, p.prey_r_c, dptr, dp, best, src,
+                              heard_q)
+        if m + P > tp.shape[0]:
+            tp, txy = _grown(tp[:m], 2 * (m + P)), _grown2(txy[:m], 2 * (m + P))
+        i, qo = 0, kptr[k]  # k's old entries (ascending predator) merged with what it hears
         while i < nh or qo < kptr[k + 1]:
-            p_new = heard[i] if i < nh else P
-            p_old = al_key[b, qo] - k * P if qo < kptr[k + 1] else P
-            if p_new <= p_old:
-                q = p_new
-                l = src[q]
-                jdet = dptr[l]  # rank of the detection (l, q): its noise
-                while dp[jdet] != q:
-                    jdet += 1
-                px, py = xp[q, 0] + sig_p * thr[jdet, 0], xp[q, 1] + sig_p * thr[jdet, 1]
-                ttl_old = 0.0
-                i += 1
-                if p_old == p_new:
-                    qo += 1
-            else:
-                q = p_old
-                px, py = al_pos[b, qo, 0], al_pos[b, qo, 1]
-                ttl_old = al_ttl[b, qo]
-                qo += 1
-            heard_now = q == p_new
-            ttl = pr.alarm_memory(ttl_old, heard_now, t_alarm, dt)
-            if pr.alarm_live(ttl, heard_now):
-                o_al_key[b, n_new] = k * P + q
-                o_al_pos[b, n_new, 0] = px
-                o_al_pos[b, n_new, 1] = py
-                o_al_ttl[b, n_new] = ttl
+            p_new = heard_q[i] if i < nh else P
+            p_old = old.alarms.alarm_key[b, qo] - k * P if qo < kptr[k + 1] else P
+            q = min(p_new, p_old)
+            px, py, ttl_old = _alarm_entry(b, p, k, P, q, q == p_new, src, dptr, dp, thr, xp,
+                                           old, qo)
+            i, qo = i + (q == p_new), qo + (q == p_old)
+            ttl = pr.alarm_memory(ttl_old, q == p_new, p.prey_t_alarm, p.sim_dt)
+            if pr.alarm_live(ttl, q == p_new):
+                out.alarm_key[b, n_new] = k * P + q
+                out.alarm_pos[b, n_new, 0], out.alarm_pos[b, n_new, 1] = px, py
+                out.alarm_ttl[b, n_new] = ttl
                 n_new += 1
-                if act[k]:
-                    tp[m] = q
-                    txy[m, 0] = px
-                    txy[m, 1] = py
+                if play.act[k]:
+                    tp[m], txy[m, 0], txy[m, 1] = q, px, py
                     m += 1
         for i in range(nh):
-            src[heard[i]] = -1
-            best[heard[i]] = np.inf
+            src[heard_q[i]], best[heard_q[i]] = -1, np.inf
         tptr[k + 1] = m
-    o_count[b] = n_new
-    for i in range(n_new, o_al_key.shape[1]):  # the free entries, cleared
-        o_al_key[b, i] = -1
-        o_al_pos[b, i, 0], o_al_pos[b, i, 1], o_al_ttl[b, i] = 0.0, 0.0, 0.0
+    for i in range(n_new, out.alarm_key.shape[1]):  # the free entries, cleared
+        out.alarm_key[b, i] = -1
+        out.alarm_pos[b, i, 0], out.alarm_pos[b, i, 1], out.alarm_ttl[b, i] = 0.0, 0.0, 0.0
+    return Threats(tptr, tp, txy), m_h
 
-    # --- prey: behave (§4.4-4.7; a plug-in strategy, docs/model.md §10) ----------------
+
+@phase
+def school_behaviour(b, p, world, N, old, new, lists, play, threats, noise):
+    """Phase *the school's behaviour* (§4.4-4.7; a plug-in strategy, docs/model.md §10):
+    each prey's desired velocity, round the obstacles, into ``new.vehicles.vel_cmd``."""
+    x, vel = old.vehicles.pos[b, :N], old.vehicles.vel[b]
+    ptr, idx, pd_ = lists.ptr, lists.idx, lists.dist
+    w, vg, v = new.school.w[b], new.school.vg[b], new.vehicles.vel_cmd[b]
+    tptr, tp, txy = threats
     edge = p.sim_arena + p.sim_escape_band
-    lam, gam, gam_sep, vmax = p.prey_lambda_, p.prey_gamma, p.prey_gamma_sep, p.prey_v_max
+    lam, vmax, gam_sep = p.prey_lambda_, p.prey_v_max, p.prey_gamma_sep
     strategy = p.prey_strategy
-    # a strategy's normals follow the paper's (strategy_noise)
-    o_sn = noise_size(p, N, P, sflag, n_links) if sc.draws(strategy) else 0
     for k in range(N):
-        if not alive[b, k]:
-            o_v[b, k, 0], o_v[b, k, 1], o_detour[b, k] = 0.0, 0.0, 0.0
+        if not old.school.alive[b, k]:
+            v[k, 0], v[k, 1], new.vehicles.detour[b, k] = 0.0, 0.0, 0.0
             continue
-        tx, ty, sx, sy = spacing_separation(k, x, ptr, idx, pd_, member, p.prey_r, r_c,
-                                            p.prey_r)
-        push_x, push_y = pr.push(tx, ty, sx, sy, gam, gam_sep)
-        if escaped[b, k] and hunting:
+        tx, ty, sx, sy = spacing_separation(k, x, ptr, idx, pd_, play.member, p.prey_r,
+                                            p.prey_r_c, p.prey_r)
+        push_x, push_y = pr.push(tx, ty, sx, sy, p.prey_gamma, gam_sep)
+        if old.school.escaped[b, k] and play.hunting:
             vx, vy = pr.hover(x[k, 0], x[k, 1], edge, gam_sep * sx, gam_sep * sy, lam, vmax)
-        elif strategy != sc.PAPER and hunting:
-            vx, vy = sc.velocity(p, k, x, vel[b, :N], ptr, idx, pd_, member, txy, tp,
-                                 tptr[k], tptr[k + 1], vel[b, N:], o_w[b, k, 0],
-                                 o_w[b, k, 1], o_vg[b, k, 0], o_vg[b, k, 1], push_x, push_y,
-                                 noise[o_sn + k] if sc.draws(strategy) else 0.0)
+        elif strategy != sc.PAPER and play.hunting:
+            xi = noise.buf[noise.strategy + k] if sc.draws(strategy) else 0.0
+            vx, vy = sc.velocity(p, k, x, vel[:N], ptr, idx, pd_, play.member, txy, tp,
+                                 tptr[k], tptr[k + 1], vel[N:], w[k, 0], w[k, 1], vg[k, 0],
+                                 vg[k, 1], push_x, push_y, xi)
         elif tptr[k + 1] > tptr[k]:
-            vx, vy = pr.evade(x[k, 0], x[k, 1], txy, tp, tptr[k], tptr[k + 1], vel[b, N:],
+            vx, vy = pr.evade(x[k, 0], x[k, 1], txy, tp, tptr[k], tptr[k + 1], vel[N:],
                               push_x, push_y, p.prey_lambda_e, p.prey_eta, vmax)
         else:
-            vx, vy = pr.forage(x[k, 0], x[k, 1], o_w[b, k, 0], o_w[b, k, 1], o_vg[b, k, 0],
-                               o_vg[b, k, 1], push_x, push_y, lam, p.prey_beta, vmax)
-        o_v[b, k, 0], o_v[b, k, 1], o_detour[b, k] = ob.avoid(
-            world, x[k, 0], x[k, 1], vx, vy, detour[b, k], r_av, k_av, vmax)
+            vx, vy = pr.forage(x[k, 0], x[k, 1], w[k, 0], w[k, 1], vg[k, 0], vg[k, 1], push_x,
+                               push_y, lam, p.prey_beta, vmax)
+        v[k, 0], v[k, 1], new.vehicles.detour[b, k] = ob.avoid(
+            world, x[k, 0], x[k, 1], vx, vy, old.vehicles.detour[b, k], p.world_r_avoid,
+            p.world_k_avoid, vmax)
 
-    # --- predators: centre of gravity x^g by ATC (§5.2) --------------------------------
-    sig_g = p.predators_sigma_g
-    vptr = np.zeros(P + 1, dtype=np.int64)
-    vn = np.empty(max(nvis, 1), dtype=np.int64)
-    vmx = np.empty(max(nvis, 1))
-    vmy = np.empty(max(nvis, 1))
+
+# --- the pod: estimates (§5.2) ----------------------------------------------------------
+
+@phase
+def _sightings(b, p, N, P, old, lists, noise, window, m_h):
+    # the prey each predator sees and their measured positions, by predator
+    x, sptr, sidx, sflag = old.vehicles.pos[b, :N], lists.sptr, lists.sidx, lists.sflag
+    n = max(sidx.shape[0], 1)
+    vptr, vn = np.zeros(P + 1, dtype=np.int64), np.empty(n, dtype=np.int64)
+    vx, vy = np.empty(n), np.empty(n)
     m = 0
     for q in range(P):
         for j in range(sptr[q], sptr[q + 1]):
             if sflag[j] & 1:
-                n = sidx[j]
-                off = o_meas + 2 * m
-                vn[m] = n
-                e0, e1, _ = estimation.held_noise(
-                    hk, hz, nk, nz, m_h, estimation.held_key(estimation.SIGHT, N, P, q, n),
-                    win, noise[off], noise[off + 1], 0.0)
+                k, off = sidx[j], noise.sight + 2 * m
+                e0, e1, _ = _held(window, m_h, estimation.SIGHT, N, P, q, k, noise.buf[off],
+                                  noise.buf[off + 1], 0.0)
                 m_h += 1
-                vmx[m], vmy[m] = x[n, 0] + sig_g * e0, x[n, 1] + sig_g * e1
+                vn[m] = k
+                vx[m] = x[k, 0] + p.predators_sigma_g * e0
+                vy[m] = x[k, 1] + p.predators_sigma_g * e1
                 m += 1
         vptr[q + 1] = m
-    seen = np.empty(P, dtype=np.bool_)
-    psi = np.empty((P, 2))
-    mu_g = estimation.gain(p.predators_mu_g, dt)
-    for q in range(P):
-        seen[q] = vptr[q + 1] > vptr[q]
-        gx, gy = xg[b, q, 0], xg[b, q, 1]
-        if seen[q]:
-            s0, s1 = 0.0, 0.0
-            for j in range(vptr[q], vptr[q + 1]):
-                s0 += vmx[j]
-                s1 += vmy[j]
-            cnt = vptr[q + 1] - vptr[q]
-            psi[q, 0], psi[q, 1] = estimation.adapt(gx, gy, s0 / cnt, s1 / cnt, mu_g)
-        else:
-            psi[q, 0], psi[q, 1] = gx, gy
-    # the pod's graph: all pairs (P is small), as neighbour lists
+    return vptr, vn[:max(m, 1)], vx[:max(m, 1)], vy[:max(m, 1)], m_h
+
+
+@phase
+def pod_graph(b, p, world, N, P, old):
+    """The pod's graph: all pairs (P is small) as neighbour lists, a link an obstacle cuts
+    no link (and no spacing), with the ATC weights (:data:`PodGraph`)."""
+    xp = old.vehicles.pos[b, N:]
     pptr = np.arange(0, P * P + 1, P)
-    pidx = np.empty(P * P, dtype=np.int64)
-    pdist = np.empty(P * P)
+    pidx, pdist = np.empty(P * P, dtype=np.int64), np.empty(P * P)
     for k in range(P):
         for l in range(P):
-            dx, dy = xp[l, 0] - xp[k, 0], xp[l, 1] - xp[k, 1]
             pidx[k * P + l] = l
+            dx, dy = xp[l, 0] - xp[k, 0], xp[l, 1] - xp[k, 1]
             pdist[k * P + l] = math.sqrt(dx * dx + dy * dy)
-    if occludes(p, world):  # a link an obstacle cuts is no link (and no spacing)
+    if occludes(p, world):
         for k in range(P):
             for l in range(k + 1, P):
                 if ob.blocked(world, xp[k, 0], xp[k, 1], xp[l, 0], xp[l, 1]):
-                    pdist[k * P + l] = np.inf
-                    pdist[l * P + k] = np.inf
-    everyone = np.ones(P, dtype=np.bool_)
+                    pdist[k * P + l], pdist[l * P + k] = np.inf, np.inf
     ap = np.empty(P * P)
-    estimation.network_weights(p.predators_weights, everyone, pptr, pidx, pdist,
-                               p.predators_r_comm, ap)
-    lossy_q = lk.imperfect(p.predators_links_loss, p.predators_links_burst,
-                           p.predators_links_delay)
-    if lossy_q:  # the pod's messages: x^g's psi and the sender's position
-        arr_q = np.ones(P * P, dtype=np.bool_)
-        age_q = np.zeros(P * P, dtype=np.int64)
-        _messages(p, b, noise, o_lk, pptr, pidx, P, N, psi, xp, bad, o_bad, o_msg, slot,
-                  age_max, arr_q, age_q, p.predators_links_loss, p.predators_links_burst,
-                  p.predators_links_burst_s, p.predators_links_bad_share,
-                  p.predators_links_delay, p.predators_links_delay_random)
-        hist = o_msg[b, :, N:]
+    estimation.network_weights(p.predators_weights, np.ones(P, dtype=np.bool_), pptr, pidx,
+                               pdist, p.predators_r_comm, ap)
+    return PodGraph(pptr, pidx, pdist, ap)
+
+
+@phase
+def _pod_combine(b, p, N, P, old, new, graph, psi, noise, ring):
+    # x^g_l by ATC over the pod's links, and where each predator heard the others were
+    xp, pptr, pidx, ap = old.vehicles.pos[b, N:], graph.pptr, graph.pidx, graph.ap
+    xg, heard = new.pod.xg[b], new.pod.heard[b]
+    if not lk.imperfect(p.predators_links_loss, p.predators_links_burst,
+                        p.predators_links_delay):
         for k in range(P):
-            o_xg[b, k, 0], o_xg[b, k, 1] = lk.combine_heard(pptr, pidx, ap, arr_q, age_q, hist,
-                                                            slot, H, k, 0)
-            for l in range(P):  # where each predator heard the others were
-                q = k * P + l
-                if l == k:
-                    o_heard[b, k, l, 0], o_heard[b, k, l, 1] = xp[k, 0], xp[k, 1]
-                elif arr_q[q] and ap[q] != 0.0:
-                    j = (slot - age_q[q]) % H
-                    o_heard[b, k, l, 0], o_heard[b, k, l, 1] = hist[j, l, 2], hist[j, l, 3]
-                else:
-                    o_heard[b, k, l, 0], o_heard[b, k, l, 1] = pod_heard[b, k, l, 0], \
-                        pod_heard[b, k, l, 1]
-    else:
-        for k in range(P):
-            o_xg[b, k, 0], o_xg[b, k, 1] = estimation.combine(pptr, pidx, ap, psi, k)
+            xg[k, 0], xg[k, 1] = estimation.combine(pptr, pidx, ap, psi, k)
             for l in range(P):
-                o_heard[b, k, l, 0], o_heard[b, k, l, 1] = xp[l, 0], xp[l, 1]
-    xgn = o_xg[b]
-    # the school's velocity as each predator sees it: the change of its x^g, smoothed
+                heard[k, l, 0], heard[k, l, 1] = xp[l, 0], xp[l, 1]
+        return
+    arr, age = np.ones(P * P, dtype=np.bool_), np.zeros(P * P, dtype=np.int64)
+    _messages(p, b, noise.buf, noise.pod_links, pptr, pidx, P, N, psi, xp, new.messages,
+              ring, arr, age, p.predators_links_loss,
+              p.predators_links_burst, p.predators_links_burst_s,
+              p.predators_links_bad_share, p.predators_links_delay,
+              p.predators_links_delay_random)
+    hist = new.messages.msg[b, :, N:]
     for k in range(P):
-        o_vs[b, k, 0], o_vs[b, k, 1] = estimation.smooth_rate(
-            vs[b, k, 0], vs[b, k, 1], xgn[k, 0] - xg[b, k, 0], xgn[k, 1] - xg[b, k, 1], dt,
-            p.predators_tau_vs)
+        xg[k, 0], xg[k, 1] = lk.combine_heard(pptr, pidx, ap, arr, age, hist, ring.slot,
+                                              ring.H, k, 0)
+        for l in range(P):
+            q = k * P + l
+            if l == k:
+                heard[k, l, 0], heard[k, l, 1] = xp[k, 0], xp[k, 1]
+            elif arr[q] and ap[q] != 0.0:
+                j = (ring.slot - age[q]) % ring.H
+                heard[k, l, 0], heard[k, l, 1] = hist[j, l, 2], hist[j, l, 3]
+            else:
+                heard[k, l, 0], heard[k, l, 1] = old.pod.heard[b, k, l, 0], \
+                    old.pod.heard[b, k, l, 1]
 
-    # the pod's track of each prey it sees: the step's measurements of it averaged, then
-    # adapted like x^g, so that no decision rests on one noisy sample (MODEL.md §5.2)
-    sx_, sy_, cnt_ = np.zeros(N), np.zeros(N), np.zeros(N)
+
+@phase
+def pod_estimates(b, p, world, N, P, old, new, lists, noise, window, ring, m_h):
+    """Phase *estimate the pod* (§5.2): the prey each predator sees, its x^g_l by ATC
+    over the pod's links, the school's velocity as it sees it (x^g_l's change, smoothed)
+    and the pod's track of each prey (the step's measurements averaged, then adapted
+    like x^g, so that no decision rests on one noisy sample, MODEL.md §5.2). Returns the
+    sightings, the pod's graph and the held-noise count."""
+    vptr, vn, vx, vy, m_h = _sightings(b, p, N, P, old, lists, noise, window, m_h)
+    mu_g = estimation.gain(p.predators_mu_g, p.sim_dt)
+    psi = np.empty((P, 2))
+    for q in range(P):
+        gx, gy = old.pod.xg[b, q, 0], old.pod.xg[b, q, 1]
+        psi[q, 0], psi[q, 1] = gx, gy
+        if vptr[q + 1] > vptr[q]:
+            s0, s1 = 0.0, 0.0
+            for j in range(vptr[q], vptr[q + 1]):
+                s0 += vx[j]
+                s1 += vy[j]
+            cnt = vptr[q + 1] - vptr[q]
+            psi[q, 0], psi[q, 1] = estimation.adapt(gx, gy, s0 / cnt, s1 / cnt, mu_g)
+    graph = pod_graph(b, p, world, N, P, old)
+    _pod_combine(b, p, N, P, old, new, graph, psi, noise, ring)
+    xg, xgn = old.pod.xg[b], new.pod.xg[b]
+    for k in range(P):
+        new.pod.vs[b, k, 0], new.pod.vs[b, k, 1] = estimation.smooth_rate(
+            old.pod.vs[b, k, 0], old.pod.vs[b, k, 1], xgn[k, 0] - xg[k, 0],
+            xgn[k, 1] - xg[k, 1], p.sim_dt, p.predators_tau_vs)
+    _pod_tracks(b, N, old, new, vptr[P], vn, vx, vy, mu_g)
+    return _tracked(b, N, P, old, new, vptr, vn, vx, vy), graph, m_h
+
+
+@phase
+def _pod_tracks(b, N, old, new, nvis, vn, vx, vy, mu_g):
+    # the pod's track of each prey it sees: the step's measurements averaged, adapted
+    sx, sy, cnt = np.zeros(N), np.zeros(N), np.zeros(N)
     for j in range(nvis):
-        n = vn[j]
-        sx_[n] += vmx[j]
-        sy_[n] += vmy[j]
-        cnt_[n] += 1.0
+        sx[vn[j]] += vx[j]
+        sy[vn[j]] += vy[j]
+        cnt[vn[j]] += 1.0
+    xm, xm_new = old.pod.xm[b], new.pod.xm[b]
     for n in range(N):
-        if cnt_[n] > 0:
-            o_xm[b, n, 0], o_xm[b, n, 1] = estimation.adapt(
-                xm[b, n, 0], xm[b, n, 1], sx_[n] / cnt_[n], sy_[n] / cnt_[n], mu_g)
+        if cnt[n] > 0:
+            xm_new[n, 0], xm_new[n, 1] = estimation.adapt(xm[n, 0], xm[n, 1], sx[n] / cnt[n],
+                                                          sy[n] / cnt[n], mu_g)
         else:
-            o_xm[b, n, 0], o_xm[b, n, 1] = xm[b, n, 0], xm[b, n, 1]
+            xm_new[n, 0], xm_new[n, 1] = xm[n, 0], xm[n, 1]
 
-    # --- predators: the state machine (§5.5) -------------------------------------------
-    vg_ = np.empty(max(nvis, 1))   # tracked distance of each seen prey from x^g_l
-    vd_ = np.empty(max(nvis, 1))   # ... and from x^p_l
+
+@phase
+def _tracked(b, N, P, old, new, vptr, vn, vx, vy):
+    # the sightings with each seen prey's tracked distance from x^g_l and from x^p_l
+    xp, xgn, xm = old.vehicles.pos[b, N:], new.pod.xg[b], new.pod.xm[b]
+    dg, dd = np.empty(vn.shape[0]), np.empty(vn.shape[0])
     for q in range(P):
         for j in range(vptr[q], vptr[q + 1]):
             n = vn[j]
-            vg_[j] = norm(o_xm[b, n, 0] - xgn[q, 0], o_xm[b, n, 1] - xgn[q, 1])
-            vd_[j] = norm(o_xm[b, n, 0] - xp[q, 0], o_xm[b, n, 1] - xp[q, 1])
-    visible_any = nvis > 0
-    tb = t[b]
+            dg[j] = norm(xm[n, 0] - xgn[q, 0], xm[n, 1] - xgn[q, 1])
+            dd[j] = norm(xm[n, 0] - xp[q, 0], xm[n, 1] - xp[q, 1])
+    return Sightings(vptr, vn, vx, vy, dg, dd)
+
+
+# --- the pod: the state machine, the targets, the behaviour (§5.3-5.5) ------------------
+
+@phase
+def _attack_done(b, p, P, old, play):
+    # has the attacker's attack ended (a kill, its target gone, its time up)?
+    pod, done = old.pod, False
+    for q in range(P):
+        gone = pod.target[b, q] >= 0 and not play.act[max(pod.target[b, q], 0)]
+        done = done or pm.attack_over(pod.mode[b, q], pod.kills[b, q], gone, old.clock.t[b],
+                                      pod.t_entered[b, q], p.predators_t_attack)
+    return done
+
+
+@phase
+def _enter(b, q, nw, old, new):
+    # predator q's state is nw from now: the time it entered it
+    new.pod.mode[b, q] = nw
+    entered = nw != old.pod.mode[b, q]
+    new.pod.t_entered[b, q] = old.clock.t[b] if entered else old.pod.t_entered[b, q]
+    return entered
+
+
+@phase
+def pod_machine(b, p, N, P, old, new, play, seen, noise):
+    """Phase *the pod's state machine* (§5.5): each predator's transition, the trap of an
+    outlier, the attacker's turn by round robin once the ring is closed; RETURN once no
+    prey is in sight; a predator entering S1 picks its encircle direction."""
+    pod, xp, xgn = old.pod, old.vehicles.pos[b, N:], new.pod.xg[b]
     dist_g = np.empty(P)
     for q in range(P):
         dist_g[q] = norm(xgn[q, 0] - xp[q, 0], xgn[q, 1] - xp[q, 1])
-    attack_done = False
+    attack_done = _attack_done(b, p, P, old, play)
+    nxt, dwell = np.empty(P, dtype=np.int8), np.empty(P, dtype=np.bool_)
+    trp = pod.trap[b].copy()
     for q in range(P):
-        tg = target[b, q] >= 0 and not act[max(target[b, q], 0)]
-        attack_done = attack_done or pm.attack_over(mode[b, q], kills[b, q], tg, tb,
-                                                    t_entered[b, q], p.predators_t_attack)
-    new = np.empty(P, dtype=np.int8)
-    dwell = np.empty(P, dtype=np.bool_)
-    trp = np.empty(P, dtype=np.int64)
-    for q in range(P):
-        dwelt = (tb - t_entered[b, q]) >= p.predators_t_dwell - TINY
-        tr = trap[b, q]
-        trp[q] = tr
-        trap_gone = tr >= 0 and not act[max(tr, 0)]
-        new[q], dwell[q] = pm.transition(
-            mode[b, q], dwelt, trap_gone, pm.trapped_distance(q, tr, vptr, vn, vg_),
-            attack_done, dist_g[q], p.predators_r_g, p.predators_r1, p.predators_r_lost)
-    pm.select_trap(new, dwell, trp, vptr, vn, vg_, vd_, N, p.predators_r_g, p.predators_r2)
-    turn = rr[b] % P
-    gap = pm.ring_gap(new == pm.S1, o_heard[b, turn], xgn[turn, 0], xgn[turn, 1])
-    go = pm.attack_turn(new, dwell, dist_g, gap, rr[b], p.predators_r2, p.predators_ring_tol,
-                        p.predators_gap_tol, visible_any)
+        dwelt = (old.clock.t[b] - pod.t_entered[b, q]) >= p.predators_t_dwell - TINY
+        trap_gone = trp[q] >= 0 and not play.act[max(trp[q], 0)]
+        nxt[q], dwell[q] = pm.transition(
+            pod.mode[b, q], dwelt, trap_gone,
+            pm.trapped_distance(q, trp[q], seen.vptr, seen.vn, seen.dg), attack_done,
+            dist_g[q], p.predators_r_g, p.predators_r1, p.predators_r_lost)
+    pm.select_trap(nxt, dwell, trp, seen.vptr, seen.vn, seen.dg, seen.dd, N, p.predators_r_g,
+                   p.predators_r2)
+    visible_any = seen.vptr[P] > 0
+    turn = pod.rr[b] % P
+    gap = pm.ring_gap(nxt == pm.S1, new.pod.heard[b, turn], xgn[turn, 0], xgn[turn, 1])
+    go = pm.attack_turn(nxt, dwell, dist_g, gap, pod.rr[b], p.predators_r2,
+                        p.predators_ring_tol, p.predators_gap_tol, visible_any)
     if go:
-        new[turn] = pm.S3
-    o_rr[b] = rr[b] + (1 if go else 0)
-    o_attacks[b] = attacks[b] + (1 if go else 0)
+        nxt[turn] = pm.S3
+    new.pod.rr[b], new.pod.attacks[b] = pod.rr[b] + go, pod.attacks[b] + go
     for q in range(P):
-        nw = new[q] if visible_any else pm.RETURN
-        entered = nw != mode[b, q]
-        o_mode[b, q] = nw
-        o_t_entered[b, q] = tb if entered else t_entered[b, q]
-        if entered and nw == pm.S1:
-            tie = 1.0 if noise[o_tie + q] >= 0 else -1.0
-            o_c2[b, q] = pm.encircle_direction(q, xp, xgn[q, 0], xgn[q, 1], tie)
-        else:
-            o_c2[b, q] = c2[b, q]
-        o_trap[b, q] = trp[q] if nw == pm.S2 else -1
+        nw = nxt[q] if visible_any else pm.RETURN
+        new.pod.c2[b, q] = pod.c2[b, q]
+        if _enter(b, q, nw, old, new) and nw == pm.S1:
+            tie = 1.0 if noise.buf[noise.tie + q] >= 0 else -1.0
+            new.pod.c2[b, q] = pm.encircle_direction(q, xp, xgn[q, 0], xgn[q, 1], tie)
+        new.pod.trap[b, q] = trp[q] if nw == pm.S2 else -1
 
-    # --- predators: node of interest by LMS (§5.3, paper eq. 3) -------------------------
-    nu_p = estimation.gain(p.predators_nu, dt)
+
+@phase
+def plugin_machine(b, P, old, new, seen):
+    """Phase *the pod's state machine* under a plug-in pod (docs/model.md §10): S0 while
+    any prey is in sight, else RETURN; no ring, no trap, no attack."""
+    new.pod.rr[b], new.pod.attacks[b] = old.pod.rr[b], old.pod.attacks[b]
     for q in range(P):
-        nw = o_mode[b, q]
-        tgt = pm.select_target(nw, o_trap[b, q], vptr[q], vptr[q + 1], vn, vg_, vd_)
-        o_target[b, q] = tgt
-        ox, oy = wp[b, q, 0], wp[b, q, 1]
+        _enter(b, q, pm.S0 if seen.vptr[P] > 0 else pm.RETURN, old, new)
+        new.pod.c2[b, q], new.pod.trap[b, q] = old.pod.c2[b, q], -1
+
+
+@phase
+def pod_targets(b, p, N, P, old, new, seen, noise, window, m_h):
+    """Phase *the pod's targets* (§5.3, paper eq. 3): each predator's node of interest
+    among the prey it sees, its range and bearing measured, its estimate ``w_l`` by LMS
+    (a new node starts at its measurement) and its velocity ``v_w``; the held-noise
+    count after them."""
+    pod, npod, xp, x = old.pod, new.pod, old.vehicles.pos[b, N:], old.vehicles.pos[b, :N]
+    nu_p = estimation.gain(p.predators_nu, p.sim_dt)
+    for q in range(P):
+        tgt = pm.select_target(npod.mode[b, q], npod.trap[b, q], seen.vptr[q],
+                               seen.vptr[q + 1], seen.vn, seen.dg, seen.dd)
+        npod.target[b, q] = tgt
+        ox, oy = pod.wp[b, q, 0], pod.wp[b, q, 1]
         if tgt < 0:
-            o_wp[b, q, 0], o_wp[b, q, 1] = ox, oy
-            o_vw[b, q, 0], o_vw[b, q, 1] = 0.0, 0.0
+            npod.wp[b, q, 0], npod.wp[b, q, 1] = ox, oy
+            npod.vw[b, q, 0], npod.vw[b, q, 1] = 0.0, 0.0
             continue
-        e_d, e_ux, e_uy = estimation.held_noise(
-            hk, hz, nk, nz, m_h, estimation.held_key(estimation.TARGET, N, P, q, tgt), win,
-            noise[o_d + q], noise[o_u + 2 * q], noise[o_u + 2 * q + 1])
+        e_d, e_ux, e_uy = _held(window, m_h, estimation.TARGET, N, P, q, tgt,
+                                noise.buf[noise.dist + q], noise.buf[noise.unit + 2 * q],
+                                noise.buf[noise.unit + 2 * q + 1])
         m_h += 1
         d, ux, uy = estimation.measure_target(xp[q, 0], xp[q, 1], x[tgt, 0], x[tgt, 1],
                                               p.predators_sigma_d, p.predators_sigma_u,
                                               e_d, e_ux, e_uy)
-        if tgt != target[b, q]:  # a new node of interest: start at its measurement
-            nx_, ny_ = xp[q, 0] + d * ux, xp[q, 1] + d * uy
-            o_vw[b, q, 0], o_vw[b, q, 1] = 0.0, 0.0
+        if tgt != pod.target[b, q]:  # a new node of interest: start at its measurement
+            nx, ny = xp[q, 0] + d * ux, xp[q, 1] + d * uy
+            npod.vw[b, q, 0], npod.vw[b, q, 1] = 0.0, 0.0
         else:
-            nx_, ny_ = estimation.node_of_interest(p.predators_estimator, ox, oy, xp[q, 0],
-                                                   xp[q, 1], d, ux, uy, nu_p)
-            o_vw[b, q, 0], o_vw[b, q, 1] = estimation.smooth_rate(
-                vw[b, q, 0], vw[b, q, 1], nx_ - ox, ny_ - oy, dt, p.predators_tau_vw)
-        o_wp[b, q, 0], o_wp[b, q, 1] = nx_, ny_
-    _clear_after(o_held_key[b], nz, m_h if keep else 0)
+            nx, ny = estimation.node_of_interest(p.predators_estimator, ox, oy, xp[q, 0],
+                                                 xp[q, 1], d, ux, uy, nu_p)
+            npod.vw[b, q, 0], npod.vw[b, q, 1] = estimation.smooth_rate(
+                pod.vw[b, q, 0], pod.vw[b, q, 1], nx - ox, ny - oy, p.sim_dt,
+                p.predators_tau_vw)
+        npod.wp[b, q, 0], npod.wp[b, q, 1] = nx, ny
+    return m_h
 
-    # --- predators: behave (§5.1, §5.4; a plug-in strategy, docs/model.md §10) ----------
-    strategy = p.predators_strategy
-    if strategy != hu.PAPER:  # S0 while any prey is in sight, else RETURN; no attack
-        o_rr[b], o_attacks[b] = rr[b], attacks[b]
-        for q in range(P):
-            nw = pm.S0 if visible_any else pm.RETURN
-            o_t_entered[b, q] = tb if nw != mode[b, q] else t_entered[b, q]
-            o_mode[b, q], o_c2[b, q], o_trap[b, q] = nw, c2[b, q], -1
-    ringed = o_mode[b] == pm.S1
-    alone = ringed.sum() < 2
+
+@phase
+def _paper_pod_velocity(b, p, N, P, q, old, new, graph):
+    # predator q's desired velocity by the paper's Table I, with the pod's spacing
+    xp, npod, nw = old.vehicles.pos[b, N:], new.pod, new.pod.mode[b, q]
+    xgn = npod.xg[b]
+    ringed = npod.mode[b] == pm.S1
+    arc = pm.slot_arc(q, ringed, npod.heard[b, q], xgn[q, 0], xgn[q, 1], p.predators_r2) \
+        if nw == pm.S1 else 0.0
+    vdx, vdy = pm.desired_direction(
+        nw, xp[q, 0], xp[q, 1], xgn[q, 0], xgn[q, 1], npod.vs[b, q, 0], npod.vs[b, q, 1],
+        npod.wp[b, q, 0], npod.wp[b, q, 1], npod.vw[b, q, 0], npod.vw[b, q, 1],
+        old.pod.home[b, q, 0], old.pod.home[b, q, 1], npod.c2[b, q], arc, ringed.sum() < 2,
+        p.predators_r2, p.predators_k_rad, p.predators_k_slot, p.predators_t_lead,
+        p.predators_r3, p.predators_c3_rule, p.predators_t_intercept)
+    tx, ty, sx, sy = spacing_separation(q, xp, graph.pptr, graph.pidx, graph.pdist,
+                                        np.ones(P, dtype=np.bool_), p.predators_r_p,
+                                        p.predators_r_p, p.predators_r_sep)
+    return pm.velocity(vdx, vdy, tx, ty, sx, sy, nw == pm.RETURN, p.predators_lambda_,
+                       p.predators_gamma, p.predators_gamma_sep, p.predators_v_max)
+
+
+@phase
+def pod_behaviour(b, p, world, N, P, old, new, graph, seen):
+    """Phase *the pod's behaviour* (§5.1, §5.4; a plug-in strategy in S0, docs/model.md
+    §10): each predator's desired velocity, round the obstacles, into
+    ``new.vehicles.vel_cmd``."""
+    xp, v = old.vehicles.pos[b, N:], new.vehicles.vel_cmd[b, N:]
     for q in range(P):
-        nw = o_mode[b, q]
-        if strategy != hu.PAPER and nw == pm.S0:
-            vx, vy = hu.velocity(p, q, xp, pdist[q * P:(q + 1) * P], vn, vptr[q],
-                                 vptr[q + 1], o_xm[b], vel[b, :N], xgn[q, 0], xgn[q, 1])
+        if p.predators_strategy != hu.PAPER and new.pod.mode[b, q] == pm.S0:
+            vx, vy = hu.velocity(p, q, xp, graph.pdist[q * P:(q + 1) * P], seen.vn,
+                                 seen.vptr[q], seen.vptr[q + 1], new.pod.xm[b],
+                                 old.vehicles.vel[b, :N], new.pod.xg[b, q, 0],
+                                 new.pod.xg[b, q, 1])
         else:
-            arc = pm.slot_arc(q, ringed, o_heard[b, q], xgn[q, 0], xgn[q, 1],
-                                  p.predators_r2) \
-                if nw == pm.S1 else 0.0
-            vdx, vdy = pm.desired_direction(
-                nw, xp[q, 0], xp[q, 1], xgn[q, 0], xgn[q, 1], o_vs[b, q, 0], o_vs[b, q, 1],
-                o_wp[b, q, 0], o_wp[b, q, 1], o_vw[b, q, 0],
-                o_vw[b, q, 1], home[b, q, 0], home[b, q, 1], o_c2[b, q], arc, alone,
-                p.predators_r2, p.predators_k_rad, p.predators_k_slot, p.predators_t_lead,
-                p.predators_r3, p.predators_c3_rule, p.predators_t_intercept)
-            tx, ty, sx, sy = spacing_separation(q, xp, pptr, pidx, pdist, everyone,
-                                                p.predators_r_p, p.predators_r_p,
-                                                p.predators_r_sep)
-            vx, vy = pm.velocity(vdx, vdy, tx, ty, sx, sy, nw == pm.RETURN,
-                                 p.predators_lambda_, p.predators_gamma,
-                                 p.predators_gamma_sep, p.predators_v_max)
-        o_v[b, N + q, 0], o_v[b, N + q, 1], o_detour[b, N + q] = ob.avoid(
-            world, xp[q, 0], xp[q, 1], vx, vy, detour[b, N + q], r_av, k_av, p.predators_v_max)
+            vx, vy = _paper_pod_velocity(b, p, N, P, q, old, new, graph)
+        v[q, 0], v[q, 1], new.vehicles.detour[b, N + q] = ob.avoid(
+            world, xp[q, 0], xp[q, 1], vx, vy, old.vehicles.detour[b, N + q], p.world_r_avoid,
+            p.world_k_avoid, p.predators_v_max)
 
-    # --- the food moves (docs/model.md §7) ---------------------------------------------
-    rw0, rw1 = (noise[o_rw], noise[o_rw + 1]) if p.food_motion_kind == fd.RANDOM_WALK \
-        else (0.0, 0.0)
-    o_food[b, 0], o_food[b, 1] = fd.moved(p, world, food_x, food_y, t[b] + dt, rw0, rw1)
+
+@phase
+def food_motion(b, p, world, old, new, noise):
+    """Phase *the food moves* (docs/model.md §7): where it is at the end of the step."""
+    walk = p.food_motion_kind == fd.RANDOM_WALK
+    rw0 = noise.buf[noise.walk] if walk else 0.0
+    rw1 = noise.buf[noise.walk + 1] if walk else 0.0
+    new.food.food[b, 0], new.food.food[b, 1] = fd.moved(
+        p, world, old.food.food[b, 0], old.food.food[b, 1], old.clock.t[b] + p.sim_dt, rw0,
+        rw1)
 
 
 @njit(cache=True)
-def advance_episode(b, unicycle, use_cells, p, world, N, P, arrays):
-    """Move every vehicle of episode ``b`` by its command and apply the events.
+def decide_episode(b, p, world, N, P, old, new, lists, noise):
+    """Sense, estimate and behave for episode ``b``: the behaviours' memory and every
+    vehicle's desired velocity (``new.vehicles.vel_cmd``) into ``new``, the food's next
+    position into ``new.food``.
 
-    ``arrays``: the batch's state, commands and outputs as one tuple (``batch._moved``).
-
-    Point mass: ``x <- x + dt v``, the heading that of ``v`` (held below ``v_eps``); the
-    reference is the vehicle. Unicycle (MODEL.md §2 REVISED): over sub-steps of at most
-    ``vehicle.h`` seconds each vehicle's reference, a virtual leader, moves with the
-    command ``v`` at its heading ``theta_d``, fed forward with the command's smoothed turn
-    rate ``omega_d`` (:func:`~baitball.models.control.command_rate`), and is held within
-    ``lead_max`` of its vehicle (:func:`~baitball.models.control.leash`); the vehicle
-    tracks it by its group's law, the inputs saturated and integrated. Kills are looked
-    for along each sub-step's segment, among the prey within reach of each predator.
-
-    ``world``: no move enters an obstacle, every one slides along its surface
-    (:func:`~baitball.models.obstacles.slide`), and no predator kills through one.
-    ``food``: where the food is at the end of the step (decided).
+    ``lists``: the neighbour lists (:data:`Lists`), without the pairs an obstacle hides
+    (:func:`occludes`); ``noise``: the step's normals (:func:`draws`). A measurement's
+    noise is the step's normals only when its pair has none held from the window
+    (``sim.noise_hold``; :func:`~baitball.models.estimation.held_noise`): the draws are
+    the same at every step, and with windows of one step so are the results.
     """
-    (pos, theta, ref, alive, escaped, active, v_cmd, raw_mask, raw_u, has_raw, home, food,
-     track_sq, track_n, kill_time, killer, escape_time, steps, o_pos, o_theta, o_ref,
-     o_err_pos, o_err_head, o_track_sq, o_track_n, o_alive, o_escaped, o_kill_time, o_killer,
-     o_escape_time, o_kills, o_end, o_done, o_t, o_steps, o_vel, o_vel_cmd) = arrays
-    M = N + P
-    dt = p.sim_dt
-    skin = p.world_skin
-    movable = np.empty(M, dtype=np.bool_)  # dead prey stay put
-    for i in range(M):
-        movable[i] = i >= N or alive[b, i]
-    x0 = pos[b, :N]
-    # kill candidates: active prey within reach of each predator over the step
-    reach = dt * p.vehicle_u1_margin * (p.prey_v_max + p.predators_v_max)
-    g = make_grid(use_cells, x0, active[b], neighbour_radius(p))
-    buf = np.empty(N, dtype=np.int64)
-    cptr = np.zeros(P + 1, dtype=np.int64)
-    cap = 16
-    cn = np.empty(cap, dtype=np.int64)
+    play = in_play(b, N, old)
+    window = held_window(b, p, old, new)
+    ring = _ring_slot(old.clock.t[b], p.sim_dt, history(p))
+    heard, m_h = school_estimates(b, p, N, P, old, new, lists, play, noise, window, ring, 0)
+    threats, m_h = alarms(b, p, N, P, old, new, lists, heard, play, noise, window, m_h)
+    school_behaviour(b, p, world, N, old, new, lists, play, threats, noise)
+    seen, graph, m_h = pod_estimates(b, p, world, N, P, old, new, lists, noise, window,
+                                     ring, m_h)
+    if p.predators_strategy == hu.PAPER:
+        pod_machine(b, p, N, P, old, new, play, seen, noise)
+    else:
+        plugin_machine(b, P, old, new, seen)
+    m_h = pod_targets(b, p, N, P, old, new, seen, noise, window, m_h)
+    _close_window(new.held.held_key[b], window.nz, m_h if window.keep else 0)
+    pod_behaviour(b, p, world, N, P, old, new, graph, seen)
+    food_motion(b, p, world, old, new, noise)
+
+
+# --- advance: motion, kills, events (§2, §4.7) -----------------------------------------
+
+#: The commands of the step: the desired velocities ``v`` of every vehicle, and raw
+#: unicycle inputs ``u`` for the vehicles of ``raw_mask`` (``has_raw``).
+Commands = _named("Commands", ("v", "raw_mask", "u", "has_raw"))
+
+
+@phase
+def kill_candidates(b, p, N, P, use_cells, old, active):
+    """Phase *kills* (the search): the prey in play within reach of each predator over
+    the step (:data:`Reach`), ascending, at distance inf until the motion measures it."""
+    x0, xp = old.vehicles.pos[b, :N], old.vehicles.pos[b, N:]
+    reach = p.sim_dt * (dynamics.u1_max(p.vehicle_u1_margin, p.prey_v_max)
+                        + dynamics.u1_max(p.vehicle_u1_margin, p.predators_v_max))
+    g = make_grid(use_cells, x0, active, neighbour_radius(p))
+    buf, cptr = np.empty(N, dtype=np.int64), np.zeros(P + 1, dtype=np.int64)
+    cn = np.empty(16, dtype=np.int64)
     rad = p.prey_r_kill + reach * 1.000001 + 1e-9
     m = 0
     # without cells every predator's candidates are all the active prey: listed once
-    n_all = 0 if use_cells else candidates(use_cells, active[b], g, x0, 0.0, 0.0, rad, buf)
+    n_all = 0 if use_cells else candidates(use_cells, active, g, x0, 0.0, 0.0, rad, buf)
     for q in range(P):
         cnt = n_all
         if use_cells:
-            cnt = candidates(use_cells, active[b], g, x0, pos[b, N + q, 0], pos[b, N + q, 1],
-                             rad, buf)
+            cnt = candidates(use_cells, active, g, x0, xp[q, 0], xp[q, 1], rad, buf)
             sort_small(buf[:cnt])
-        if m + cnt > cap:
-            cap = 2 * (m + cnt)
-            cn = _grown(cn[:m], cap)
+        if m + cnt > cn.shape[0]:
+            cn = _grown(cn[:m], 2 * (m + cnt))
         for j in range(cnt):
             n = buf[j]
-            dx = pos[b, N + q, 0] - x0[n, 0]
-            dy = pos[b, N + q, 1] - x0[n, 1]
+            dx, dy = xp[q, 0] - x0[n, 0], xp[q, 1] - x0[n, 1]
             if not use_cells or math.sqrt(dx * dx + dy * dy) <= rad:
                 cn[m] = n
                 m += 1
         cptr[q + 1] = m
-    kd = np.full(max(m, 1), np.inf)
-    if not unicycle:
-        for i in range(M):
-            vx, vy = v_cmd[b, i, 0], v_cmd[b, i, 1]
-            o_pos[b, i, 0], o_pos[b, i, 1] = ob.slide(
-                world, pos[b, i, 0], pos[b, i, 1], pos[b, i, 0] + dt * vx,
-                pos[b, i, 1] + dt * vy, skin)
-            o_err_pos[b, i], o_err_head[b, i] = 0.0, 0.0
-            o_track_sq[b, i, 0], o_track_sq[b, i, 1] = track_sq[b, i, 0], track_sq[b, i, 1]
-            o_track_n[b, i] = track_n[b, i]
-            th = math.atan2(vy, vx) if norm(vx, vy) > p.sim_v_eps else theta[b, i]
-            o_theta[b, i] = th
-            o_ref[b, i, 0], o_ref[b, i, 1] = o_pos[b, i, 0], o_pos[b, i, 1]
-            o_ref[b, i, 2], o_ref[b, i, 3] = th, 0.0
-        for q in range(P):
-            for j in range(cptr[q], cptr[q + 1]):
-                n = cn[j]
-                kd[j] = segment_distance(pos[b, n, 0], pos[b, n, 1], o_pos[b, n, 0],
-                                         o_pos[b, n, 1], pos[b, N + q, 0], pos[b, N + q, 1],
-                                         o_pos[b, N + q, 0], o_pos[b, N + q, 1])
-    else:
-        nsub = dynamics.substeps(dt, p.vehicle_h)
-        h = dt / nsub
-        om = p.vehicle_omega_max
-        kind_q = p.controller_kind_predators if p.controller_kind_predators >= 0 \
-            else p.controller_kind
-        gp = _gains(p, p.controller_kind)
-        gq = _gains(p, kind_q)
-        u1_prey = p.vehicle_u1_margin * p.prey_v_max
-        u1_pred = p.vehicle_u1_margin * p.predators_v_max
-        cur = np.empty((M, 3))
-        nxt = np.empty((M, 3))
-        rf = np.empty((M, 4))  # the references (virtual leaders), MODEL.md §2 REVISED
-        sq = np.zeros((M, 2))
-        vd = np.empty(M)
-        vx = np.empty(M)
-        vy = np.empty(M)
-        for i in range(M):
-            cur[i, 0], cur[i, 1], cur[i, 2] = pos[b, i, 0], pos[b, i, 1], theta[b, i]
-            vx[i], vy[i] = (v_cmd[b, i, 0], v_cmd[b, i, 1]) if movable[i] else (0.0, 0.0)
-            vd[i] = norm(vx[i], vy[i])
-            # the command's heading and its rate, for the whole step
-            th_prev = ref[b, i, 2]
-            th_d = control.command_heading(vd[i], math.atan2(vy[i], vx[i]), th_prev,
-                                           p.sim_v_eps)
-            rf[i, 0], rf[i, 1], rf[i, 2] = ref[b, i, 0], ref[b, i, 1], th_d
-            rf[i, 3] = control.command_rate(ref[b, i, 3], th_d, th_prev, dt,
-                                            p.vehicle_tau_omega)
-        for jsub in range(nsub):
-            for i in range(M):
-                prey = i < N
-                th = cur[i, 2]
-                omd = rf[i, 3]
-                x_e, y_e, th_e = control.tracking_error(cur[i, 0], cur[i, 1], th, rf[i, 0],
-                                                        rf[i, 1], rf[i, 2])
-                if prey:
-                    u1, u2 = control.law(p.controller_kind, gp[0], gp[1], gp[2], x_e, y_e,
-                                         th_e, vd[i], omd)
-                else:
-                    u1, u2 = control.law(kind_q, gq[0], gq[1], gq[2], x_e, y_e, th_e,
-                                         vd[i], omd)
-                raw = has_raw and raw_mask[b, i]
-                if raw:
-                    u1, u2 = raw_u[b, i, 0], raw_u[b, i, 1]
-                u1, u2 = dynamics.saturate(u1, u2, u1_prey if prey else u1_pred, om)
-                if not movable[i]:
-                    u1, u2 = 0.0, 0.0
-                nxt[i, 0], nxt[i, 1], nxt[i, 2] = dynamics.integrate(
-                    p.vehicle_integrator, cur[i, 0], cur[i, 1], th, u1, u2, h)
-                if movable[i]:
-                    nxt[i, 0], nxt[i, 1] = ob.slide(world, cur[i, 0], cur[i, 1], nxt[i, 0],
-                                                    nxt[i, 1], skin)
-                if raw:  # under raw inputs the reference rides on the vehicle
-                    rf[i, 0], rf[i, 1], rf[i, 2] = nxt[i, 0], nxt[i, 1], nxt[i, 2]
-                    rf[i, 3] = u2
-                else:
-                    # the leader moves with the command (x_r' = v), on a leash
-                    rf[i, 0], rf[i, 1] = control.leash(
-                        rf[i, 0] + h * vx[i], rf[i, 1] + h * vy[i], nxt[i, 0], nxt[i, 1],
-                        p.vehicle_lead_max)
-                if movable[i]:
-                    sq[i, 0] += x_e * x_e + y_e * y_e
-                    sq[i, 1] += th_e * th_e
-            for q in range(P):
-                for j in range(cptr[q], cptr[q + 1]):
-                    n = cn[j]
-                    d = segment_distance(cur[n, 0], cur[n, 1], nxt[n, 0], nxt[n, 1],
-                                         cur[N + q, 0], cur[N + q, 1], nxt[N + q, 0],
-                                         nxt[N + q, 1])
-                    kd[j] = min(kd[j], d)
-            cur, nxt = nxt, cur
-        for i in range(M):
-            o_pos[b, i, 0], o_pos[b, i, 1], o_theta[b, i] = cur[i, 0], cur[i, 1], cur[i, 2]
-            for c in range(4):
-                o_ref[b, i, c] = rf[i, c]
-            o_err_pos[b, i] = math.sqrt(sq[i, 0] / nsub)
-            o_err_head[b, i] = math.sqrt(sq[i, 1] / nsub)
-            o_track_sq[b, i, 0] = track_sq[b, i, 0] + sq[i, 0]
-            o_track_sq[b, i, 1] = track_sq[b, i, 1] + sq[i, 1]
-            o_track_n[b, i] = track_n[b, i] + (float(nsub) if movable[i] else 0.0)
-    # --- kills, escapes and the end (§4.7) ---------------------------------------------
-    if ob.count(world) > 0:  # no kill through an obstacle
-        for q in range(P):
-            for j in range(cptr[q], cptr[q + 1]):
-                n = cn[j]
-                if kd[j] <= p.prey_r_kill and ob.blocked(
-                        world, o_pos[b, n, 0], o_pos[b, n, 1], o_pos[b, N + q, 0],
-                        o_pos[b, N + q, 1]):
-                    kd[j] = np.inf
-    best = np.full(N, np.inf)
-    who = np.zeros(N, dtype=np.int64)
-    events.first_kills(cptr, cn, kd, best, who)
-    for q in range(P):
-        o_kills[b, q] = 0
-    tn = events.clock(steps[b] + 1, dt)
-    any_active = False
-    food_ok = True
-    for k in range(N):
-        dead = events.killed(active[b, k], best[k], p.prey_r_kill)
-        al = alive[b, k] and not dead
-        o_alive[b, k] = al
-        if dead:
-            o_kill_time[b, k] = tn
-            o_killer[b, k] = who[k]
-            o_kills[b, who[k]] += 1
-        else:
-            o_kill_time[b, k] = kill_time[b, k]
-            o_killer[b, k] = killer[b, k]
-        now = al and not escaped[b, k] and events.outside(o_pos[b, k, 0], o_pos[b, k, 1],
-                                                          p.sim_arena)
-        o_escaped[b, k] = escaped[b, k] or now
-        o_escape_time[b, k] = tn if now else escape_time[b, k]
-        any_active = any_active or (al and not o_escaped[b, k])
-        if al and not events.at(o_pos[b, k, 0], o_pos[b, k, 1], food[b, 0], food[b, 1],
-                                p.sim_food_tol):
-            food_ok = False
-    home_ok = True
-    for q in range(P):
-        if not events.at(o_pos[b, N + q, 0], o_pos[b, N + q, 1], home[b, q, 0], home[b, q, 1],
-                         p.sim_home_tol):
-            home_ok = False
-    o_end[b] = events.end_reason(any_active, home_ok, food_ok, tn, p.sim_t_max)
-    o_done[b] = o_end[b] != events.RUNNING
-    o_t[b] = tn
-    o_steps[b] = steps[b] + 1
-    for i in range(M):
-        for c in range(2):
-            o_vel[b, i, c] = (o_pos[b, i, c] - pos[b, i, c]) / dt
-            o_vel_cmd[b, i, c] = v_cmd[b, i, c]
+    return Reach(cptr, cn, np.full(max(m, 1), np.inf))
 
 
 @njit(cache=True)
-def strategy_noise(p, N):
-    """Normals a prey strategy draws in a step after :func:`noise_size`'s: one per prey
-    for Couzin's and Vicsek's angular noise (:func:`~baitball.models.schooling.draws`),
-    none for the others, so that the paper's runs keep their draws."""
-    return N if sc.draws(p.prey_strategy) else 0
+def _closest(b, N, P, a, a_next, c, c_next, reach):
+    # each candidate pair's least distance along the segments from a to a_next (prey)
+    # and from c to c_next (predators), into reach.kd
+    for q in range(P):
+        for j in range(reach.cptr[q], reach.cptr[q + 1]):
+            n = reach.cn[j]
+            d = segment_distance(a[n, 0], a[n, 1], a_next[n, 0], a_next[n, 1], c[N + q, 0],
+                                 c[N + q, 1], c_next[N + q, 0], c_next[N + q, 1])
+            reach.kd[j] = min(reach.kd[j], d)
+
+
+@phase
+def move_point_mass(b, p, world, N, P, old, new, cmd, reach):
+    """Phase *motion*, point mass: ``x <- x + dt v`` sliding along any obstacle, the
+    heading that of ``v`` (held below ``v_eps``); the reference is the vehicle."""
+    ov, nv, dt = old.vehicles, new.vehicles, p.sim_dt
+    for i in range(N + P):
+        vx, vy = cmd.v[b, i, 0], cmd.v[b, i, 1]
+        nv.pos[b, i, 0], nv.pos[b, i, 1] = ob.slide(
+            world, ov.pos[b, i, 0], ov.pos[b, i, 1], ov.pos[b, i, 0] + dt * vx,
+            ov.pos[b, i, 1] + dt * vy, p.world_skin)
+        nv.err_pos[b, i], nv.err_head[b, i] = 0.0, 0.0
+        nv.track_sq[b, i, 0], nv.track_sq[b, i, 1] = ov.track_sq[b, i, 0], ov.track_sq[b, i, 1]
+        nv.track_n[b, i] = ov.track_n[b, i]
+        th = math.atan2(vy, vx) if norm(vx, vy) > p.sim_v_eps else ov.theta[b, i]
+        nv.theta[b, i] = th
+        nv.ref[b, i, 0], nv.ref[b, i, 1] = nv.pos[b, i, 0], nv.pos[b, i, 1]
+        nv.ref[b, i, 2], nv.ref[b, i, 3] = th, 0.0
+    _closest(b, N, P, ov.pos[b], nv.pos[b], ov.pos[b], nv.pos[b], reach)
+
+
+@njit(cache=True)
+def _gains(p, kind):
+    # the gains of tracking law kind
+    if kind == control.PAPER:
+        g = p.controller_paper_k1, p.controller_paper_k2, p.controller_paper_eps
+    elif kind == control.KANAYAMA:
+        g = p.controller_kanayama_kx, p.controller_kanayama_ky, p.controller_kanayama_kth
+    else:
+        g = (p.controller_jiang_nijmeijer_c1, p.controller_jiang_nijmeijer_gamma,
+             p.controller_jiang_nijmeijer_c2)
+    return g
+
+
+@phase
+def _references(b, p, N, P, old, cmd, movable):
+    # each vehicle's pose, command and reference for the whole step: the command's
+    # heading and its smoothed turn rate (MODEL.md §2 REVISED)
+    M, ov = N + P, old.vehicles
+    cur, rf = np.empty((M, 3)), np.empty((M, 4))
+    vx, vy, vd = np.empty(M), np.empty(M), np.empty(M)
+    for i in range(M):
+        cur[i, 0], cur[i, 1], cur[i, 2] = ov.pos[b, i, 0], ov.pos[b, i, 1], ov.theta[b, i]
+        vx[i], vy[i] = (cmd.v[b, i, 0], cmd.v[b, i, 1]) if movable[i] else (0.0, 0.0)
+        vd[i] = norm(vx[i], vy[i])
+        th_prev = ov.ref[b, i, 2]
+        th_d = control.command_heading(vd[i], math.atan2(vy[i], vx[i]), th_prev, p.sim_v_eps)
+        rf[i, 0], rf[i, 1], rf[i, 2] = ov.ref[b, i, 0], ov.ref[b, i, 1], th_d
+        rf[i, 3] = control.command_rate(ov.ref[b, i, 3], th_d, th_prev, p.sim_dt,
+                                        p.vehicle_tau_omega)
+    return cur, rf, vx, vy, vd
+
+
+@phase
+def _substep(b, p, world, N, i, cur, nxt, rf, vx, vy, vd, h, cmd, movable):
+    # vehicle i over one sub-step: its law's inputs (or the raw ones), saturated and
+    # integrated, sliding along any obstacle; its leader moves with the command, on a
+    # leash. Returns the squared tracking errors
+    prey = i < N
+    kind = p.controller_kind if prey or p.controller_kind_predators < 0 \
+        else p.controller_kind_predators
+    g = _gains(p, kind)
+    x_e, y_e, th_e = control.tracking_error(cur[i, 0], cur[i, 1], cur[i, 2], rf[i, 0],
+                                            rf[i, 1], rf[i, 2])
+    u1, u2 = control.law(kind, g[0], g[1], g[2], x_e, y_e, th_e, vd[i], rf[i, 3])
+    raw = cmd.has_raw and cmd.raw_mask[b, i]
+    if raw:
+        u1, u2 = cmd.u[b, i, 0], cmd.u[b, i, 1]
+    u1, u2 = dynamics.saturate(u1, u2, dynamics.u1_max(p.vehicle_u1_margin, p.prey_v_max
+                                                       if prey else p.predators_v_max),
+                               p.vehicle_omega_max)
+    if not movable[i]:
+        u1, u2 = 0.0, 0.0
+    nxt[i, 0], nxt[i, 1], nxt[i, 2] = dynamics.integrate(p.vehicle_integrator, cur[i, 0],
+                                                         cur[i, 1], cur[i, 2], u1, u2, h)
+    if movable[i]:
+        nxt[i, 0], nxt[i, 1] = ob.slide(world, cur[i, 0], cur[i, 1], nxt[i, 0], nxt[i, 1],
+                                        p.world_skin)
+    if raw:  # under raw inputs the reference rides on the vehicle
+        rf[i, 0], rf[i, 1], rf[i, 2], rf[i, 3] = nxt[i, 0], nxt[i, 1], nxt[i, 2], u2
+    else:  # the leader moves with the command (x_r' = v), on a leash
+        rf[i, 0], rf[i, 1] = control.leash(rf[i, 0] + h * vx[i], rf[i, 1] + h * vy[i],
+                                           nxt[i, 0], nxt[i, 1], p.vehicle_lead_max)
+    return (x_e * x_e + y_e * y_e, th_e * th_e) if movable[i] else (0.0, 0.0)
+
+
+@phase
+def move_unicycles(b, p, world, N, P, old, new, cmd, reach, movable):
+    """Phase *motion*, unicycles (MODEL.md §2 REVISED): over sub-steps of at most
+    ``vehicle.h`` seconds each vehicle's reference, a virtual leader, moves with the
+    command ``v`` at its heading ``theta_d``, fed forward with the command's smoothed turn
+    rate ``omega_d``, held within ``lead_max`` of its vehicle; the vehicle tracks it by
+    its group's law, the inputs saturated and integrated. The kill candidates' distances
+    are measured along each sub-step's segments."""
+    M, ov, nv = N + P, old.vehicles, new.vehicles
+    nsub = dynamics.substeps(p.sim_dt, p.vehicle_h)
+    h = p.sim_dt / nsub
+    cur, rf, vx, vy, vd = _references(b, p, N, P, old, cmd, movable)
+    nxt, sq = np.empty((M, 3)), np.zeros((M, 2))
+    for _ in range(nsub):
+        for i in range(M):
+            e_pos, e_head = _substep(b, p, world, N, i, cur, nxt, rf, vx, vy, vd, h, cmd,
+                                     movable)
+            sq[i, 0] += e_pos
+            sq[i, 1] += e_head
+        _closest(b, N, P, cur, nxt, cur, nxt, reach)
+        cur, nxt = nxt, cur
+    for i in range(M):
+        nv.pos[b, i, 0], nv.pos[b, i, 1], nv.theta[b, i] = cur[i, 0], cur[i, 1], cur[i, 2]
+        for c in range(4):
+            nv.ref[b, i, c] = rf[i, c]
+        nv.err_pos[b, i] = math.sqrt(sq[i, 0] / nsub)
+        nv.err_head[b, i] = math.sqrt(sq[i, 1] / nsub)
+        nv.track_sq[b, i, 0] = ov.track_sq[b, i, 0] + sq[i, 0]
+        nv.track_sq[b, i, 1] = ov.track_sq[b, i, 1] + sq[i, 1]
+        nv.track_n[b, i] = ov.track_n[b, i] + (float(nsub) if movable[i] else 0.0)
+
+
+@phase
+def kills(b, p, world, N, P, old, new, reach, active):
+    """Phase *kills* (§4.7): a prey in play is killed by the predator that came nearest
+    along the step within ``r_kill`` (the first on ties), never through an obstacle."""
+    nv, ns, os_ = new.vehicles.pos[b], new.school, old.school
+    if ob.count(world) > 0:
+        for q in range(P):
+            for j in range(reach.cptr[q], reach.cptr[q + 1]):
+                n = reach.cn[j]
+                if reach.kd[j] <= p.prey_r_kill and ob.blocked(
+                        world, nv[n, 0], nv[n, 1], nv[N + q, 0], nv[N + q, 1]):
+                    reach.kd[j] = np.inf
+    best, who = np.full(N, np.inf), np.zeros(N, dtype=np.int64)
+    events.first_kills(reach.cptr, reach.cn, reach.kd, best, who)
+    new.pod.kills[b, :] = 0
+    tn = events.clock(old.clock.steps[b] + 1, p.sim_dt)
+    for k in range(N):
+        dead = events.killed(active[k], best[k], p.prey_r_kill)
+        ns.alive[b, k] = os_.alive[b, k] and not dead
+        ns.kill_time[b, k] = tn if dead else os_.kill_time[b, k]
+        ns.killer[b, k] = who[k] if dead else os_.killer[b, k]
+        if dead:
+            new.pod.kills[b, who[k]] += 1
+
+
+@phase
+def episode_events(b, p, N, P, old, new):
+    """Phase *events* (§4.7): escapes (a prey alive outside the arena), the clock, the
+    end (:func:`~baitball.models.events.end_reason`), the achieved velocities."""
+    ns, os_, nv, dt = new.school, old.school, new.vehicles, p.sim_dt
+    tn = events.clock(old.clock.steps[b] + 1, dt)
+    any_active, food_ok = False, True
+    for k in range(N):
+        al = ns.alive[b, k]
+        now = al and not os_.escaped[b, k] and events.outside(nv.pos[b, k, 0],
+                                                              nv.pos[b, k, 1], p.sim_arena)
+        ns.escaped[b, k] = os_.escaped[b, k] or now
+        ns.escape_time[b, k] = tn if now else os_.escape_time[b, k]
+        any_active = any_active or events.in_play(al, ns.escaped[b, k])
+        food_ok = food_ok and (not al or events.at(nv.pos[b, k, 0], nv.pos[b, k, 1],
+                                                   new.food.food[b, 0], new.food.food[b, 1],
+                                                   p.sim_food_tol))
+    home_ok = True
+    for q in range(P):
+        home_ok = home_ok and events.at(nv.pos[b, N + q, 0], nv.pos[b, N + q, 1],
+                                        old.pod.home[b, q, 0], old.pod.home[b, q, 1],
+                                        p.sim_home_tol)
+    clock = new.clock
+    clock.end_reason[b] = events.end_reason(any_active, home_ok, food_ok, tn, p.sim_t_max)
+    clock.done[b] = clock.end_reason[b] != events.RUNNING
+    clock.t[b], clock.steps[b] = tn, old.clock.steps[b] + 1
+    for i in range(N + P):
+        for c in range(2):
+            nv.vel[b, i, c] = (nv.pos[b, i, c] - old.vehicles.pos[b, i, c]) / dt
+
+
+@njit(cache=True)
+def advance_episode(b, p, world, N, P, unicycle, use_cells, old, new, cmd):
+    """Move every vehicle of episode ``b`` by its command (:data:`Commands`) and apply
+    the events, into ``new``.
+
+    ``world``: no move enters an obstacle, every one slides along its surface
+    (:func:`~baitball.models.obstacles.slide`), and no predator kills through one.
+    ``new.food``: where the food is at the end of the step (decided).
+    """
+    active = np.empty(N, dtype=np.bool_)
+    movable = np.ones(N + P, dtype=np.bool_)  # dead prey stay put
+    for k in range(N):
+        active[k] = events.in_play(old.school.alive[b, k], old.school.escaped[b, k])
+        movable[k] = old.school.alive[b, k]
+    reach = kill_candidates(b, p, N, P, use_cells, old, active)
+    if unicycle:
+        move_unicycles(b, p, world, N, P, old, new, cmd, reach, movable)
+    else:
+        move_point_mass(b, p, world, N, P, old, new, cmd, reach)
+    kills(b, p, world, N, P, old, new, reach, active)
+    episode_events(b, p, N, P, old, new)
+    for i in range(N + P):
+        new.vehicles.vel_cmd[b, i, 0] = cmd.v[b, i, 0]
+        new.vehicles.vel_cmd[b, i, 1] = cmd.v[b, i, 1]

@@ -17,6 +17,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ..models.events import in_play
+from ..models.sensing import detects, sees
 from ..models.obstacles import (BOX, CIRC, GINFO, GITEMS, GSTART, PPTR, VERT, hides_on,
                                 bearing_bin, clear_around, shadows, sight_cut)
 
@@ -165,9 +167,9 @@ def prey_pairs(use_cells, grid, x, alive, R):
 
 @njit(cache=True)
 def sense(use_cells, x, active, xp, r_d, r_sense):
-    """Per predator, the active prey it sees (d <= r_sense) or is detected by
-    (d < r_d): CSR by predator, prey ascending, flags 1 seen, 2 detects; and the
-    number of detections.
+    """Per predator, the active prey it sees or is detected by
+    (:mod:`baitball.models.sensing`): CSR by predator, prey ascending, flags 1 seen, 2
+    detects; and the number of detections.
 
     With cells, the predators go in a grid of their own and each prey, ascending,
     pushes itself onto the lists of the predators near it (two passes).
@@ -206,9 +208,9 @@ def sense(use_cells, x, active, xp, r_d, r_sense):
                     continue
                 d = math.sqrt(s2)
                 f = 0
-                if d <= r_sense:
+                if sees(d, r_sense):
                     f += 1
-                if d < r_d:
+                if detects(d, r_d):
                     f += 2
                 if f:
                     if sweep == 0:
@@ -290,7 +292,7 @@ def structures(use_cells, R, r_d, r_sense, x, alive, escaped, xp, world, occl):
     """The neighbour lists of one episode: prey pairs within max(r_c, r) and the
     prey each predator sees or is detected by (see prey_pairs, sense), without the
     pairs an obstacle hides when ``occl``."""
-    act = alive & ~escaped
+    act = in_play(alive, escaped)
     g = make_grid(use_cells, x, alive, R)
     ptr, idx, pd_ = prey_pairs(use_cells, g, x, alive, R)
     sptr, sidx, sflag, n_det = sense(use_cells, x, act, xp, r_d, r_sense)
@@ -325,7 +327,7 @@ def structures_listed(use_cells, R, r_d, r_sense, x, alive, escaped, xp, vptr, v
                     idx[m], dd[m] = l, d
                     m += 1
         ptr[k + 1] = m
-    sptr, sidx, sflag, n_det = sense(use_cells, x, alive & ~escaped, xp, r_d,
+    sptr, sidx, sflag, n_det = sense(use_cells, x, in_play(alive, escaped), xp, r_d,
                                       r_sense)
     idx, dd = idx[:m].copy(), dd[:m].copy()
     if occl:

@@ -29,6 +29,14 @@ def substeps(dt, h):
 
 
 @njit(cache=True)
+def u1_max(margin, v_max):
+    """The forward-speed limit of a vehicle whose group flies at most ``v_max``:
+    ``vehicle.u1_margin * v_max``, the headroom the tracking law has above the command
+    (MODEL.md §2)."""
+    return margin * v_max
+
+
+@njit(cache=True)
 def saturate(u1, u2, u1_max, omega_max):
     """The inputs clipped to the vehicle: ``u1`` to ``[0, u1_max]`` (no reversing),
     ``u2`` to ``[-omega_max, omega_max]``."""

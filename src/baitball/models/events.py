@@ -3,13 +3,21 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, vectorize
 
 from .vec import TINY, norm
 
 #: Episode ends, as ``State.end_reason`` holds them.
 RUNNING, RESOLVED, T_MAX = 0, 1, 2
 END_REASONS = ("running", "resolved", "t_max")
+
+
+@vectorize(["boolean(boolean, boolean)"], cache=True)
+def in_play(alive, escaped):
+    """A prey is in play while it is alive and in the arena (MODEL.md §4.7): only such
+    prey are hunted, killed, or keep the hunt going. A ufunc: the kernels call it on one
+    prey, numpy on a batch's arrays (``in_play(st.alive, st.escaped)``)."""
+    return alive and not escaped
 
 
 @njit(cache=True)

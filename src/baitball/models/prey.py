@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .vec import TINY, clip, saturate_unit, sign, sort_small, unit
+from .vec import TINY, clip, norm, saturate_unit, sign, sort_small, unit
 
 
 @njit(cache=True)
@@ -34,6 +34,17 @@ def push(dx, dy, sx, sy, gamma, gamma_sep):
 
 
 @njit(cache=True)
+def nearest_threat(xk, yk, threats, t0, t1):
+    """The entry of ``threats[t0:t1]`` nearest ``(xk, yk)`` (the first of a tie)."""
+    best, near = np.inf, t0
+    for q in range(t0, t1):
+        d = norm(threats[q, 0] - xk, threats[q, 1] - yk)
+        if d < best:
+            best, near = d, q
+    return near
+
+
+@njit(cache=True)
 def evade(xk, yk, threats, threat_ids, q0, q1, pred_vel, push_x, push_y, lambda_e, eta,
           v_max):
     """Multi-threat evasion with the fountain side (MODEL.md §4.6).
@@ -45,8 +56,6 @@ def evade(xk, yk, threats, threat_ids, q0, q1, pred_vel, push_x, push_y, lambda_
     ``v = lambda_e u(e_k + eta c_k e_k^perp) + push`` (:func:`push`), ``||v|| <= v_max``.
     """
     ex, ey = 0.0, 0.0
-    dmin = np.inf
-    near = 0
     for q in range(q0, q1):
         ax, ay = xk - threats[q, 0], yk - threats[q, 1]
         d = math.sqrt(ax * ax + ay * ay)
@@ -54,9 +63,7 @@ def evade(xk, yk, threats, threat_ids, q0, q1, pred_vel, push_x, push_y, lambda_
             w = 1.0 / d
             ex += w * (ax / d)
             ey += w * (ay / d)
-        if d < dmin:
-            dmin = d
-            near = threat_ids[q]
+    near = threat_ids[nearest_threat(xk, yk, threats, q0, q1)]
     c = sign(pred_vel[near, 0] * ey - pred_vel[near, 1] * ex)
     ec = eta * c
     ux, uy = unit(ex + ec * (-ey), ey + ec * ex)

@@ -37,7 +37,7 @@ import numpy as np
 from numba import njit
 
 from .hunting import predicted
-from .prey import forage
+from .prey import forage, nearest_threat
 from .vec import TINY, clip, norm, saturate_unit, sign, tie_direction, unit, wrap
 
 #: Rules in the order of the schema's ``prey.strategy``.
@@ -48,17 +48,6 @@ PAPER, COUZIN, VICSEK, BOIDS, DOMENICI = 0, 1, 2, 3, 4
 def draws(kind):
     """Does rule ``kind`` draw one normal per prey and step (its angular noise)?"""
     return kind == COUZIN or kind == VICSEK
-
-
-@njit(cache=True)
-def nearest_threat(xk, yk, threats, t0, t1):
-    """The entry of ``threats[t0:t1]`` nearest ``(xk, yk)`` (the first of a tie)."""
-    best, near = np.inf, t0
-    for q in range(t0, t1):
-        d = norm(threats[q, 0] - xk, threats[q, 1] - yk)
-        if d < best:
-            best, near = d, q
-    return near
 
 
 @njit(cache=True)

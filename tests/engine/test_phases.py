@@ -1,0 +1,145 @@
+"""The step's phases (engine/kernel.py), each alone on a hand-built state: a failure
+names its phase. The states are the layout's blanks (engine/layout.py) with a few fields
+set by hand; the expectations are closed forms."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from baitball.config import load_config
+from baitball.engine import kernel, layout
+from baitball.engine.params import record
+from baitball.models import predators as pm
+from baitball.world import arrays as world_arrays
+
+N, P = 3, 2
+
+
+def _state(**fields):
+    # a blank batch of one (N prey, P predators) with fields set by hand
+    a = layout.blank(layout.sizes(1, N, P, 1, N * P, layout.held_room(N, P)))
+    for k, v in fields.items():
+        a[k][...] = v
+    return SimpleNamespace(**a)
+
+
+def _setup(*overrides):
+    cfg = load_config("paper", overrides=["sim.mode=point-mass", *overrides])
+    return record(cfg), world_arrays(cfg)
+
+
+def test_in_play_is_alive_and_in_the_arena():
+    old = layout.groups(_state(alive=[[True, True, False]], escaped=[[False, True, False]]))
+    play = kernel.in_play(0, N, old)
+    assert play.act.tolist() == [True, False, False] and play.hunting
+    assert play.member.tolist() == [True, False, False]
+    # after the hunt the network is the survivors
+    old = layout.groups(_state(alive=[[True, True, False]], escaped=[[True, True, False]]))
+    play = kernel.in_play(0, N, old)
+    assert not play.hunting and play.member.tolist() == [True, True, False]
+
+
+def test_point_mass_moves_by_dt_v_and_faces_its_velocity():
+    p, world = _setup()
+    pos = np.array([[[0.0, 0.0], [1.0, 2.0], [-3.0, 1.0], [5.0, 5.0], [-5.0, -5.0]]])
+    v = np.array([[[1.0, 0.0], [0.0, -0.5], [0.0, 0.0], [0.3, 0.4], [-1.0, 1.0]]])
+    old, new = layout.groups(_state(pos=pos, theta=0.7)), layout.groups(_state())
+    reach = kernel.Reach(np.zeros(P + 1, dtype=np.int64), np.zeros(1, dtype=np.int64),
+                         np.full(1, np.inf))
+    cmd = kernel.Commands(v, np.zeros((1, 1), dtype=bool), np.zeros((1, 1, 2)), False)
+    kernel.move_point_mass(0, p, world, N, P, old, new, cmd, reach)
+    np.testing.assert_allclose(new.vehicles.pos, pos + p.sim_dt * v, rtol=0, atol=1e-15)
+    want = [math.atan2(vy, vx) if math.hypot(vx, vy) > p.sim_v_eps else 0.7
+            for vx, vy in v[0]]
+    np.testing.assert_allclose(new.vehicles.theta[0], want)
+    np.testing.assert_array_equal(new.vehicles.ref[0, :, :2], new.vehicles.pos[0])
+
+
+def test_kills_go_to_the_nearest_predator_within_r_kill_and_only_prey_in_play():
+    p, world = _setup()
+    r = p.prey_r_kill
+    pos = np.array([[[0.0, 0.0], [10.0, 0.0], [0.0, 10.0], [0.5 * r, 0.0], [0.2 * r, 0.0]]])
+    old = layout.groups(_state(pos=pos))
+    new = layout.groups(_state(pos=pos))
+    # both predators near prey 0 (the second nearer), predator 0 near nobody else
+    reach = kernel.Reach(np.array([0, 1, 2]), np.array([0, 0]), np.array([0.5 * r, 0.2 * r]))
+    active = np.array([True, True, True])
+    kernel.kills(0, p, world, N, P, old, new, reach, active)
+    assert new.school.alive[0].tolist() == [False, True, True]
+    assert new.school.killer[0, 0] == 1 and new.pod.kills[0].tolist() == [0, 1]
+    assert new.school.kill_time[0, 0] == pytest.approx(p.sim_dt)
+    # a prey not in play is not killed
+    new = layout.groups(_state(pos=pos))
+    kernel.kills(0, p, world, N, P, old, new, reach, np.array([False, True, True]))
+    assert new.school.alive[0].all() and new.pod.kills[0].sum() == 0
+
+
+def test_events_mark_escapes_and_resolve_once_nobody_is_in_play():
+    p, world = _setup()
+    a = p.sim_arena
+    home = np.array([[[5.0, 5.0], [-5.0, -5.0]]])
+    pos = np.array([[[a + 0.1, 0.0], [0.0, 0.0], [1.0, 1.0], [5.0, 5.0], [-5.0, -5.0]]])
+    old = layout.groups(_state(home=home, pos=pos, alive=[[True, False, False]]))
+    new = layout.groups(_state(pos=pos, alive=[[True, False, False]], food=[[0.0, 0.0]]))
+    kernel.episode_events(0, p, N, P, old, new)
+    assert new.school.escaped[0].tolist() == [True, False, False]
+    assert new.school.escape_time[0, 0] == pytest.approx(p.sim_dt)
+    # the survivor is outside, not at the food: not resolved yet
+    assert new.clock.end_reason[0] == 0 and not new.clock.done[0]
+    new = layout.groups(_state(pos=pos, alive=[[False, False, False]]))
+    kernel.episode_events(0, p, N, P, old, new)  # everyone dead, predators home
+    assert new.clock.end_reason[0] == 1 and new.clock.done[0]
+    assert new.clock.steps[0] == 1 and new.clock.t[0] == pytest.approx(p.sim_dt)
+
+
+def test_a_plugin_pod_chases_while_it_sees_prey_and_else_returns():
+    old = layout.groups(_state(mode=[[pm.S1, pm.S0]], t=4.0, t_entered=1.0, c2=-1.0,
+                               trap=[[2, 1]], rr=3, attacks=3))
+    new = layout.groups(_state())
+    seen = kernel.Sightings(np.array([0, 1, 1]), np.zeros(1, dtype=np.int64), *[np.zeros(1)] * 4)
+    kernel.plugin_machine(0, P, old, new, seen)
+    assert new.pod.mode[0].tolist() == [pm.S0, pm.S0]
+    assert new.pod.t_entered[0].tolist() == [4.0, 1.0]  # only the one that changed state
+    assert new.pod.trap[0].tolist() == [-1, -1] and new.pod.c2[0].tolist() == [-1.0, -1.0]
+    assert new.pod.rr[0] == 3 and new.pod.attacks[0] == 3
+    seen = kernel.Sightings(np.zeros(P + 1, dtype=np.int64), *[np.zeros(1)] * 5)
+    kernel.plugin_machine(0, P, old, new, seen)
+    assert new.pod.mode[0].tolist() == [pm.RETURN, pm.RETURN]
+
+
+def test_the_pod_graph_lists_every_pair_at_its_distance():
+    p, world = _setup()
+    pos = np.array([[[0.0, 0.0]] * N + [[0.0, 0.0], [3.0, 4.0]]])
+    g = kernel.pod_graph(0, p, world, N, P, layout.groups(_state(pos=pos)))
+    assert g.pptr.tolist() == [0, 2, 4] and g.pidx.tolist() == [0, 1, 0, 1]
+    np.testing.assert_allclose(g.pdist, [0.0, 5.0, 5.0, 0.0])
+    # the ATC weights of each predator sum to one
+    np.testing.assert_allclose(g.ap.reshape(P, P).sum(axis=0), 1.0)
+
+
+def test_the_static_food_stays_put():
+    p, world = _setup()
+    old, new = layout.groups(_state(food=[[6.0, 6.0]])), layout.groups(_state())
+    noise = kernel.draws(p, N, P, kernel.Lists(np.zeros(N + 1, dtype=np.int64),
+                                                np.zeros(0, dtype=np.int64), np.zeros(0),
+                                                np.zeros(P + 1, dtype=np.int64),
+                                                np.zeros(0, dtype=np.int64),
+                                                np.zeros(0, dtype=np.int8), 0), np.zeros(1))
+    kernel.food_motion(0, p, world, old, new, noise)
+    assert new.food.food[0].tolist() == [6.0, 6.0]
+
+
+def test_the_noise_layout_gives_each_use_its_own_normals():
+    p, _ = _setup()
+    sflag = np.array([1, 2, 3, 1], dtype=np.int8)  # 3 sightings, 2 detections
+    lists = kernel.Lists(np.zeros(N + 1, dtype=np.int64), np.zeros(0, dtype=np.int64),
+                         np.zeros(0), np.array([0, 2, 4]), np.array([0, 1, 2, 0]), sflag, 2)
+    d = kernel.draws(p, N, P, lists, np.zeros(1))
+    # food 2N, distance P, direction 2P, coin P, then 2 per detection and per sighting
+    assert (d.food, d.dist, d.unit, d.tie) == (0, 2 * N, 2 * N + P, 2 * N + 3 * P)
+    assert d.threat == 2 * N + 4 * P and d.sight == d.threat + 4 and d.walk == d.sight + 6
+    assert d.size == d.walk and d.buf.shape[0] >= d.size  # no links, no random walk
