@@ -34,12 +34,12 @@ def _setup(*overrides):
 
 def test_in_play_is_alive_and_in_the_arena():
     old = layout.groups(_state(alive=[[True, True, False]], escaped=[[False, True, False]]))
-    play = kernel.in_play(0, N, old)
+    play = kernel.who_plays(0, N, old)
     assert play.act.tolist() == [True, False, False] and play.hunting
     assert play.member.tolist() == [True, False, False]
     # after the hunt the network is the survivors
     old = layout.groups(_state(alive=[[True, True, False]], escaped=[[True, True, False]]))
-    play = kernel.in_play(0, N, old)
+    play = kernel.who_plays(0, N, old)
     assert not play.hunting and play.member.tolist() == [True, True, False]
 
 

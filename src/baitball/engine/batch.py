@@ -13,6 +13,7 @@ episodes are skipped and keep their rows. Either entry decides, advances, or bot
 from __future__ import annotations
 
 import os
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -24,7 +25,7 @@ from ..models.vec import clip, norm
 from . import layout, streams
 from .kernel import (Commands, Lists, advance_episode, decide_episode, draws, history,
                      neighbour_radius, occludes)
-from .layout import LISTED, LISTS, held_room  # noqa: F401  (held_room: init's room)
+from .layout import LISTED, LISTS
 from .neighbours import make_grid, moved_far, prey_pairs, structures, structures_listed
 from .state import Actions, Decision, State
 
@@ -169,7 +170,12 @@ def new_state(st: State, lists: dict | None = None) -> State:
 def _packed(st: State) -> tuple:
     # the buffers of st, packed if it is not (a hand-built state: a copy)
     bufs = layout.buffers(st)
-    return bufs if bufs is not None else layout.pack(st.arrays())[0]
+    return bufs if bufs is not None else _copied_buffers(st)
+
+
+def _copied_buffers(st: State) -> tuple:
+    bufs, _ = layout.pack(st.arrays())
+    return bufs
 
 
 def _share_ring(st: State, out: State) -> None:
@@ -195,7 +201,7 @@ def _fast_call(eng, st: State, out: State, decide: bool, advance: bool, cmd):
     bufs = layout.buffers(out)
     target = out
     if bufs is None:
-        views = layout.pack(out.arrays())[1]
+        _, views = layout.pack(out.arrays())
         views.update({k: getattr(out, k) for k in layout.SHARED})
         target = State(n_prey=out.n_prey, **views)
     if decide:
@@ -223,6 +229,16 @@ def _no_commands(st: State) -> Commands:
 VERLET_SKIN = 1.0
 
 
+class Verlet(NamedTuple):
+    """An episode's Verlet list: the pairs within the radius + ``skin`` of all prey
+    (CSR ``ptr, idx``) where they were, ``x``."""
+
+    x: np.ndarray
+    ptr: np.ndarray
+    idx: np.ndarray
+    skin: float
+
+
 def _sparse_lists(eng, b, use_cells, x, alive, escaped, xp) -> Lists:
     """The neighbour lists of episode ``b`` of a sparse engine, through its Verlet list
     (``eng.verlet``)."""
@@ -233,14 +249,14 @@ def _sparse_lists(eng, b, use_cells, x, alive, escaped, xp) -> Lists:
         return Lists(*structures(use_cells, R, p.prey_r_d, p.predators_r_sense, x, alive,
                                  escaped, xp, world, occl))
     v = eng.verlet.get(b)
-    if v is None or v[0].shape != x.shape or v[3] != VERLET_SKIN \
-            or moved_far(x, v[0], VERLET_SKIN / 2):
+    if v is None or v.x.shape != x.shape or v.skin != VERLET_SKIN \
+            or moved_far(x, v.x, VERLET_SKIN / 2):
         everyone = np.ones(x.shape[0], dtype=bool)
         ptr, idx, _ = prey_pairs(use_cells, make_grid(use_cells, x, everyone, R + VERLET_SKIN),
                                  x, everyone, R + VERLET_SKIN)
-        v = eng.verlet[b] = (x.copy(), ptr, idx, VERLET_SKIN)
+        v = eng.verlet[b] = Verlet(x.copy(), ptr, idx, VERLET_SKIN)
     return Lists(*structures_listed(use_cells, R, p.prey_r_d, p.predators_r_sense, x, alive,
-                                    escaped, xp, v[1], v[2], world, occl))
+                                    escaped, xp, v.ptr, v.idx, world, occl))
 
 
 def _room(st: State, names, cap: int) -> dict:
@@ -314,12 +330,18 @@ def decide(eng, st: State) -> Decision:
 
 def advance(eng, st: State, dec: Decision, actions=None, out: State | None = None) -> State:
     """``engine.advance`` (into ``out``'s arrays when given)."""
-    new = dec.state if dec.state is not None else new_state(st, dec.memory)
+    # the decided state, advanced once; a decision advanced again starts a state anew
+    new, dec.state = dec.state, None
     if out is not None and out is not new:
         for k in layout.DECIDED:
-            getattr(out, k)[...] = getattr(new, k)
+            a = dec.memory[k]
+            if getattr(out, k).shape == a.shape:
+                getattr(out, k)[...] = a
+            else:  # a sparse list of other room
+                setattr(out, k, a.copy())
         new = out
-    elif dec.state is None:
+    elif new is None:
+        new = new_state(st, dec.memory)
         for k, a in dec.memory.items():
             getattr(new, k)[...] = a
     cmd = commands(eng.cfg, st, dec.v_cmd, actions)

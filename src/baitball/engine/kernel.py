@@ -150,7 +150,7 @@ def _ring_slot(t, dt, H):
 # --- sense ------------------------------------------------------------------------------
 
 @phase
-def in_play(b, N, old):
+def who_plays(b, N, old):
     """Phase *sense*: who is in play (:data:`Play`; ``events.in_play``)."""
     act = np.empty(N, dtype=np.bool_)
     hunting = False
@@ -357,7 +357,7 @@ def _old_alarms(b, N, P, key):
 
 
 @phase
-def _alarm_entry(b, p, k, P, q, heard_now, src, dptr, dp, thr, xp, old, qo):
+def _alarm_entry(b, p, q, heard_now, src, dptr, dp, thr, xp, old, qo):
     # prey k's knowledge of predator q: its known position and old life
     if heard_now:
         l = src[q]
@@ -395,8 +395,8 @@ def alarms(b, p, N, P, old, new, lists, heard, play, noise, window, m_h):
             p_new = heard_q[i] if i < nh else P
             p_old = old.alarms.alarm_key[b, qo] - k * P if qo < kptr[k + 1] else P
             q = min(p_new, p_old)
-            px, py, ttl_old = _alarm_entry(b, p, k, P, q, q == p_new, src, dptr, dp, thr, xp,
-                                           old, qo)
+            px, py, ttl_old = _alarm_entry(b, p, q, q == p_new, src, dptr, dp, thr, xp, old,
+                                           qo)
             i, qo = i + (q == p_new), qo + (q == p_old)
             ttl = pr.alarm_memory(ttl_old, q == p_new, p.prey_t_alarm, p.sim_dt)
             if pr.alarm_live(ttl, q == p_new):
@@ -765,7 +765,7 @@ def decide_episode(b, p, world, N, P, old, new, lists, noise):
     (``sim.noise_hold``; :func:`~baitball.models.estimation.held_noise`): the draws are
     the same at every step, and with windows of one step so are the results.
     """
-    play = in_play(b, N, old)
+    play = who_plays(b, N, old)
     window = held_window(b, p, old, new)
     ring = _ring_slot(old.clock.t[b], p.sim_dt, history(p))
     heard, m_h = school_estimates(b, p, N, P, old, new, lists, play, noise, window, ring, 0)

@@ -58,7 +58,7 @@ class State:
 
 def _packed(n_prey: int, arrays: dict) -> State:
     # a state of copies of arrays, packed
-    views = pack(arrays)[1]
+    _, views = pack(arrays)
     views.update({k: arrays[k].copy() for k in SHARED})
     return State(n_prey=n_prey, **views)
 

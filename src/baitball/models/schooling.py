@@ -26,7 +26,7 @@ only: with no threat the prey forages as the paper's (:func:`~.prey.forage`).
 
 Random draws (Couzin's and Vicsek's angular noise): one standard normal ``xi`` per prey
 and step, from the episode's stream after the paper's draws (the kernel's
-``strategy_noise``); Vicsek's uniform is ``Phi(xi)``, the normal CDF.
+``kernel.draws``); Vicsek's uniform is ``Phi(xi)``, the normal CDF.
 """
 
 from __future__ import annotations
