@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import fnmatch
 import math
 import os
-import re
 import tempfile
 from pathlib import Path
 
@@ -75,33 +73,26 @@ def add_budget_arguments(p: argparse.ArgumentParser) -> None:
                    f"memory (default {MAX_RECORD_MB:,})")
 
 
-#: What a run directory holds (written by run, plot, view, animate): anything else in
-#: an existing --out is the user's, and a run that would replace it is refused
-RUN_ENTRIES = ("summary.json", "trajectory.npz", "config.yaml", "frames.png", "figures",
-               "timing.json", "*.html", "*.gif", "*.mp4")
-#: What a track directory holds
-TRACK_ENTRIES = ("tracking.csv", "tracking-*.csv", "tracking.png", "figures")
-#: What a report directory holds
-REPORT_ENTRIES = ("report.csv", "matrix.csv", "*.png")
-# leftovers of our own temporary files and staging directories
-_OURS = re.compile(r"^\..*(\.tmp|\.(stage|old)-[0-9a-z_]+)$")
+def check_replaceable(out: Path, command: str, option: str = "--out") -> None:
+    """Refuse to replace an existing directory that is not ``command``'s own.
 
-
-def check_replaceable(out: Path, entries: tuple[str, ...], option: str = "--out") -> None:
-    """Refuse to replace an existing directory holding anything but ``entries``.
-
-    A command writes its directory whole, replacing the previous one: a file of the
-    user's in it would be lost. Call it holding the directory's lock.
+    A command writes its directory whole, replacing the previous one: it may replace
+    an empty directory, or one carrying its marker whose every file is as baitball wrote
+    it (:func:`baitball.storage.replace_problem`); anything else is the user's and would
+    be lost. Call it holding the directory's lock; the check is made again at the end.
     """
-    try:
-        names = sorted(os.listdir(out)) if out.is_dir() else []
-    except OSError as exc:
-        raise UsageError(f"{option} {out}: cannot list ({exc.strerror or exc})") from None
-    for name in names:
-        if not any(fnmatch.fnmatchcase(name, pat) for pat in entries) and not _OURS.match(name):
-            raise UsageError(f"{option} {out}: holds {name!r}, which this command did not "
-                             "write; the directory is replaced whole, so choose another "
-                             f"{option} or move it away")
+    from ..storage import replace_problem
+    problem = replace_problem(out, command)
+    if problem is not None:
+        raise UsageError(f"{option} {out}: {problem}; the directory is replaced whole, so "
+                         f"choose another {option} or move it away")
+
+
+def add_force_argument(p: argparse.ArgumentParser) -> None:
+    """``--force``: replace an existing output file baitball did not write."""
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing output file that baitball did not write "
+                   "(without it, such a file is refused)")
 
 
 def output_dir(path: str | os.PathLike, option: str = "--out") -> Path:
@@ -136,8 +127,13 @@ def output_dir(path: str | os.PathLike, option: str = "--out") -> Path:
     return out
 
 
-def output_file(path: Path, option: str = "--out") -> Path:
-    """Check that the file ``path`` can be written (atomically, beside itself)."""
+def output_file(path: Path, option: str = "--out", command: str | None = None,
+                force: bool = False) -> Path:
+    """Check that the file ``path`` can be written (atomically, beside itself).
+
+    With ``command``, an existing file baitball did not write there is refused unless
+    ``force`` (:func:`baitball.storage.check_single_output`).
+    """
     path = Path(path)
     if path.name in ("", ".", ".."):
         raise UsageError(f"{option} {path}: name a file")
@@ -154,6 +150,9 @@ def output_file(path: Path, option: str = "--out") -> Path:
     if not path.parent.is_dir():
         raise UsageError(f"{option} {path}: {path.parent} is not a directory")
     _check_writable(path.parent, f"{option} {path}")
+    if command is not None:
+        from ..storage import check_single_output
+        check_single_output(path, command, force, option)
     return path
 
 
@@ -167,16 +166,14 @@ def _check_writable(directory: Path, what: str) -> None:
 
 
 def lock_if_inside(run_dir: Path, out: Path, command: str):
-    """The run directory's lock when ``out`` goes into it (a writer of the directory),
-    else nothing: a reader writing elsewhere needs no lock."""
-    import contextlib
-
+    """The run directory's lock: exclusive when ``out`` goes into it (a writer of the
+    directory), else shared (a reader: no writer replaces the run while it reads)."""
     from ..storage import DirLock
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise UsageError(f"{run_dir}: not a run directory")
     inside = Path(os.path.realpath(Path(out).parent)) == Path(os.path.realpath(run_dir))
-    return DirLock(run_dir, command) if inside else contextlib.nullcontext()
+    return DirLock(run_dir, command, shared=not inside)
 
 
 def input_dir(path: str | os.PathLike, needs: tuple[str, ...] = ()) -> Path:

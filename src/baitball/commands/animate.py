@@ -6,7 +6,8 @@ from pathlib import Path
 
 from ..errors import RunDataError, UsageError
 from ..progress import progress_bar
-from ._common import lock_if_inside as _lock, number, output_file, positive_float, positive_int
+from ..storage import single_output
+from ._common import add_force_argument, lock_if_inside as _lock, number, output_file, positive_float, positive_int
 
 NAME = "animate"
 HELP = "write an animation of a run directory (GIF through Pillow, MP4 through imageio-ffmpeg)"
@@ -33,6 +34,7 @@ def add_arguments(p):
     p.add_argument("--trail", type=number(float, 0.0, strict=False), default=4.0, help="trail length [s] (default 4)")
     p.add_argument("--out", metavar="FILE", default=None,
                    help="output file (default RUN_DIR/hunt.gif or RUN_DIR/hunt.mp4)")
+    add_force_argument(p)
     p.add_argument("--max-frames", type=positive_int, default=MAX_FRAMES, metavar="N",
                    help=f"refuse a clip of more than N frames (default {MAX_FRAMES:,}: "
                    "ten minutes at 10 fps)")
@@ -57,7 +59,7 @@ def main(args) -> int:
         raise UsageError(f"--fps {args.fps}: at most {MAX_FPS[fmt]} for {fmt}")
     if args.size < 64 or args.size > 4096:
         raise UsageError(f"--size {args.size}: must be between 64 and 4096 pixels")
-    out = output_file(out)
+    out = output_file(out, command="animate", force=args.force)
     if args.end is not None and args.end <= args.start:
         raise UsageError(f"--end {args.end}: must be after --start {args.start}")
     with _lock(run_dir, out, "animate"):
@@ -76,8 +78,9 @@ def main(args) -> int:
                              "lower --fps or shorten --start/--end")
         s = run.summary
         title = f"seed {s.get('seed', '?')}: {s.get('mode', '?')}, {s.get('controller', '?')}"
-        with progress_bar(f"animate {fmt}", quiet=args.quiet) as bar:
-            info = animate(run.trajectory, out, fmt, fps=args.fps, speed=args.speed,
+        with progress_bar(f"animate {fmt}", quiet=args.quiet) as bar, \
+                single_output(out, "animate", args.force) as tmp:
+            info = animate(run.trajectory, tmp, fmt, fps=args.fps, speed=args.speed,
                            start=args.start, end=args.end, size=args.size, trail=args.trail,
                            r2=run.config.predators.r2, title=title, progress=bar,
                            obstacles=obstacles(run.config))

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ..errors import StoreError, UsageError
 from ..storage import DirLock, staged_dir
-from ._common import REPORT_ENTRIES, check_replaceable, input_dir, output_dir, small_count
+from ._common import check_replaceable, input_dir, output_dir, small_count
 
 NAME = "report"
 HELP = ("summarise a sweep directory: mean and 95 percent interval of kill ratio, escape "
@@ -42,7 +42,7 @@ def main(args) -> int:
     cells = matrix(df, manifest, *pair) if pair else None
     written = ["report.csv"] + (["matrix.csv"] if pair else [])
     with DirLock(out, "report"):
-        check_replaceable(out, REPORT_ENTRIES)
+        check_replaceable(out, "report")
         with staged_dir(out) as stage:  # the report whole, or the last one as it was
             (stage / "report.csv").write_bytes(table.to_csv(index=False).encode())
             if pair:

@@ -8,7 +8,7 @@ from ..progress import progress_bar
 from ..recorder import check_budget, json_bytes, simulate, write_run
 from ..errors import UsageError
 from ..storage import DirLock
-from ._common import (RUN_ENTRIES, add_budget_arguments, add_config_arguments,
+from ._common import (add_budget_arguments, add_config_arguments,
                       check_replaceable, config_from_args, output_dir, seed_type)
 
 NAME = "run"
@@ -21,8 +21,8 @@ def add_arguments(p):
     p.add_argument("--seed", type=seed_type, default=0,
                    help="episode seed, any integer >= 0 (default 0)")
     p.add_argument("--out", default="out/run", metavar="DIR",
-                   help="output directory, replaced whole when the run is written "
-                   "(default out/run)")
+                   help="output directory, replaced whole when the run is written; an existing "
+                   "one must be empty or a run directory baitball wrote (default out/run)")
     p.add_argument("--no-plots", action="store_true",
                    help="write no figure (neither frames.png nor figures/)")
     for team in ("prey", "predator"):
@@ -61,7 +61,7 @@ def main(args) -> int:
     check_budget(cfg, 1, True, args.max_steps, args.max_record_mb)
     out = output_dir(args.out)
     with DirLock(out, "run"):
-        check_replaceable(out, RUN_ENTRIES)
+        check_replaceable(out, "run")
         t0 = time.perf_counter()
         with progress_bar("run", quiet=args.quiet) as bar:
             run = simulate(cfg, args.seed, progress=bar, max_steps=args.max_steps,

@@ -11,7 +11,7 @@ from ..errors import UsageError
 from ..models.control import CONTROLLERS
 from ..storage import DirLock, staged_dir
 from ..tracking import KEYS, simulate_tracking
-from ._common import TRACK_ENTRIES, check_replaceable, output_dir, positive_float
+from ._common import check_replaceable, output_dir, positive_float
 
 NAME = "track"
 HELP = ("the paper's single-UAV tracking case: tracking.csv and tracking.png "
@@ -91,7 +91,7 @@ def main(args) -> int:
                          f"{MAX_TRACK_STEPS:,}: raise --dt or lower --t-end")
     out = output_dir(args.out)
     with DirLock(out, "track"):
-        check_replaceable(out, TRACK_ENTRIES)
+        check_replaceable(out, "track")
         if args.controller == "all":
             datasets = {name: simulate_tracking(name, t_end=args.t_end, dt=args.dt)
                         for name in CONTROLLERS}

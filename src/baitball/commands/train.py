@@ -42,12 +42,12 @@ def main(args) -> int:
     from ..storage import DirLock
     from ..learning import require_rl
     require_rl()
-    from ..learning.train import TRAIN_ENTRIES, train
+    from ..learning.train import train
 
     cfg = config_from_args(args)
     out = output_dir(args.out)
     with DirLock(out, "train"):
-        check_replaceable(out, TRAIN_ENTRIES)
+        check_replaceable(out, "train")
         with progress_bar("train", quiet=args.quiet) as bar:
             row = train(args.task, out, steps=args.steps, seed=args.seed,
                         interface=args.interface, algo=args.algo, episodes=args.episodes,

@@ -6,7 +6,8 @@ import webbrowser
 from pathlib import Path
 
 from ..errors import RunDataError, UsageError
-from ._common import lock_if_inside as _lock, output_file
+from ..storage import single_output
+from ._common import add_force_argument, lock_if_inside as _lock, output_file
 
 NAME = "view"
 HELP = "write RUN_DIR/replay.html, a self-contained page that replays the run in a browser"
@@ -21,6 +22,7 @@ def add_arguments(p):
     p.add_argument("run_dir", metavar="RUN_DIR", help="a run directory (baitball run --out)")
     p.add_argument("--out", metavar="FILE", default=None,
                    help="output file (default RUN_DIR/replay.html)")
+    add_force_argument(p)
     p.add_argument("--open", action="store_true",
                    help="open the page in the default web browser")
 
@@ -31,13 +33,15 @@ def main(args) -> int:
     run_dir = Path(args.run_dir)
     if not run_dir.is_dir():
         raise UsageError(f"{run_dir}: not a run directory")
-    out = output_file(Path(args.out) if args.out else run_dir / "replay.html")
+    out = output_file(Path(args.out) if args.out else run_dir / "replay.html",
+                      command="view", force=args.force)
     with _lock(run_dir, out, "view"):
         try:
             run = load_run(run_dir, want=REPLAY_KEYS)
         except RunDataError as exc:
             raise UsageError(str(exc)) from None
-        info = write_replay(run, out)
+        with single_output(out, "view", args.force) as tmp:
+            info = write_replay(run, tmp)
     print(f"replay page, {info['bytes'] / 1024:.0f} KiB -> {out}")
     if args.open:
         url = out.resolve().as_uri()

@@ -2,7 +2,10 @@
 
 :func:`train` learns with PPO through one of two interfaces on the same
 :class:`~.team.TeamBatch`: stable-baselines3 (:mod:`.sb3`, the default) or TorchRL
-(:mod:`.torchrl_ppo`). The output directory holds, as training goes:
+(:mod:`.torchrl_ppo`). The training is a transaction: it is written into a staging
+directory beside the output directory, which replaces it whole at the end
+(:func:`baitball.storage.staged_dir`, with the marker of ``train``); a training killed
+at any moment leaves the previous one whole. The output directory holds:
 
 ==================  ================================================================
 ``config.yaml``     the resolved configuration of the training episodes
@@ -27,6 +30,7 @@ torch runs on a fixed number of threads.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
@@ -36,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config import dump_yaml
-from ..storage import atomic_write
+from ..storage import DirLock, atomic_write, held_lock, staged_dir
 from .evaluate import pilot_for, run_episodes
 from .policy import Policy, from_sb3, policy_meta
 from .tasks import INTERFACES, get_task
@@ -45,9 +49,6 @@ from .team import TeamBatch
 ALGOS = ("ppo",)
 #: First seed of the training's evaluation episodes
 EVAL_SEED = 1_000_000
-#: What a training directory holds
-TRAIN_ENTRIES = ("config.yaml", "train.json", "policy.pt", "best.pt", "model.zip", "curve.csv",
-                 "tb")
 CURVE = ("steps", "wall_s", "train_return", "kills", "escapes", "survivors", "t_end",
          "in_play")
 #: PPO's settings by default (both interfaces); ``n_steps`` is per entry
@@ -167,14 +168,20 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
               "eval_every": int(every), "eval_episodes": int(eval_episodes),
               "threads": int(threads), "rewards": dict(probe.core.weights.__dict__),
               "ppo": {k: list(v) if isinstance(v, tuple) else v for k, v in hp.items()}}
-    session = Session(out, probe, record, eval_episodes, steps, progress)
-    try:
-        if interface == "sb3":
-            _train_sb3(team_kwargs, session, meta, steps, seed, every, hp)
-        else:
-            _train_torchrl(team_kwargs, session, meta, steps, seed, every, hp, probe.A)
-    finally:
-        session.close()
+    # A transaction, as a run's: the training is written into a staging directory that
+    # replaces ``out`` whole at the end, so a killed training leaves the previous one
+    # whole (no old logs beside new ones, no train.json of one task over another's
+    # policy)
+    lock = contextlib.nullcontext() if held_lock(out) else DirLock(out, "train")
+    with lock, staged_dir(out) as stage:
+        session = Session(stage, probe, record, eval_episodes, steps, progress)
+        try:
+            if interface == "sb3":
+                _train_sb3(team_kwargs, session, meta, steps, seed, every, hp)
+            else:
+                _train_torchrl(team_kwargs, session, meta, steps, seed, every, hp, probe.A)
+        finally:
+            session.close()
     return session.rows[-1]
 
 

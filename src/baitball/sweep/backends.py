@@ -104,6 +104,32 @@ def _worker_init(parent: int) -> None:
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
 
 
+def quiet_resource_tracker() -> None:
+    """Start multiprocessing's resource tracker with its stderr on the null device.
+
+    The tracker is a process of its own that shares the terminal; when a worker is
+    killed (SIGKILL, the OOM killer) it prints tracebacks about the worker's semaphores
+    (``KeyError: '/mp-...'``) that say nothing to a user: the sweep reports the lost
+    worker itself, in one line, and goes on.
+    """
+    from multiprocessing import resource_tracker
+    tracker = resource_tracker._resource_tracker
+    if getattr(tracker, "_pid", None) is not None:
+        return  # already running: started by this function or by someone else
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+    except OSError:
+        return
+    saved = os.dup(2)
+    try:
+        os.dup2(devnull, 2)
+        resource_tracker.ensure_running()
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
+
+
 def _stop_pool(ex: ProcessPoolExecutor) -> None:
     """Stop a pool now, busy workers included."""
     if hasattr(ex, "terminate_workers"):  # Python >= 3.14
@@ -165,6 +191,7 @@ class LocalBackend:
         if first is None:
             return
         retry = [first]
+        quiet_resource_tracker()
         while retry or pending:
             ex = ProcessPoolExecutor(max_workers=self.workers,
                                      mp_context=mp.get_context("spawn"),
@@ -239,6 +266,7 @@ class DaskBackend:
                 raise UsageError(f"--scheduler {self.scheduler}: no worker joined within "
                                  f"{self.timeout:g} s ({_first_line(exc)})") from None
         else:
+            quiet_resource_tracker()
             self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
                                         processes=True, host="127.0.0.1",
                                         # its HTTP server always starts: loopback, any port

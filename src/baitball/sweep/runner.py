@@ -5,6 +5,7 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import math
+import os
 import sys
 import time
 from dataclasses import dataclass
@@ -205,6 +206,11 @@ def _run_locked(spec, out, backend, workers, scheduler, resume, keep_runs, batch
         _check_same(out, old, manifest)
     elif (out / "runs.jsonl").exists():
         raise StoreError(f"{out}: has runs.jsonl but no manifest.json; use another --out")
+    elif out.is_dir():
+        names = sorted(os.listdir(out))
+        if names:  # a sweep starts only in an empty directory: nothing there is lost
+            raise StoreError(f"{out}: holds {names[0]!r} and is not a sweep directory (no "
+                             "manifest.json); a sweep starts in an empty or new directory")
 
     n_runs = spec.n_runs
     with make_backend(backend, workers, scheduler, timeout) as be:  # connects before writing
@@ -216,6 +222,11 @@ def _run_locked(spec, out, backend, workers, scheduler, resume, keep_runs, batch
                 if not 0 <= n < n_runs or seed != spec.run(n).seed:
                     raise StoreError(f"{journal.path}: run {n} does not belong to this sweep "
                                      "(index or seed differs from the manifest)")
+            for n, version in journal.versions.items():
+                if version != __version__:
+                    raise StoreError(f"{journal.path}: run {n} was written by baitball "
+                                     f"{version}, this is {__version__}: results would mix "
+                                     "versions (use another --out)")
             before = len(journal.done)
             size = batch_size(n_runs - before, be.slots, keep_runs, batch)
             tasks = iter_tasks(spec, journal.done, size, keep_runs, engine, max_steps)

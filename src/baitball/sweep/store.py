@@ -134,6 +134,10 @@ def _check_manifest(path: Path, m: dict[str, Any]) -> None:
         v = m.get(name, [])
         if not isinstance(v, list) or not all(isinstance(k, str) for k in v):
             bad(name, "must be a list of key names")
+    if len(set(keys)) != len(keys):
+        bad("keys", "a key is swept twice")
+    if set(m.get("grid_keys", [])) & set(m.get("random_keys", [])):
+        bad("keys", "a key is both on the grid and drawn at random")
     if any(set(p) != set(keys) for p in points):
         bad("points", "every point must give a value to every swept key")
     seeds = m.get("seeds")
@@ -186,6 +190,10 @@ def check_row(path: Path, row: dict[str, Any], manifest: dict[str, Any]) -> None
         if row.get("point") != p or row.get("replicate") != k:
             raise StoreError(f"{where}: run {run} is point {p}, replicate {k} in this sweep, "
                              f"not {row.get('point')!r}, {row.get('replicate')!r}")
+        if row.get("version") != manifest.get("version"):
+            raise StoreError(f"{where}: run {run} was written by baitball "
+                             f"{row.get('version')!r}, this sweep by "
+                             f"{manifest.get('version')!r}: results would mix versions")
         seeds = manifest.get("seeds")
         expect = seeds[run] if isinstance(seeds, list) and run < len(seeds) else run_seed(
             int(manifest["root_seed"]), k if manifest.get("common_seeds") else run)
@@ -247,7 +255,8 @@ class Journal:
     def __init__(self, out: Path):
         self.path = Path(out) / JOURNAL
         existed = self.path.exists()
-        self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_APPEND, 0o666)
+        self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_APPEND | os.O_NOFOLLOW
+                          | os.O_CLOEXEC, 0o666)
         try:
             data = b""
             if existed:
@@ -264,8 +273,11 @@ class Journal:
             raise
         #: run -> seed of every run in the table (two ints a run, not the row)
         self.done: dict[int, Any] = {}
+        #: run -> the version that wrote its row (a resume refuses another's)
+        self.versions: dict[int, Any] = {}
         for row in rows:
             self.done.setdefault(row["run"], row.get("seed"))
+            self.versions.setdefault(row["run"], row.get("version"))
 
     def append(self, rows: Iterable[dict[str, Any]]) -> int:
         """Append the rows of runs not yet in the table; returns how many were new."""
@@ -280,6 +292,7 @@ class Journal:
         os.fsync(self.fd)
         for r in new:
             self.done[r["run"]] = r.get("seed")
+            self.versions[r["run"]] = r.get("version")
         return len(new)
 
     def close(self) -> None:

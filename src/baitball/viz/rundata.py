@@ -2,7 +2,10 @@
 
 Every file is checked against the run schema (:mod:`baitball.schema`) as it is read,
 and only the trajectory members a command needs are read; a problem is a
-:class:`~baitball.errors.RunDataError` naming the file and the member.
+:class:`~baitball.errors.RunDataError` naming the file and the member. The three files
+must be of one run: the configuration's team sizes and arena are the trajectory's, and
+where the directory carries baitball's marker (:data:`baitball.storage.MARKER`, written
+with the run) each file is the one the marker lists, with the run's id.
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ from pathlib import Path
 from typing import Iterable
 
 from ..config import Config, load_config
-from ..errors import ConfigError, RunDataError
+from ..errors import ConfigError, RunDataError, UsageError
 from ..schema import BASE_KEYS, TRAJECTORY, check_summary, read_trajectory
 
 #: Trajectory keys every renderer needs (see :mod:`baitball.recorder`).
@@ -91,4 +94,18 @@ def load_run(run_dir, need: Iterable[str] = REQUIRED, want: Iterable[str] | None
         if summary[key] != n:
             raise RunDataError(f"{d / 'summary.json'}: {key}: {summary[key]}, but the "
                                f"trajectory has {n}: the files are of different runs")
+    for key, got, n in (("prey.count", cfg.prey.count, N),
+                        ("predators.count", cfg.predators.count, P)):
+        if got != n:
+            raise RunDataError(f"{d / 'config.yaml'}: {key}: {got}, but the trajectory "
+                               f"has {n}: the files are of different runs")
+    if "arena" in traj and float(traj["arena"]) != float(cfg.sim.arena):
+        raise RunDataError(f"{d / 'config.yaml'}: sim.arena: {cfg.sim.arena:g}, but the "
+                           f"trajectory's is {float(traj['arena']):g}: the files are of "
+                           "different runs")
+    from ..storage import check_marked_files
+    try:
+        check_marked_files(d, ("summary.json", "config.yaml", "trajectory.npz"))
+    except UsageError as exc:
+        raise RunDataError(str(exc)) from None
     return RunData(d, traj, summary, cfg)
