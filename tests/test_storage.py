@@ -13,14 +13,15 @@ import pytest
 
 from baitball import storage
 from baitball.errors import BusyError
-from baitball.storage import DirLock, lock_path, staged_dir
+from baitball.storage import MARKER, DirLock, lock_path, staged_dir, write_marker
 
 
 def _tree(root):
-    """Every file under root with its bytes, every directory by name."""
+    """Every file under root with its bytes, every directory by name (not the marker)."""
     out = {}
     for p in sorted(root.rglob("*")):
-        out[str(p.relative_to(root))] = p.read_bytes() if p.is_file() else "dir"
+        if p.name != MARKER:
+            out[str(p.relative_to(root))] = p.read_bytes() if p.is_file() else "dir"
     return out
 
 
@@ -28,6 +29,7 @@ def _old_run(d):
     (d / "figures").mkdir(parents=True)
     (d / "summary.json").write_text('{"old": true}\n')
     (d / "figures" / "a.png").write_bytes(b"old figure")
+    write_marker(d, "run")
     return _tree(d)
 
 
@@ -115,13 +117,21 @@ def test_a_failure_leaves_the_previous_directory_exactly(tmp_path, monkeypatch, 
 def test_leftovers_of_a_killed_writer_are_cleaned_or_completed(tmp_path):
     target = tmp_path / "run"
     new = _old_run(target)
-    # killed between the two renames of the fallback: the target is away as .old-
+    # killed between the two renames of the fallback: the target is away as .old-,
+    # and the lock file it left names what it made
     os.rename(target, tmp_path / ".run.old-1234abcd")
     (tmp_path / ".run.stage-deadbeef").mkdir()
     (tmp_path / ".run.stage-deadbeef" / "half").write_text("x")
+    lock_path(target).write_text(json.dumps(
+        {"pid": 1, "host": "h", "command": "run", "since": "then",
+         "stages": [".run.stage-deadbeef"], "olds": [[".run.old-1234abcd", "run"]]}))
+    # names of the same pattern that the lock does not name are someone else's
+    (tmp_path / ".run.stage-mine").mkdir()
+    (tmp_path / ".run.old-mine").mkdir()
     with DirLock(target, "run"):
         assert _tree(target) == new
-        assert sorted(p.name for p in tmp_path.iterdir()) == [".run.lock", "run"]
+        assert sorted(p.name for p in tmp_path.iterdir()) == [
+            ".run.lock", ".run.old-mine", ".run.stage-mine", "run"]
 
 
 def test_a_long_name_gets_legal_lock_and_staging_names(tmp_path):

@@ -636,6 +636,23 @@ def _fsync_tree(d: Path) -> None:
         _fsync_dir(Path(root))
 
 
+def _new_dir(lock: DirLock, kind: str, target: Path) -> Path:
+    """A new directory of a unique name beside ``target``, recorded in the lock file
+    before it exists: a holder killed at any moment leaves nothing unrecorded."""
+    for _ in range(100):
+        p = target.parent / f".{_stem(target.name)}.{kind[:-1]}-{secrets.token_hex(4)}"
+        lock.note(kind, p, target if kind == "olds" else None)
+        try:
+            os.mkdir(p, 0o700)
+            return p
+        except FileExistsError:
+            lock.forget(kind, p)  # someone else's name: never ours to remove
+        except BaseException:
+            lock.forget(kind, p)
+            raise
+    raise FileExistsError(errno.EEXIST, "no free temporary name", str(target.parent))
+
+
 def _late(target: Path, problem: str) -> UsageError:
     return UsageError(f"{target}: {problem}; it appeared while the command ran, so "
                       "nothing was replaced: move it away or choose another directory")
@@ -656,8 +673,7 @@ def _commit(stage: Path, target: Path, command: str | None, lock: DirLock) -> No
             raise _late(target, problem)
         shutil.rmtree(stage, ignore_errors=True)
     else:
-        old = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{_stem(target.name)}.old-"))
-        lock.note("olds", old, target)
+        old = _new_dir(lock, "olds", target)
         os.rename(target, old)  # onto the empty directory just made: ours
         os.rename(stage, target)
         shutil.rmtree(old, ignore_errors=True)
@@ -688,9 +704,8 @@ def staged_dir(target, command: str | None = "") -> Iterator[Path]:
     if command == "":
         command = lock.command if _key(lock.target) == _key(target) else None
     target.parent.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{_stem(target.name)}.stage-"))
+    stage = _new_dir(lock, "stages", target)
     try:
-        lock.note("stages", stage)
         if _is_real_dir(target):
             os.chmod(stage, stat.S_IMODE(os.lstat(target).st_mode))
         else:

@@ -14,6 +14,8 @@ from pathlib import Path
 
 import pytest
 
+from baitball.storage import MARKER
+
 RUN = ["--set", "sim.mode=point-mass", "--set", "sim.t_max=40", "--quiet"]
 #: files whose bytes are a function of the configuration and seed (SVGs carry random ids,
 #: timing.json the wall time: those only have to be there)
@@ -38,10 +40,14 @@ def finish(p, timeout=300):
 
 
 def signature(d: Path) -> dict:
-    """What identifies a run directory: every entry, and the bytes of the exact ones."""
+    """What identifies a run directory: every entry, and the bytes of the exact ones (the
+    marker names a run id of its own: it only has to be there)."""
     sig = {}
     for p in sorted(d.rglob("*")):
         rel = str(p.relative_to(d))
+        if p.name == MARKER:
+            sig[rel] = True
+            continue
         exact = p.is_file() and p.suffix in EXACT and p.name != "timing.json"
         sig[rel] = p.read_bytes() if exact else p.is_dir()
     return sig

@@ -15,7 +15,7 @@ from baitball.config import load_config
 from baitball.errors import RunDataError, StoreError
 from baitball.recorder import npz_bytes, simulate, write_run
 from baitball.schema import TRAJECTORY, check_summary, check_trajectory
-from baitball.storage import DirLock
+from baitball.storage import DirLock, write_marker
 from baitball.viz.rundata import load_run
 
 
@@ -99,6 +99,7 @@ def test_members_not_needed_are_never_read(tiny, tmp_path):
         zf.writestr("junk.npy", b"not an array at all")          # foreign: ignored
         zf.writestr("pred_vel.npy", b"\x93NUMPY garbage")          # schema, not needed
     (d / "trajectory.npz").write_bytes(buf.getvalue())
+    write_marker(d, "run")  # the archive as its run's own: only the members are at stake
     run = load_run(d, want=())
     assert "junk" not in run.trajectory and "pred_vel" not in run.trajectory
     with pytest.raises(RunDataError, match="pred_vel: not a readable array"):
