@@ -285,9 +285,11 @@ class DirLock:
 
     def _save(self) -> None:
         data = (json.dumps(self.info) + "\n").encode()
+        # no fsync: the record serves a holder killed (the page cache outlives it); a
+        # crash of the machine loses the staging names, and leaves only leftovers
         os.ftruncate(self.fd, 0)
-        os.pwrite(self.fd, data, 0)
-        os.fsync(self.fd)
+        if os.pwrite(self.fd, data, 0) != len(data):
+            raise OSError(errno.EIO, "short write of the lock record", str(self.path))
 
     def note(self, kind: str, path: Path, target: Path | None = None) -> None:
         """Record a temporary name this holder made (``stages``) or a directory it moved

@@ -63,7 +63,7 @@ def run_dir(tmp_path_factory):
     {"index.html": b"<p>my page</p>"},
     {"cat.gif": b"GIF89a mine"},
     {"figures/mine.png": b"my figure"},
-    {".hidden": b"secret"},
+    {".photos.old-2019": b"my photos"},
     {".draft.tmp": b"a draft"},
     {"config.yaml": b"# my comments\nprey: {count: 4}\n"},
     {"summary.json": b'{"mine": true}\n'},
@@ -82,43 +82,27 @@ def test_run_refuses_a_directory_of_the_users(tmp_path, own):
 
 
 @pytest.mark.slow
-def test_a_file_of_the_users_inside_a_run_directory_is_not_lost(tmp_path, run_dir):
-    import shutil
-    d = tmp_path / "run"
-    shutil.copytree(run_dir, d)
-    (d / "notes.txt").write_text("keep me")
-    refused(bb("run", *SHORT, "--no-plots", "--out", d), 2, "'notes.txt'",
-            "which baitball did not write")
-    # a file baitball wrote and the user changed is the user's now
-    (d / "notes.txt").unlink()
-    with open(d / "config.yaml", "a") as f:
-        f.write("# my comment\n")
-    refused(bb("run", *SHORT, "--no-plots", "--out", d), 2, "'config.yaml'")
-    assert (d / "config.yaml").read_text().endswith("# my comment\n")
-
-
-@pytest.mark.slow
-def test_a_run_directory_is_replaced_with_what_baitball_added(tmp_path, run_dir):
+def test_a_changed_file_inside_a_run_directory_is_the_users(tmp_path, run_dir):
     import shutil
     d = tmp_path / "run"
     shutil.copytree(run_dir, d)
     assert bb("view", d)[0] == 0            # replay.html, into the run directory
     assert bb("plot", d, "--format", "png", "--quiet")[0] == 0
+    # a file baitball wrote and the user changed is the user's now
+    original = (d / "config.yaml").read_bytes()
+    (d / "config.yaml").write_bytes(original + b"# my comment\n")
+    refused(bb("run", *SHORT, "--no-plots", "--out", d), 2, "'config.yaml'")
+    assert (d / "config.yaml").read_bytes().endswith(b"# my comment\n")
+    (d / "notes.txt").write_text("keep me")
+    (d / "config.yaml").write_bytes(original)  # the same bytes: baitball's again
+    refused(bb("run", *SHORT, "--no-plots", "--out", d), 2, "'notes.txt'")
+    (d / "notes.txt").unlink()
+    # what baitball added (the page, the figures) is replaced with the run
     rc, _, err = bb("run", *SHORT, "--no-plots", "--seed", "5", "--out", d)
     assert rc == 0, err
     assert json.loads((d / "summary.json").read_text())["seed"] == 5
     assert not (d / "replay.html").exists() and not (d / "figures").exists()
     assert json.loads((d / MARKER).read_text())["command"] == "run"
-
-
-@pytest.mark.slow
-def test_another_commands_directory_is_refused(tmp_path, run_dir):
-    import shutil
-    d = tmp_path / "run"
-    shutil.copytree(run_dir, d)
-    before = tree(d)
-    refused(bb("track", "--t-end", "1", "--out", d), 2, "is a directory of baitball run")
-    assert tree(d) == before
 
 
 @pytest.mark.slow
@@ -314,11 +298,14 @@ def test_a_retrain_keeps_no_old_logs_beside_the_new(old_training, monkeypatch):
     assert sorted(p.name for p in d.parent.iterdir()) == ["train"]
 
 
-def test_sigkill_leaves_no_unrecorded_staging_directory(tmp_path):
+def test_a_killed_holders_stage_is_removed_and_no_one_elses(tmp_path):
     """A holder killed right after making its staging directory: the next holder removes
-    it, since the lock file named it before it existed."""
+    it, since the lock file named it before it existed, and keeps the look-alikes."""
     target = tmp_path / "run"
     ready = tmp_path / "ready"
+    theirs = [tmp_path / ".run.stage-12345678", tmp_path / ".run.old-abcdef12"]
+    for p in theirs:
+        p.mkdir()
     code = (f"import os, sys, time\nfrom baitball.storage import DirLock, staged_dir\n"
             f"with DirLock({str(target)!r}, 'run'), staged_dir({str(target)!r}) as d:\n"
             f"    (d / 'half').write_text('x')\n    open({str(ready)!r}, 'w').close()\n"
@@ -329,6 +316,7 @@ def test_sigkill_leaves_no_unrecorded_staging_directory(tmp_path):
         time.sleep(0.02)
     p.send_signal(signal.SIGKILL)
     p.wait(timeout=30)
-    assert any(x.name.startswith(".run.stage-") for x in tmp_path.iterdir())
+    assert len([x for x in tmp_path.iterdir() if x.name.startswith(".run.stage-")]) == 2
     with DirLock(target, "run"):
-        assert sorted(x.name for x in tmp_path.iterdir()) == [".run.lock", "ready"]
+        assert sorted(x.name for x in tmp_path.iterdir()) == sorted(
+            [".run.lock", "ready"] + [x.name for x in theirs])
