@@ -420,6 +420,19 @@ def write_marker(d: Path, command: str, run_id: str | None = None) -> dict:
     return marker
 
 
+def _relist(d: Path, name: str) -> None:
+    """List the new entry ``name`` of directory ``d`` in ``d``'s marker."""
+    marker = read_marker(d)
+    if marker is None:
+        return
+    files = {k: v for k, v in marker["files"].items()
+             if k != name and not k.startswith(name + "/")}
+    files[name] = {"type": "d"}
+    files.update({f"{name}/{k}": v for k, v in _listing(d / name).items()})
+    marker["files"] = files
+    atomic_write(Path(d) / MARKER, (json.dumps(marker, indent=1) + "\n").encode())
+
+
 def read_marker(d) -> dict | None:
     """The marker of directory ``d``, or None where it has none (or a damaged one)."""
     p = Path(d) / MARKER
@@ -706,6 +719,9 @@ def staged_dir(target, command: str | None = "") -> Iterator[Path]:
     if command == "":
         command = lock.command if _key(lock.target) == _key(target) else None
     target.parent.mkdir(parents=True, exist_ok=True)
+    # a part of a marked directory (figures/ of a run) is listed in the directory's
+    # marker; anything else carries its own
+    part_of = read_marker(target.parent) is not None and command is None
     stage = _new_dir(lock, "stages", target)
     try:
         if _is_real_dir(target):
@@ -713,9 +729,12 @@ def staged_dir(target, command: str | None = "") -> Iterator[Path]:
         else:
             os.chmod(stage, file_mode(directory=True))
         yield stage
-        write_marker(stage, lock.command)
+        if not part_of:
+            write_marker(stage, lock.command)
         _fsync_tree(stage)
         _commit(stage, target, command, lock)
+        if part_of:
+            _relist(target.parent, target.name)
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise

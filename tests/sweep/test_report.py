@@ -191,7 +191,8 @@ def test_report_command_writes_the_matrix_of_a_tournament(tmp_path, capsys):
     assert report.main(args) == 0
     out = capsys.readouterr().out
     assert "kill ratio: predators.strategy \\ prey.strategy" in out
-    got = sorted(p.name for p in (tmp_path / "sweep" / "report").iterdir())
+    got = sorted(p.name for p in (tmp_path / "sweep" / "report").iterdir()
+                 if p.name != ".baitball.json")  # the report directory's marker
     assert got == ["matrix.csv", "matrix.png", "predators.strategy.png", "prey.strategy.png",
                    "report.csv"]
     assert len(pd.read_csv(tmp_path / "sweep" / "report" / "matrix.csv")) == 4
