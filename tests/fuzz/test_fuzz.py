@@ -479,3 +479,46 @@ def test_crafted_sweep_directories(scratch, tiny_sweep_dir, muts, plots):
     _apply_sweep(sw, muts)
     argv = ["report", sw, "--out", d / "rep", *([] if plots else ["--no-plots"])]
     check(bb(*argv, cwd=d), argv)
+
+
+# -- output directories holding what the command did not write ----------------------------
+
+EXAMPLES["out_dir"] = 30
+#: Names a user's directory may hold: like the command's own, hidden, like its temporary
+#: and staging names, a marker of someone else's
+USER_NAMES = ["notes.txt", ".hidden", ".draft.tmp", ".out.stage-1a2b3c4d", "clip.mp4",
+              "replay.html", "cat.gif", "figures/mine.png", "config.yaml", "summary.json",
+              ".baitball.json", "tb/events.out", "frames.png", "tracking.csv",
+              "report.csv"]
+
+
+@budget("out_dir")
+@given(names=st.lists(st.sampled_from(USER_NAMES), max_size=3, unique=True),
+       data=st.binary(max_size=20), command=st.sampled_from(["run", "track"]),
+       link=st.booleans())
+def test_an_output_directory_loses_nothing_it_did_not_hold(scratch, names, data, command,
+                                                           link):
+    d = _fresh(scratch, "outdir")
+    out = d / "out"
+    out.mkdir()
+    for name in names:
+        (out / name).parent.mkdir(parents=True, exist_ok=True)
+        (out / name).write_bytes(data)
+    victim = d / "victim"
+    victim.write_bytes(b"precious")
+    if link:  # a symbolic link where the lock file goes
+        (d / ".out.lock").symlink_to(victim)
+    before = {str(p.relative_to(out)): p.read_bytes() for p in sorted(out.rglob("*"))
+              if p.is_file()}
+    argv = {"run": ["run", "--set", "sim.mode=point-mass", "--set", "sim.t_max=0.5",
+                    "--no-plots", "--out", out, *SMALL],
+            "track": ["track", "--t-end", "0.2", "--out", out]}[command]
+    code = check(bb(*argv, cwd=d), argv)
+    assert victim.read_bytes() == b"precious"
+    if names or link:  # something of the user's: refused, and all of it kept
+        assert code == 2
+        after = {str(p.relative_to(out)): p.read_bytes() for p in sorted(out.rglob("*"))
+                 if p.is_file()}
+        assert after == before
+    else:
+        assert code == 0
