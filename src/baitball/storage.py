@@ -564,9 +564,10 @@ def replace_problem(target, command: str | None, name: str | None = None) -> str
     if bad is None:
         return None
     if marker is None:
-        return (f"holds {bad!r} and is not a directory baitball wrote (it has no "
-                f"{MARKER})")
-    return f"holds {bad!r}, which baitball did not write (or which changed since)"
+        return (f"holds {bad!r}, which this command did not write (the directory has no "
+                f"{MARKER} marker of baitball's)")
+    return (f"holds {bad!r}, which this command did not write (or which changed since "
+            "it was written)")
 
 
 def check_marked_files(d, names) -> dict | None:

@@ -76,7 +76,7 @@ def test_run_refuses_a_directory_of_the_users(tmp_path, own):
     before = tree(d)
     err = refused(bb("run", *SHORT, "--no-plots", "--out", d), 2,
                   f"--out {d}", repr(next(iter(own)).split("/")[0]))
-    assert "not a directory baitball wrote" in err
+    assert f"has no {MARKER} marker" in err
     assert tree(d) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]
 
