@@ -320,3 +320,28 @@ def test_a_killed_holders_stage_is_removed_and_no_one_elses(tmp_path):
     with DirLock(target, "run"):
         assert sorted(x.name for x in tmp_path.iterdir()) == sorted(
             [".run.lock", "ready"] + [x.name for x in theirs])
+
+
+@pytest.mark.slow
+def test_evaluate_refuses_a_file_it_did_not_write(tmp_path):
+    import torch
+
+    from baitball.envs.observations import ObsSpec
+    from baitball.learning.policy import Policy, mlp, policy_meta
+    torch.manual_seed(0)
+    spec = ObsSpec()
+    meta = {**policy_meta("evade", "prey", spec), "obs_dim": spec.dim, "hidden": [8, 8],
+            "activation": "tanh", "squash": "clip"}
+    Policy(mlp(spec.dim, [8, 8], 2), meta).save(tmp_path / "p.pt")
+    notes = tmp_path / "notes.json"
+    notes.write_text('{"mine": true}')
+    argv = ["evaluate", tmp_path / "p.pt", "--episodes", "1", "--out", notes, "--set",
+            "sim.mode=point-mass", "--set", "sim.t_max=2", "--set", "prey.count=4",
+            "--set", "predators.count=2"]
+    refused(bb(*argv), 2, f"--out {notes}", "--force")
+    assert notes.read_text() == '{"mine": true}'
+    rc, _, err = bb(*argv, "--force")
+    assert rc == 0, err
+    assert json.loads(notes.read_text())["policy"] == str(tmp_path / "p.pt")
+    rc, _, err = bb(*argv)        # now its own file: replaced without --force
+    assert rc == 0, err
