@@ -53,8 +53,8 @@ from typing import Any, Iterator
 from .errors import BusyError, UsageError
 
 __all__ = ["atomic_write", "DirLock", "staged_dir", "single_output", "lock_path",
-           "file_mode", "MARKER", "read_marker", "replace_problem", "check_marked_files",
-           "output_is_ours"]
+           "file_mode", "MARKER", "read_marker", "write_marker", "replace_problem",
+           "check_marked_files", "output_is_ours", "check_single_output", "held_lock"]
 
 #: Longest file name most file systems take (bytes)
 NAME_MAX = 255

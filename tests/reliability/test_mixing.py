@@ -168,3 +168,12 @@ def test_a_manifest_sweeping_a_key_twice_is_refused(tiny_sweep_dir, tmp_path, ed
     (d / MANIFEST).write_text(json.dumps(m))
     with pytest.raises(StoreError, match=problem):
         read_manifest(d)
+
+
+def test_a_manifest_sweeping_a_key_twice_is_never_written(tiny_sweep_dir, tmp_path):
+    from baitball.sweep.store import MANIFEST, write_manifest
+    m = json.loads((tiny_sweep_dir / MANIFEST).read_text())
+    m["keys"].append(m["keys"][0])
+    with pytest.raises(StoreError, match="keys: a key is swept twice"):
+        write_manifest(tmp_path, m)
+    assert not (tmp_path / MANIFEST).exists()

@@ -95,6 +95,9 @@ def _fsync_dir(path: Path) -> None:
 # -- manifest ---------------------------------------------------------------------------
 
 def write_manifest(out: Path, manifest: dict[str, Any]) -> None:
+    """Write the manifest, checked as a reader checks it (a key swept twice is refused
+    before a run, not found by the report)."""
+    _check_manifest(Path(out) / MANIFEST, json.loads(json_bytes(manifest)))
     atomic_write(out / MANIFEST, json_bytes(manifest))
     _fsync_dir(out)
 
