@@ -147,3 +147,17 @@ def test_the_resource_tracker_says_nothing_on_the_terminal(tmp_path):
     assert p.returncode == 0, p.stderr
     assert p.stdout.split() == ["2"]
     assert p.stderr == ""
+
+
+def test_a_sweep_directory_lost_during_the_sweep_is_reported(tmp_path):
+    import shutil
+
+    from baitball.errors import StoreError
+    from baitball.sweep.store import Journal
+    out = tmp_path / "sweep"
+    out.mkdir()
+    with Journal(out) as journal:
+        assert journal.append([{"run": 0, "seed": 1}]) == 1
+        shutil.rmtree(out)  # the directory removed under the running sweep
+        with pytest.raises(StoreError, match="removed or replaced while the sweep ran"):
+            journal.append([{"run": 1, "seed": 2}])

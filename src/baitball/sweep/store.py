@@ -287,6 +287,14 @@ class Journal:
         new = [r for r in rows if r["run"] not in self.done]
         if not new:
             return 0
+        # a journal removed or replaced under the sweep would take rows nobody reads
+        try:
+            same = os.stat(self.path).st_ino == os.fstat(self.fd).st_ino
+        except FileNotFoundError:
+            same = False
+        if not same:
+            raise StoreError(f"{self.path}: removed or replaced while the sweep ran; "
+                             f"the rows of {len(new)} finished runs are not written")
         blob = b"".join(json.dumps(r, allow_nan=False, separators=(",", ":")).encode() + b"\n"
                         for r in new)
         view = memoryview(blob)
