@@ -7,7 +7,8 @@ from pathlib import Path
 from ..errors import RunDataError, UsageError
 from ..progress import progress_bar
 from ..storage import single_output
-from ._common import add_force_argument, lock_if_inside as _lock, number, output_file, positive_float, positive_int
+from ._common import (add_force_argument, lock_if_inside as _lock, number, output_file,
+                      positive_float, positive_int)
 
 NAME = "animate"
 HELP = "write an animation of a run directory (GIF through Pillow, MP4 through imageio-ffmpeg)"
