@@ -701,8 +701,9 @@ def _commit(stage: Path, target: Path, command: str | None, lock: DirLock) -> No
 def staged_dir(target, command: str | None = "") -> Iterator[Path]:
     """A staging directory that replaces ``target`` whole when the block ends.
 
-    The caller must hold ``DirLock(target)`` (or the lock of a directory above it). The
-    staging directory gets the marker of the lock's command; an existing ``target``
+    The caller holds ``DirLock(target)`` (or the lock of a directory above it); without
+    one, the target's own lock is taken for the block. The staging directory gets the
+    marker of the lock's command; an existing ``target``
     keeps its permissions and is replaced only if :func:`replace_problem` finds nothing
     of someone else's in it, at the moment of the switch. On an exception (or an
     interrupt) the staging directory is removed and ``target`` is left as it was.
@@ -714,11 +715,22 @@ def staged_dir(target, command: str | None = "") -> Iterator[Path]:
         None for any baitball command's (a part of a directory, e.g. ``figures/``).
     """
     target = Path(target)
-    lock = held_lock(target)
-    if lock is None:
-        raise RuntimeError(f"{target}: staged_dir needs the directory's lock")
-    if command == "":
+    lock, own = held_lock(target), None
+    if lock is None:  # a library call: the target's own lock, for the block
+        lock = own = DirLock(target, "baitball").acquire()
+        command = None if command == "" else command
+    elif command == "":
         command = lock.command if _key(lock.target) == _key(target) else None
+    try:
+        with _staged(target, command, lock) as stage:
+            yield stage
+    finally:
+        if own is not None:
+            own.release()
+
+
+@contextmanager
+def _staged(target: Path, command: str | None, lock: DirLock) -> Iterator[Path]:
     target.parent.mkdir(parents=True, exist_ok=True)
     # a part of a marked directory (figures/ of a run) is listed in the directory's
     # marker; anything else carries its own
