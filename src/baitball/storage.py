@@ -212,9 +212,13 @@ class DirLock:
             if exc.errno == errno.ELOOP:
                 raise UsageError(f"{self.target}: its lock file {self.path} is a symbolic "
                                  "link; it is never followed, remove it") from None
-            if self.shared and exc.errno in (errno.EACCES, errno.EROFS, errno.EPERM) \
-                    and not os.path.lexists(self.path):
-                return None  # nobody can write beside it either
+            if self.shared and exc.errno in (errno.EACCES, errno.EROFS, errno.EPERM):
+                if not os.path.lexists(self.path):
+                    return None  # nobody can write beside it either
+                try:  # another user's lock: a reader's flock needs no write access
+                    return os.open(self.path, os.O_RDONLY | os.O_CLOEXEC | os.O_NOFOLLOW)
+                except OSError:
+                    pass
             raise UsageError(f"{self.target}: cannot lock ({exc.strerror or exc})") from None
 
     def acquire(self) -> "DirLock":
