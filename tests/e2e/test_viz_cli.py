@@ -55,7 +55,8 @@ def one_line_error(r, needle):
 def test_plot_writes_every_figure_in_the_formats_asked(run_copy):
     r = bb("plot", str(run_copy), "--format", "pdf", "--quiet")
     assert r.returncode == 0, r.stderr
-    names = sorted(p.name for p in (run_copy / "figures").iterdir())
+    names = sorted(p.name for p in (run_copy / "figures").iterdir()
+                   if p.name != ".baitball.json")  # the marker of a directory plot wrote
     stems = ("frames", "survival", "states", "estimation", "tracking_error", "state_diagram")
     assert names == sorted(f"{s}.pdf" for s in stems)
     assert (run_copy / "figures" / "survival.pdf").read_bytes().startswith(b"%PDF")
