@@ -41,7 +41,7 @@ from baitball import cli
 from baitball.config import Config, load_config
 from baitball.recorder import npz_bytes, simulate, write_run
 from baitball.schema import SUMMARY, TRAJECTORY
-from baitball.storage import DirLock
+from baitball.storage import DirLock, write_marker
 from baitball.viz.rundata import load_run
 
 EXAMPLES = {"config": 80, "set": 80, "spec": 150, "run_dir": 60, "sweep_dir": 60}
@@ -423,6 +423,9 @@ def test_crafted_run_directories(scratch, tiny_run, muts, command):
     run = d / "run"
     shutil.copytree(tiny_run, run)
     _apply(run, muts)
+    # the crafted files as one run's own (a file of another run is refused by the marker,
+    # tests/reliability/test_mixing.py): the readers' checks and renderers are fuzzed
+    write_marker(run, "run")
     argv = {"plot": ["plot", run, "--format", "png", "--quiet"],
             "view": ["view", run, "--out", d / "r.html"],
             "animate": ["animate", run, "--out", d / "a.gif", "--size", "64", "--fps", "2",
