@@ -493,9 +493,12 @@ def _is_sidecar_of_ours(p: Path) -> bool:
     except (OSError, ValueError, UnicodeDecodeError, RecursionError):
         return False
     if not (isinstance(entry, dict) and entry.get("baitball") == _MARKER_FORMAT
-            and isinstance(entry.get("name"), str)):
+            and isinstance(entry.get("name"), str) and "/" not in entry["name"]
+            and entry["name"] not in ("", ".", "..")):
         return False
     target = p.parent / entry["name"]
+    if _sidecar(target).name != name:
+        return False
     return not os.path.lexists(target) or output_is_ours(target)
 
 
