@@ -91,6 +91,26 @@ def test_sigkill_at_any_moment_leaves_the_old_run_or_the_new_one_whole(runs, tmp
         got = signature(target)
         assert got in (old, new), f"attempt {attempt}: a mixture of two runs"
         seen["old" if got == old else "new"] += 1
+    if not seen["new"]:
+        # a loaded machine stretches the runs past the random moments: aim at the switch
+        # itself, the moment the marker in place names the new run's id
+        shutil.rmtree(target)
+        shutil.copytree(root / "ref0", target)
+        old_id = json.loads((target / MARKER).read_text())["run_id"]
+        p = bb("run", *RUN, "--seed", 1, "--out", target)
+
+        def switched():
+            try:
+                return json.loads((target / MARKER).read_text())["run_id"] != old_id
+            except (OSError, ValueError):
+                return False
+
+        wait_for(lambda: switched() or p.poll() is not None, timeout=600, what="the switch")
+        p.send_signal(signal.SIGKILL)
+        p.wait(timeout=60)
+        got = signature(target)
+        assert got in (old, new), "killed at the switch: a mixture of two runs"
+        seen["old" if got == old else "new"] += 1
     assert seen["old"] and seen["new"], seen  # killed both before and after the switch
     # what a killed writer left (a staging directory, a lock) does not stop the next one
     code, _, err = finish(bb("run", *RUN, "--seed", 1, "--out", target))
