@@ -44,16 +44,19 @@ def _noise_buffer(p, N, P):
 
 @njit(cache=True, nogil=True)
 def _fast(b0, b1, decide, advance, unicycle, use_cells, prm, world, rng, N, P, old_bufs,
-          new_bufs, messages, cmd):
+          new_bufs, msg, bad, v, raw_mask, u, has_raw):
     """Episodes ``b0:b1`` of a packed state (``old_bufs``, and the ``messages`` ring) one
     step on: decided, advanced, or both, into ``new_bufs``. The parameters come as an
     array of one record: numba types a record argument slowly (6 us a call), an array at
     once."""
-    p = prm[0]
-    B = messages.bad.shape[0]
+    # the message ring and the commands come as arrays: numba's dispatcher types a
+    # namedtuple argument in Python, some microseconds a call
+    p, messages, cmd = prm[0], layout.Messages(msg, bad), Commands(v, raw_mask, u, has_raw)
+    B = bad.shape[0]
     old = layout.unpack(old_bufs, messages, B, N, P, history(p))
     new = layout.unpack(new_bufs, messages, B, N, P, history(p))
-    buf, occl = _noise_buffer(p, N, P), occludes(p, world)
+    buf = _noise_buffer(p, N, P) if decide else np.empty(0)
+    occl = occludes(p, world)
     pos, sch = old.vehicles.pos, old.school
     for b in range(b0, b1):
         if old.clock.done[b]:
@@ -86,6 +89,8 @@ def _sparse(b, decide, advance, unicycle, use_cells, prm, world, rng, old, new, 
 
 # --- Python side ------------------------------------------------------------------------
 
+# the fields a step writes (the rest, home, stays)
+_WRITTEN = layout.DECIDED + layout.ADVANCED
 # placeholders for the raw unicycle inputs when there are none: mask, inputs, flag
 _NO_RAW = (np.zeros((1, 1), dtype=bool), np.zeros((1, 1, 2)), False)
 # an advance's neighbour lists (none: it finds its own), by type
@@ -210,8 +215,7 @@ def _fast_call(eng, st: State, out: State, decide: bool, advance: bool, cmd):
         cmd = Commands(target.vel_cmd, *_NO_RAW)
     _run(_fast, st.batch, decide, advance, eng.cfg.sim.mode == "unicycle",
          st.n_prey > CELL_THRESHOLD, eng._prm, eng._world, eng.streams, st.n_prey,
-         st.mode.shape[1], _packed(st), layout.buffers(target), layout.groups(target).messages,
-         cmd)
+         st.mode.shape[1], _packed(st), layout.buffers(target), target.msg, target.bad, *cmd)
     if target is not out:  # out is not packed: the results copied into its arrays
         for k, a in target.arrays().items():
             if k not in layout.SHARED:
@@ -369,7 +373,7 @@ def step(eng, st: State, actions: Actions | None = None, out: State | None = Non
     else:
         new = new_state(st) if out is None else out
         _fast_call(eng, st, new, True, True, None)
-    _freeze(st, new, layout.DECIDED + layout.ADVANCED)
+    _freeze(st, new, _WRITTEN)
     return new
 
 
@@ -381,13 +385,13 @@ def packed_args(eng, st: State, out: State) -> tuple:
     return (st.batch, True, True, eng.cfg.sim.mode == "unicycle",
             st.n_prey > CELL_THRESHOLD, eng._prm, eng._world, eng.streams, st.n_prey,
             st.mode.shape[1], layout.buffers(st), layout.buffers(out),
-            layout.groups(out).messages, cmd)
+            out.msg, out.bad, *cmd)
 
 
 def step_packed(args: tuple, st: State, out: State) -> None:
     """A step with :func:`packed_args`'s arguments; finished rows of ``st`` kept."""
     _run(_fast, *args)
-    _freeze(st, out, layout.DECIDED + layout.ADVANCED)
+    _freeze(st, out, _WRITTEN)
 
 
 @njit(cache=True)
