@@ -12,7 +12,6 @@ Errors are raised as :class:`ConfigError` with one line naming the field.
 
 from __future__ import annotations
 
-import reprlib
 import sys
 from pathlib import Path
 import math
@@ -30,7 +29,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from .errors import ConfigError  # noqa: F401  (also importable from here)
+from .errors import ConfigError, printable, short, shown  # noqa: F401  (ConfigError: also importable from here)
 
 PRESETS_DIR = Path(__file__).parent / "presets"
 
@@ -125,7 +124,7 @@ class Each:
         for v in value:
             if not self.ge <= v <= self.le:
                 raise ValueError(f"each coordinate must be within [{self.ge:g}, {self.le:g}], "
-                                 f"got {v!r}")
+                                 f"got {short(v)}")
         return value
 
 
@@ -621,9 +620,89 @@ _UniqueKeyLoader.add_implicit_resolver(
     list("-+0123456789"))
 
 
+#: Most nodes of a YAML document once its aliases are expanded: a written file of
+#: MAX_CONFIG_BYTES holds fewer; an alias bomb of a few kB would expand to billions
+MAX_YAML_NODES = 200_000
+#: Deepest nesting of a YAML document (a configuration is four levels deep)
+MAX_YAML_DEPTH = 64
+#: Longest integer in a YAML document [characters]: a seed of 128 bits has 39 digits;
+#: Python refuses to read one of more than 4300
+MAX_INT_DIGITS = 100
+
+
+class _BoundedLoader(_UniqueKeyLoader):
+    """The config loader, bounded: it composes the document's node graph (aliases are
+    shared nodes there, nothing expanded yet), counts the nodes the graph stands for
+    and refuses, before constructing anything, more than :data:`MAX_YAML_NODES`, a
+    depth over :data:`MAX_YAML_DEPTH` or an alias inside itself."""
+
+    def compose_node(self, parent, index):
+        self._depth = getattr(self, "_depth", 0) + 1
+        try:
+            if self._depth > MAX_YAML_DEPTH:
+                raise yaml.composer.ComposerError(
+                    None, None, f"nested deeper than {MAX_YAML_DEPTH} levels",
+                    self.peek_event().start_mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def compose_document(self):
+        node = super().compose_document()
+        _check_expansion(node)
+        return node
+
+    def construct_yaml_int(self, node):
+        if len(node.value) > MAX_INT_DIGITS:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"an integer of {len(node.value)} characters, more than "
+                f"{MAX_INT_DIGITS}", node.start_mark)
+        return super().construct_yaml_int(node)
+
+
+_BoundedLoader.add_constructor("tag:yaml.org,2002:int", _BoundedLoader.construct_yaml_int)
+
+
+def _check_expansion(root) -> None:
+    """Refuse a node graph that expands to more than MAX_YAML_NODES nodes, deeper than
+    MAX_YAML_DEPTH, or holds a cycle; each node is visited once (sizes memoised)."""
+    size: dict[int, int] = {}
+    depth: dict[int, int] = {}
+    on_path: set[int] = set()
+    stack = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        if isinstance(node, yaml.ScalarNode):
+            size[key], depth[key] = 1, 1
+            continue
+        kids = [k for pair in node.value for k in pair] \
+            if isinstance(node, yaml.MappingNode) else list(node.value)
+        if done:
+            on_path.discard(key)
+            size[key] = 1 + sum(size[id(k)] for k in kids)
+            depth[key] = 1 + max((depth[id(k)] for k in kids), default=0)
+            if size[key] > MAX_YAML_NODES or depth[key] > MAX_YAML_DEPTH:
+                what = (f"more than {MAX_YAML_NODES:,} values once its aliases are "
+                        "expanded" if size[key] > MAX_YAML_NODES else
+                        f"nested deeper than {MAX_YAML_DEPTH} levels through its aliases")
+                raise yaml.composer.ComposerError(None, None, what, node.start_mark)
+            continue
+        if key in size:
+            continue
+        if key in on_path:
+            raise yaml.composer.ComposerError(None, None, "an alias refers to the node "
+                                              "that holds it", node.start_mark)
+        on_path.add(key)
+        stack.append((node, True))
+        stack.extend((k, False) for k in kids if id(k) not in size)
+
+
 def yaml_load(text: str) -> Any:
-    """YAML text through the loader of config files (safe, duplicate keys refused)."""
-    return yaml.load(text, Loader=_UniqueKeyLoader)
+    """YAML text through the loader of config files: safe, duplicate keys refused, and
+    bounded (:class:`_BoundedLoader`) before anything is built."""
+    return yaml.load(text, Loader=_BoundedLoader)
+
 
 #: Largest config file read [bytes]; a config is a few kB.
 MAX_CONFIG_BYTES = 1 << 20
@@ -660,7 +739,9 @@ def read_mapping(path: Path, kind: str = "config file") -> dict[str, Any]:
         except RecursionError:
             raise ConfigError(f"{path}: nested too deeply for a {kind}") from None
         except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"{path}: malformed TOML ({exc})") from None
+            raise ConfigError(f"{path}: malformed TOML ({printable(str(exc)[:160])})") from None
+        except ValueError:  # an integer past Python's 4300 digits
+            raise ConfigError(f"{path}: malformed TOML (an integer too long to read)") from None
     else:
         try:
             data = yaml_load(text)
@@ -670,7 +751,7 @@ def read_mapping(path: Path, kind: str = "config file") -> dict[str, Any]:
             mark = getattr(exc, "problem_mark", None)
             where = f" at line {mark.line + 1}" if mark is not None else ""
             problem = getattr(exc, "problem", None)
-            why = f" ({' '.join(str(problem).split())[:160]})" if problem else ""
+            why = f" ({printable(' '.join(str(problem).split())[:160])})" if problem else ""
             raise ConfigError(f"{path}: malformed YAML{where}{why}") from None
     if data is None or data == {}:
         # also a TOML file or a YAML file of comments only: most likely the wrong file
@@ -694,15 +775,19 @@ def merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
 def parse_override(item: str) -> tuple[list[str], Any]:
     """Parse ``dotted.key=value``; the value is read as a YAML scalar or list."""
     if "=" not in item:
-        raise ConfigError(f"--set {item!r}: expected KEY=VALUE")
+        raise ConfigError(f"--set {short(item)}: expected KEY=VALUE")
     key, _, text = item.partition("=")
     key = key.strip()
     if not key or any(not p for p in key.split(".")):
-        raise ConfigError(f"--set {item!r}: empty key")
+        raise ConfigError(f"--set {short(item)}: empty key")
     try:
         value = yaml_load(text) if text.strip() else text
-    except (yaml.YAMLError, RecursionError):
-        raise ConfigError(f"--set {key}: cannot parse value {text!r}") from None
+    except yaml.YAMLError as exc:
+        problem = getattr(exc, "problem", None) or "malformed YAML"
+        raise ConfigError(f"--set {shown(key)}: cannot parse value {short(text)} "
+                          f"({printable(' '.join(str(problem).split())[:160])})") from None
+    except RecursionError:
+        raise ConfigError(f"--set {shown(key)}: cannot parse value {short(text)}") from None
     return key.split("."), value
 
 
@@ -711,17 +796,14 @@ def nest(key: str | list[str], value: Any) -> dict[str, Any]:
     ready for :func:`merge`; an empty part is a :class:`ConfigError`."""
     path = key.split(".") if isinstance(key, str) else list(key)
     if not path or any(not p for p in path):
-        raise ConfigError(f"{'.'.join(path)!r}: empty key")
+        raise ConfigError(f"{short('.'.join(map(str, path)))}: empty key")
     for part in reversed(path):
         value = {part: value}
     return value
 
 
-# the offending value is quoted shortly: a YAML alias bomb or a long list would
-# otherwise print megabytes on the "one line" of the error
-_SHORT = reprlib.Repr()
-_SHORT.maxlevel, _SHORT.maxlist, _SHORT.maxtuple, _SHORT.maxdict = 2, 4, 4, 4
-_SHORT.maxstring, _SHORT.maxother = 40, 40
+# the offending value (and a key the user wrote) is quoted shortly (errors.short): a
+# long list would otherwise print megabytes on the "one line" of the error
 _MAX_ERRORS = 5
 
 
@@ -729,14 +811,14 @@ def _format_error(exc: ValidationError) -> str:
     parts = []
     errors = exc.errors()
     for err in errors[:_MAX_ERRORS]:
-        loc = ".".join(str(p) for p in err["loc"])
+        loc = ".".join(shown(p) for p in map(str, err["loc"]))
         msg = err["msg"]
         if err["type"] == "extra_forbidden":
             msg = "unknown key"
         elif err["type"] == "value_error":
             msg = msg.removeprefix("Value error, ")
         elif "input" in err and err["type"] != "missing":
-            msg = f"{msg} (got {_SHORT.repr(err['input'])})"
+            msg = f"{msg} (got {short(err['input'])})"
         parts.append(f"{loc}: {msg}" if loc else msg)
     if len(errors) > _MAX_ERRORS:
         parts.append(f"and {len(errors) - _MAX_ERRORS} more")

@@ -12,8 +12,13 @@ The classes are also importable from the modules that raise them (``baitball.con
 
 from __future__ import annotations
 
+import reprlib
+
 __all__ = ["ConfigError", "UsageError", "BudgetError", "SweepError", "StoreError",
-           "RunDataError", "RunError", "NonFiniteError", "BusyError"]
+           "RunDataError", "RunError", "NonFiniteError", "BusyError", "short", "shown", "printable"]
+
+#: Most characters of a user's value quoted in an error line
+SHORT = 40
 
 
 class ConfigError(ValueError):
@@ -50,3 +55,60 @@ class NonFiniteError(RunError, ArithmeticError):
 
 class BusyError(Exception):
     """A directory another live process is writing; the line names the holder."""
+
+
+class _Short(reprlib.Repr):
+    """reprlib with every leaf bounded: an integer of thousands of digits is named by its
+    length (``repr`` of it raises past Python's 4300-digit limit, and would fill the
+    line), a long string by its prefix."""
+
+    def __init__(self, limit: int):
+        super().__init__()
+        self.maxlevel, self.maxlist, self.maxtuple, self.maxdict = 2, 4, 4, 4
+        self.maxset = self.maxfrozenset = self.maxdeque = self.maxarray = 4
+        self.maxstring = self.maxother = self.maxlong = limit
+
+    def repr_int(self, x, level):
+        digits = x.bit_length() * 0.30103
+        if digits > self.maxlong:
+            return f"{'-' if x < 0 else ''}<an integer of about {digits:.0f} digits>"
+        return super().repr_int(x, level)
+
+    def repr_str(self, x, level):
+        return super().repr_str(x[:self.maxstring + 8], level)
+
+    def repr_bytes(self, x, level):
+        return repr(x[:self.maxstring]) + ("..." if len(x) > self.maxstring else "")
+
+
+def short(value, limit: int = SHORT) -> str:
+    """A short, printable representation of a user's ``value`` for an error line.
+
+    At most about ``limit`` characters of any one string or number, at most a few items
+    of a container, control and invisible characters escaped: a bad value of megabytes
+    (a YAML alias bomb, a 2 MB string, a 5,000-digit integer) is never echoed whole,
+    and a terminal is never sent the value's escape sequences.
+    """
+    try:
+        text = _Short(limit).repr(value)
+    except Exception:  # noqa: BLE001 - a hostile __repr__: name the type only
+        text = f"<{type(value).__name__}>"
+    return printable(text[:4 * limit + 20])
+
+
+def printable(text: str) -> str:
+    """``text`` with control, format and separator characters (ESC, CR, U+2028, bidi
+    overrides) written as escapes, so that printing it cannot move the cursor, clear
+    the screen or reorder the line."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() or c == " " else
+                   c.encode("unicode_escape").decode("ascii") for c in text)
+
+
+def shown(name: str, limit: int = 64) -> str:
+    """A name the user wrote (a key, an option's word) as it is when short and
+    printable, else as :func:`short` quotes it."""
+    if isinstance(name, str) and len(name) <= limit and name.isprintable():
+        return name
+    return short(name)

@@ -9,24 +9,26 @@ string, None, a negative number.
 
 from __future__ import annotations
 
-import reprlib
 from typing import Any, Iterable
 
 import numpy as np
 
-from .errors import ConfigError
+from .errors import ConfigError, short
 
-__all__ = ["check_seed", "check_seeds", "parse_seed"]
+__all__ = ["check_seed", "check_seeds", "parse_seed", "MAX_SEED_DIGITS"]
+
+#: Most decimal digits of a seed written as text (2^128 has 39; Python reads at most 4300)
+MAX_SEED_DIGITS = 100
 
 
 def check_seed(seed: Any, where: str = "seed") -> int:
     """``seed`` as a Python int, or :class:`ConfigError` naming ``where``."""
     if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
         raise ConfigError(f"{where}: must be a non-negative integer, got "
-                          f"{reprlib.repr(seed)} ({type(seed).__name__})")
+                          f"{short(seed)} ({type(seed).__name__})")
     seed = int(seed)
     if seed < 0:
-        raise ConfigError(f"{where}: must be a non-negative integer (>= 0), got {seed}")
+        raise ConfigError(f"{where}: must be a non-negative integer (>= 0), got {short(seed)}")
     return seed
 
 
@@ -47,6 +49,10 @@ def parse_seed(text: str, where: str = "--seed") -> int:
     t = text.strip()
     if not t.isdigit() or not t.isascii():
         if t.startswith("-") and t[1:].isdigit():
-            raise ConfigError(f"{where}: must be a non-negative integer (>= 0), got {t}")
-        raise ConfigError(f"{where}: must be a non-negative integer, got {reprlib.repr(text)}")
+            raise ConfigError(f"{where}: must be a non-negative integer (>= 0), got "
+                              f"{short(t)}")
+        raise ConfigError(f"{where}: must be a non-negative integer, got {short(text)}")
+    if len(t) > MAX_SEED_DIGITS:
+        raise ConfigError(f"{where}: a seed of {len(t):,} digits, more than "
+                          f"{MAX_SEED_DIGITS} (got {short(t)})")
     return int(t)
