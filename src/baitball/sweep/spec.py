@@ -47,7 +47,7 @@ from typing import Any, Iterator
 import numpy as np
 
 from ..config import Config, load_config, merge, preset_names, read_mapping, to_dict, validate
-from ..errors import ConfigError
+from ..errors import ConfigError, short, shown
 from ..seeds import check_seed
 
 SPEC_KEYS = ("description", "base", "grid", "random", "seeds", "root_seed", "common_seeds")
@@ -158,10 +158,20 @@ def _read(path: Path) -> dict[str, Any]:
 
 def _count(where: str, value: Any, least: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
-        raise ConfigError(f"{where}: must be an integer, got {_short(value)}")
+        raise ConfigError(f"{where}: must be an integer, got {short(value)}")
     if value < least:
         raise ConfigError(f"{where}: must be >= {least}, got {value}")
     return value
+
+
+def _once(where: str, name: str, out: dict) -> None:
+    """Refuse a swept key written twice (``a.b`` and ``a: {b: ...}``): one would be
+    dropped without a word."""
+    if not isinstance(name, str) or not name:
+        raise ConfigError(f"{where}: {short(name)}: a key must be a non-empty string")
+    if name in out:
+        raise ConfigError(f"{where}.{shown(name)}: given twice (as a dotted key and in a "
+                          "nested table, or twice in one)")
 
 
 def _flatten_grid(where: str, node: Any, prefix: str, out: dict[str, list]) -> None:
@@ -170,64 +180,82 @@ def _flatten_grid(where: str, node: Any, prefix: str, out: dict[str, list]) -> N
         name = f"{prefix}{key}"
         if isinstance(value, dict):
             if not value:
-                raise ConfigError(f"{where}.{name}: empty table")
+                raise ConfigError(f"{where}.{shown(name)}: empty table")
             _flatten_grid(where, value, f"{name}.", out)
         elif isinstance(value, list):
             if not value:
-                raise ConfigError(f"{where}.{name}: empty list of values")
+                raise ConfigError(f"{where}.{shown(name)}: empty list of values")
+            _once(where, name, out)
             out[name] = value
         else:
-            raise ConfigError(f"{where}.{name}: expected a list of values, got {value!r}")
+            raise ConfigError(f"{where}.{shown(name)}: expected a list of values, got {short(value)}")
 
 
 def _flatten_ranges(where: str, node: Any, prefix: str, out: dict) -> None:
     for key, value in node.items():
         name = f"{prefix}{key}"
         if not isinstance(value, dict) or not value:
-            raise ConfigError(f"{where}.{name}: expected a range such as "
-                              f"{{uniform: [low, high]}}, got {value!r}")
+            raise ConfigError(f"{where}.{shown(name)}: expected a range such as "
+                              f"{{uniform: [low, high]}}, got {short(value)}")
         kinds = set(value) & set(DISTRIBUTIONS)
         if not kinds:  # a nested table of keys
             _flatten_ranges(where, value, f"{name}.", out)
             continue
         if len(value) != 1:
-            raise ConfigError(f"{where}.{name}: one distribution per key, got {sorted(value)}")
+            raise ConfigError(f"{where}.{shown(name)}: one distribution per key, got {short(sorted(value))}")
         kind, params = next(iter(value.items()))
-        out[name] = (kind, _check_range(f"{where}.{name}.{kind}", kind, params))
+        _once(where, name, out)
+        out[name] = (kind, _check_range(f"{where}.{shown(name)}.{kind}", kind, params))
 
 
-def _short(value: Any) -> str:
-    import reprlib
-    return reprlib.repr(value)
+#: Bounds of an ``integers`` range: numpy draws int64
+_INT64 = (-2 ** 63, 2 ** 63 - 1)
 
 
 def _is_number(x: Any) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+    # an int past float's range is no number of a range (math.isfinite would overflow)
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        return False
+    return _INT64[0] <= x <= _INT64[1] if isinstance(x, int) else math.isfinite(x)
 
 
 def _check_range(where: str, kind: str, params: Any) -> list:
     if not isinstance(params, list) or not params:
-        raise ConfigError(f"{where}: expected {DISTRIBUTIONS[kind]}, got {params!r}")
+        raise ConfigError(f"{where}: expected {DISTRIBUTIONS[kind]}, got {short(params)}")
     if kind == "choice":
         return params
     if len(params) != 2 or not all(_is_number(p) for p in params):
-        raise ConfigError(f"{where}: expected {DISTRIBUTIONS[kind]}, got {params!r}")
+        raise ConfigError(f"{where}: expected {DISTRIBUTIONS[kind]} (integers within "
+                          f"+-2^63, finite floats), got {short(params)}")
     lo, hi = params
     if kind == "integers":
         if not all(isinstance(p, int) for p in params) or lo > hi:
-            raise ConfigError(f"{where}: expected integers low <= high, got {params!r}")
+            raise ConfigError(f"{where}: expected integers low <= high, got {short(params)}")
     elif not lo < hi:
-        raise ConfigError(f"{where}: expected low < high, got {params!r}")
+        raise ConfigError(f"{where}: expected low < high, got {short(params)}")
     if kind == "loguniform" and lo <= 0:
-        raise ConfigError(f"{where}: low must be > 0, got {lo!r}")
+        raise ConfigError(f"{where}: low must be > 0, got {short(lo)}")
     return params
+
+
+def _uniform(rng: np.random.Generator, lo: float, hi: float) -> float:
+    """``rng.uniform(lo, hi)``, and within [lo, hi] even when ``hi - lo`` overflows
+    (ranges near +-1.8e308): the same draw, weighted per end instead."""
+    lo, hi = float(lo), float(hi)
+    if math.isfinite(hi - lo):
+        x = float(rng.uniform(lo, hi))
+    else:
+        u = float(rng.random())
+        x = (1.0 - u) * lo + u * hi
+    return min(max(x, lo), hi)
 
 
 def _draw(rng: np.random.Generator, kind: str, params: list) -> Any:
     if kind == "uniform":
-        return float(rng.uniform(params[0], params[1]))
+        return _uniform(rng, params[0], params[1])
     if kind == "loguniform":
-        return float(np.exp(rng.uniform(np.log(params[0]), np.log(params[1]))))
+        lo, hi = float(params[0]), float(params[1])
+        return min(max(float(np.exp(_uniform(rng, math.log(lo), math.log(hi)))), lo), hi)
     if kind == "integers":
         return int(rng.integers(params[0], params[1], endpoint=True))
     return copy.deepcopy(params[int(rng.integers(len(params)))])
@@ -247,7 +275,8 @@ def _check_key(where: str, key: str, base: dict[str, Any]) -> None:
         if not isinstance(node, dict) or part not in node:
             known = ", ".join(sorted(node)) if isinstance(node, dict) else "none"
             head = ".".join(parts[:i]) or "the configuration"
-            raise ConfigError(f"{where}: {key}: unknown key (fields of {head}: {known})")
+            raise ConfigError(f"{where}: {shown(key)}: unknown key (fields of "
+                              f"{shown(head)}: {known})")
         node = node[part]
 
 
@@ -256,15 +285,15 @@ def _base_config(path: Path, base: Any) -> dict[str, Any]:
     if base is None:
         base = {}
     if not isinstance(base, dict):
-        raise ConfigError(f"{where}: expected a mapping, got {base!r}")
+        raise ConfigError(f"{where}: expected a mapping, got {short(base)}")
     extra = sorted(set(base) - set(BASE_KEYS))
     if extra:
-        raise ConfigError(f"{where}.{extra[0]}: unknown key (known: {', '.join(BASE_KEYS)})")
+        raise ConfigError(f"{where}.{shown(extra[0])}: unknown key (known: {', '.join(BASE_KEYS)})")
     preset = base.get("preset", "paper")
     cfg_path = base.get("config")
     if cfg_path is not None:
         if not isinstance(cfg_path, str):
-            raise ConfigError(f"{where}.config: expected a file name, got {cfg_path!r}")
+            raise ConfigError(f"{where}.config: expected a file name, got {short(cfg_path)}")
         cfg_path = Path(cfg_path)
         if not cfg_path.is_absolute():
             cfg_path = path.parent / cfg_path
@@ -278,11 +307,11 @@ def _base_config(path: Path, base: Any) -> dict[str, Any]:
     else:
         raise ConfigError(f"{where}.set: expected {{key: value}} or a list of 'key=value'")
     if preset is not None and preset not in preset_names():
-        raise ConfigError(f"{where}.preset: {preset!r}: unknown preset "
+        raise ConfigError(f"{where}.preset: {short(preset)}: unknown preset "
                           f"(known: {', '.join(preset_names())})")
     for item in overrides:
         if "=" not in item:
-            raise ConfigError(f"{where}.set: {item!r}: expected key=value")
+            raise ConfigError(f"{where}.set: {short(item)}: expected key=value")
     try:
         data = to_dict(load_config(preset, cfg_path, overrides))
     except ConfigError as exc:
@@ -308,14 +337,14 @@ def parse_spec(path: str | Path) -> Spec:
     data = _read(path)
     extra = [k for k in data if k not in SPEC_KEYS]
     if extra:
-        raise ConfigError(f"{path}: {extra[0]}: unknown key (known: {', '.join(SPEC_KEYS)})")
+        raise ConfigError(f"{path}: {shown(extra[0])}: unknown key (known: {', '.join(SPEC_KEYS)})")
     if "seeds" not in data:
         raise ConfigError(f"{path}: seeds: missing (how many runs per point)")
     seeds = _count(f"{path}: seeds (runs per point)", data["seeds"], 1)
     root = check_seed(data.get("root_seed", 0), f"{path}: root_seed")
     common = data.get("common_seeds", False)
     if not isinstance(common, bool):
-        raise ConfigError(f"{path}: common_seeds: must be true or false, got {common!r}")
+        raise ConfigError(f"{path}: common_seeds: must be true or false, got {short(common)}")
     base = _base_config(path, data.get("base"))
 
     grid: dict[str, list] = {}
@@ -335,7 +364,7 @@ def parse_spec(path: str | Path) -> Spec:
             raise ConfigError(f"{path}: random: expected samples and ranges")
         extra = sorted(set(rnd) - set(RANDOM_KEYS))
         if extra:
-            raise ConfigError(f"{path}: random.{extra[0]}: unknown key "
+            raise ConfigError(f"{path}: random.{shown(extra[0])}: unknown key "
                               f"(known: {', '.join(RANDOM_KEYS)})")
         if "samples" not in rnd:
             raise ConfigError(f"{path}: random.samples: missing (how many random points)")
@@ -347,7 +376,7 @@ def parse_spec(path: str | Path) -> Spec:
 
     both = sorted(set(grid) & set(ranges))
     if both:
-        raise ConfigError(f"{path}: {both[0]}: swept by both grid and random")
+        raise ConfigError(f"{path}: {shown(both[0])}: swept by both grid and random")
     for key in grid:
         _check_key(f"{path}: grid", key, base)
     for key in ranges:
@@ -355,7 +384,8 @@ def parse_spec(path: str | Path) -> Spec:
     for a in list(grid) + list(ranges):
         for b in list(grid) + list(ranges):
             if b.startswith(a + "."):
-                raise ConfigError(f"{path}: {b}: swept inside {a}, which is swept too")
+                raise ConfigError(f"{path}: {shown(b)}: swept inside {shown(a)}, which is "
+                                  "swept too")
 
     n_points = (samples if ranges else 1) * math.prod(len(v) for v in grid.values())
     if n_points > MAX_POINTS:
@@ -389,7 +419,7 @@ def _points(spec: Spec, path: Path) -> list[Point]:
             try:
                 cfg = validate(data)
             except ConfigError as exc:
-                shown = ", ".join(f"{k}={v!r}" for k, v in values.items())
-                raise ConfigError(f"{path}: point {len(points)} ({shown}): {exc}") from None
+                what = ", ".join(f"{k}={short(v)}" for k, v in values.items())
+                raise ConfigError(f"{path}: point {len(points)} ({what}): {exc}") from None
             points.append(Point(len(points), values, cfg))
     return points
