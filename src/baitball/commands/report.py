@@ -24,7 +24,7 @@ def add_arguments(p):
 
 def main(args) -> int:
     from ..sweep.report import (format_matrix, format_table, matrix, matrix_keys, plot_key,
-                                plot_matrix, safe_name, summarize)
+                                plot_matrix, safe_name, summarize, to_csv)
     from ..sweep.store import MANIFEST, read_manifest, read_runs
 
     d = input_dir(args.dir, needs=(MANIFEST,))
@@ -44,9 +44,9 @@ def main(args) -> int:
     with DirLock(out, "report"):
         check_replaceable(out, REPORT_ENTRIES)
         with staged_dir(out) as stage:  # the report whole, or the last one as it was
-            (stage / "report.csv").write_bytes(table.to_csv(index=False).encode())
+            (stage / "report.csv").write_bytes(to_csv(table))
             if pair:
-                (stage / "matrix.csv").write_bytes(cells.to_csv(index=False).encode())
+                (stage / "matrix.csv").write_bytes(to_csv(cells))
             if not args.no_plots:
                 if pair:
                     plot_matrix(cells, *pair, stage / "matrix.png",

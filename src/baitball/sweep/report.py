@@ -18,11 +18,14 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from ..errors import printable
 
 #: (column, label) of each reported figure, in the order of the table.
 METRICS = (
@@ -192,10 +195,42 @@ def _fmt(m: float, lo: float, hi: float) -> str:
     return f"{m:.3g} [{lo:.3g}, {hi:.3g}]"
 
 
+# -- what leaves the process: spreadsheet cells and terminal lines ----------------------
+
+#: First characters that make a spreadsheet read a cell as a formula (OWASP's CSV
+#: injection rule): = + - @, tab and carriage return
+_FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+_NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^[-+]?(inf|nan)$")
+
+
+def csv_cell(value: Any) -> Any:
+    """``value`` safe in a spreadsheet: a string starting like a formula gets a leading
+    ``'`` (the cell then shows as text); numbers, and strings that are plain numbers
+    (``-1.5``, a sweep's value label), are left as they are."""
+    if isinstance(value, str) and value.startswith(_FORMULA_START) \
+            and not _NUMBER.match(value):
+        return "'" + value
+    return value
+
+
+def to_csv(df) -> bytes:
+    """``df`` as CSV bytes (pandas' quoting), every header and string cell through
+    :func:`csv_cell`: a sweep's keys and values are the user's, and report.csv is
+    opened in spreadsheets."""
+    from pandas.api.types import is_numeric_dtype
+
+    safe = df.rename(columns=lambda c: csv_cell(str(c)))
+    for col in safe.columns:
+        if not is_numeric_dtype(safe[col]):
+            safe[col] = safe[col].map(csv_cell)
+    return safe.to_csv(index=False).encode()
+
+
 def format_table(table) -> str:
-    """The report as aligned text, one line per group."""
+    """The report as aligned text, one line per group (control characters of a key or
+    value escaped: the lines go to a terminal)."""
     head = ["key", "value", "n"] + [label for _, label in METRICS]
-    body = [[r["key"], r["value"], str(r["n"])]
+    body = [[printable(str(r["key"])), printable(str(r["value"])), str(r["n"])]
             + [_fmt(r[c], r[f"{c}_lo"], r[f"{c}_hi"]) for c, _ in METRICS]
             for _, r in table.iterrows()]
     widths = [max(len(row[i]) for row in [head] + body) for i in range(len(head))]
@@ -208,6 +243,7 @@ def plot_key(table, key: str, path: Path, title: str = "") -> None:
     """Four panels (kill, escape, time to resolution, attacks per kill) against ``key``."""
     from matplotlib.figure import Figure
 
+    from ..viz.figures import literal
     from ..viz.style import STATE_COLORS, save_figure
 
     t = table[table["key"] == key]
@@ -228,14 +264,14 @@ def plot_key(table, key: str, path: Path, title: str = "") -> None:
                     color="0.4")
         ax.set_ylabel(label)
         if ax in axes[2:]:
-            ax.set_xlabel(key)
+            ax.set_xlabel(literal(key))
         ax.grid(alpha=0.3)
         if not numeric:
-            ax.set_xticks(xs, list(t["value"]), rotation=20)
+            ax.set_xticks(xs, [literal(v) for v in t["value"]], rotation=20)
             ax.set_xlim(-0.5, len(xs) - 0.5)
         if col.endswith("_ratio"):
             ax.set_ylim(-0.03, 1.03)
-    fig.suptitle(title or f"{key}: mean and 95% CI over runs")
+    fig.suptitle(literal(title or f"{key}: mean and 95% CI over runs"))
     save_figure(fig, path)
 
 
@@ -291,10 +327,10 @@ def format_matrix(cells, rows: str, cols: str) -> str:
     rv = list(dict.fromkeys(cells[rows]))
     blocks = []
     for col, label, fmt in MATRIX_METRICS:
-        head = [f"{label}: {rows} \\ {cols}"] + [str(c) for c in cv]
+        head = [printable(f"{label}: {rows} \\ {cols}")] + [printable(str(c)) for c in cv]
         body = []
         for r in rv:
-            line = [str(r)]
+            line = [printable(str(r))]
             for c in cv:
                 hit = cells[(cells[rows] == r) & (cells[cols] == c)]
                 if hit.empty:
@@ -318,6 +354,7 @@ def plot_matrix(cells, rows: str, cols: str, path: Path, title: str = "") -> Non
     runs that resolved of the cell's)."""
     from matplotlib.figure import Figure
 
+    from ..viz.figures import literal
     from ..viz.style import save_figure
 
     cv = list(dict.fromkeys(cells[cols]))
@@ -349,11 +386,11 @@ def plot_matrix(cells, rows: str, cols: str, path: Path, title: str = "") -> Non
                 dark = np.isfinite(v) and (v - lo_) / ((hi_ - lo_) or 1.0) > 0.6
                 ax.text(j, i, text[i][j], ha="center", va="center", fontsize=7.5,
                         color="white" if dark else "black")
-        ax.set_xticks(range(len(cv)), [str(c) for c in cv], rotation=20)
-        ax.set_yticks(range(len(rv)), [str(r) for r in rv])
-        ax.set_xlabel(cols)
-        ax.set_ylabel(rows)
+        ax.set_xticks(range(len(cv)), [literal(c) for c in cv], rotation=20)
+        ax.set_yticks(range(len(rv)), [literal(r) for r in rv])
+        ax.set_xlabel(literal(cols))
+        ax.set_ylabel(literal(rows))
         ax.set_title(f"mean {label}")
         fig.colorbar(im, ax=ax, shrink=0.8)
-    fig.suptitle(title or f"{rows} x {cols}: mean and 95% CI over runs")
+    fig.suptitle(literal(title or f"{rows} x {cols}: mean and 95% CI over runs"))
     save_figure(fig, path)

@@ -147,7 +147,8 @@ class Renderer:
         self.clock = self.fig.text(0.02, 0.968, "", fontsize=11 * k, va="center",
                                    family="monospace")
         if title:
-            self.fig.text(0.02, 0.932, title, fontsize=9 * k, va="center", color="0.35")
+            from .figures import literal
+            self.fig.text(0.02, 0.932, literal(title), fontsize=9 * k, va="center", color="0.35")
         handles = [Line2D([], [], ls="none", marker="^", color=c, label=lab)
                    for c, lab in zip(STATE_COLORS, STATE_LABELS)]
         handles += [Line2D([], [], ls="none", marker="o", color=PREY_COLOR, label="prey"),

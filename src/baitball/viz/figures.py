@@ -33,9 +33,16 @@ __all__ = ["survival_data", "plot_survival", "state_segments", "plot_states",
 FIGURES = ("frames", "survival", "states", "estimation", "tracking_error", "state_diagram")
 
 
+def literal(text) -> str:
+    """``text`` drawn as written: every ``$`` escaped, so that matplotlib never parses a
+    user's string (a summary's name, a sweep's key or value) as mathtext, which fails
+    the whole figure on a malformed formula (``$\\frac{a}{$``)."""
+    return str(text).replace("$", r"\$")
+
+
 def _title(fig, title):
     if title:
-        fig.suptitle(title)
+        fig.suptitle(literal(title))
 
 
 # -- survival ---------------------------------------------------------------------------

@@ -161,5 +161,6 @@ def frames_figure(traj: dict, title: str | None = None, obstacles=()):
         handles.append(obstacle_handle())
     fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8)
     if title:
-        fig.suptitle(title)
+        from .figures import literal
+        fig.suptitle(literal(title))
     return fig, picks
