@@ -214,10 +214,17 @@ def _member_header(zf: zipfile.ZipFile, name: str):
         return np.lib.format.read_array_header_2_0(f, max_header_size=10_000)
 
 
+#: Most bytes the members read from one ``trajectory.npz`` may take in memory, by their
+#: headers, checked before any is decompressed: a small archive of zeros may stand for
+#: gigabytes (20 M frames in 23 MB). 1 GiB is some 3 M frames of the paper's team.
+MAX_READ_BYTES = 1 << 30
+
+
 def read_trajectory(path, need: Iterable[str] = BASE_KEYS, want: Iterable[str] = (),
-                    max_bytes: int = 1 << 34) -> dict:
+                    max_bytes: int = MAX_READ_BYTES) -> dict:
     """The members ``need`` (required) and ``want`` (if present) of a ``trajectory.npz``,
-    each checked against :data:`TRAJECTORY`; no other member is read.
+    each checked against :data:`TRAJECTORY`; no other member is read, and none when
+    together they would take more than ``max_bytes`` (:data:`MAX_READ_BYTES`).
 
     Raises
     ------
@@ -255,8 +262,9 @@ def read_trajectory(path, need: Iterable[str] = BASE_KEYS, want: Iterable[str] =
                 _fail(where, k, f"expected shape {want_shape}, got {tuple(shape)}")
             total += int(np.prod(shape, dtype=np.int64)) * dtype.itemsize
         if total > max_bytes:
-            raise RunDataError(f"{where}: the members needed take {total / 2**20:.0f} MB, "
-                               f"more than {max_bytes / 2**20:.0f} MB")
+            raise RunDataError(f"{where}: the members needed take {total / 2**20:,.0f} MB "
+                               f"({dims.get('T', '?')} frames), more than a reader takes "
+                               f"({max_bytes / 2**20:,.0f} MB)")
         arrays = {}
         for k in headers:
             try:

@@ -29,13 +29,19 @@ from pathlib import Path
 import numpy as np
 
 from ..config import CircleObstacle
+from ..errors import BudgetError
 from ..recorder import atomic_write
 from ..world import obstacles, occluding
 from .arena import food_moves, food_positions
 from .rundata import RunData
 from .style import palette
 
-__all__ = ["replay_data", "obstacle_data", "replay_html", "write_replay", "POSITION_SCALE"]
+__all__ = ["replay_data", "obstacle_data", "replay_html", "write_replay", "script_json",
+           "page_bytes", "POSITION_SCALE", "MAX_PAGE_BYTES"]
+
+#: Largest page :func:`replay_html` writes [bytes] (checked before it is built): a
+#: browser loads little more, and a 300 s paper run takes under a megabyte
+MAX_PAGE_BYTES = 256 << 20
 
 #: Positions are stored as integers of 1 / POSITION_SCALE metres (1 cm).
 POSITION_SCALE = 100
@@ -114,17 +120,42 @@ def replay_data(run: RunData, trail: float = 4.0) -> dict:
     }
 
 
+def page_bytes(run: RunData) -> int:
+    """An upper bound of the page's size [bytes], from the trajectory's shapes alone:
+    every position at 4 bytes, base64's 4/3, each time at 16 characters."""
+    tr = run.trajectory
+    T, N = tr["prey_pos"].shape[:2]
+    P = tr["pred_pos"].shape[1]
+    per_frame = 4 * (2 * N * 2 + 3 * P * 2 + P + 2) + P + N + 2 * P
+    return int(T) * (per_frame * 4 // 3 + 16) + (1 << 16)
+
+
+def script_json(data) -> str:
+    """``data`` as JSON safe inside a ``<script>`` element: ``<``, ``>`` and ``&`` as
+    ``\\u`` escapes, so that no string (a summary's) can close the element (``</``) or
+    put the parser in its escaped states (``<!--``); every non-ASCII character
+    (U+2028, U+2029) is escaped too. ``JSON.parse`` reads it back unchanged."""
+    text = json.dumps(data, separators=(",", ":"), allow_nan=False, ensure_ascii=True)
+    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
 def _template() -> str:
     return resources.files(__package__).joinpath("replay.html").read_text(encoding="utf-8")
 
 
 def replay_html(run: RunData, trail: float = 4.0) -> str:
     """The complete page of a run."""
+    need = page_bytes(run)
+    if need > MAX_PAGE_BYTES:
+        T = run.trajectory["t"].shape[0]
+        raise BudgetError(f"{run.path}: the replay page of {T:,} frames would take up to "
+                          f"{need / 2**20:,.0f} MB, more than a page may "
+                          f"({MAX_PAGE_BYTES / 2**20:,.0f} MB): replay a shorter run")
     data = replay_data(run, trail)
-    # Inside <script>, "</" could end the element: JSON allows the escape "<\/".
-    payload = json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
-    title = data["title"].replace("&", "&amp;").replace("<", "&lt;")
-    return _template().replace("__TITLE__", title).replace("__DATA__", payload)
+    payload = script_json(data)
+    title = data["title"].replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+    head, _, tail = _template().partition("__DATA__")
+    return head.replace("__TITLE__", title) + payload + tail
 
 
 def write_replay(run: RunData, path, trail: float = 4.0) -> dict:
