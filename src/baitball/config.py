@@ -807,11 +807,14 @@ def nest(key: str | list[str], value: Any) -> dict[str, Any]:
 _MAX_ERRORS = 5
 
 
-def _format_error(exc: ValidationError) -> str:
+def format_error(exc: ValidationError, prefix: str = "") -> str:
+    """A pydantic error as one line: each problem's dotted location (after ``prefix``)
+    and message, the offending value quoted short, at most five problems."""
     parts = []
     errors = exc.errors()
     for err in errors[:_MAX_ERRORS]:
         loc = ".".join(shown(p) for p in map(str, err["loc"]))
+        loc = prefix + loc if loc else prefix.rstrip(".")
         msg = err["msg"]
         if err["type"] == "extra_forbidden":
             msg = "unknown key"
@@ -825,13 +828,16 @@ def _format_error(exc: ValidationError) -> str:
     return "; ".join(parts)
 
 
+_format_error = format_error
+
+
 def validate(data: dict[str, Any]) -> Config:
     """Validate a nested mapping into a :class:`Config`, raising :class:`ConfigError`;
     the world's geometry too (:func:`baitball.world.check`)."""
     try:
         cfg = Config.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(_format_error(exc)) from None
+        raise ConfigError(format_error(exc)) from None
     except RecursionError:
         raise ConfigError("the configuration is nested too deeply") from None
     from .world import check  # the geometry sits above the schema (shapely)

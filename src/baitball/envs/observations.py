@@ -57,7 +57,8 @@ import numpy as np
 from numba import njit
 
 from .. import world as world_mod
-from ..config import CircleObstacle, Config
+from ..config import MAX_MAGNITUDE, CircleObstacle, Config
+from ..errors import short
 from ..geometry import norm
 from ..engine.state import State, alarm_table
 from ..models.obstacles import BOX, blocked, count, surface
@@ -73,6 +74,9 @@ ESTIMATES = {
 OBSTACLE = ("dx", "dy", "distance", "present")
 #: Obstacle surfaces listed by default when the world has obstacles
 K_OBSTACLES = 3
+#: Most neighbours or obstacle surfaces an observation lists (each group): an
+#: observation of more is padding, and its arrays would take the memory of the machine
+MAX_NEIGHBOURS = 1024
 STATE_PER_VEHICLE = ("x", "y", "cos_theta", "sin_theta", "vx", "vy", "in_play")
 STATE_PER_OBSTACLE = ("cx", "cy", "radius", "fill")
 _TINY = 1e-9
@@ -105,10 +109,16 @@ class ObsSpec:
             k = getattr(self, name)
             if k is None and name == "k_obstacles":
                 continue
-            if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 0:
-                raise ValueError(f"{name}: must be an integer >= 0, got {k!r}")
-        if self.radius is not None and not (np.isfinite(self.radius) and self.radius > 0):
-            raise ValueError(f"obs_radius: must be a positive number, got {self.radius!r}")
+            if isinstance(k, bool) or not isinstance(k, (int, np.integer)) \
+                    or not 0 <= k <= MAX_NEIGHBOURS:
+                raise ValueError(f"{name}: must be an integer within 0..{MAX_NEIGHBOURS}, "
+                                 f"got {short(k)}")
+        r = self.radius
+        if r is not None and (isinstance(r, (bool, np.bool_))
+                              or not isinstance(r, (int, float, np.integer, np.floating))
+                              or not (np.isfinite(r) and 0 < r <= MAX_MAGNITUDE)):
+            raise ValueError(f"obs_radius: must be a number within (0, {MAX_MAGNITUDE:g}], "
+                             f"got {short(r)}")
 
     def for_world(self, cfg: Config) -> "ObsSpec":
         """This spec with ``k_obstacles`` resolved for the world of ``cfg``: an explicit
