@@ -33,6 +33,14 @@ from .models.obstacles import reach as _reach
 FIELD_VERTICES = (5, 9)
 #: Tries to place each generated obstacle before the generator gives up
 FIELD_TRIES = 200
+#: The placement budget of a field: at most this many tries in all, and the generator
+#: gives up after FIELD_STALL tries in a row that placed nothing (a field that cannot
+#: be placed is refused in seconds, not after count x FIELD_TRIES tries)
+FIELD_BUDGET = 50_000
+FIELD_STALL = 2_000
+#: Densest packing of equal discs in the plane (hexagonal): a field whose least discs
+#: cannot fit at this density is refused before any try
+_PACKING = math.pi / (2 * math.sqrt(3))
 #: Start jitters (standard deviations) an obstacle must keep off a start position
 JITTER_SIGMAS = 3.0
 #: Segments of a circle drawn as a polygon (shapely's buffer, and the figures)
@@ -201,11 +209,27 @@ def generate(cfg: Config) -> tuple:
         raise ConfigError(f"world.field: an obstacle of radius {hi:g} m with margin "
                           f"{f.margin:g} m does not fit in the arena (half side "
                           f"{cfg.sim.arena:g} m)")
+    # each obstacle holds a disc of radius lo and keeps clearance / 2 of room around it
+    need = f.count * math.pi * (lo + f.clearance / 2) ** 2
+    room = (2 * (A + hi + f.clearance / 2)) ** 2
+    if need > _PACKING * room:
+        raise ConfigError(f"world.field: {f.count} obstacles of radius at least {lo:g} m, "
+                          f"{f.clearance:g} m apart, cannot fit in the arena (half side "
+                          f"{cfg.sim.arena:g} m, margin {f.margin:g} m): lower count, size "
+                          "or clearance, or widen sim.arena")
+    listed = [(np.asarray(o.center, dtype=float), float(o.radius))
+              if isinstance(o, CircleObstacle) else _bounding_circle(o)
+              for o in cfg.world.obstacles]
+    listed_c = np.array([c for c, _ in listed], dtype=float).reshape(-1, 2)
+    listed_r = np.array([r for _, r in listed], dtype=float)
     placed: list = []
     centres, radii = np.zeros((f.count, 2)), np.zeros(f.count)
-    for _ in range(f.count * FIELD_TRIES):
-        if len(placed) == f.count:
+    tries = min(f.count * FIELD_TRIES, FIELD_BUDGET)
+    stall = 0
+    for tried in range(tries):
+        if len(placed) == f.count or stall >= FIELD_STALL:
             break
+        stall += 1
         c = rng.uniform(-A, A, size=2)
         if rng.uniform() < f.polygons:
             n = int(rng.integers(FIELD_VERTICES[0], FIELD_VERTICES[1] + 1))
@@ -223,17 +247,27 @@ def generate(cfg: Config) -> tuple:
         near = np.flatnonzero(np.hypot(*(centres[:k] - c).T) < radii[:k] + R + f.clearance)
         if any(gap(ob, placed[j]) < f.clearance for j in near):
             continue
-        if any(gap(ob, other) < f.clearance for other in cfg.world.obstacles):
+        close = np.flatnonzero(np.hypot(*(listed_c - c).T) < listed_r + R + f.clearance)
+        if any(gap(ob, cfg.world.obstacles[j]) < f.clearance for j in close):
             continue
         if _keep_off(cfg, ob, f.clearance):
             continue
         placed.append(ob)
         centres[k], radii[k] = c, R
+        stall = 0
     if len(placed) < f.count:
         raise ConfigError(f"world.field: placed only {len(placed)} of {f.count} obstacles "
-                          f"with clearance {f.clearance:g} m in {f.count * FIELD_TRIES} "
-                          "tries: lower count, size or clearance, or widen sim.arena")
+                          f"with clearance {f.clearance:g} m in {tried + 1:,} tries (the "
+                          f"budget: {FIELD_BUDGET:,} in all, {FIELD_STALL:,} in a row "
+                          "without one placed): lower count, size or clearance, or widen "
+                          "sim.arena")
     return tuple(placed)
+
+
+def _bounding_circle(ob: PolygonObstacle) -> tuple[np.ndarray, float]:
+    pts = np.asarray(ob.points, dtype=float)
+    c = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    return c, float(np.hypot(*(pts - c).T).max())
 
 
 def obstacles(cfg: Config) -> tuple:
