@@ -7,15 +7,20 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import UsageError
+from ..errors import BudgetError, UsageError
 from ..models.control import CONTROLLERS
 from ..storage import DirLock, staged_dir
 from ..tracking import KEYS, simulate_tracking
-from ._common import TRACK_ENTRIES, check_replaceable, output_dir, positive_float
+from ._common import (TRACK_ENTRIES, check_replaceable, output_dir, positive_float,
+                      positive_int)
 
 NAME = "track"
 HELP = ("the paper's single-UAV tracking case: tracking.csv and tracking.png "
         "(--controller all: one table per law, Fig. 2 side by side)")
+
+
+#: Most control steps of a track command by default (--max-steps; 30 us a step)
+MAX_TRACK_STEPS = 1_000_000
 
 
 def add_arguments(p):
@@ -26,6 +31,9 @@ def add_arguments(p):
     p.add_argument("--dt", type=positive_float, default=0.01, help="control step [s] (default 0.01)")
     p.add_argument("--out", default="out/track", metavar="DIR",
                    help="output directory (default out/track)")
+    p.add_argument("--max-steps", type=positive_int, default=MAX_TRACK_STEPS, metavar="N",
+                   help="refuse more than N control steps in all, t_end / dt per law "
+                   f"(default {MAX_TRACK_STEPS:,}, some 30 s)")
 
 
 def csv_text(data: dict) -> str:
@@ -80,15 +88,13 @@ def _final_error(data) -> float:
     return max(abs(data[k][-1]) for k in ("x_e", "y_e", "theta_e"))
 
 
-#: Most control steps of a tracking case (t_end / dt)
-MAX_TRACK_STEPS = 10_000_000
-
-
 def main(args) -> int:
-    steps = args.t_end / args.dt
-    if steps > MAX_TRACK_STEPS:
-        raise UsageError(f"--t-end / --dt = {steps:.3g} control steps, more than "
-                         f"{MAX_TRACK_STEPS:,}: raise --dt or lower --t-end")
+    laws = len(CONTROLLERS) if args.controller == "all" else 1
+    steps = args.t_end / args.dt * laws
+    if steps > args.max_steps:
+        raise BudgetError(f"--t-end / --dt = {steps / laws:.3g} control steps x {laws} "
+                          f"law(s), more than --max-steps {args.max_steps:,}: raise --dt, "
+                          "lower --t-end or raise --max-steps")
     out = output_dir(args.out)
     with DirLock(out, "track"):
         check_replaceable(out, TRACK_ENTRIES)

@@ -28,6 +28,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
+from ..errors import BudgetError
 from ..recorder import _file_mode
 from .arena import food_positions, obstacle_handle, obstacle_patches
 from .style import (COG_EST_COLOR, ESCAPE_COLOR, FOOD_COLOR, KILL_COLOR, ORBIT_COLOR,
@@ -219,6 +220,11 @@ def _temp_path(path: Path) -> Path:
     return Path(tmp)
 
 
+#: Most bytes of palette frames a GIF holds before it is written (Pillow writes a GIF
+#: of all its frames at once; an MP4 is streamed): 1,300 frames of 640x640
+MAX_GIF_BYTES = 512 << 20
+
+
 def _write_gif(frames: Iterator[np.ndarray], path: Path, fps: float) -> int:
     from PIL import Image
 
@@ -329,6 +335,12 @@ def animate(traj: dict, path, fmt: str = "gif", fps: float = 10, speed: float = 
     if not end > start and len(t) > 1:
         raise ValueError(f"empty time window [{start}, {end}]")
     times = frame_times(start, end, fps, speed)
+    held = len(times) * size * size
+    if fmt == "gif" and held > MAX_GIF_BYTES:
+        raise BudgetError(f"a GIF of {len(times):,} frames of {size}x{size} holds "
+                          f"{held / 2**20:,.0f} MB of frames until it is written, more than "
+                          f"{MAX_GIF_BYTES >> 20:,} MB: lower --size, raise --speed, or write "
+                          "--format mp4 (streamed)")
     renderer = Renderer(traj, r2=r2, size=size, trail=trail, title=title,
                         obstacles=obstacles)
 
