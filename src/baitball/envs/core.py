@@ -75,6 +75,24 @@ def build_config(config=None, overrides: dict | None = None, preset: str | None 
     return validate(data)
 
 
+def as_actions(action, where: str = "action") -> np.ndarray:
+    """``action`` as a float64 array, refusing what is no real number: a complex action
+    (its imaginary part would be dropped), strings, booleans, objects (``TypeError``,
+    naming ``where`` and the dtype); the shape is the caller's to check."""
+    if isinstance(action, np.ndarray):
+        a = action
+    else:
+        try:
+            a = np.asarray(action)
+        except (TypeError, ValueError) as exc:
+            raise TypeError(f"{where}: not an array of numbers ({exc})") from None
+    if a.dtype.kind not in "fiu":
+        what = {"c": "complex numbers", "b": "booleans", "U": "strings", "S": "bytes",
+                "O": "Python objects"}.get(a.dtype.kind, f"dtype {a.dtype}")
+        raise TypeError(f"{where}: expected real numbers (a float array), got {what}")
+    return a.astype(np.float64, copy=False)
+
+
 def split_options(kwargs: dict) -> dict:
     """Keyword arguments ``section__key=value`` as dotted overrides; refuse the rest."""
     bad = [k for k in kwargs if "__" not in k]
@@ -283,7 +301,7 @@ class HuntCore:
         cfg = self.cfg
         B, A = self.in_game.shape
         given = np.asarray(given, dtype=bool) & self.in_game
-        a = np.asarray(actions, dtype=float).reshape(B, A, 2)
+        a = as_actions(actions, "actions").reshape(B, A, 2)
         bad = given & ~np.isfinite(a).all(axis=-1)
         if bad.any():
             raise ValueError(f"action of {self.names[np.argwhere(bad)[0][1]]}: not finite")

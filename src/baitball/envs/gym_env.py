@@ -19,7 +19,7 @@ from __future__ import annotations
 import gymnasium
 import numpy as np
 
-from .core import HuntCore, StepOut, check_seed, make_core, next_episode_seed
+from .core import HuntCore, StepOut, as_actions, check_seed, make_core, next_episode_seed
 from .render import Rendering
 from .observations import ObsSpec
 
@@ -51,7 +51,7 @@ def team_observation(core: HuntCore, show: np.ndarray) -> np.ndarray:
 
 def team_actions(core: HuntCore, action, B: int) -> np.ndarray:
     """Actions of ``B`` episodes as (B, A, 2)."""
-    a = np.asarray(action, dtype=float)
+    a = as_actions(action)
     want = (B, core.n_learners, 2) if core.n_learners > 1 else (B, 2)
     if a.shape != want[1:] and a.shape != want:
         raise ValueError(f"action: expected shape {want[1:] if B == 1 else want}, got {a.shape}")
@@ -101,6 +101,7 @@ class HuntEnv(Rendering, gymnasium.Env):
         self.learners = list(self.core.names)
         self.render_mode = render_mode
         self.observation_space, self.action_space = team_spaces(self.core)
+        self._ended = False
 
     def _out(self, show):
         info = {k: v[0] for k, v in team_info(self.core, show).items()}
@@ -114,15 +115,23 @@ class HuntEnv(Rendering, gymnasium.Env):
         super().reset(seed=seed)
         episode = seed if seed is not None else next_episode_seed(self.np_random)
         self.core.reset([episode])
+        self._ended = False
         return self._out(self.core.in_game)
 
     def step(self, action):
+        """One step; after the episode ended (``terminated`` or ``truncated`` returned
+        true) a step is refused with a RuntimeError until :meth:`reset`, as Gymnasium's
+        contract leaves it undefined: no result of a finished episode is made up."""
         if self.core.st is None:
             raise RuntimeError("step() before reset()")
+        if self._ended:
+            raise RuntimeError("step() after the episode ended (terminated or truncated): "
+                               "call reset() first")
         a = team_actions(self.core, action, 1)
         out = self.core.step(a, np.ones_like(self.core.in_game))
         reward, terminated, truncated, show = team_result(self.core, out)
         obs, info = self._out(show)
+        self._ended = bool(terminated[0] or truncated[0])
         return obs, float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
 
     def render(self):

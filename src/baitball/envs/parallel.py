@@ -16,7 +16,7 @@ import gymnasium
 import numpy as np
 from pettingzoo import ParallelEnv
 
-from .core import REASONS, check_seed, make_core, new_generator, next_episode_seed
+from .core import REASONS, as_actions, check_seed, make_core, new_generator, next_episode_seed
 from .render import Rendering
 from .observations import ObsSpec, state_bounds
 
@@ -123,7 +123,7 @@ class HuntParallelEnv(Rendering, ParallelEnv):
                 raise ValueError(f"actions: unknown agent {name!r}")
             if name not in live or act is None:
                 continue
-            arr = np.asarray(act, dtype=float)
+            arr = as_actions(act, f"action of {name}")
             if arr.shape != (2,):
                 raise ValueError(f"action of {name}: expected shape (2,), got {arr.shape}")
             i = self._index[name]

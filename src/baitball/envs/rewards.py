@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config import Config
+from ..errors import short, shown
 from ..geometry import norm
 from ..engine.state import State
 
@@ -68,14 +69,19 @@ class RewardWeights:
         values = {}
         for key, value in dict(weights).items():
             if key not in known:
-                raise ValueError(f"rewards.{key}: unknown reward term (known: "
+                raise ValueError(f"rewards.{shown(str(key))}: unknown reward term (known: "
                                  f"{', '.join(sorted(known))})")
+            # strict: a string ("1") or a boolean is no weight, though float() takes both
+            if isinstance(value, (bool, np.bool_)) or not isinstance(
+                    value, (int, float, np.integer, np.floating)):
+                raise TypeError(f"rewards.{key}: must be a number, got {short(value)} "
+                                f"({type(value).__name__})")
             try:
                 v = float(value)
-            except (TypeError, ValueError):
-                raise ValueError(f"rewards.{key}: must be a number, got {value!r}") from None
+            except OverflowError:
+                raise ValueError(f"rewards.{key}: must be finite, got {short(value)}") from None
             if not np.isfinite(v):
-                raise ValueError(f"rewards.{key}: must be finite, got {value!r}")
+                raise ValueError(f"rewards.{key}: must be finite, got {short(value)}")
             values[key] = v
         return cls(**values)
 
