@@ -75,12 +75,64 @@ def _os_error(exc: OSError) -> str:
     return f"{where}: {why}" if where else why
 
 
+#: errno values of a standard output that cannot take the command's lines: closed at
+#: start (EBADF), opened for reading only (EBADF), its reader gone (EPIPE)
+_LOST_ERRNOS = {errno.EBADF, errno.EPIPE}
+
+
+class _GuardedOutput:
+    """Standard output through a guard: a stream closed or broken under the command
+    (``>&-``, ``1</dev/null``, ``| head``) swallows the rest of the output and records
+    why, so the command ends with one line and status 1, not a traceback."""
+
+    def __init__(self, stream):
+        self._stream, self.lost = stream, None if stream is not None else "closed"
+        self.command = "baitball"
+
+    def _guard(self, call, *args):
+        if self.lost is not None:
+            return None
+        try:
+            return call(*args)
+        except BrokenPipeError:
+            self.lost = "broken pipe"
+        except ValueError:  # a closed file object
+            self.lost = "closed"
+        except OSError as exc:
+            if exc.errno not in _LOST_ERRNOS:
+                raise  # a full disk is a failure of its own (status 1, its own line)
+            self.lost = (exc.strerror or "not writable").lower()
+        return None
+
+    def write(self, text: str) -> int:
+        self._guard(self._stream.write, text) if self._stream is not None else None
+        return len(text)
+
+    def flush(self) -> None:
+        if self._stream is not None:
+            self._guard(self._stream.flush)
+
+    def isatty(self) -> bool:
+        try:
+            return self._stream is not None and self._stream.isatty()
+        except (OSError, ValueError):
+            return False
+
+    def fileno(self) -> int:
+        if self._stream is None:
+            raise OSError(errno.EBADF, "standard output is closed")
+        return self._stream.fileno()
+
+    def __getattr__(self, name):  # encoding, errors, buffer...
+        return getattr(self._stream, name)
+
+
 def _silence_stdout() -> None:
     # the reader went away (| head): later writes and the exit's flush go nowhere
     try:
         devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-    except (OSError, ValueError):
+        os.dup2(devnull, sys.stdout.fileno() if sys.stdout is not None else 1)
+    except (OSError, ValueError, AttributeError):
         pass
 
 
@@ -91,13 +143,36 @@ def main(argv: list[str] | None = None) -> int:
     interrupted. ``BAITBALL_DEBUG=1`` lets an unexpected error's traceback through."""
     debug = bool(os.environ.get("BAITBALL_DEBUG"))
     name = "baitball"
+    out = _GuardedOutput(sys.stdout)
+    sys.stdout, given = out, sys.stdout
+    try:
+        code = _main(argv, debug, out)
+    except SystemExit:
+        # argparse's --help and --version: help no one reads is nothing to report (its
+        # usage errors go to stderr)
+        if out.lost is not None:
+            _silence_stdout()
+        raise
+    finally:
+        sys.stdout = given
+    if out.lost is not None:
+        _silence_stdout()
+        _say(f"{out.command}: error: output closed before the end (broken pipe)"
+             if out.lost == "broken pipe" else f"{out.command}: error: standard output "
+             f"not writable ({out.lost}); its lines are lost")
+        return code or 1
+    return code
+
+
+def _main(argv, debug: bool, out: _GuardedOutput) -> int:
+    name = "baitball"
     with warnings.catch_warnings():
         if not debug:  # a library's warning would break the one-line contract
             warnings.simplefilter("ignore")
         try:
             parser = build_parser()
             args = parser.parse_args(argv)
-            name = f"baitball {args.command}"
+            name = out.command = f"baitball {args.command}"
             code = int(args._main(args) or 0)
             sys.stdout.flush()
             return code
