@@ -222,8 +222,13 @@ def generate(cfg: Config) -> tuple:
               for o in cfg.world.obstacles]
     listed_c = np.array([c for c, _ in listed], dtype=float).reshape(-1, 2)
     listed_r = np.array([r for _, r in listed], dtype=float)
+    listed_cores = np.empty(len(cfg.world.obstacles), dtype=object)
+    listed_core_r = np.zeros(len(cfg.world.obstacles))
+    for j, o in enumerate(cfg.world.obstacles):
+        listed_cores[j], listed_core_r[j] = _core(o)
     placed: list = []
     centres, radii = np.zeros((f.count, 2)), np.zeros(f.count)
+    cores, core_r = np.empty(f.count, dtype=object), np.zeros(f.count)
     tries = min(f.count * FIELD_TRIES, FIELD_BUDGET)
     stall = 0
     for tried in range(tries):
@@ -245,15 +250,18 @@ def generate(cfg: Config) -> tuple:
             ob = CircleObstacle(center=tuple(c.tolist()), radius=R)
         k = len(placed)
         near = np.flatnonzero(np.hypot(*(centres[:k] - c).T) < radii[:k] + R + f.clearance)
-        if any(gap(ob, placed[j]) < f.clearance for j in near):
+        core = _core(ob)
+        if near.size and (_gaps(core, cores[near], core_r[near]) < f.clearance).any():
             continue
         close = np.flatnonzero(np.hypot(*(listed_c - c).T) < listed_r + R + f.clearance)
-        if any(gap(ob, cfg.world.obstacles[j]) < f.clearance for j in close):
+        if close.size and (_gaps(core, listed_cores[close], listed_core_r[close])
+                           < f.clearance).any():
             continue
         if _keep_off(cfg, ob, f.clearance):
             continue
         placed.append(ob)
         centres[k], radii[k] = c, R
+        cores[k], core_r[k] = core
         stall = 0
     if len(placed) < f.count:
         raise ConfigError(f"world.field: placed only {len(placed)} of {f.count} obstacles "
@@ -262,6 +270,22 @@ def generate(cfg: Config) -> tuple:
                           "without one placed): lower count, size or clearance, or widen "
                           "sim.arena")
     return tuple(placed)
+
+
+def _core(ob) -> tuple:
+    """(geometry, radius) of an obstacle for :func:`_gaps`: a disc's centre point and
+    radius, a polygon's shape and 0."""
+    if isinstance(ob, CircleObstacle):
+        return Point(ob.center), float(ob.radius)
+    return shape(ob), 0.0
+
+
+def _gaps(core: tuple, geoms: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """:func:`gap` of one obstacle (its :func:`_core`) to many, in one shapely call:
+    the same numbers, ``max(max(d - r, 0) - r_j, 0)`` with ``d`` between the cores."""
+    geom, r = core
+    d = shapely.distance(geom, geoms)
+    return np.maximum(np.maximum(d - r, 0.0) - radii, 0.0)
 
 
 def _bounding_circle(ob: PolygonObstacle) -> tuple[np.ndarray, float]:
