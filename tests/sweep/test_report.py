@@ -195,3 +195,72 @@ def test_report_command_writes_the_matrix_of_a_tournament(tmp_path, capsys):
     assert got == ["matrix.csv", "matrix.png", "predators.strategy.png", "prey.strategy.png",
                    "report.csv"]
     assert len(pd.read_csv(tmp_path / "sweep" / "report" / "matrix.csv")) == 4
+
+
+# -- what leaves for spreadsheets, terminals and figures ---------------------------------
+
+@pytest.mark.parametrize("cell, want", [
+    ("=HYPERLINK(\"http://x\",\"y\")", "'=HYPERLINK(\"http://x\",\"y\")"),
+    ("+cmd|' /C calc'!A0", "'+cmd|' /C calc'!A0"),
+    ("-2+3", "'-2+3"), ("@SUM(A1)", "'@SUM(A1)"), ("\tx", "'\tx"), ("\rx", "'\rx"),
+    # numbers and plain words stay as they are
+    ("-1.5", "-1.5"), ("+2", "+2"), ("-3e-05", "-3e-05"), ("-inf", "-inf"),
+    ("uniform", "uniform"), ("a=b", "a=b"), ("", ""),
+])
+def test_csv_cells_starting_like_a_formula_are_quoted(cell, want):
+    from baitball.sweep.report import csv_cell
+    assert csv_cell(cell) == want
+
+
+def test_report_csv_carries_no_formula_and_keeps_its_numbers():
+    import csv
+    import io
+
+    from baitball.sweep.report import to_csv
+    df, manifest = synthetic()
+    hostile = '=HYPERLINK("http://evil","click")'
+    df["prey.weights"] = np.where(df["run"] % 2 == 0, hostile, "-1.25")
+    manifest = dict(manifest, keys=manifest["keys"] + ["prey.weights"],
+                    random_keys=manifest["random_keys"] + ["prey.weights"])
+    t = summarize(df, manifest)
+    rows = list(csv.reader(io.StringIO(to_csv(t).decode())))
+    head, body = rows[0], rows[1:]
+    assert len(body) == len(t)
+    for row in body:
+        for cell in row:
+            assert not cell.startswith(("=", "+", "@", "\t", "\r")), cell
+            if cell.startswith("-"):
+                float(cell)  # a number, never "-" followed by a formula
+    values = [r[head.index("value")] for r in body if r[head.index("key")] == "prey.weights"]
+    assert sorted(values) == ["'" + hostile, "-1.25"]
+    # the numeric columns read back as the same numbers
+    got = pd.read_csv(io.StringIO(to_csv(t).decode()))
+    assert np.allclose(got["kill_ratio"], t["kill_ratio"], equal_nan=True)
+
+
+def test_the_terminal_table_escapes_control_characters():
+    df, manifest = synthetic()
+    df["prey.weights"] = np.where(df["run"] % 2 == 0, "a\x1b[2J\x07b", "c\u202ed")
+    manifest = dict(manifest, keys=manifest["keys"] + ["prey.weights"],
+                    random_keys=manifest["random_keys"] + ["prey.weights"])
+    text = format_table(summarize(df, manifest))
+    assert "\x1b" not in text and "\x07" not in text and "\u202e" not in text
+    assert "a\\x1b[2J\\x07b" in text and "c\\u202ed" in text
+
+
+def test_plots_draw_mathtext_of_a_key_or_value_as_text(tmp_path):
+    from baitball.sweep.report import matrix, plot_matrix
+    df, manifest = synthetic()
+    df["prey.weights"] = np.where(df["run"] % 2 == 0, r"$\frac{a}{$", "$x^$")
+    manifest["keys"].append("prey.weights")
+    manifest["random_keys"].append("prey.weights")
+    t = summarize(df, manifest)
+    plot_key(t, "prey.weights", tmp_path / "w.png", title=r"$\sqrt{$ title")
+    assert (tmp_path / "w.png").read_bytes()[:4] == b"\x89PNG"
+    df2, m2 = tournament()
+    df2["prey.strategy"] = df2["prey.strategy"].map({"paper": r"$\frac{$", "couzin": "ok"})
+    m2["points"] = [dict(p, **{"prey.strategy": {"paper": r"$\frac{$", "couzin": "ok"}[
+        p["prey.strategy"]]}) for p in m2["points"]]
+    cells = matrix(df2, m2, "predators.strategy", "prey.strategy")
+    plot_matrix(cells, "predators.strategy", "prey.strategy", tmp_path / "m.png")
+    assert (tmp_path / "m.png").read_bytes()[:4] == b"\x89PNG"
