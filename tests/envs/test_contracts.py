@@ -1,0 +1,131 @@
+"""The environments by the Gymnasium and PettingZoo contracts: no step after the end,
+actions of real numbers only, strict reward weights, render modes as their metadata says,
+bounded observation sizes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from baitball.envs.gym_env import HuntEnv
+from baitball.envs.parallel import HuntParallelEnv
+from baitball.envs.rewards import RewardWeights
+from baitball.envs.vector_env import HuntVectorEnv
+from envhelpers import SMALL
+
+# 1.2 s: the episode truncates at t_max after 12 steps of the built-in behaviour
+SHORT = {**SMALL, "sim.t_max": 1.2}
+
+
+def _env(**kw):
+    return HuntEnv(SHORT, **kw)
+
+
+def test_a_step_after_truncation_is_refused_until_reset():
+    env = _env()
+    obs, info = env.reset(seed=1)
+    ends = []
+    for _ in range(100):
+        obs, r, term, trunc, info = env.step(info["builtin_action"])
+        if term or trunc:
+            ends.append((term, trunc))
+            break
+    assert ends == [(False, True)]  # the episode ran to t_max: truncated, not terminated
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(info["builtin_action"])
+    obs, info = env.reset(seed=1)  # and a reset starts again
+    obs, r, term, trunc, info = env.step(info["builtin_action"])
+    assert not term and not trunc
+
+
+def test_a_step_after_termination_is_refused_too():
+    # one predator against one prey next to it: the kill ends the episode
+    env = HuntEnv({**SHORT, "sim.t_max": 200.0}, learners="prey")
+    obs, info = env.reset(seed=0)
+    for _ in range(5000):
+        obs, r, term, trunc, info = env.step(info["builtin_velocity"])
+        if term or trunc:
+            break
+    assert term or trunc
+    with pytest.raises(RuntimeError, match="ended"):
+        env.step(info["builtin_velocity"])
+
+
+@pytest.mark.parametrize("action, word", [
+    (np.array([0.1 + 0.5j, 0.2]), "complex"),
+    ([0.1j, 0.0], "complex"),
+    (np.array(["0.1", "0.2"]), "strings"),
+    (np.array([True, False]), "booleans"),
+    (np.array([0.1, 0.2], dtype=object), "objects"),
+    ([object(), object()], "objects"),
+])
+def test_actions_of_no_real_number_are_refused(action, word):
+    env = _env(learners="predator_0")
+    env.reset(seed=0)
+    with pytest.raises(TypeError, match=word):
+        env.step(action)
+    par = HuntParallelEnv(SHORT)
+    par.reset(seed=0)
+    with pytest.raises(TypeError, match=word):
+        par.step({par.agents[0]: action})
+    vec = HuntVectorEnv(2, SHORT, learners="predator_0")
+    vec.reset(seed=0)
+    with pytest.raises(TypeError, match=word):
+        vec.step(np.stack([np.asarray(action)] * 2))
+
+
+def test_real_actions_of_any_real_dtype_still_step():
+    env = _env(learners="predator_0")
+    env.reset(seed=0)
+    for a in (np.array([0, 0], dtype=np.int32), np.array([0.1, 0.0], dtype=np.float32), [0, 0]):
+        env.step(a)
+
+
+@pytest.mark.parametrize("value", ["1", True, np.bool_(True), None, [1.0], b"1"])
+def test_reward_weights_are_numbers_only(value):
+    with pytest.raises(TypeError, match="rewards.capture"):
+        RewardWeights.from_mapping({"capture": value})
+    with pytest.raises(TypeError, match="rewards.capture"):
+        _env(rewards={"capture": value})
+
+
+def test_reward_weights_that_are_numbers_are_taken():
+    w = RewardWeights.from_mapping({"capture": 2, "death": np.float32(-0.5)})
+    assert w.capture == 2.0 and w.death == -0.5
+    with pytest.raises(ValueError, match="finite"):
+        RewardWeights.from_mapping({"capture": float("inf")})
+    with pytest.raises(ValueError, match="finite"):
+        RewardWeights.from_mapping({"capture": 10 ** 400})
+
+
+@pytest.mark.parametrize("cls", [HuntEnv, HuntParallelEnv])
+def test_render_modes_are_what_the_metadata_lists(cls):
+    assert cls.metadata["render_modes"] == ["rgb_array"]  # no human window of its own
+    for mode in ("human", "ansi", "rgb_array_list", ""):
+        with pytest.raises(ValueError, match="render_mode"):
+            cls(SHORT, render_mode=mode)
+    env = cls(SHORT, render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert isinstance(frame, np.ndarray) and frame.dtype == np.uint8 and frame.ndim == 3
+    env.close()
+    quiet = cls(SHORT)
+    quiet.reset(seed=0)
+    assert quiet.render() is None
+
+
+def test_the_vector_env_refuses_human_rendering():
+    assert HuntVectorEnv.metadata["render_modes"] == ["rgb_array"]
+    with pytest.raises(ValueError, match="render_mode"):
+        HuntVectorEnv(2, SHORT, render_mode="human")
+
+
+@pytest.mark.parametrize("kw, word", [
+    ({"k_prey": 10 ** 9}, "k_prey"), ({"k_predators": 2048}, "k_predators"),
+    ({"k_obstacles": 10 ** 6}, "k_obstacles"), ({"k_prey": True}, "k_prey"),
+    ({"obs_radius": True}, "obs_radius"), ({"obs_radius": 1e300}, "obs_radius"),
+    ({"obs_radius": "5"}, "obs_radius"),
+])
+def test_observation_sizes_are_bounded(kw, word):
+    with pytest.raises(ValueError, match=word):
+        _env(**kw)
