@@ -44,7 +44,8 @@ from baitball.schema import SUMMARY, TRAJECTORY
 from baitball.storage import DirLock
 from baitball.viz.rundata import load_run
 
-EXAMPLES = {"config": 80, "set": 80, "spec": 150, "run_dir": 60, "sweep_dir": 60}
+EXAMPLES = {"config": 80, "set": 80, "spec": 150, "run_dir": 60, "sweep_dir": 60,
+            "bomb": 30, "policy": 60, "env": 60}
 LARGE = 20
 WATCHDOG = 60
 LARGE_RUN = os.environ.get("BAITBALL_FUZZ") == "large"
@@ -157,8 +158,16 @@ NASTY = [0, 1, -1, 2, 16, 10 ** 6, 10 ** 7, 2 ** 63, -(2 ** 63), 2 ** 100, 0.0, 
          math.nan, True, False, None, "", "1", "1e3", "0x10", "nan", ".inf", "paper",
          "point-mass", "unicycle", "kanayama", "uniform", "q-lms", "away", "\x00", "é" * 3,
          [], [0], [1, 2], [1e308, 1e308], [1, 2, 3], ["a", "b"], [True, False], {}, {"a": 1}]
+#: Strings that attack what reads them: mathtext, a spreadsheet's formula, a page's
+#: script block, a terminal's escapes, Unicode line separators and bidi overrides, and
+#: values too long to echo (docs/reliability.md, "Inputs")
+HOSTILE = [r"$\frac{a}{$", "$x^$", r"\$$", '=HYPERLINK("http://x","y")', "+1+2", "-cmd", "@SUM(1)",
+           "\t=1", "\r=1", "</script><script>x()</script>", "<!--<script>", "\u2028\u2029",
+           "\x1b[2J\x1b[31m", "\x07\x08", "\u202eabc", "x" * 5000, "9" * 5000,
+           int("9" * 4000)]
 
-scalars = st.one_of(st.sampled_from(NASTY), st.integers(-10 ** 9, 10 ** 9),
+scalars = st.one_of(st.sampled_from(NASTY), st.sampled_from(HOSTILE),
+                    st.integers(-10 ** 9, 10 ** 9),
                     st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=6),
                     st.booleans())
 
@@ -427,7 +436,22 @@ def test_crafted_run_directories(scratch, tiny_run, muts, command):
             "view": ["view", run, "--out", d / "r.html"],
             "animate": ["animate", run, "--out", d / "a.gif", "--size", "64", "--fps", "2",
                         "--speed", "10", "--max-frames", "20", "--quiet"]}[command]
-    check(bb(*argv, cwd=d), argv)
+    if check(bb(*argv, cwd=d), argv) == 0 and command == "view":
+        _page_intact(d / "r.html")
+
+
+def _page_intact(path: Path) -> None:
+    """The page's data block holds the data, and the page's own script follows it: no
+    string closed the block early or swallowed the script."""
+    from baitball.viz.replay import _template
+    html = path.read_text(encoding="utf-8")
+    assert html.count("<script") == _template().count("<script")
+    assert html.count("</script>") == _template().count("</script>")
+    head, _, rest = html.partition('<script id="bb-data" type="application/json">')
+    block, _, tail = rest.partition("</script>")
+    json.loads(block)
+    assert "<" not in block and "\u2028" not in block
+    assert tail.count("<script") == _template().partition("__DATA__")[2].count("<script")
 
 
 # -- crafted sweep directories ----------------------------------------------------------
@@ -478,4 +502,122 @@ def test_crafted_sweep_directories(scratch, tiny_sweep_dir, muts, plots):
     shutil.copytree(tiny_sweep_dir, sw)
     _apply_sweep(sw, muts)
     argv = ["report", sw, "--out", d / "rep", *([] if plots else ["--no-plots"])]
+    code, out, err = result = bb(*argv, cwd=d)
+    if check(result, argv) == 0:
+        assert out.isprintable() or all(line.isprintable() for line in out.splitlines())
+        import csv
+        with open(d / "rep" / "report.csv", newline="") as f:
+            for row in csv.reader(f):
+                for cell in row:
+                    assert not cell.startswith(("=", "+", "@", "\t", "\r")), cell
+
+
+# -- bombs, policy files, environments ---------------------------------------------------
+
+@st.composite
+def alias_bombs(draw) -> str:
+    """YAML whose aliases expand geometrically (width ** depth nodes) into a drawn place."""
+    width, depth = draw(st.integers(2, 12)), draw(st.integers(2, 9))
+    leaf = draw(st.sampled_from(["1", "[0.5, 0.5]", "{kind: circle, center: [1, 1], "
+                                 "radius: 0.1}", "lol", "0"]))
+    lines = [f"a0: &a0 [{', '.join([leaf] * width)}]"]
+    for i in range(1, depth):
+        lines.append(f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * width)}]")
+    target = draw(st.sampled_from(["world:\n  obstacles: *a{d}", "food:\n  position: *a{d}",
+                                   "prey:\n  count: *a{d}", "sim: {{dt: *a{d}}}"]))
+    return "\n".join(lines) + "\n" + target.format(d=depth - 1) + "\n"
+
+
+@budget("bomb")
+@given(doc=alias_bombs(), sweep=st.booleans())
+def test_alias_bombs(scratch, doc, sweep):
+    d = _fresh(scratch, "bomb")
+    if sweep:
+        (d / "s.yaml").write_text("seeds: 1\ngrid:\n  predators.count: *a{}\n".format(
+            doc.count("&a") - 1) + doc.rsplit("\n", 2)[0] + "\n")
+        argv = ["sweep", d / "s.yaml", "--dry-run"]
+    else:
+        (d / "c.yaml").write_text(doc)
+        argv = ["run", "--config", d / "c.yaml", "--out", d / "out", "--no-plots", *SMALL]
     check(bb(*argv, cwd=d), argv)
+
+
+@pytest.fixture(scope="module")
+def shipped_policy():
+    import torch
+    from baitball.learning.policy import shipped
+    return torch.load(shipped()["hunt"], weights_only=True)
+
+
+META_KEYS = ["task", "team", "obs", "obs_dim", "hidden", "activation", "squash", "action",
+             "interface", "algo", "seed", "steps", "extra"]
+
+
+@budget("policy")
+@given(changes=st.lists(st.tuples(st.sampled_from(META_KEYS), scalars
+                                  | st.lists(st.integers(-5, 10 ** 6), max_size=4)
+                                  | st.fixed_dictionaries({"k_prey": scalars,
+                                                           "k_predators": st.just(3),
+                                                           "radius": st.none(),
+                                                           "k_obstacles": st.just(0)})),
+                        max_size=3),
+       drop=st.lists(st.sampled_from(META_KEYS), max_size=2),
+       weights=st.sampled_from(["as-is", "shape", "missing", "nan", "junk"]))
+def test_policy_files(scratch, shipped_policy, changes, drop, weights):
+    import torch
+    from baitball.learning.policy import FORMAT, Policy
+    from baitball.errors import ConfigError
+    meta = {**shipped_policy["meta"], **dict(changes)}
+    for k in drop:
+        meta.pop(k, None)
+    w = dict(shipped_policy["weights"])
+    if weights == "shape":
+        w["0.weight"] = torch.zeros(3, 3)
+    elif weights == "missing":
+        w.pop("4.bias")
+    elif weights == "nan":
+        w["0.bias"] = torch.full((64,), math.nan)
+    elif weights == "junk":
+        w = {"x": 1}
+    d = _fresh(scratch, "policy")
+    try:
+        torch.save({"format": FORMAT, "meta": meta, "weights": w}, d / "p.pt")
+    except Exception:  # noqa: BLE001 - torch cannot write the draw: nothing to read
+        return
+    with watchdog():
+        try:
+            p = Policy.load(d / "p.pt")
+        except ConfigError as exc:
+            line = str(exc)
+            assert "\n" not in line and len(line) < 600 and str(d / "p.pt") in line
+            event("refused")
+            return
+    event("loaded")
+    assert p.net(torch.zeros(1, p.meta["obs_dim"])).shape == (1, 2)
+
+
+ACTIONS = [np.zeros(2), np.zeros(2, dtype=np.float32), np.zeros(2, dtype=np.int64),
+           np.array([1 + 1j, 0]), np.array(["a", "b"]), np.array([True, False]),
+           np.array([0.0, 0.0], dtype=object), [0.0, 0.0], [math.nan, 0.0], [1e308, 1e308],
+           np.zeros(3), np.zeros((2, 2)), "ab", None, [[0.0, 0.0]]]
+
+
+@budget("env")
+@given(actions=st.lists(st.sampled_from(range(len(ACTIONS))), min_size=1, max_size=4),
+       weight=scalars, k=scalars, seed=scalars)
+def test_environment_inputs(actions, weight, k, seed):
+    """Every drawn input to an environment gets a result or one clean exception: a
+    ValueError, TypeError or RuntimeError of one line, never another failure."""
+    from baitball.envs.gym_env import HuntEnv
+    small = {"sim.mode": "point-mass", "sim.t_max": 0.5, "prey.count": 3,
+             "predators.count": 2}
+    with watchdog():
+        try:
+            env = HuntEnv(small, learners="predator_0", rewards={"capture": weight}, k_prey=k)
+            env.reset(seed=seed)
+            for i in actions:
+                env.step(ACTIONS[i])
+        except (ValueError, TypeError, RuntimeError) as exc:
+            line = str(exc)
+            assert line and "\n" not in line and len(line) < 600, line[:700]
+            event(type(exc).__name__)
