@@ -76,7 +76,7 @@
 - {id: image-as-config, args: [run, --config, "{case:image_as_config.yaml}"], expect: [image_as_config.yaml, not a text file]}
 - {id: python-object-tag, args: [run, --config, "{case:python_object_tag.yaml}"], expect: [python_object_tag.yaml, python/object]}
 - {id: python-name-tag, args: [run, --config, "{case:python_name_tag.yaml}"], expect: [python_name_tag.yaml, python/name]}
-- {id: alias-bomb, args: [run, --config, "{case:alias_bomb.yaml}"], expect: [food.position]}
+- {id: alias-bomb, args: [run, --config, "{case:alias_bomb.yaml}"], expect: [alias_bomb.yaml, "once its aliases are expanded"]}
 - {id: too-large, args: [run, --config, "{big}"], expect: [big.yaml, too large]}
 
 # -- files that are not config files ------------------------------------------------------
@@ -185,3 +185,16 @@
 - {id: set-links-delay-fraction, args: [run, --set, prey.links.delay=2.5], expect: [prey.links.delay, integer]}
 - {id: set-links-bad-share-one, args: [run, --set, predators.links.bad_share=1], expect: [predators.links.bad_share, "less than 1"]}
 - {id: set-links-unknown-key, args: [run, --set, prey.links.drop=0.1], expect: [prey.links.drop, unknown key]}
+
+# -- bounded inputs (docs/reliability.md, "Inputs") ---------------------------------------
+- {id: int-5000-digits-yaml, args: [run, --config, "{case:int_5000_digits.yaml}"], expect: [int_5000_digits.yaml, "integer of 5000 characters"]}
+- {id: int-5000-digits-toml, args: [run, --config, "{case:int_5000_digits.toml}"], expect: [int_5000_digits.toml, "integer too long"]}
+- {id: set-int-5000-digits, args: [run, --set, "prey.count=77777777777777777777777777777777777777777777777777777777777777777777777777777777777777777777777777777777777"], expect: [prey.count, "integer of"]}
+- {id: alias-cycle, args: [run, --config, "{case:alias_cycle.yaml}"], expect: [alias_cycle.yaml, "alias refers to the node that holds it"]}
+- {id: alias-obstacles, args: [run, --config, "{case:alias_obstacles.yaml}"], expect: [alias_obstacles.yaml, "once its aliases are expanded"]}
+- {id: deep-nesting, args: [run, --config, "{case:deep_nesting.yaml}"], expect: [deep_nesting.yaml, "nested deeper than 64"]}
+- {id: spec-duplicate-swept-key, args: [sweep, "{case:spec_duplicate_swept_key.yaml}", --dry-run], expect: [predators.count, given twice]}
+- {id: spec-range-int64-edge, args: [sweep, "{case:spec_range_int64_edge.yaml}", --dry-run], expect: [predators.count.integers, "2^63"]}
+- {id: spec-range-float-edge, args: [sweep, "{case:spec_range_float_edge.yaml}", --dry-run], expect: [predators.lambda, "less than or equal to"]}
+- {id: field-unplaceable, args: [run, --config, "{case:field_unplaceable.yaml}"], expect: [world.field, cannot fit]}
+- {id: track-too-many-steps, args: [track, --t-end, "50000", --dt, "0.01"], expect: [--max-steps]}

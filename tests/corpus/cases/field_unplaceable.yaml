@@ -1,0 +1,2 @@
+world:
+  field: {count: 10000}
