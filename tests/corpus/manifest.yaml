@@ -197,4 +197,4 @@
 - {id: spec-range-int64-edge, args: [sweep, "{case:spec_range_int64_edge.yaml}", --dry-run], expect: [predators.count.integers, "2^63"]}
 - {id: spec-range-float-edge, args: [sweep, "{case:spec_range_float_edge.yaml}", --dry-run], expect: [predators.lambda, "less than or equal to"]}
 - {id: field-unplaceable, args: [run, --config, "{case:field_unplaceable.yaml}"], expect: [world.field, cannot fit]}
-- {id: track-too-many-steps, args: [track, --t-end, "50000", --dt, "0.01"], expect: [--max-steps]}
+- {id: track-over-max-steps, args: [track, --t-end, "50000", --dt, "0.01"], expect: [--max-steps]}
