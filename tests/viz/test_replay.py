@@ -133,3 +133,23 @@ def test_load_run_rejects_damaged_files(paper_dir, tmp_path):
     (tmp_path / "config.yaml").write_text("sim: {dt: -1}\n")
     with pytest.raises(RunDataError, match="config.yaml: sim.dt"):
         load_run(tmp_path)
+
+
+@pytest.mark.parametrize("evil", [
+    "<!--<script>", "<!-- </script> -->", "</SCRIPT >", "\u2028\u2029", "&lt;&", "]]>",
+    "<script>x()</script><!--",
+])
+def test_no_summary_string_can_end_or_swallow_the_pages_script(paper, evil):
+    # "<!--<script>" puts an HTML parser in the script's double-escaped state, where the
+    # data block's "</script>" no longer ends it and the page's own script is swallowed
+    s = dict(paper.summary, mode=evil, controller=evil + "x")
+    html = replay_html(RunData(paper.path, paper.trajectory, s, paper.config))
+    assert html.count("</script>") == 2 and html.lower().count("<script") == 2
+    m = re.search(r'<script id="bb-data" type="application/json">(.*?)</script>', html, re.S)
+    block = m.group(1)
+    assert "<" not in block and ">" not in block and "&" not in block
+    assert "\u2028" not in block and "\u2029" not in block
+    d = json.loads(block)
+    assert d["summary"]["mode"] == evil and d["summary"]["controller"] == evil + "x"
+    # the page's own script is the one after the data block, whole
+    assert "window.baitball" in html[m.end():]
