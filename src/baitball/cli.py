@@ -26,7 +26,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from . import __version__, commands
 from .errors import (BusyError, ConfigError, RunDataError, RunError, StoreError, SweepError,
-                     UsageError)
+                     UsageError, printable)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -60,9 +60,18 @@ _PATH_ERRNOS = {errno.EACCES, errno.EPERM, errno.EROFS, errno.ENAMETOOLONG, errn
                 errno.ENOTEMPTY, errno.EINVAL, errno.EBUSY, errno.ETXTBSY}
 
 
+#: Longest error line printed: every reader quotes values short (errors.short), and
+#: this last guard keeps a value some reader quoted whole (a 2 MB row) off the terminal
+MAX_LINE = 1000
+
+
 def _say(line: str) -> None:
+    line = printable(" ".join(line.split()))
+    if len(line) > MAX_LINE:
+        more = f"... ({len(line):,} characters in all)"
+        line = line[:MAX_LINE - len(more)] + more
     try:
-        print(" ".join(line.split()), file=sys.stderr, flush=True)
+        print(line, file=sys.stderr, flush=True)
     except (OSError, ValueError):  # stderr closed too: nothing more to say
         pass
 

@@ -264,3 +264,21 @@ def test_the_numba_cache_falls_back_when_home_is_not_writable(tmp_path):
     p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                        timeout=300)
     assert Path(p.stdout.strip()).is_relative_to(tmp_path), p.stdout
+
+
+def test_a_2_mb_string_in_a_sweep_row_is_not_echoed_whole(tmp_path):
+    from baitball.sweep.runner import run_sweep
+    from baitball.sweep.spec import parse_spec
+    (tmp_path / "s.yaml").write_text(
+        "base: {set: {sim.mode: point-mass, sim.t_max: 1, prey.count: 3, predators.count: 2}}\n"
+        "grid: {predators.count: [2, 3]}\nseeds: 1\n")
+    run_sweep(parse_spec(tmp_path / "s.yaml"), tmp_path / "sweep", workers=1, quiet=True)
+    rows = tmp_path / "sweep" / "runs.jsonl"
+    lines = rows.read_text().splitlines()
+    row = json.loads(lines[0])
+    row["predators.count"] = "\x1b[2J=HYPERLINK(" + "x" * 2_000_000
+    lines[0] = json.dumps(row)
+    rows.write_text("\n".join(lines) + "\n")
+    line = one_line(bb("report", tmp_path / "sweep", "--no-plots"), 2, "runs.jsonl",
+                    longest=cli.MAX_LINE)
+    assert "\x1b" not in line
