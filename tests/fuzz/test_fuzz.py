@@ -3,7 +3,10 @@
 Hypothesis writes configuration files (YAML and TOML documents of random structure and
 values, with the schema's keys mixed in so that many of them are valid and run), ``--set``
 strings, sweep specs, and crafted run and sweep directories (a real tiny run or sweep
-with members, figures, rows or files replaced by drawn ones). Each goes through the real
+with members, figures, rows or files replaced by drawn ones). Among the drawn values are hostile
+strings (:data:`HOSTILE`: mathtext, spreadsheet formulas, script-ending markup, terminal
+escapes, values of thousands of characters). It also draws YAML alias bombs, policy
+files with damaged metadata or weights, and inputs to the environments. Each goes through the real
 command line, in this process (:func:`baitball.cli.main`), under a watchdog. Every one
 must end with
 
@@ -15,7 +18,7 @@ must end with
 and a run that succeeds leaves a run directory its readers accept.
 
 Budget: the profile ``baitball-fuzz-ci`` (the default, in CI) draws a fixed, derandomized
-set of :data:`EXAMPLES` examples per test, about a minute in all on two shared cores;
+set of :data:`EXAMPLES` examples per test, a few minutes in all on two shared cores;
 ``BAITBALL_FUZZ=large`` draws random examples, :data:`LARGE` times as many
 (docs/reliability.md gives the last large run's figures).
 """
