@@ -188,3 +188,23 @@ def test_bad_files(tmp_path):
         parse_spec(write(tmp_path, "", "e.yaml"))
     with pytest.raises(ConfigError, match="directory"):
         parse_spec(tmp_path)
+
+
+def test_uniform_draws_stay_in_range_at_the_float_edges_and_unchanged_elsewhere():
+    import math
+
+    import numpy as np
+
+    from baitball.sweep.spec import _draw, _sample_rng
+    big = 1.7976931348623157e308
+    for j in range(50):
+        x = _draw(_sample_rng(7, j), "uniform", [-big, big])
+        assert math.isfinite(x) and -big <= x <= big
+        y = _draw(_sample_rng(7, j), "loguniform", [5e-324, big])
+        assert math.isfinite(y) and 5e-324 <= y <= big
+        # an ordinary range draws what numpy's uniform draws: old sweeps keep their points
+        ref = float(np.random.Generator(np.random.PCG64(np.random.SeedSequence(
+            7, spawn_key=(1, j)))).uniform(1.0, 1.6))
+        assert _draw(_sample_rng(7, j), "uniform", [1.0, 1.6]) == ref
+        assert _draw(_sample_rng(7, j), "integers", [-2 ** 63, 2 ** 63 - 1]) in \
+            range(-2 ** 63, 2 ** 63)
