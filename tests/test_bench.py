@@ -7,12 +7,13 @@ from __future__ import annotations
 import importlib.util
 import re
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from baitball import bench
-from baitball.bench import PeerScenarioMissing, pick_version
+from baitball.bench import PeerScenarioMissing, harness, peers, pick_version
 
 # --- the name picking -------------------------------------------------------------------
 
@@ -65,7 +66,7 @@ def _package(root, name, modules):
 def homes(tmp_path, monkeypatch):
     """Two stand-in homes of MPE, tried in order, neither installed yet."""
     monkeypatch.syspath_prepend(str(tmp_path))
-    monkeypatch.setattr(bench, "MPE_HOMES", ("bbfake_mpe2", "bbfake_pz.mpe"))
+    monkeypatch.setattr(peers, "MPE_HOMES", ("bbfake_mpe2", "bbfake_pz.mpe"))
     yield tmp_path
     for name in [m for m in sys.modules if m.startswith("bbfake_")]:
         del sys.modules[name]  # else find_spec would return the imported one's folder
@@ -113,13 +114,13 @@ def test_vmas_scenarios_are_read_from_its_folder(tmp_path, monkeypatch):
     (root / "mpe").mkdir(parents=True)
     for f in ("__init__.py", "flocking.py", "mpe/simple_spread.py"):
         (root / f).touch()
-    monkeypatch.setattr(bench, "_package_dirs",
+    monkeypatch.setattr(peers, "_package_dirs",
                         lambda name: [str(root if name.endswith("scenarios") else tmp_path)])
     with pytest.raises(PeerScenarioMissing, match="vmas .* ships no simple_tag"):
         bench.vmas_simple_tag()
     (root / "mpe" / "simple_tag.py").touch()
     assert bench.vmas_simple_tag() == "simple_tag"
-    monkeypatch.setattr(bench, "_package_dirs", lambda name: [])
+    monkeypatch.setattr(peers, "_package_dirs", lambda name: [])
     with pytest.raises(ModuleNotFoundError, match="VMAS is not installed"):
         bench.vmas_simple_tag()
 
@@ -133,10 +134,10 @@ def test_an_installed_peer_without_simple_tag_is_an_error_row(monkeypatch):
     def no_process(spec, timeout=0):
         raise AssertionError("no case to run")
 
-    monkeypatch.setattr(bench, "plan", lambda *a: [spec])
-    monkeypatch.setattr(bench, "peers_available", lambda: {"vmas": False, "mpe2": True})
-    monkeypatch.setattr(bench, "peer_source", missing)
-    monkeypatch.setattr(bench, "run_isolated", no_process)
+    monkeypatch.setattr(harness, "plan", lambda *a: [spec])
+    monkeypatch.setattr(harness, "peers_available", lambda: {"vmas": False, "mpe2": True})
+    monkeypatch.setattr(harness, "peer_source", missing)
+    monkeypatch.setattr(harness, "run_isolated", no_process)
     lines = []
     rows = bench.run(quick=True, echo=lines.append)
     assert rows[0]["error"] == "mpe2 9.9.0 is installed but ships no simple_tag"
@@ -147,7 +148,6 @@ def test_an_installed_peer_without_simple_tag_is_an_error_row(monkeypatch):
 # --- the installed peers ----------------------------------------------------------------
 
 def test_the_installed_mpe2_simple_tag_is_built_and_stepped():
-    pytest.importorskip("mpe2")
     import pkgutil
 
     import mpe2
@@ -171,16 +171,55 @@ def test_the_installed_mpe2_simple_tag_is_built_and_stepped():
 
 
 def test_the_installed_vmas_has_simple_tag():
-    if importlib.util.find_spec("vmas") is None:  # not imported: it imports torch
-        pytest.skip("vmas not installed")
+    assert importlib.util.find_spec("vmas") is not None  # not imported: it imports torch
     assert bench.vmas_simple_tag() == "simple_tag"
     assert bench.peer_source("vmas").startswith("vmas ")
 
 
 def test_the_mpe2_peer_case_runs():
-    pytest.importorskip("mpe2")
     row = bench.run_case(dict(case="peer", peer="mpe2", api="aec", batch=1, steps=3,
                               repeats=1, ours_steps=3, min_s=0.0))
     assert row["peer"] == "MPE2 simple_tag (aec)" and row["agent_steps_per_s"] > 0
     assert re.fullmatch(r"mpe2 \S+, mpe2\.simple_tag_v\d+", row["peer_source"])
     assert row["peer_source"] in bench.format_row(row)
+
+
+# --- the harness's place ----------------------------------------------------------------
+
+SRC = Path(bench.__file__).parents[1]   # src/baitball
+
+
+def _imports(path):
+    """The modules ``path`` imports, relative imports resolved against its package."""
+    import ast
+    src = Path(path)
+    package = ["baitball", *src.relative_to(SRC).with_suffix("").parts[:-1]]
+    out = set()
+    for node in ast.walk(ast.parse(src.read_text())):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = package[:len(package) - node.level + 1] if node.level else []
+            mod = ".".join(base + ([node.module] if node.module else []))
+            out.add(mod)
+            out.update(f"{mod}.{a.name}" for a in node.names)
+    return out
+
+
+def test_only_the_bench_command_imports_the_harness():
+    users = sorted(str(p.relative_to(SRC)) for p in SRC.rglob("*.py")
+                   if "bench" not in p.relative_to(SRC).parts
+                   and any(m == "baitball.bench" or m.startswith("baitball.bench.")
+                           for m in _imports(p)))
+    assert users == ["commands/bench.py"]
+    assert _imports(SRC / "engine" / "batch.py")      # the scan sees imports at all
+    assert "baitball.bench" in _imports(SRC / "commands" / "bench.py")
+
+
+def test_no_function_of_the_harness_is_long():
+    import ast
+    long = [(p.name, n.name, n.end_lineno - n.lineno + 1)
+            for p in (SRC / "bench").glob("*.py")
+            for n in ast.walk(ast.parse(p.read_text()))
+            if isinstance(n, ast.FunctionDef) and n.end_lineno - n.lineno + 1 > 80]
+    assert not long
