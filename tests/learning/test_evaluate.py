@@ -6,19 +6,22 @@ import math
 
 import numpy as np
 import pytest
-import torch
 
 from baitball.envs.core import build_config
 from baitball.envs.observations import ObsSpec
-from baitball.learning.evaluate import evaluate, mean_ci, pilot_for, run_episodes, table
-from baitball.learning.policy import Policy, mlp, policy_meta
 from baitball.recorder import simulate
+
+# torch (through baitball.learning.evaluate and .policy) is imported inside the tests, so
+# collecting the suite does not load it
 
 from learnhelpers import SMALL
 
 
 def still(team):
     """A policy that commands zero velocity (its last layer all zeros)."""
+    import torch
+
+    from baitball.learning.policy import Policy, mlp, policy_meta
     spec = ObsSpec()
     net = mlp(spec.dim, [4], 2)
     with torch.no_grad():
@@ -30,6 +33,7 @@ def still(team):
 
 
 def test_mean_ci_is_students_t():
+    from baitball.learning.evaluate import mean_ci
     r = mean_ci([1, 2, 3, 4])
     half = 3.182446305284263 * math.sqrt(5 / 3) / 2   # t(0.975, 3) * s / sqrt(n)
     assert r["mean"] == 2.5 and r["n"] == 4
@@ -38,6 +42,7 @@ def test_mean_ci_is_students_t():
 
 
 def test_paper_row_is_the_engine_runs():
+    from baitball.learning.evaluate import evaluate, table
     cfg = build_config(None, SMALL)
     rep = evaluate(cfg, still("prey"), episodes=3, first_seed=4)
     runs = simulate(cfg, [4, 5, 6], record=False)
@@ -53,6 +58,7 @@ def test_paper_row_is_the_engine_runs():
 
 
 def test_random_actions_are_seeded():
+    from baitball.learning.evaluate import evaluate
     cfg = build_config(None, SMALL)
     a = evaluate(cfg, still("predators"), episodes=2, which=("random",))
     b = evaluate(cfg, still("predators"), episodes=2, which=("random",))
@@ -61,6 +67,7 @@ def test_random_actions_are_seeded():
 
 def test_a_shared_policy_flies_both_teams():
     """Zero commands for everyone in point-mass: nobody moves, nobody is killed."""
+    from baitball.learning.evaluate import pilot_for, run_episodes
     cfg = build_config(None, SMALL)
     runs = simulate(cfg, [0], pilot=pilot_for(cfg, still("all")))
     tr = runs[0].trajectory

@@ -4,14 +4,18 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import torch
 
 from baitball.envs.observations import ObsSpec
 from baitball.errors import ConfigError
-from baitball.learning.policy import Policy, mlp, policy_meta
+
+# torch (through baitball.learning.policy) is imported inside the tests, so collecting
+# the suite does not load it
 
 
 def make(squash="clip", team="prey"):
+    import torch
+
+    from baitball.learning.policy import Policy, mlp, policy_meta
     torch.manual_seed(0)
     spec = ObsSpec()
     meta = {**policy_meta("evade", team, spec), "obs_dim": spec.dim, "hidden": [8, 8],
@@ -21,6 +25,9 @@ def make(squash="clip", team="prey"):
 
 @pytest.mark.parametrize("squash", ["clip", "tanh"])
 def test_round_trip_acts_the_same(tmp_path, squash):
+    import torch
+
+    from baitball.learning.policy import Policy
     p = make(squash)
     obs = np.random.default_rng(0).normal(size=(20, p.meta["obs_dim"])).astype(np.float32) * 5
     p.save(tmp_path / "p.pt")
@@ -34,6 +41,7 @@ def test_round_trip_acts_the_same(tmp_path, squash):
 
 
 def test_a_directory_stands_for_its_policy_file(tmp_path):
+    from baitball.learning.policy import Policy
     make().save(tmp_path / "policy.pt")
     assert Policy.load(tmp_path).team == "prey"
 
@@ -49,6 +57,7 @@ def test_serves():
     (b"\x80\x02garbage", "not a readable baitball policy"),
 ])
 def test_a_file_that_is_not_a_policy_is_one_line(tmp_path, content, why):
+    from baitball.learning.policy import Policy
     path = tmp_path / "p.pt"
     if content is not None:
         path.write_bytes(content)
@@ -58,6 +67,7 @@ def test_a_file_that_is_not_a_policy_is_one_line(tmp_path, content, why):
 
 
 def test_a_truncated_policy_is_one_line(tmp_path):
+    from baitball.learning.policy import Policy
     make().save(tmp_path / "p.pt")
     data = (tmp_path / "p.pt").read_bytes()
     (tmp_path / "p.pt").write_bytes(data[: len(data) // 2])

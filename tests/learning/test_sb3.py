@@ -4,21 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from stable_baselines3 import PPO
-from stable_baselines3.common.env_checker import check_env
-from stable_baselines3.common.env_util import is_wrapped  # noqa: F401  (SB3 importable)
-from stable_baselines3.common.vec_env import VecCheckNan, VecMonitor
 
 from baitball.envs import HuntEnv
-from baitball.learning.policy import from_sb3, policy_meta
-from baitball.learning.sb3 import TeamVecEnv
 from baitball.learning.team import TeamBatch
+
+# stable-baselines3 and torch are imported inside the tests, so collecting the suite does
+# not load them
 
 from learnhelpers import SMALL
 
 
 @pytest.mark.parametrize("task, A", [("hunt", 3), ("evade", 6), ("duel", 9)])
 def test_entries_are_the_team_batch_grid(task, A):
+    from baitball.learning.sb3 import TeamVecEnv
     env = TeamVecEnv(task, 2, overrides=SMALL)
     ref = TeamBatch(task, 2, overrides=SMALL)
     assert env.num_envs == 2 * A
@@ -50,6 +48,11 @@ def test_entries_are_the_team_batch_grid(task, A):
 def test_sb3_checks_pass():
     """SB3's checker takes a Gymnasium env (the team as one agent); SB3's vector wrappers
     and PPO's own space checks take the adapter."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_checker import check_env
+    from stable_baselines3.common.vec_env import VecCheckNan, VecMonitor
+
+    from baitball.learning.sb3 import TeamVecEnv
     check_env(HuntEnv(None, "predators", **{k.replace(".", "__"): v for k, v in SMALL.items()}))
     env = VecMonitor(VecCheckNan(TeamVecEnv("evade", 2, overrides=SMALL), raise_exception=True))
     model = PPO("MlpPolicy", env, n_steps=16, batch_size=64, n_epochs=1, seed=0)
@@ -58,6 +61,10 @@ def test_sb3_checks_pass():
 
 
 def test_exported_actor_is_sb3s_deterministic_action():
+    from stable_baselines3 import PPO
+
+    from baitball.learning.policy import from_sb3, policy_meta
+    from baitball.learning.sb3 import TeamVecEnv
     env = TeamVecEnv("duel", 2, overrides=SMALL)
     model = PPO("MlpPolicy", env, n_steps=8, batch_size=72, n_epochs=1, seed=1)
     model.learn(300)

@@ -9,8 +9,9 @@ from pathlib import Path
 import pytest
 
 from baitball.config import load_config
-from baitball.learning.evaluate import evaluate
-from baitball.learning.policy import SHIPPED, Policy, shipped
+
+# torch (through baitball.learning.policy) is imported inside the tests, so collecting
+# the suite does not load it
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "learning.md"
 STATS = ("kills", "escapes", "survivors", "t_end", "in_play")
@@ -27,6 +28,7 @@ def doc_rows() -> dict:
 
 
 def test_every_task_ships_a_small_policy_with_its_curve():
+    from baitball.learning.policy import SHIPPED, Policy, shipped
     assert set(shipped()) == {"hunt", "evade", "duel"}
     for name, path in shipped().items():
         p = Policy.load(name)
@@ -51,6 +53,8 @@ def test_the_learned_rows_are_the_shipped_policies(task):
     difference in an action parts an episode; on another machine the hunt's means moved
     by 0.06 kills and 0.6 s, within their intervals.
     """
+    from baitball.learning.evaluate import evaluate
+    from baitball.learning.policy import Policy
     rep = evaluate(load_config("paper"), Policy.load(task), episodes=100, which=("learned",))
     res = rep["results"]["learned"]
     for stat, cell in zip(STATS, doc_rows()[task, "learned"]):

@@ -10,7 +10,6 @@ from baitball.envs.core import build_config, new_generator, next_episode_seed
 from baitball.envs.observations import SELF, ObsSpec
 from baitball.learning.tasks import STATS, TASKS, get_task
 from baitball.learning.team import Pilot, TeamBatch, obs_scale
-from baitball.learning.evaluate import episode_stats
 from baitball.recorder import simulate
 
 from learnhelpers import SMALL
@@ -128,6 +127,7 @@ def test_same_seed_same_steps_bit_for_bit():
 def test_builtin_actions_play_the_engine_episode():
     """With the built-in actions, the kills and escapes of each finished episode are
     those of ``baitball run`` for its seed."""
+    from baitball.learning.evaluate import episode_stats  # imports torch
     team = TeamBatch("evade", 3, overrides=SMALL)
     team.reset(0)
     got = {}

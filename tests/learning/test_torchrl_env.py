@@ -7,18 +7,11 @@ from collections import defaultdict
 import numpy as np
 import pytest
 
-torch = pytest.importorskip("torch")
-pytest.importorskip("torchrl")
+from baitball.envs.core import new_generator, next_episode_seed
+from baitball.learning.team import TeamBatch, scaled_observation
 
-from tensordict import TensorDict  # noqa: E402
-from torchrl.envs.utils import (ExplorationType, check_env_specs,  # noqa: E402
-                                 set_exploration_type)
-
-from baitball.envs.core import new_generator, next_episode_seed  # noqa: E402
-from baitball.learning import torchrl_ppo  # noqa: E402
-from baitball.learning.policy import Policy  # noqa: E402
-from baitball.learning.team import TeamBatch, scaled_observation  # noqa: E402
-from baitball.learning.torchrl_env import TeamEnv  # noqa: E402
+# torch, TensorDict and TorchRL are imported inside the tests and fixtures, so collecting
+# the suite does not load them
 
 POINT = {"sim.mode": "point-mass"}
 #: a small hunt whose episodes end (every prey killed) between steps 380 and 430, each
@@ -26,13 +19,20 @@ POINT = {"sim.mode": "point-mass"}
 SMALL = {**POINT, "prey.count": 4, "predators.count": 2}
 
 
-def builtin(env) -> torch.Tensor:
-    """The model's own actions, as the float32 the action spec holds."""
+def builtin(env):
+    """The model's own actions, a float32 tensor as the action spec holds."""
+    import torch
+
     return torch.from_numpy(env.team.builtin_action().astype(np.float32))
 
 
 @pytest.mark.parametrize("task, A", [("hunt", 6), ("evade", 16), ("duel", 22)])
 def test_specs_pass_torchrl_check(task, A):
+    import torch
+    from torchrl.envs.utils import check_env_specs
+
+    from baitball.learning.torchrl_env import TeamEnv
+
     env = TeamEnv(task, 2, overrides=POINT)
     check_env_specs(env, seed=0)
     D = env.team.obs_dim
@@ -51,6 +51,8 @@ def test_specs_pass_torchrl_check(task, A):
 def _rollout(task, B, seed, steps):
     """The env stepped by the built-in actions as a collector steps it (reset where done),
     the rewards of each episode by seed, and what every step showed."""
+    from baitball.learning.torchrl_env import TeamEnv
+
     env = TeamEnv(task, B, overrides=SMALL)
     env.set_seed(seed)
     td = env.reset()
@@ -140,6 +142,10 @@ def test_masks_match_teambatch_alive(rollout):
 
 
 def test_partial_reset_restarts_the_rows_only():
+    import torch
+
+    from baitball.learning.torchrl_env import TeamEnv
+
     task, B, seed = "evade", 3, 5
     env = TeamEnv(task, B, overrides=SMALL)
     twin = TeamEnv(task, B, overrides=SMALL)    # the same, never reset in between
@@ -177,6 +183,10 @@ def test_partial_reset_restarts_the_rows_only():
 
 
 def test_an_ended_episode_stays_done_until_reset():
+    import torch
+
+    from baitball.learning.torchrl_env import TeamEnv
+
     env = TeamEnv("hunt", 2, overrides={**SMALL, "sim.t_max": 1.0})   # 10 steps
     env.set_seed(0)
     td = env.reset()
@@ -204,6 +214,11 @@ def test_an_ended_episode_stays_done_until_reset():
 def test_agent_ends_cut_at_the_step_a_learner_leaves():
     # one episode, two learners over three steps: learner 1 is killed in step 0,
     # learner 0 is truncated at t_max in step 2
+    import torch
+    from tensordict import TensorDict
+
+    from baitball.learning import torchrl_ppo
+
     mask = torch.tensor([[[True, False], [True, False], [False, False]]])
     root = torch.tensor([[[False], [False], [True]]])
     data = TensorDict({"next": {
@@ -219,6 +234,8 @@ def test_agent_ends_cut_at_the_step_a_learner_leaves():
 
 
 def _train(seed, monkeypatch=None, made=None, steps=1024):
+    from baitball.learning import torchrl_ppo
+
     log = []
     if monkeypatch is not None:    # keep the actor the loop builds
         make = torchrl_ppo.make_actor
@@ -232,6 +249,13 @@ def _train(seed, monkeypatch=None, made=None, steps=1024):
 
 
 def test_train_returns_the_actors_deterministic_policy(tmp_path, monkeypatch):
+    import torch
+    from tensordict import TensorDict
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    from baitball.learning.policy import Policy
+    from baitball.learning.torchrl_env import TeamEnv
+
     made = []
     policy, log = _train(0, monkeypatch, made)
     actor = made[0]
@@ -262,6 +286,12 @@ def test_same_seed_same_curve():
 
 
 def test_the_loss_leaves_masked_learners_out():
+    import torch
+    from tensordict import TensorDict
+
+    from baitball.learning import torchrl_ppo
+    from baitball.learning.torchrl_env import TeamEnv
+
     torch.manual_seed(0)
     env = TeamEnv("evade", 2, overrides=SMALL)
     actor, critic = torchrl_ppo.make_actor(env, (16,)), torchrl_ppo.make_critic(env, (16,))
