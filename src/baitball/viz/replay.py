@@ -8,10 +8,12 @@ well under a megabyte.
 
 The world's obstacles are in the page's data as ``obstacles``: ``discs`` ``[x, y, r]``
 and ``polygons`` (lists of ``[x, y]``), in metres, with ``occlusion``
-(:func:`baitball.world.occluding`); the page draws them and, when occlusion is on, cuts
-the links and sight lines they hide by the rule of
-:func:`baitball.models.obstacles.hides`. A moving food's positions are the array
-``food_pos``; a static food is the point ``food``.
+(:func:`baitball.world.occluding`), and the page draws them. What it draws of the
+networks and the predators' sight is computed here, frame by frame, with the model's own
+rule (:func:`baitball.models.obstacles.blocked` on :func:`baitball.world.arrays`, the
+pair's lower index first as the engine passes it) and embedded (:func:`sight_data`): the
+page holds no rule of its own. A moving food's positions are the array ``food_pos``; a
+static food is the point ``food``.
 
 The page exposes ``window.baitball.state()``: the time, step, drawn positions of prey,
 predators and the food, predator states, counts (alive, killed, escaped), the links and
@@ -35,7 +37,8 @@ from .arena import food_moves, food_positions
 from .rundata import RunData
 from .style import palette
 
-__all__ = ["replay_data", "obstacle_data", "replay_html", "write_replay", "POSITION_SCALE"]
+__all__ = ["replay_data", "obstacle_data", "sight_data", "pairs_of", "replay_html",
+           "write_replay", "POSITION_SCALE"]
 
 #: Positions are stored as integers of 1 / POSITION_SCALE metres (1 cm).
 POSITION_SCALE = 100
@@ -73,6 +76,93 @@ def obstacle_data(obs) -> dict:
     return {"discs": discs, "polygons": polys}
 
 
+def _pair_lists(lists: list, n: int) -> dict:
+    """Pairs ``(a, b)``, ``a < b`` of ``n`` agents, a list per frame, as the page reads them:
+    ``{"bits": [T, W] u1}``, a bit per pair (row-major over ``a < b``, the highest bit of a
+    byte first), or ``{"ptr": [T + 1] i4, "code": [M] a * n + b}``, whichever is smaller."""
+    T, npairs = len(lists), n * (n - 1) // 2
+    total = sum(len(x) for x in lists)
+    code_size = 2 if n * n < 2 ** 15 - 1 else 4
+    if T * ((npairs + 7) // 8) <= total * code_size + 4 * (T + 1):
+        bits = np.zeros((T, max(npairs, 1)), dtype=bool)
+        for j, pairs in enumerate(lists):
+            for a, b in pairs:
+                bits[j, a * n - a * (a + 1) // 2 + (b - a - 1)] = True
+        return {"n": n, "bits": _pack(np.packbits(bits, axis=1), 1, "u1")}
+    ptr = np.cumsum([0] + [len(x) for x in lists])
+    code = np.array([a * n + b for pairs in lists for a, b in pairs], dtype=float)
+    return {"n": n, "ptr": _pack(ptr, 1, "i4"),
+            "code": _pack(code, 1, "i2" if code_size == 2 else "i4")}
+
+
+def pairs_of(enc: dict, j: int) -> list[tuple[int, int]]:
+    """The pairs of frame ``j`` of a :func:`_pair_lists` encoding (for tests and scripts;
+    the page decodes the same way)."""
+    n = enc["n"]
+
+    def unpack(a):
+        raw = np.frombuffer(base64.b64decode(a["b64"]), dtype="<" + a["dtype"])
+        return raw.reshape(a["shape"])
+    if "bits" in enc:
+        row = np.unpackbits(unpack(enc["bits"])[j])
+        flat = [(a, b) for a in range(n) for b in range(a + 1, n)]
+        return [flat[q] for q in np.flatnonzero(row[:len(flat)])]
+    ptr, code = unpack(enc["ptr"]), unpack(enc["code"])
+    return [divmod(int(c), n) for c in code[ptr[j]:ptr[j + 1]]]
+
+
+def sight_data(run: RunData) -> dict:
+    """The links and sight lines the page draws, frame by frame, cut by the model's rule.
+
+    Links: the pairs within range (the prey's ``r_c`` among the prey network's members:
+    the prey in the arena while any is, then the survivors; the pod's ``r_comm``) that no
+    obstacle hides, and per frame the number hidden. Sight lines: each predator to its
+    prey of interest, ``sight_cut`` 1 where an obstacle hides it. Visibility is
+    :func:`baitball.models.obstacles.blocked` on the world's arrays, the lower index of a
+    pair first as the engine passes it (prey before predators); without occlusion
+    nothing is hidden.
+    """
+    from ..models.obstacles import blocked
+    from ..world import arrays
+    tr, cfg = run.trajectory, run.config
+    world = arrays(cfg) if occluding(cfg) else None
+    prey, pred = tr["prey_pos"], tr["pred_pos"]
+    alive, esc = tr["prey_alive"], tr["prey_escaped"]
+    target = tr.get("pred_target", np.full(tr["pred_state"].shape, -1))
+    T, N, P = prey.shape[0], prey.shape[1], pred.shape[1]
+
+    def cut(a, b):
+        return world is not None and bool(blocked(world, a[0], a[1], b[0], b[1]))
+
+    def links(pos, member, r):
+        seen, hidden = [], 0
+        d = np.hypot(*(pos[:, None, :] - pos[None, :, :]).transpose(2, 0, 1))
+        for a, b in zip(*np.nonzero(np.triu(d <= r, 1) & member[:, None] & member[None, :])):
+            if cut(pos[a], pos[b]):
+                hidden += 1
+            else:
+                seen.append((int(a), int(b)))
+        return seen, hidden
+
+    prey_links, pred_links = [], []
+    hidden = np.zeros((T, 2))
+    sight = np.zeros((T, P))
+    everyone = np.ones(P, dtype=bool)
+    for j in range(T):
+        active = alive[j] & ~esc[j]
+        member = active if active.any() else alive[j]
+        seen, hidden[j, 0] = links(prey[j], member, cfg.prey.r_c)
+        prey_links.append(seen)
+        seen, hidden[j, 1] = links(pred[j], everyone, cfg.predators.r_comm)
+        pred_links.append(seen)
+        for q in range(P):
+            k = int(target[j, q])
+            if 0 <= k < N:
+                sight[j, q] = cut(prey[j, k], pred[j, q])
+    return {"prey_links": _pair_lists(prey_links, N), "pred_links": _pair_lists(pred_links, P),
+            "links_hidden": _pack(hidden, 1, "i4"), "sight_cut": _pack(sight, 1, "u1")}
+
+
 def replay_data(run: RunData, trail: float = 4.0) -> dict:
     """The JSON object embedded in the page."""
     tr, s, cfg = run.trajectory, run.summary, run.config
@@ -108,7 +198,7 @@ def replay_data(run: RunData, trail: float = 4.0) -> dict:
         "r_c": float(cfg.prey.r_c), "r_comm": float(cfg.predators.r_comm),
         "r2": float(cfg.predators.r2), "trail": float(trail),
         "obstacles": obstacle_data(obstacles(cfg)), "occlusion": occluding(cfg),
-        "colors": palette(),
+        "colors": palette(), "seen": sight_data(run),
         "summary": {k: s[k] for k in keys if k in s},
         "arrays": arrays,
     }
