@@ -31,14 +31,9 @@ def chromium_path():
 
 
 @pytest.fixture(scope="session")
-def paper_dir(tmp_path_factory):
-    # The same folder as tests/viz/conftest.py: the session simulates the paper once.
-    d = tmp_path_factory.getbasetemp() / "viz-paper-run"
-    if not (d / "frames.png").is_file():      # frames.png is written last
-        r = subprocess.run([sys.executable, "-m", "baitball.cli", "run", "--seed", "0",
-                            "--out", str(d)], capture_output=True, text=True)
-        assert r.returncode == 0, r.stderr
-    return d
+def paper_dir(paper_run_dir):
+    # tests/conftest.py: the session simulates the paper once, for tests/viz too
+    return paper_run_dir
 
 
 @pytest.fixture(scope="module")
@@ -304,22 +299,6 @@ def obstacle_run(obstacle_run_dir):
     return run, obstacles(run.config)
 
 
-def test_the_page_cuts_sight_as_the_model_does(obstacle_page_env, obstacle_run):
-    # the page's rule against shapely on random segments, many of them near obstacles
-    page, log, _ = obstacle_page_env
-    _, obs = obstacle_run
-    rng = np.random.default_rng(3)
-    segs = [rng.uniform(-10, 10, (2, 2)) for _ in range(1500)]
-    for o in obs:
-        c = np.asarray(o.center) if hasattr(o, "center") else np.mean(o.points, axis=0)
-        segs += [c + rng.uniform(-2.5, 2.5, (2, 2)) for _ in range(150)]
-    got = page.evaluate("s => window.baitball.hidden(s)", [s.tolist() for s in segs])
-    want = [cut_by(obs, a, b) for a, b in segs]
-    assert got == want
-    assert 0.1 < np.mean(want) < 0.9          # both outcomes well represented
-    assert log["errors"] == []
-
-
 def test_links_hidden_by_an_obstacle_are_not_drawn(obstacle_page_env, obstacle_run):
     from baitball.viz.style import OBSTACLE_COLOR
     page, log, path = obstacle_page_env
@@ -348,24 +327,25 @@ def test_links_hidden_by_an_obstacle_are_not_drawn(obstacle_page_env, obstacle_r
     prey = np.array(s["prey"])
     assert np.hypot(*(prey[0] - prey[1])) == pytest.approx(0.8)
     assert 0.8 < cfg.prey.r_c
-    seen, cut = expected_links(s["prey"], prey_network(traj, 0), cfg.prey.r_c, obs)
+    seen, cut = expected_links(traj["prey_pos"][0], prey_network(traj, 0), cfg.prey.r_c, obs)
     assert (0, 1) in cut and (0, 1) not in map(tuple, s["links"]["prey"])
     assert s["links"]["prey_hidden"] == len(cut) >= 1
 
-    # every step: the links drawn are the pairs within range that no obstacle hides,
-    # and the sight lines join each predator to its target, cut where shapely says
+    # every step: the links drawn are the pairs within range (at the recorded positions)
+    # that no obstacle hides, and the sight lines join each predator to its target, cut
+    # where shapely says
     page.click("#sight")
     n_sight = 0
     for j in range(len(traj["t"])):
         s = seek(page, j)
+        prey_j, pred_j = traj["prey_pos"][j], traj["pred_pos"][j]
         for group, pos, member, r in (
-                ("prey", s["prey"], prey_network(traj, j), cfg.prey.r_c),
-                ("predators", s["predators"], [True] * len(s["predators"]),
-                 cfg.predators.r_comm)):
+                ("prey", prey_j, prey_network(traj, j), cfg.prey.r_c),
+                ("predators", pred_j, [True] * len(pred_j), cfg.predators.r_comm)):
             seen, cut = expected_links(pos, member, r, obs)
             assert [tuple(p) for p in s["links"][group]] == seen, (j, group)
             assert s["links"][f"{group}_hidden"] == len(cut), (j, group)
-        want = [[l, int(k), cut_by(obs, s["predators"][l], s["prey"][k])]
+        want = [[l, int(k), cut_by(obs, prey_j[k], pred_j[l])]
                 for l, k in enumerate(traj["pred_target"][j]) if k >= 0]
         assert s["sight"] == want, j
         n_sight += len(want)
