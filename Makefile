@@ -3,31 +3,47 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 BB := $(VENV)/bin/baitball
 
+# Python keeps the bytecode it compiles, and pytest its rewritten test modules, for the
+# next run (and the next xdist worker): an environment that turns that off is overridden.
+unexport PYTHONDONTWRITEBYTECODE
+
 .PHONY: demo test test-quick browser bench clean
 
-$(VENV)/.installed: pyproject.toml
+# The venv, once; the installs below add to it, each with its own stamp, so `make demo`
+# then `make test` installs only the rest.
+$(PY):
 	python3 -m venv $(VENV)
-	$(PY) -m pip install -q --upgrade pip
+
+# What `make demo` needs: the core dependencies alone. The paper run, its figures (and
+# `baitball animate`'s GIF, through matplotlib's Pillow) and the tracking case import
+# nothing else.
+$(VENV)/.installed-core: pyproject.toml | $(PY)
+	$(PY) -m pip install -q -e .
+	touch $@
+
+# What the test suite runs besides: animation, sweeps on Dask, the environments, the
+# learning stack (torch, TorchRL, SB3), the bench's peers, pytest and its plug-ins.
+$(VENV)/.installed-all: pyproject.toml $(VENV)/.installed-core
 	$(PY) -m pip install -q -e ".[all]"
 	touch $@
 
-demo: $(VENV)/.installed
+demo: $(VENV)/.installed-core
 	$(BB) run --preset paper --seed 0 --out out/paper
 	$(BB) track --out out/track
 
 browser:
 	scripts/install-browser.sh
 
-# the whole suite, on both cores (pytest-xdist)
-test: $(VENV)/.installed browser
-	$(PY) -m pytest -n 2
+# the whole suite, on both cores (pytest-xdist); tests/conftest.py compiles the kernels
+# once into numba's cache before the workers start
+test: $(VENV)/.installed-all browser
+	$(PY) -m pytest -n 2 --durations=30
 
-# the suite without the tests marked slow, on both cores: some 85 s on 2 cores once the
-# kernels are cached (175 s on one)
-test-quick: $(VENV)/.installed
+# the suite without the tests marked slow, on both cores
+test-quick: $(VENV)/.installed-all
 	$(PY) -m pytest -m "not slow" -q -n 2
 
-bench: $(VENV)/.installed
+bench: $(VENV)/.installed-all
 	$(PY) benchmarks/episode.py
 
 clean:

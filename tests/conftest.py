@@ -2,10 +2,20 @@
 stays short: the property-based suite, the end-to-end runs of the CLI (Dask, worker
 kills, the browser, the paper batch, the corpus of bad inputs, one process a case), the
 fuzzing of the command line (tests/fuzz), the bench smoke test and the golden cases;
-elsewhere a few heavier cases carry the mark themselves."""
+elsewhere a few heavier cases carry the mark themselves. Under exactly ``-m "not slow"``
+those folders are not even collected (nothing of theirs would run).
+
+Before the tests start (in the controlling process, before pytest-xdist starts its
+workers) the model's kernels are compiled once into numba's on-disk cache by
+:data:`WARM`, so the workers load them instead of each compiling its own copy.
+``BAITBALL_TEST_WARM=0`` leaves that out."""
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -13,11 +23,48 @@ import pytest
 HERE = Path(__file__).parent
 SLOW = [HERE / "property", HERE / "e2e", HERE / "corpus", HERE / "fuzz"]
 
+#: What compiles the kernels the suite steps: both modes on both backends, one episode and
+#: a batch, with and without obstacles, recorded (a few steps each).
+WARM = """
+from baitball.config import load_config
+from baitball.recorder import simulate
+for mode in ("point-mass", "unicycle"):
+    for backend in ("fast", "sparse"):
+        for extra in ([], ["world.field.count=3"]):
+            cfg = load_config("paper", overrides=[f"sim.mode={mode}", "sim.t_max=0.3", *extra])
+            simulate(cfg, [0], backend=backend)
+            simulate(cfg, [0, 1], backend=backend, record=False)
+"""
+
+
+def _in_slow_folder(path: Path) -> bool:
+    return any(path == s or s in path.parents for s in SLOW)
+
+
+def pytest_ignore_collect(collection_path, config):
+    if config.getoption("markexpr", "") == "not slow" and _in_slow_folder(collection_path):
+        return True
+    return None
+
+
+@pytest.hookimpl(tryfirst=True)  # before pytest-xdist's own, which starts the workers
+def pytest_sessionstart(session):
+    config = session.config
+    if hasattr(config, "workerinput") or os.environ.get("BAITBALL_TEST_WARM") == "0":
+        return  # a worker: the controller has warmed the cache
+    if config.getoption("collectonly", False):
+        return
+    t0 = time.perf_counter()
+    res = subprocess.run([sys.executable, "-c", WARM], capture_output=True, text=True)
+    if res.returncode != 0:  # the tests will say what is wrong; note it and go on
+        print(f"warming numba's cache failed:\n{res.stderr[-2000:]}", file=sys.stderr)
+    elif config.getoption("verbose", 0) >= 0:
+        print(f"kernels compiled or loaded in {time.perf_counter() - t0:.1f} s")
+
 
 def pytest_collection_modifyitems(items):
     for item in items:
-        path = Path(str(item.fspath))
-        if any(path == s or s in path.parents for s in SLOW):
+        if _in_slow_folder(Path(str(item.fspath))):
             item.add_marker(pytest.mark.slow)
 
 
@@ -35,6 +82,37 @@ def tiny_sweep_dir(tmp_path_factory):
     return root / "sweep"
 
 
+def made_once(tmp_path_factory, name: str, make) -> Path:
+    """The folder ``name`` that ``make(folder)`` fills, made once for the whole session,
+    pytest-xdist's workers included: they share the controller's temporary folder, the
+    first to come makes it under a lock and the others wait for it and reuse it."""
+    import fcntl
+    base = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        base = base.parent        # the workers' folders are inside the controller's
+    d, done = base / name, base / f"{name}.done"
+    with open(base / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not done.is_file():
+            make(d)
+            done.touch()
+    return d
+
+
+def bb_run(d: Path, *args: str) -> None:
+    """``baitball run --seed 0 --out d ARGS``, its figures included, in a fresh process."""
+    r = subprocess.run([sys.executable, "-m", "baitball.cli", "run", "--seed", "0",
+                        "--out", str(d), *args], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+
+
+@pytest.fixture(scope="session")
+def paper_run_dir(tmp_path_factory):
+    """``baitball run`` of the paper scenario, seed 0, with its figures: one for the whole
+    session (tests/viz and the e2e tests of the figures and the replay page)."""
+    return made_once(tmp_path_factory, "viz-paper-run", bb_run)
+
+
 #: The disc of :func:`obstacle_run_dir`, half way between prey 0 at (-7.2, -7.2) and
 #: prey 1 at (-6.4, -7.2) of the paper's start grid (no jitter): it cuts their link.
 BLOCKING_DISC = ((-6.8, -7.2), 0.3)
@@ -44,18 +122,10 @@ BLOCKING_DISC = ((-6.8, -7.2), 0.3)
 def obstacle_run_dir(tmp_path_factory):
     """``baitball run`` of a short point-mass paper scenario with obstacles, its figures
     included: a generated field of six and :data:`BLOCKING_DISC`, the prey started
-    exactly on their grid. Until the step knows obstacles the vehicles fly through them;
-    the drawings do not depend on it."""
-    import subprocess
-    import sys
-    d = tmp_path_factory.getbasetemp() / "viz-obstacle-run"
-    if not (d / "frames.png").is_file():      # frames.png is written last
-        (x, y), r = BLOCKING_DISC
-        r = subprocess.run(
-            [sys.executable, "-m", "baitball.cli", "run", "--seed", "0", "--out", str(d),
-             "--quiet", "--set", "sim.mode=point-mass", "--set", "sim.t_max=5",
-             "--set", "world.field.count=6", "--set", "prey.start.jitter=0",
-             "--set", f"world.obstacles=[{{kind: circle, center: [{x}, {y}], radius: {r}}}]"],
-            capture_output=True, text=True)
-        assert r.returncode == 0, r.stderr
-    return d
+    exactly on their grid; one for the whole session. Until the step knows obstacles the
+    vehicles fly through them; the drawings do not depend on it."""
+    (x, y), r = BLOCKING_DISC
+    return made_once(tmp_path_factory, "viz-obstacle-run", lambda d: bb_run(
+        d, "--quiet", "--set", "sim.mode=point-mass", "--set", "sim.t_max=5",
+        "--set", "world.field.count=6", "--set", "prey.start.jitter=0",
+        "--set", f"world.obstacles=[{{kind: circle, center: [{x}, {y}], radius: {r}}}]"))

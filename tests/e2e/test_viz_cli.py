@@ -21,13 +21,9 @@ def bb(*args, env=None, stderr=subprocess.PIPE):
 
 
 @pytest.fixture(scope="session")
-def paper_dir(tmp_path_factory):
-    # The same folder as tests/viz/conftest.py: the session simulates the paper once.
-    d = tmp_path_factory.getbasetemp() / "viz-paper-run"
-    if not (d / "frames.png").is_file():      # frames.png is written last
-        r = bb("run", "--seed", "0", "--out", str(d))
-        assert r.returncode == 0, r.stderr
-    return d
+def paper_dir(paper_run_dir):
+    # tests/conftest.py: the session simulates the paper once, for tests/viz too
+    return paper_run_dir
 
 
 @pytest.fixture

@@ -49,7 +49,9 @@ def test_cases_match_the_golden_runs(name, backend):
     _compare(name, rows, SEEDS)
 
 
-@pytest.mark.parametrize("backend", BACKENDS)
+# the sparse backend's batches (12-15 s each) run with the slow tests; the quick lane
+# keeps the fast backend's, and tests/engine/test_batch.py holds sparse equal to fast
+@pytest.mark.parametrize("backend", ["fast", pytest.param("sparse", marks=pytest.mark.slow)])
 @pytest.mark.parametrize("name", list(BATCHES))
 def test_batches_of_16_match_the_golden_runs(name, backend):
     rows = fingerprints(init, step, config(BATCHES[name]), BATCH_SEEDS, backend=backend)

@@ -1,27 +1,16 @@
 """One paper run for the whole session (the e2e viz tests reuse the same folder)."""
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
 from baitball.viz.rundata import load_run
 
 
-def paper_run_dir(tmp_path_factory):
-    """``baitball run`` of the paper scenario, seed 0, with its figures; made once."""
-    d = tmp_path_factory.getbasetemp() / "viz-paper-run"
-    if not (d / "summary.json").is_file():
-        r = subprocess.run([sys.executable, "-m", "baitball.cli", "run", "--seed", "0",
-                            "--out", str(d)], capture_output=True, text=True)
-        assert r.returncode == 0, r.stderr
-    return d
-
-
 @pytest.fixture(scope="session")
-def paper_dir(tmp_path_factory):
-    return paper_run_dir(tmp_path_factory)
+def paper_dir(paper_run_dir):
+    """``baitball run`` of the paper scenario, seed 0, with its figures (tests/conftest.py:
+    one for the whole session)."""
+    return paper_run_dir
 
 
 @pytest.fixture(scope="session")
