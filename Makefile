@@ -10,7 +10,9 @@ unexport PYTHONDONTWRITEBYTECODE
 .PHONY: demo test test-quick browser bench clean
 
 # The venv, once; the installs below add to it, each with its own stamp, so `make demo`
-# then `make test` installs only the rest.
+# then `make test` installs only the rest. --no-compile: pip does not byte-compile every
+# module of every package (some 40% of the install's time); Python compiles and keeps
+# those a run imports.
 $(PY):
 	python3 -m venv $(VENV)
 
@@ -18,13 +20,13 @@ $(PY):
 # `baitball animate`'s GIF, through matplotlib's Pillow) and the tracking case import
 # nothing else.
 $(VENV)/.installed-core: pyproject.toml | $(PY)
-	$(PY) -m pip install -q -e .
+	$(PY) -m pip install -q --no-compile -e .
 	touch $@
 
 # What the test suite runs besides: animation, sweeps on Dask, the environments, the
 # learning stack (torch, TorchRL, SB3), the bench's peers, pytest and its plug-ins.
 $(VENV)/.installed-all: pyproject.toml $(VENV)/.installed-core
-	$(PY) -m pip install -q -e ".[all]"
+	$(PY) -m pip install -q --no-compile -e ".[all]"
 	touch $@
 
 demo: $(VENV)/.installed-core
