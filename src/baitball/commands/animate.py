@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 from pathlib import Path
 
 from ..errors import RunDataError, UsageError
@@ -53,6 +54,9 @@ def main(args) -> int:
     out = Path(args.out) if args.out else run_dir / f"hunt.{fmt}"
     if out.suffix.lower() != f".{fmt}":
         raise UsageError(f"--out {out}: the suffix does not match --format {fmt}")
+    if fmt == "mp4" and importlib.util.find_spec("imageio_ffmpeg") is None:
+        raise UsageError("--format mp4 needs the viz extra (imageio-ffmpeg not installed): "
+                         "pip install 'baitball[viz]'")
     if args.fps > MAX_FPS[fmt]:
         raise UsageError(f"--fps {args.fps}: at most {MAX_FPS[fmt]} for {fmt}")
     if args.size < 64 or args.size > 4096:
