@@ -5,9 +5,10 @@ fuzzing of the command line (tests/fuzz), the bench smoke test and the golden ca
 elsewhere a few heavier cases carry the mark themselves. Under exactly ``-m "not slow"``
 those folders are not even collected (nothing of theirs would run).
 
-Before the tests start (in the controlling process, before pytest-xdist starts its
-workers) the model's kernels are compiled once into numba's on-disk cache by
-:data:`WARM`, so the workers load them instead of each compiling its own copy.
+Before the tests start on pytest-xdist's workers (``-n``; in the controlling process,
+before the workers start) the model's kernels are compiled once into numba's on-disk
+cache by :data:`WARM` (about 5 s when they are cached already), so the workers load them
+instead of each compiling its own copy.
 ``BAITBALL_TEST_WARM=0`` leaves that out."""
 
 from __future__ import annotations
@@ -52,8 +53,8 @@ def pytest_sessionstart(session):
     config = session.config
     if hasattr(config, "workerinput") or os.environ.get("BAITBALL_TEST_WARM") == "0":
         return  # a worker: the controller has warmed the cache
-    if config.getoption("collectonly", False):
-        return
+    if config.getoption("collectonly", False) or not getattr(config.option, "numprocesses", 0):
+        return  # one process (no -n): it compiles what it needs as it goes
     t0 = time.perf_counter()
     res = subprocess.run([sys.executable, "-c", WARM], capture_output=True, text=True)
     if res.returncode != 0:  # the tests will say what is wrong; note it and go on

@@ -8,6 +8,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 #: The top-level modules the extras bring (pyproject.toml), none of which the core needs
 EXTRAS = ("torch", "torchrl", "tensordict", "stable_baselines3", "tensorboard", "dask",
           "distributed", "pandas", "pyarrow", "gymnasium", "pettingzoo", "vmas", "mpe2",
@@ -21,6 +23,7 @@ print(json.dumps({"status": status, "modules": sorted({m.split(".")[0] for m in 
 """
 
 
+@pytest.mark.slow  # a `baitball run` with its figures and the tracking case, in a process
 def test_the_demo_imports_no_extra(tmp_path):
     out = tmp_path / "paper"
     r = subprocess.run([sys.executable, "-c", PROBE, "run", "--preset", "paper", "--quiet",
@@ -35,10 +38,11 @@ def test_the_demo_imports_no_extra(tmp_path):
     assert {"numba", "matplotlib", "shapely"} <= set(got["modules"])   # the probe sees imports
 
 
-def test_mp4_without_the_viz_extra_is_one_line(tmp_path, obstacle_run_dir):
+def test_mp4_without_the_viz_extra_is_one_line(tmp_path):
     code = ("import sys; sys.modules['imageio_ffmpeg'] = None; from baitball import cli; "
             "sys.exit(cli.main(sys.argv[1:]))")
-    r = subprocess.run([sys.executable, "-c", code, "animate", str(obstacle_run_dir),
+    (tmp_path / "run").mkdir()     # refused before the run is read
+    r = subprocess.run([sys.executable, "-c", code, "animate", str(tmp_path / "run"),
                         "--format", "mp4", "--out", str(tmp_path / "h.mp4")],
                        capture_output=True, text=True)
     assert r.returncode == 2
