@@ -160,7 +160,7 @@ def sight_data(run: RunData) -> dict:
             if 0 <= k < N:
                 sight[j, q] = cut(prey[j, k], pred[j, q])
     return {"prey_links": _pair_lists(prey_links, N), "pred_links": _pair_lists(pred_links, P),
-            "links_hidden": _pack(hidden, 1, "i4"), "sight_cut": _pack(sight, 1, "u1")}
+            "links_hidden": _pack(hidden, 1), "sight_cut": _pack(sight, 1, "u1")}
 
 
 def replay_data(run: RunData, trail: float = 4.0) -> dict:
