@@ -24,10 +24,19 @@ import pytest
 HERE = Path(__file__).parent
 SLOW = [HERE / "property", HERE / "e2e", HERE / "corpus", HERE / "fuzz"]
 
-#: What compiles the kernels the suite steps in one mode (``sys.argv[1]``, one process a
-#: mode, both at once): both backends, one episode and a batch, with and without
-#: obstacles, recorded (a few steps each).
+#: What compiles the kernels the suite steps on one backend (``sys.argv[1]``, one process
+#: a backend, both at once: each has its compiled entry point): both modes, one episode
+#: and a batch, with and without obstacles, recorded (a few steps each).
 WARM = """
+import sys
+from baitball.config import load_config
+from baitball.recorder import simulate
+for mode in ("point-mass", "unicycle"):
+    for extra in ([], ["world.field.count=3"]):
+        cfg = load_config("paper", overrides=[f"sim.mode={mode}", "sim.t_max=0.3", *extra])
+        simulate(cfg, [0], backend=sys.argv[1])
+        simulate(cfg, [0, 1], backend=sys.argv[1], record=False)
+"""
 import sys
 from baitball.config import load_config
 from baitball.recorder import simulate
@@ -58,9 +67,9 @@ def pytest_sessionstart(session):
     if config.getoption("collectonly", False) or not getattr(config.option, "numprocesses", 0):
         return  # one process (no -n): it compiles what it needs as it goes
     t0 = time.perf_counter()
-    procs = [subprocess.Popen([sys.executable, "-c", WARM, mode], stdout=subprocess.DEVNULL,
+    procs = [subprocess.Popen([sys.executable, "-c", WARM, backend], stdout=subprocess.DEVNULL,
                               stderr=subprocess.PIPE, text=True)
-             for mode in ("point-mass", "unicycle")]
+             for backend in ("fast", "sparse")]
     for proc in procs:
         err = proc.communicate()[1]
         if proc.returncode != 0:  # the tests will say what is wrong; note it and go on

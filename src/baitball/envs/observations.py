@@ -56,6 +56,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numba import njit
 
+from ..models.events import in_play
 from .. import world as world_mod
 from ..config import MAX_MAGNITUDE, CircleObstacle, Config
 from ..errors import short
@@ -322,8 +323,13 @@ def observe(cfg: Config, spec: ObsSpec, st: State, memory: dict,
     d = norm(rel)                                                        # (B, A, M)
     r = spec.radii(cfg)[is_pred.astype(int)]                             # (A, 2)
     r_col = np.where(np.arange(M) < N, r[:, :1], r[:, 1:])               # (A, M)
-    seen = np.concatenate([st.alive & ~st.escaped, np.ones((B, M - N), dtype=bool)], axis=1)
-    ok = seen[:, None] & (np.arange(M) != vehicles[:, None]) & (d <= r_col)
+    seen = np.concatenate([in_play(st.alive, st.escaped), np.ones((B, M - N), dtype=bool)],
+                          axis=1)
+    # the model's edges (models.sensing): a prey detects a predator strictly within r_d,
+    # every other radius takes its edge in
+    detecting = ~is_pred[:, None] & (np.arange(M) >= N)[None, :]
+    within = np.where(detecting, d < r_col, d <= r_col)
+    ok = seen[:, None] & (np.arange(M) != vehicles[:, None]) & within
     if world_mod.occluding(cfg):  # what an obstacle hides is not seen
         hide_unseen(world_mod.arrays(cfg), np.ascontiguousarray(st.pos, dtype=float),
                     np.asarray(vehicles, dtype=np.int64), ok)
@@ -387,9 +393,10 @@ def global_state(cfg: Config, st: State) -> np.ndarray:
     """
     B, M = st.theta.shape
     N = st.n_prey
-    in_play = np.concatenate([st.alive & ~st.escaped, np.ones((B, M - N), dtype=bool)], axis=1)
+    playing = np.concatenate([in_play(st.alive, st.escaped), np.ones((B, M - N), dtype=bool)],
+                             axis=1)
     per = np.concatenate([st.pos, np.cos(st.theta)[..., None], np.sin(st.theta)[..., None],
-                          st.vel, in_play[..., None].astype(float)], axis=-1)
+                          st.vel, playing[..., None].astype(float)], axis=-1)
     t_frac = np.minimum(st.t / cfg.sim.t_max, 1.0)[:, None]
     obs = obstacle_state(cfg)
     return np.concatenate([per.reshape(B, -1), t_frac, np.broadcast_to(obs, (B, obs.size))],

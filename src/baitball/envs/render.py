@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..models.events import in_play
 from ..config import Config
 from ..engine.state import State
 
@@ -42,7 +43,7 @@ class Renderer:
             ax.add_patch(patch)
         ax.plot(*st.food[b], marker="*", ms=14, color=FOOD_COLOR, ls="none")
         x, alive, esc = st.pos[b, :N], st.alive[b], st.escaped[b]
-        live = alive & ~esc
+        live = in_play(alive, esc)
         ax.plot(x[live, 0], x[live, 1], "o", ms=4, color=PREY_COLOR)
         ax.plot(x[alive & esc, 0], x[alive & esc, 1], "o", ms=4, mfc="none", color=ESCAPE_COLOR)
         ax.plot(x[~alive, 0], x[~alive, 1], "x", ms=5, color=KILL_COLOR)

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..models.events import in_play
 from ..config import Config
 from ..errors import short, shown
 from ..geometry import norm
@@ -95,7 +96,7 @@ def step_rewards(cfg: Config, w: RewardWeights, old: State, new: State,
     kills = new.kills                                               # (B, P) this step
     x0, x1 = old.pos[:, :N], new.pos[:, :N]
     p0, p1 = old.pos[:, N:], new.pos[:, N:]
-    active = old.alive & ~old.escaped                               # (B, N)
+    active = in_play(old.alive, old.escaped)                               # (B, N)
     d0 = norm(x0[:, None] - p0[:, :, None])                         # (B, P, N)
     quarry = np.argmin(np.where(active[:, None], d0, np.inf), axis=-1)
     q0 = np.take_along_axis(x0, quarry[..., None], axis=1)          # (B, P, 2)
@@ -113,7 +114,7 @@ def step_rewards(cfg: Config, w: RewardWeights, old: State, new: State,
     d1 = norm(x1 - new.food[:, None])
     r_prey = (w.survival * cfg.sim.dt * ~killed
               + w.food * (norm(x0 - old.food[:, None]) - d1)
-              + w.at_food * cfg.sim.dt * (new.alive & ~new.escaped & (d1 <= cfg.sim.food_tol))
+              + w.at_food * cfg.sim.dt * (in_play(new.alive, new.escaped) & (d1 <= cfg.sim.food_tol))
               + w.death * killed + w.escape * escaped)
 
     return np.concatenate([r_prey, r_pred], axis=1)[:, vehicles]

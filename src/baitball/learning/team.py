@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..models.events import in_play
 from ..engine import Actions
 from ..envs.core import HuntCore, build_config, check_seed, new_generator, next_episode_seed
 from ..envs.observations import ESTIMATES, NEIGHBOUR, OBSTACLE, SELF, ObsSpec, observe
@@ -222,7 +223,7 @@ class TeamBatch:
         out = core.step(self.velocity(action), was, rows, seeds)
         st = core.st
         # a hunt with no prey left in play is over for the learners
-        over = ~(st.alive & ~st.escaped).any(axis=1) & core.in_game.any(axis=1)
+        over = ~in_play(st.alive, st.escaped).any(axis=1) & core.in_game.any(axis=1)
         core.in_game[over] = False
         ended = was & ~core.in_game
         truncated = ended & (out.reason == 4)
@@ -247,7 +248,7 @@ class TeamBatch:
         """Statistics of episode ``b`` as it stands (keys :data:`~.tasks.STATS`, ``seed``)."""
         st = self.core.st
         alive, escaped = st.alive[b], st.escaped[b]
-        survivors, t = int((alive & ~escaped).sum()), float(st.t[b])
+        survivors, t = int(in_play(alive, escaped).sum()), float(st.t[b])
         exits = float(np.nansum(st.kill_time[b]) + np.nansum(st.escape_time[b]))
         return {"kills": int((~alive).sum()), "escapes": int(escaped.sum()),
                 "survivors": survivors, "t_end": t, "attacks": int(st.attacks[b]),
@@ -292,7 +293,7 @@ class Pilot:
         M = st.pos.shape[1]
         mask = np.zeros((B, M), dtype=bool)
         mask[:, self.vehicles] = True
-        play = st.alive & ~st.escaped
+        play = in_play(st.alive, st.escaped)
         mask[:, :st.n_prey] &= play
         # with no prey in play the hunt is over for a learned pod, as in TeamBatch: the
         # model's RETURN flies it home

@@ -30,7 +30,7 @@ import os
 from pathlib import Path
 from typing import Any, Iterable
 
-from ..errors import RunDataError, StoreError
+from ..errors import RunDataError, StoreError, short
 from ..recorder import json_bytes
 from ..schema import check_summary
 from ..storage import atomic_write
@@ -192,21 +192,22 @@ def check_row(path: Path, row: dict[str, Any], manifest: dict[str, Any]) -> None
         p, k = divmod(run, spp)
         if row.get("point") != p or row.get("replicate") != k:
             raise StoreError(f"{where}: run {run} is point {p}, replicate {k} in this sweep, "
-                             f"not {row.get('point')!r}, {row.get('replicate')!r}")
+                             f"not {short(row.get('point'))}, {short(row.get('replicate'))}")
         if row.get("version") != manifest.get("version"):
             raise StoreError(f"{where}: run {run} was written by baitball "
-                             f"{row.get('version')!r}, this sweep by "
-                             f"{manifest.get('version')!r}: results would mix versions")
+                             f"{short(row.get('version'))}, this sweep by "
+                             f"{short(manifest.get('version'))}: results would mix versions")
         seeds = manifest.get("seeds")
         expect = seeds[run] if isinstance(seeds, list) and run < len(seeds) else run_seed(
             int(manifest["root_seed"]), k if manifest.get("common_seeds") else run)
         if row.get("seed") != expect:
-            raise StoreError(f"{where}: run {run} has seed {row.get('seed')!r}, this sweep's "
+            raise StoreError(f"{where}: run {run} has seed {short(row.get('seed'))}, "
+                             "this sweep's "
                              f"is {expect}")
         for key, value in points[p].items():
             if key not in row or json.dumps(row[key]) != json.dumps(value):
-                raise StoreError(f"{where}: run {run}: {key} is {row.get(key)!r}, its point "
-                                 f"has {value!r}")
+                raise StoreError(f"{where}: run {run}: {key} is {short(row.get(key))}, its point "
+                                 f"has {short(value)}")
     except (KeyError, TypeError, ValueError, IndexError, AttributeError):
         raise StoreError(f"{path}: the manifest does not describe this table") from None
     try:

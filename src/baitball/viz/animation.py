@@ -28,6 +28,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
+from ..models.events import in_play
 from ..errors import BudgetError
 from ..recorder import _file_mode
 from .arena import food_positions, obstacle_handle, obstacle_patches
@@ -183,7 +184,7 @@ class Renderer:
         """Update the artists for time ``tau``; returns what was drawn (see :func:`sample`)."""
         s = sample(self.traj, tau)
         j, alive, esc, state = s["frame"], s["alive"], s["escaped"], s["state"]
-        active = alive & ~esc
+        active = in_play(alive, esc)
         self.prey_trails.set_segments(self._trails("prey_pos", j, s["prey_pos"], alive))
         self.pred_trails.set_segments(self._trails("pred_pos", j, s["pred_pos"],
                                                    np.ones(len(state), dtype=bool)))

@@ -20,6 +20,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
+from ..models.events import in_play
 from ..models.predators import STATE_NAMES, TRANSITIONS
 from .frames import frames_figure
 from .style import (DEFAULT_FORMATS, ESCAPE_COLOR, KILL_COLOR, PREY_COLOR, STATE_COLORS,
@@ -54,7 +55,7 @@ def survival_data(traj: dict) -> dict:
     ``alive``, ``killed`` and ``escaped`` of ``summary.json``.
     """
     alive, escaped = traj["prey_alive"], traj["prey_escaped"]
-    return {"t": traj["t"], "alive": (alive & ~escaped).sum(axis=1),
+    return {"t": traj["t"], "alive": in_play(alive, escaped).sum(axis=1),
             "killed": (~alive).sum(axis=1), "escaped": (alive & escaped).sum(axis=1)}
 
 

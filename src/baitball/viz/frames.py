@@ -12,6 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
+from ..models.events import in_play
 from ..metrics import RING_CLOSED_DEG, largest_gap_deg
 from ..models.predators import S0, S1, S3
 from .arena import food_moves, food_positions, obstacle_handle, obstacle_patches
@@ -101,7 +102,7 @@ def draw_frame(ax, traj: dict, i: int, trail: float = 3.0, obstacles=()) -> None
     for k in range(xs.shape[1]):
         if alive[k]:
             ax.plot(xs[j0:i + 1, k, 0], xs[j0:i + 1, k, 1], lw=0.6, color=PREY_COLOR, alpha=0.5)
-    live = alive & ~esc
+    live = in_play(alive, esc)
     ax.plot(xs[i, live, 0], xs[i, live, 1], "o", ms=3.5, color=PREY_COLOR)
     ax.plot(xs[i, alive & esc, 0], xs[i, alive & esc, 1], "o", ms=3.5, mfc="none",
             color=ESCAPE_COLOR)
