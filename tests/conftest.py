@@ -37,16 +37,6 @@ for mode in ("point-mass", "unicycle"):
         simulate(cfg, [0], backend=sys.argv[1])
         simulate(cfg, [0, 1], backend=sys.argv[1], record=False)
 """
-import sys
-from baitball.config import load_config
-from baitball.recorder import simulate
-for backend in ("fast", "sparse"):
-    for extra in ([], ["world.field.count=3"]):
-        cfg = load_config("paper", overrides=[f"sim.mode={sys.argv[1]}", "sim.t_max=0.3",
-                                              *extra])
-        simulate(cfg, [0], backend=backend)
-        simulate(cfg, [0, 1], backend=backend, record=False)
-"""
 
 
 def _in_slow_folder(path: Path) -> bool:
