@@ -18,6 +18,7 @@ import torch
 
 from baitball import cli
 from baitball.errors import ConfigError, short
+from baitball.storage import write_marker
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 
@@ -220,6 +221,7 @@ def test_mathtext_in_a_summary_is_drawn_as_text(tiny_run, tmp_path):
     s = json.loads((d / "summary.json").read_text())
     s["controller"] = r"$\frac{a}{$"
     (d / "summary.json").write_text(json.dumps(s))
+    write_marker(d, "run")  # the altered run as its own: the label is what is at stake
     assert bb("plot", d, "--quiet", "--format", "png")[0] == 0
     code, out, err = bb("animate", d, "--quiet", "--end", "0.5", "--out", tmp_path / "c.gif")
     assert code == 0, err
