@@ -81,8 +81,9 @@ __all__ = ["Run", "simulate", "check_budget", "write_run", "atomic_write", "npz_
 #: take), raised with ``--max-steps`` or ``max_steps=``
 MAX_STEPS = 10_000_000
 #: Default budget of a recorded trajectory in memory [MB], raised with
-#: ``--max-record-mb`` or ``max_record_mb=``
-MAX_RECORD_MB = 2048
+#: ``--max-record-mb`` or ``max_record_mb=``: what the readers take
+#: (``schema.MAX_READ_BYTES``), so that every run recorded within it can be read back
+MAX_RECORD_MB = 1024
 #: Rough cost of one agent-step on one core [s], for the time in a budget's message
 #: (the paper episode: point-mass 1.8 us, unicycle with 10 sub-steps 4 us)
 _AGENT_STEP_S = {"point-mass": 1.8e-6, "unicycle": 4.0e-6}
