@@ -345,3 +345,12 @@ def test_evaluate_refuses_a_file_it_did_not_write(tmp_path):
     assert json.loads(notes.read_text())["policy"] == str(tmp_path / "p.pt")
     rc, _, err = bb(*argv)        # now its own file: replaced without --force
     assert rc == 0, err
+
+
+def test_bench_refuses_a_json_file_it_did_not_write(tmp_path):
+    mine = tmp_path / "notes.json"
+    mine.write_text('{"mine": true}\n')
+    r = bb("bench", "--quick", "--no-peers", "--json", mine)
+    assert r.returncode == 2 and "--force" in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert mine.read_text() == '{"mine": true}\n'
