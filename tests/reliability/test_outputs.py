@@ -350,7 +350,5 @@ def test_evaluate_refuses_a_file_it_did_not_write(tmp_path):
 def test_bench_refuses_a_json_file_it_did_not_write(tmp_path):
     mine = tmp_path / "notes.json"
     mine.write_text('{"mine": true}\n')
-    r = bb("bench", "--quick", "--no-peers", "--json", mine)
-    assert r.returncode == 2 and "--force" in r.stderr, r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1
+    refused(bb("bench", "--quick", "--no-peers", "--json", mine), 2, "--force")
     assert mine.read_text() == '{"mine": true}\n'
