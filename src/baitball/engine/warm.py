@@ -53,8 +53,9 @@ def compile(eng, st: State) -> None:
 
 def _helper(mode: str) -> None:
     """The helper process: compile the neighbour search and the advance phases."""
-    from . import init
+    from . import _ANNOUNCED, init
     from ..config import Config
+    _ANNOUNCED.append(True)  # its own init is no first run: no helper of its own
     # the default scenario in that mode: the argument types do not depend on the sizes
     eng, st = init(Config.model_validate({"sim": {"mode": mode}}), [0], backend="fast")
     N, P = st.n_prey, st.mode.shape[1]

@@ -65,6 +65,8 @@ if not os.environ.get("NUMBA_CACHE_DIR"):
 
 
 def cache_is_cold() -> bool:
-    """No compiled code of this version on disk yet: the next kernel call compiles."""
+    """No compiled step of this version on disk yet: the next kernel call compiles. The
+    step's decide kernel is looked for, not any compiled code: a ufunc of the model
+    (``events.in_play``) compiles and caches itself when it is imported."""
     d = Path(numba.config.CACHE_DIR) if numba.config.CACHE_DIR else None
-    return d is None or not any(d.rglob("*.nbi"))
+    return d is None or not any(d.rglob("*decide_episode*.nbi"))
