@@ -45,12 +45,12 @@ def _noise_buffer(p, N, P):
 @njit(cache=True, nogil=True)
 def _fast(b0, b1, decide, advance, unicycle, use_cells, prm, world, rng, N, P, old_bufs,
           new_bufs, msg, bad, v, raw_mask, u, has_raw):
-    """Episodes ``b0:b1`` of a packed state (``old_bufs``, and the ``messages`` ring) one
-    step on: decided, advanced, or both, into ``new_bufs``. The parameters come as an
-    array of one record: numba types a record argument slowly (6 us a call), an array at
-    once."""
-    # the message ring and the commands come as arrays: numba's dispatcher types a
-    # namedtuple argument in Python, some microseconds a call
+    """Episodes ``b0:b1`` of a packed state (``old_bufs``, and the message ring ``msg,
+    bad``, written in place) one step on: decided, advanced, or both, into ``new_bufs``;
+    the commands ``v, raw_mask, u, has_raw`` (:data:`~.kernel.Commands`). The parameters
+    come as an array of one record: numba types a record argument slowly (6 us a call),
+    an array at once; the ring and the commands come as arrays, since the dispatcher
+    types a namedtuple argument in Python, some microseconds a call."""
     p, messages, cmd = prm[0], layout.Messages(msg, bad), Commands(v, raw_mask, u, has_raw)
     B = bad.shape[0]
     old = layout.unpack(old_bufs, messages, B, N, P, history(p))
