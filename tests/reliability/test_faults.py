@@ -133,7 +133,6 @@ def on_done(task, payload):
     seen.append(task.id)
 
 LocalBackend(2).execute(iter_tasks(spec, (), 1, False), on_done)
-resource_tracker._resource_tracker._stop()   # the tracker's output is all out now
 print(len(seen))
 """
 
@@ -142,6 +141,8 @@ print(len(seen))
 def test_the_resource_tracker_says_nothing_on_the_terminal(tmp_path):
     spec = tmp_path / "spec.yaml"
     spec.write_text(SPEC.replace("seeds: 24", "seeds: 2").replace("t_max: 8", "t_max: 1"))
+    # a tracker left on the terminal would hold the stderr pipe open until it exits, so
+    # whatever it prints after this process ends is still captured
     p = subprocess.run([sys.executable, "-c", TRACKER, str(spec)], capture_output=True,
                        text=True, timeout=600)
     assert p.returncode == 0, p.stderr
