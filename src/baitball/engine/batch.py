@@ -174,7 +174,7 @@ def new_state(st: State, lists: dict | None = None) -> State:
 
 def _packed(st: State) -> tuple:
     # the buffers of st, packed if it is not (a hand-built state: a copy)
-    bufs = layout.buffers(st)
+    bufs = st.buffers()
     return bufs if bufs is not None else _copied_buffers(st)
 
 
@@ -203,7 +203,7 @@ def _freeze(st: State, out: State, names) -> None:
 
 def _fast_call(eng, st: State, out: State, decide: bool, advance: bool, cmd):
     # one call of the fast entry from st into out (packed for the call if it is not)
-    bufs = layout.buffers(out)
+    bufs = out.buffers()
     target = out
     if bufs is None:
         _, views = layout.pack(out.arrays())
@@ -215,7 +215,7 @@ def _fast_call(eng, st: State, out: State, decide: bool, advance: bool, cmd):
         cmd = Commands(target.vel_cmd, *_NO_RAW)
     _run(_fast, st.batch, decide, advance, eng.cfg.sim.mode == "unicycle",
          st.n_prey > CELL_THRESHOLD, eng._prm, eng._world, eng.streams, st.n_prey,
-         st.mode.shape[1], _packed(st), layout.buffers(target), target.msg, target.bad, *cmd)
+         st.mode.shape[1], _packed(st), target.buffers(), target.msg, target.bad, *cmd)
     if target is not out:  # out is not packed: the results copied into its arrays
         for k, a in target.arrays().items():
             if k not in layout.SHARED:
@@ -384,7 +384,7 @@ def packed_args(eng, st: State, out: State) -> tuple:
     cmd = Commands(out.vel_cmd, *_NO_RAW)
     return (st.batch, True, True, eng.cfg.sim.mode == "unicycle",
             st.n_prey > CELL_THRESHOLD, eng._prm, eng._world, eng.streams, st.n_prey,
-            st.mode.shape[1], layout.buffers(st), layout.buffers(out),
+            st.mode.shape[1], st.buffers(), out.buffers(),
             out.msg, out.bad, *cmd)
 
 

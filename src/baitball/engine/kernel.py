@@ -183,7 +183,7 @@ def held_window(b, p, old, new):
                   new.held.held[b], win, keep)
 
 
-@njit(cache=True)
+@phase
 def _held(w, m, kind, N, P, observer, target, z0, z1, z2):
     # the noise of one measurement, the m-th of the step (estimation.held_noise)
     return estimation.held_noise(w.hk, w.hz, w.nk, w.nz, m,
@@ -357,7 +357,7 @@ def _old_alarms(b, N, P, key):
 
 
 @phase
-def _alarm_entry(b, p, q, heard_now, src, dptr, dp, thr, xp, old, qo):
+def _alarm_entry(b, p, q, heard_now, src, dptr, dp, thr, xp, alarm_pos, alarm_ttl, qo):
     # prey k's knowledge of predator q: its known position and old life
     if heard_now:
         l = src[q]
@@ -366,8 +366,7 @@ def _alarm_entry(b, p, q, heard_now, src, dptr, dp, thr, xp, old, qo):
             jdet += 1
         sig = p.prey_sigma_p
         return xp[q, 0] + sig * thr[jdet, 0], xp[q, 1] + sig * thr[jdet, 1], 0.0
-    al = old.alarms
-    return al.alarm_pos[b, qo, 0], al.alarm_pos[b, qo, 1], al.alarm_ttl[b, qo]
+    return alarm_pos[b, qo, 0], alarm_pos[b, qo, 1], alarm_ttl[b, qo]
 
 
 @phase
@@ -383,8 +382,11 @@ def alarms(b, p, N, P, old, new, lists, heard, play, noise, window, m_h):
     heard_q = np.empty(P, dtype=np.int64)
     tptr, tp, txy = np.zeros(N + 1, dtype=np.int64), np.empty(16, dtype=np.int64), \
         np.empty((16, 2))
-    kptr = _old_alarms(b, N, P, old.alarms.alarm_key)
-    out, m, n_new = new.alarms, 0, 0
+    key, pos_old, ttl_old_ = old.alarms.alarm_key, old.alarms.alarm_pos, old.alarms.alarm_ttl
+    kptr = _old_alarms(b, N, P, key)
+    out_key, out_pos, out_ttl = new.alarms.alarm_key, new.alarms.alarm_pos, \
+        new.alarms.alarm_ttl
+    m, n_new = 0, 0
     for k in range(N):
         nh = pr.alarm_sources(k, play.member, hptr, hidx, hpd, p.prey_r_c, dptr, dp, best, src,
                               heard_q)
@@ -393,16 +395,16 @@ def alarms(b, p, N, P, old, new, lists, heard, play, noise, window, m_h):
         i, qo = 0, kptr[k]  # k's old entries (ascending predator) merged with what it hears
         while i < nh or qo < kptr[k + 1]:
             p_new = heard_q[i] if i < nh else P
-            p_old = old.alarms.alarm_key[b, qo] - k * P if qo < kptr[k + 1] else P
+            p_old = key[b, qo] - k * P if qo < kptr[k + 1] else P
             q = min(p_new, p_old)
-            px, py, ttl_old = _alarm_entry(b, p, q, q == p_new, src, dptr, dp, thr, xp, old,
-                                           qo)
+            px, py, ttl_old = _alarm_entry(b, p, q, q == p_new, src, dptr, dp, thr, xp,
+                                           pos_old, ttl_old_, qo)
             i, qo = i + (q == p_new), qo + (q == p_old)
             ttl = pr.alarm_memory(ttl_old, q == p_new, p.prey_t_alarm, p.sim_dt)
             if pr.alarm_live(ttl, q == p_new):
-                out.alarm_key[b, n_new] = k * P + q
-                out.alarm_pos[b, n_new, 0], out.alarm_pos[b, n_new, 1] = px, py
-                out.alarm_ttl[b, n_new] = ttl
+                out_key[b, n_new] = k * P + q
+                out_pos[b, n_new, 0], out_pos[b, n_new, 1] = px, py
+                out_ttl[b, n_new] = ttl
                 n_new += 1
                 if play.act[k]:
                     tp[m], txy[m, 0], txy[m, 1] = q, px, py
@@ -410,9 +412,9 @@ def alarms(b, p, N, P, old, new, lists, heard, play, noise, window, m_h):
         for i in range(nh):
             src[heard_q[i]], best[heard_q[i]] = -1, np.inf
         tptr[k + 1] = m
-    for i in range(n_new, out.alarm_key.shape[1]):  # the free entries, cleared
-        out.alarm_key[b, i] = -1
-        out.alarm_pos[b, i, 0], out.alarm_pos[b, i, 1], out.alarm_ttl[b, i] = 0.0, 0.0, 0.0
+    for i in range(n_new, out_key.shape[1]):  # the free entries, cleared
+        out_key[b, i] = -1
+        out_pos[b, i, 0], out_pos[b, i, 1], out_ttl[b, i] = 0.0, 0.0, 0.0
     return Threats(tptr, tp, txy), m_h
 
 
@@ -426,7 +428,7 @@ def school_behaviour(b, p, world, N, old, new, lists, play, threats, noise):
     tptr, tp, txy = threats
     edge = p.sim_arena + p.sim_escape_band
     lam, vmax, gam_sep = p.prey_lambda_, p.prey_v_max, p.prey_gamma_sep
-    strategy = p.prey_strategy
+    strategy, obstacles = p.prey_strategy, ob.count(world) > 0
     for k in range(N):
         if not old.school.alive[b, k]:
             v[k, 0], v[k, 1], new.vehicles.detour[b, k] = 0.0, 0.0, 0.0
@@ -447,9 +449,11 @@ def school_behaviour(b, p, world, N, old, new, lists, play, threats, noise):
         else:
             vx, vy = pr.forage(x[k, 0], x[k, 1], w[k, 0], w[k, 1], vg[k, 0], vg[k, 1], push_x,
                                push_y, lam, p.prey_beta, vmax)
-        v[k, 0], v[k, 1], new.vehicles.detour[b, k] = ob.avoid(
-            world, x[k, 0], x[k, 1], vx, vy, old.vehicles.detour[b, k], p.world_r_avoid,
-            p.world_k_avoid, vmax)
+        v[k, 0], v[k, 1], new.vehicles.detour[b, k] = vx, vy, 0.0
+        if obstacles:  # (without, avoid returns v: the call, and its references, spared)
+            v[k, 0], v[k, 1], new.vehicles.detour[b, k] = ob.avoid(
+                world, x[k, 0], x[k, 1], vx, vy, old.vehicles.detour[b, k], p.world_r_avoid,
+                p.world_k_avoid, vmax)
 
 
 # --- the pod: estimates (§5.2) ----------------------------------------------------------
@@ -609,11 +613,11 @@ def _attack_done(b, p, P, old, play):
 
 
 @phase
-def _enter(b, q, nw, old, new):
-    # predator q's state is nw from now: the time it entered it
-    new.pod.mode[b, q] = nw
-    entered = nw != old.pod.mode[b, q]
-    new.pod.t_entered[b, q] = old.clock.t[b] if entered else old.pod.t_entered[b, q]
+def _enter(b, q, nw, t, mode, t_entered, new_mode, new_t_entered):
+    # predator q's state is nw from now (at t): the time it entered it
+    new_mode[b, q] = nw
+    entered = nw != mode[b, q]
+    new_t_entered[b, q] = t if entered else t_entered[b, q]
     return entered
 
 
@@ -646,23 +650,27 @@ def pod_machine(b, p, N, P, old, new, play, seen, noise):
     if go:
         nxt[turn] = pm.S3
     new.pod.rr[b], new.pod.attacks[b] = pod.rr[b] + go, pod.attacks[b] + go
+    t, npod = old.clock.t[b], new.pod
     for q in range(P):
         nw = nxt[q] if visible_any else pm.RETURN
-        new.pod.c2[b, q] = pod.c2[b, q]
-        if _enter(b, q, nw, old, new) and nw == pm.S1:
+        npod.c2[b, q] = pod.c2[b, q]
+        if _enter(b, q, nw, t, pod.mode, pod.t_entered, npod.mode, npod.t_entered) \
+                and nw == pm.S1:
             tie = 1.0 if noise.buf[noise.tie + q] >= 0 else -1.0
-            new.pod.c2[b, q] = pm.encircle_direction(q, xp, xgn[q, 0], xgn[q, 1], tie)
-        new.pod.trap[b, q] = trp[q] if nw == pm.S2 else -1
+            npod.c2[b, q] = pm.encircle_direction(q, xp, xgn[q, 0], xgn[q, 1], tie)
+        npod.trap[b, q] = trp[q] if nw == pm.S2 else -1
 
 
 @phase
 def plugin_machine(b, P, old, new, seen):
     """Phase *the pod's state machine* under a plug-in pod (docs/model.md §10): S0 while
     any prey is in sight, else RETURN; no ring, no trap, no attack."""
-    new.pod.rr[b], new.pod.attacks[b] = old.pod.rr[b], old.pod.attacks[b]
+    pod, npod, t = old.pod, new.pod, old.clock.t[b]
+    npod.rr[b], npod.attacks[b] = pod.rr[b], pod.attacks[b]
     for q in range(P):
-        _enter(b, q, pm.S0 if seen.vptr[P] > 0 else pm.RETURN, old, new)
-        new.pod.c2[b, q], new.pod.trap[b, q] = old.pod.c2[b, q], -1
+        _enter(b, q, pm.S0 if seen.vptr[P] > 0 else pm.RETURN, t, pod.mode, pod.t_entered,
+               npod.mode, npod.t_entered)
+        npod.c2[b, q], npod.trap[b, q] = pod.c2[b, q], -1
 
 
 @phase
@@ -703,24 +711,33 @@ def pod_targets(b, p, N, P, old, new, seen, noise, window, m_h):
 
 
 @phase
-def _paper_pod_velocity(b, p, N, P, q, old, new, graph):
-    # predator q's desired velocity by the paper's Table I, with the pod's spacing
-    xp, npod, nw = old.vehicles.pos[b, N:], new.pod, new.pod.mode[b, q]
-    xgn = npod.xg[b]
-    ringed = npod.mode[b] == pm.S1
-    arc = pm.slot_arc(q, ringed, npod.heard[b, q], xgn[q, 0], xgn[q, 1], p.predators_r2) \
-        if nw == pm.S1 else 0.0
-    vdx, vdy = pm.desired_direction(
-        nw, xp[q, 0], xp[q, 1], xgn[q, 0], xgn[q, 1], npod.vs[b, q, 0], npod.vs[b, q, 1],
-        npod.wp[b, q, 0], npod.wp[b, q, 1], npod.vw[b, q, 0], npod.vw[b, q, 1],
-        old.pod.home[b, q, 0], old.pod.home[b, q, 1], npod.c2[b, q], arc, ringed.sum() < 2,
-        p.predators_r2, p.predators_k_rad, p.predators_k_slot, p.predators_t_lead,
-        p.predators_r3, p.predators_c3_rule, p.predators_t_intercept)
-    tx, ty, sx, sy = spacing_separation(q, xp, graph.pptr, graph.pidx, graph.pdist,
-                                        np.ones(P, dtype=np.bool_), p.predators_r_p,
-                                        p.predators_r_p, p.predators_r_sep)
-    return pm.velocity(vdx, vdy, tx, ty, sx, sy, nw == pm.RETURN, p.predators_lambda_,
-                       p.predators_gamma, p.predators_gamma_sep, p.predators_v_max)
+def _paper_pod_velocities(b, p, N, P, old, new, graph, paper):
+    # the desired velocity of each predator of paper by the paper's Table I, with the
+    # pod's spacing
+    xp, npod, home = old.vehicles.pos[b, N:], new.pod, old.pod.home[b]
+    xgn, mode, heard, vs, wp, vw, c2 = npod.xg[b], npod.mode[b], npod.heard[b], npod.vs[b], \
+        npod.wp[b], npod.vw[b], npod.c2[b]
+    pptr, pidx, pdist = graph.pptr, graph.pidx, graph.pdist
+    ringed, everyone = mode == pm.S1, np.ones(P, dtype=np.bool_)
+    out = np.empty((P, 2))
+    for q in range(P):
+        if not paper[q]:
+            continue
+        nw = mode[q]
+        arc = pm.slot_arc(q, ringed, heard[q], xgn[q, 0], xgn[q, 1], p.predators_r2) \
+            if nw == pm.S1 else 0.0
+        vdx, vdy = pm.desired_direction(
+            nw, xp[q, 0], xp[q, 1], xgn[q, 0], xgn[q, 1], vs[q, 0], vs[q, 1], wp[q, 0],
+            wp[q, 1], vw[q, 0], vw[q, 1], home[q, 0], home[q, 1], c2[q], arc,
+            ringed.sum() < 2, p.predators_r2, p.predators_k_rad, p.predators_k_slot,
+            p.predators_t_lead, p.predators_r3, p.predators_c3_rule, p.predators_t_intercept)
+        tx, ty, sx, sy = spacing_separation(q, xp, pptr, pidx, pdist, everyone,
+                                            p.predators_r_p, p.predators_r_p,
+                                            p.predators_r_sep)
+        out[q, 0], out[q, 1] = pm.velocity(
+            vdx, vdy, tx, ty, sx, sy, nw == pm.RETURN, p.predators_lambda_,
+            p.predators_gamma, p.predators_gamma_sep, p.predators_v_max)
+    return out
 
 
 @phase
@@ -729,17 +746,24 @@ def pod_behaviour(b, p, world, N, P, old, new, graph, seen):
     §10): each predator's desired velocity, round the obstacles, into
     ``new.vehicles.vel_cmd``."""
     xp, v = old.vehicles.pos[b, N:], new.vehicles.vel_cmd[b, N:]
+    mode, detour, detour_new = new.pod.mode[b], old.vehicles.detour[b, N:], \
+        new.vehicles.detour[b, N:]
+    plugin, obstacles = np.empty(P, dtype=np.bool_), ob.count(world) > 0
     for q in range(P):
-        if p.predators_strategy != hu.PAPER and new.pod.mode[b, q] == pm.S0:
+        plugin[q] = p.predators_strategy != hu.PAPER and mode[q] == pm.S0
+    paper = _paper_pod_velocities(b, p, N, P, old, new, graph, ~plugin)
+    for q in range(P):
+        vx, vy = paper[q, 0], paper[q, 1]
+        if plugin[q]:
             vx, vy = hu.velocity(p, q, xp, graph.pdist[q * P:(q + 1) * P], seen.vn,
                                  seen.vptr[q], seen.vptr[q + 1], new.pod.xm[b],
                                  old.vehicles.vel[b, :N], new.pod.xg[b, q, 0],
                                  new.pod.xg[b, q, 1])
-        else:
-            vx, vy = _paper_pod_velocity(b, p, N, P, q, old, new, graph)
-        v[q, 0], v[q, 1], new.vehicles.detour[b, N + q] = ob.avoid(
-            world, xp[q, 0], xp[q, 1], vx, vy, old.vehicles.detour[b, N + q], p.world_r_avoid,
-            p.world_k_avoid, p.predators_v_max)
+        v[q, 0], v[q, 1], detour_new[q] = vx, vy, 0.0
+        if obstacles:  # as in school_behaviour
+            v[q, 0], v[q, 1], detour_new[q] = ob.avoid(
+                world, xp[q, 0], xp[q, 1], vx, vy, detour[q], p.world_r_avoid,
+                p.world_k_avoid, p.predators_v_max)
 
 
 @phase
@@ -837,12 +861,14 @@ def _closest(b, N, P, a, a_next, c, c_next, reach):
 def move_point_mass(b, p, world, N, P, old, new, cmd, reach):
     """Phase *motion*, point mass: ``x <- x + dt v`` sliding along any obstacle, the
     heading that of ``v`` (held below ``v_eps``); the reference is the vehicle."""
-    ov, nv, dt = old.vehicles, new.vehicles, p.sim_dt
+    ov, nv, dt, obstacles = old.vehicles, new.vehicles, p.sim_dt, ob.count(world) > 0
     for i in range(N + P):
         vx, vy = cmd.v[b, i, 0], cmd.v[b, i, 1]
-        nv.pos[b, i, 0], nv.pos[b, i, 1] = ob.slide(
-            world, ov.pos[b, i, 0], ov.pos[b, i, 1], ov.pos[b, i, 0] + dt * vx,
-            ov.pos[b, i, 1] + dt * vy, p.world_skin)
+        nv.pos[b, i, 0], nv.pos[b, i, 1] = ov.pos[b, i, 0] + dt * vx, ov.pos[b, i, 1] + dt * vy
+        if obstacles:  # as in school_behaviour (without, slide returns the end)
+            nv.pos[b, i, 0], nv.pos[b, i, 1] = ob.slide(
+                world, ov.pos[b, i, 0], ov.pos[b, i, 1], nv.pos[b, i, 0], nv.pos[b, i, 1],
+                p.world_skin)
         nv.err_pos[b, i], nv.err_head[b, i] = 0.0, 0.0
         nv.track_sq[b, i, 0], nv.track_sq[b, i, 1] = ov.track_sq[b, i, 0], ov.track_sq[b, i, 1]
         nv.track_n[b, i] = ov.track_n[b, i]
@@ -886,36 +912,40 @@ def _references(b, p, N, P, old, cmd, movable):
 
 
 @phase
-def _substep(b, p, world, N, i, cur, nxt, rf, vx, vy, vd, h, cmd, movable):
-    # vehicle i over one sub-step: its law's inputs (or the raw ones), saturated and
+def _substep(b, p, world, N, M, cur, nxt, rf, vx, vy, vd, h, cmd, movable, sq):
+    # every vehicle over one sub-step: its law's inputs (or the raw ones), saturated and
     # integrated, sliding along any obstacle; its leader moves with the command, on a
-    # leash. Returns the squared tracking errors
-    prey = i < N
-    kind = p.controller_kind if prey or p.controller_kind_predators < 0 \
-        else p.controller_kind_predators
-    g = _gains(p, kind)
-    x_e, y_e, th_e = control.tracking_error(cur[i, 0], cur[i, 1], cur[i, 2], rf[i, 0],
-                                            rf[i, 1], rf[i, 2])
-    u1, u2 = control.law(kind, g[0], g[1], g[2], x_e, y_e, th_e, vd[i], rf[i, 3])
-    raw = cmd.has_raw and cmd.raw_mask[b, i]
-    if raw:
-        u1, u2 = cmd.u[b, i, 0], cmd.u[b, i, 1]
-    u1, u2 = dynamics.saturate(u1, u2, dynamics.u1_max(p.vehicle_u1_margin, p.prey_v_max
-                                                       if prey else p.predators_v_max),
-                               p.vehicle_omega_max)
-    if not movable[i]:
-        u1, u2 = 0.0, 0.0
-    nxt[i, 0], nxt[i, 1], nxt[i, 2] = dynamics.integrate(p.vehicle_integrator, cur[i, 0],
-                                                         cur[i, 1], cur[i, 2], u1, u2, h)
-    if movable[i]:
-        nxt[i, 0], nxt[i, 1] = ob.slide(world, cur[i, 0], cur[i, 1], nxt[i, 0], nxt[i, 1],
-                                        p.world_skin)
-    if raw:  # under raw inputs the reference rides on the vehicle
-        rf[i, 0], rf[i, 1], rf[i, 2], rf[i, 3] = nxt[i, 0], nxt[i, 1], nxt[i, 2], u2
-    else:  # the leader moves with the command (x_r' = v), on a leash
-        rf[i, 0], rf[i, 1] = control.leash(rf[i, 0] + h * vx[i], rf[i, 1] + h * vy[i],
-                                           nxt[i, 0], nxt[i, 1], p.vehicle_lead_max)
-    return (x_e * x_e + y_e * y_e, th_e * th_e) if movable[i] else (0.0, 0.0)
+    # leash. The squared tracking errors added to sq
+    raw_mask, raw_u, obstacles = cmd.raw_mask, cmd.u, ob.count(world) > 0
+    for i in range(M):
+        prey = i < N
+        kind = p.controller_kind if prey or p.controller_kind_predators < 0 \
+            else p.controller_kind_predators
+        g = _gains(p, kind)
+        x_e, y_e, th_e = control.tracking_error(cur[i, 0], cur[i, 1], cur[i, 2], rf[i, 0],
+                                                rf[i, 1], rf[i, 2])
+        u1, u2 = control.law(kind, g[0], g[1], g[2], x_e, y_e, th_e, vd[i], rf[i, 3])
+        raw = cmd.has_raw and raw_mask[b, i]
+        if raw:
+            u1, u2 = raw_u[b, i, 0], raw_u[b, i, 1]
+        u1, u2 = dynamics.saturate(u1, u2, dynamics.u1_max(
+            p.vehicle_u1_margin, p.prey_v_max if prey else p.predators_v_max),
+            p.vehicle_omega_max)
+        if not movable[i]:
+            u1, u2 = 0.0, 0.0
+        nxt[i, 0], nxt[i, 1], nxt[i, 2] = dynamics.integrate(
+            p.vehicle_integrator, cur[i, 0], cur[i, 1], cur[i, 2], u1, u2, h)
+        if movable[i] and obstacles:  # as in school_behaviour
+            nxt[i, 0], nxt[i, 1] = ob.slide(world, cur[i, 0], cur[i, 1], nxt[i, 0], nxt[i, 1],
+                                            p.world_skin)
+        if raw:  # under raw inputs the reference rides on the vehicle
+            rf[i, 0], rf[i, 1], rf[i, 2], rf[i, 3] = nxt[i, 0], nxt[i, 1], nxt[i, 2], u2
+        else:  # the leader moves with the command (x_r' = v), on a leash
+            rf[i, 0], rf[i, 1] = control.leash(rf[i, 0] + h * vx[i], rf[i, 1] + h * vy[i],
+                                               nxt[i, 0], nxt[i, 1], p.vehicle_lead_max)
+        if movable[i]:
+            sq[i, 0] += x_e * x_e + y_e * y_e
+            sq[i, 1] += th_e * th_e
 
 
 @phase
@@ -932,11 +962,7 @@ def move_unicycles(b, p, world, N, P, old, new, cmd, reach, movable):
     cur, rf, vx, vy, vd = _references(b, p, N, P, old, cmd, movable)
     nxt, sq = np.empty((M, 3)), np.zeros((M, 2))
     for _ in range(nsub):
-        for i in range(M):
-            e_pos, e_head = _substep(b, p, world, N, i, cur, nxt, rf, vx, vy, vd, h, cmd,
-                                     movable)
-            sq[i, 0] += e_pos
-            sq[i, 1] += e_head
+        _substep(b, p, world, N, M, cur, nxt, rf, vx, vy, vd, h, cmd, movable, sq)
         _closest(b, N, P, cur, nxt, cur, nxt, reach)
         cur, nxt = nxt, cur
     for i in range(M):

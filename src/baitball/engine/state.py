@@ -14,7 +14,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..models.events import END_REASONS, RESOLVED, RUNNING, T_MAX  # noqa: F401
-from .layout import NAMES, SHARED, pack
+from .layout import NAMES, SHARED, buffers, pack
+
+_FIELDS = frozenset(NAMES)
+_UNKNOWN = object()
 
 
 class State:
@@ -24,12 +27,31 @@ class State:
     """
 
     def __init__(self, n_prey: int, **arrays: np.ndarray):
-        if arrays.keys() != set(NAMES):
-            missing, extra = set(NAMES) - arrays.keys(), arrays.keys() - set(NAMES)
+        if arrays.keys() != _FIELDS:
+            missing, extra = _FIELDS - arrays.keys(), arrays.keys() - _FIELDS
             raise TypeError(f"State: missing {sorted(missing)}, unknown {sorted(extra)}")
         self.n_prey = n_prey
         for k in NAMES:
             setattr(self, k, arrays[k])
+
+    def __setattr__(self, name, value):
+        if name in _FIELDS:  # a field replaced: its buffers are found again
+            object.__setattr__(self, "_buffers", _UNKNOWN)
+        object.__setattr__(self, name, value)
+
+    def buffers(self) -> tuple | None:
+        """The packed buffers the fields are views of (:func:`.layout.buffers`), or None;
+        found once, until a field is replaced (writes into the arrays keep them)."""
+        if self._buffers is _UNKNOWN:
+            object.__setattr__(self, "_buffers", buffers(self))
+        return self._buffers
+
+    def __getstate__(self):  # a pickled or copied state's arrays share no buffers
+        return {k: v for k, v in self.__dict__.items() if k != "_buffers"}
+
+    def __setstate__(self, d):
+        object.__setattr__(self, "_buffers", _UNKNOWN)
+        self.__dict__.update(d)
 
     @property
     def batch(self) -> int:

@@ -7,6 +7,14 @@ compiled source (this package and :mod:`baitball.engine`); a change anywhere sta
 fresh cache. The cache is the user's (``XDG_CACHE_HOME`` or ``~/.cache``); when that cannot be
 written (a read-only or missing home), a directory of the user's in the temporary
 directory (:func:`_cache_dir`). ``NUMBA_CACHE_DIR``, when set, is used as it is.
+
+Reference counts: a compiled function that takes arrays counts a reference to each on
+entry and drops it on return (atomic operations), unless it is a leaf, one that calls no
+other compiled function with arrays; then LLVM removes the pair. So a behaviour called
+in a loop is kept a leaf: the small helpers it calls with arrays are inlined
+(``inline="always"``: ``vec.find`` and ``sort_small``, ``prey.nearest_threat`` and
+``alarm_sources``, ``estimation.held_noise``, ``obstacles.count``), and the kernel calls
+the obstacles' functions only when there are obstacles (without, each returns its input).
 """
 
 from __future__ import annotations

@@ -143,7 +143,7 @@ def noise_window(t, dt, hold):
     return int(math.floor((t + 0.5 * dt) / hold))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def held_noise(old_key, old, new_key, new, m, key, window, e0, e1, e2):
     """The noise ``eps`` of the measurement ``key`` in ``window``: the one it held at the
     last step if that was in the same window, else the step's fresh normals ``(e0, e1,

@@ -50,7 +50,7 @@ def reach(r_avoid, dt, u1_margin, v_max, skin):
     return max(r_avoid, dt * u1_margin * v_max) + skin
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def count(world):
     """Number of obstacles of the world."""
     return world[CIRC].shape[0] + world[PPTR].shape[0] - 1

@@ -33,7 +33,7 @@ def push(dx, dy, sx, sy, gamma, gamma_sep):
     return gamma * dx + gamma_sep * sx, gamma * dy + gamma_sep * sy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def nearest_threat(xk, yk, threats, t0, t1):
     """The entry of ``threats[t0:t1]`` nearest ``(xk, yk)`` (the first of a tie)."""
     best, near = np.inf, t0
@@ -84,7 +84,7 @@ def hover(xk, yk, edge, sx, sy, lam, v_max):
     return clip(lam * zx + sx, lam * zy + sy, v_max)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def alarm_sources(k, member, ptr, idx, dist, r_c, dptr, dp, best, src, heard):
     """The one-hop alarm of prey ``k`` (MODEL.md §4.6): for each predator some member of
     ``N_k`` detects (``k`` itself included), the nearest such neighbour, whose

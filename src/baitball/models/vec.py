@@ -118,10 +118,11 @@ def segment_distance(p0x, p0y, p1x, p1y, q0x, q0y, q1x, q1y):
     return math.sqrt(ex * ex + ey * ey)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def find(a, lo, hi, v):
     """Position of ``v`` in the ascending ``a[lo:hi]``, -1 if absent: a bisection written
-    out, because numba's ``searchsorted`` costs a quarter second of compile time."""
+    out, because numba's ``searchsorted`` costs a quarter second of compile time; inlined,
+    so that its callers stay leaves (:mod:`baitball.models`: reference counts)."""
     end = hi
     while lo < hi:
         mid = (lo + hi) // 2
@@ -132,7 +133,7 @@ def find(a, lo, hi, v):
     return lo if lo < end and a[lo] == v else -1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sort_small(a):
     """Sort the 1-D array ``a`` in place, ascending: insertion sort (quick on the short,
     nearly sorted lists of neighbours), heapsort beyond 64 items. Written out because
