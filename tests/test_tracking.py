@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from baitball.tracking import KEYS, lyapunov, reference_circle, simulate_tracking
+from baitball.tracking_case import KEYS, lyapunov, reference_circle, simulate_tracking
 
 V_D = OMEGA_D = 0.5
 E0 = (1.0, 0.8, 1.0)

@@ -151,7 +151,6 @@ def main(argv: list[str] | None = None) -> int:
     unexpected error), 2 bad input (configuration, arguments, paths, files), 130
     interrupted. ``BAITBALL_DEBUG=1`` lets an unexpected error's traceback through."""
     debug = bool(os.environ.get("BAITBALL_DEBUG"))
-    name = "baitball"
     out = _GuardedOutput(sys.stdout)
     sys.stdout, given = out, sys.stdout
     try:

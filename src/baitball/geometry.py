@@ -1,6 +1,6 @@
 """Planar geometry on arrays with any leading shape, for the layers above the model
 (start grids, metrics, observations); vectors live on the last axis. The model's own
-scalar helpers are :mod:`baitball.models.vec`.
+scalar helpers are :mod:`baitball.models.planar`.
 """
 
 from __future__ import annotations

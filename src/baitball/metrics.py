@@ -11,9 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from . import __version__
-from .config import Config
+from .parameters import Config
 from .geometry import differences, norm
-from .models.events import in_play
+from .models.events import at, in_play
 from .models.predators import RETURN, S0, S1, STATE_NAMES, ring_gap
 from .engine.state import END_REASONS, State
 
@@ -71,7 +71,6 @@ def food_estimate_error(st: State) -> np.ndarray:
 def unresolved(cfg: Config, st: State, b: int) -> list[str]:
     """Why episode ``b`` is not resolved (empty when it is): the conditions of the end
     (MODEL.md §4.7) it misses, for a run that reached ``t_max``."""
-    N = st.n_prey
     alive, play = st.alive[b], in_play(st.alive[b], st.escaped[b])
     why = []
     if play.any():
@@ -79,10 +78,11 @@ def unresolved(cfg: Config, st: State, b: int) -> list[str]:
         why.append(f"{int(play.sum())} prey in play, "
                    + ("hidden from the pod, gone home with none in sight" if lost
                       else "the hunt still on"))
-    away = alive & (norm(st.prey_pos[b] - st.food[b]) > cfg.sim.food_tol)
+    x, xp, food, home = st.prey_pos[b], st.pred_pos[b], st.food[b], st.home[b]
+    away = alive & ~at(x[:, 0], x[:, 1], food[0], food[1], cfg.sim.food_tol)
     if away.any() and not play.any():
         why.append(f"{int(away.sum())} survivors not at the food")
-    far = norm(st.pred_pos[b] - st.home[b]) > cfg.sim.home_tol
+    far = ~at(xp[:, 0], xp[:, 1], home[:, 0], home[:, 1], cfg.sim.home_tol)
     if far.any() and not play.any():
         why.append(f"{int(far.sum())} predators not home")
     return why

@@ -23,6 +23,7 @@ from typing import Any, Iterable
 import numpy as np
 
 from .errors import RunDataError
+from .models import events
 
 __all__ = ["TRAJECTORY", "SUMMARY", "BASE_KEYS", "read_trajectory", "check_trajectory",
            "check_summary", "frame_bytes", "MAX_COORDINATE"]
@@ -277,7 +278,7 @@ def read_trajectory(path, need: Iterable[str] = BASE_KEYS, want: Iterable[str] =
 
 # -- summary.json -------------------------------------------------------------------------
 
-END_REASONS = ("resolved", "t_max")
+END_REASONS = events.END_REASONS[events.RESOLVED:]  # a finished run's
 
 
 def _is_int(v) -> bool:

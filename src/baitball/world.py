@@ -25,7 +25,8 @@ from shapely.geometry import LineString, Point, Polygon, box
 from shapely.geometry.polygon import orient
 from shapely.validation import explain_validity
 
-from .config import CircleObstacle, Config, ConfigError, PolygonObstacle
+from .errors import ConfigError
+from .parameters import CircleObstacle, Config, PolygonObstacle
 from .geometry import grid_positions
 from .models.obstacles import reach as _reach
 

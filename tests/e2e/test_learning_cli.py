@@ -8,7 +8,6 @@ import json
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
 SMALL = ["sim.mode=point-mass", "sim.t_max=12", "prey.count=6", "predators.count=3",

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from PIL import Image, ImageSequence
 
-from baitball.tracking import KEYS, reference_circle
+from baitball.tracking_case import KEYS, reference_circle
 
 
 def bb(*args, env=None, stderr=subprocess.PIPE):

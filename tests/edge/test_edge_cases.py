@@ -14,14 +14,14 @@ import pytest
 from baitball.config import ConfigError, load_config
 from baitball.engine import Actions, init, step
 from baitball.geometry import norm
-from baitball.models import control, vec
+from baitball.models import control, planar
 from baitball.models.spacing import spacing_separation
 from baitball.models.predators import RETURN, S0, S1, S3
 from baitball.engine.state import RESOLVED, T_MAX
 
 from baitball_strategies import check_state, check_step, run
 
-wrap = np.vectorize(vec.wrap)
+wrap = np.vectorize(planar.wrap)
 
 
 def _separation(x, r):

@@ -63,7 +63,7 @@ def test_a_delayed_message_is_the_senders_of_that_many_steps_ago():
     for _ in range(6):
         states.append(step(eng, states[-1]))
     s = 5
-    old, new = states[s], states[s + 1]
+    new = states[s + 1]
     H = new.msg.shape[1]
     assert H == 4
     slot, slot_then = s % H, (s - 3) % H

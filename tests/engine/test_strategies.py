@@ -10,7 +10,7 @@ import pytest
 
 from baitball.config import PredatorStrategy, PreyStrategy, load_config
 from baitball.engine import Runner, init, step
-from baitball.engine.batch import _NO_LISTS
+from baitball.engine.entries import _NO_LISTS
 from baitball.engine.kernel import draws
 from baitball.engine.params import record
 from baitball.models import predators as pm

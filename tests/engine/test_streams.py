@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from baitball.engine import batch as kernels
 from baitball.config import load_config
 from baitball.engine import episode_rng, init
 

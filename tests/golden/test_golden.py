@@ -50,7 +50,7 @@ def test_cases_match_the_golden_runs(name, backend):
 
 
 # the sparse backend's batches (12-15 s each) run with the slow tests; the quick lane
-# keeps the fast backend's, and tests/engine/test_batch.py holds sparse equal to fast
+# keeps the fast backend's, and tests/engine/test_entries.py holds sparse equal to fast
 @pytest.mark.parametrize("backend", ["fast", pytest.param("sparse", marks=pytest.mark.slow)])
 @pytest.mark.parametrize("name", list(BATCHES))
 def test_batches_of_16_match_the_golden_runs(name, backend):

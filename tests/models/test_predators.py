@@ -10,7 +10,7 @@ import pytest
 from baitball.config import Predators
 from baitball.engine.params import option
 from baitball.models import predators as pm
-from baitball.models.vec import tie_direction
+from baitball.models.planar import tie_direction
 from baitball.models.spacing import spacing_separation
 
 from neighbour_lists import csr
@@ -23,11 +23,6 @@ S0, S1, S2, S3, RETURN = pm.S0, pm.S1, pm.S2, pm.S3, pm.RETURN
 def u(v):
     v = np.asarray(v, float)
     return v / np.linalg.norm(v)
-
-
-def ring(n=6, r=P.r2, center=(0.0, 0.0)):
-    a = 2 * np.pi * np.arange(n) / n
-    return np.stack([center[0] + r * np.cos(a), center[1] + r * np.sin(a)], -1)
 
 
 def lists(prey_g, prey_d):

@@ -8,7 +8,7 @@ import pytest
 
 from baitball.config import Prey
 from baitball.models import prey as prm
-from baitball.models.vec import tie_direction
+from baitball.models.planar import tie_direction
 from baitball.models.spacing import spacing_separation
 
 from neighbour_lists import csr

@@ -24,7 +24,7 @@ from hypothesis import settings, strategies as st
 from baitball.config import Config, validate
 from baitball.world import obstacles
 from baitball.engine import init, step
-from baitball.engine.batch import LISTED, LISTS
+from baitball.engine.entries import LISTED, LISTS
 from baitball.engine.params import leaves
 from baitball.geometry import norm
 from baitball.models.predators import RETURN, S2, S3
@@ -442,7 +442,7 @@ def check_step(cfg: Config, old: State, new: State) -> None:
 
 
 def _entries(s: State, b: int, names) -> dict:
-    """Episode ``b``'s list ``names`` (keys first, as ``batch.LISTS``) as {key: values}."""
+    """Episode ``b``'s list ``names`` (keys first, as ``entries.LISTS``) as {key: values}."""
     return {int(k): tuple(np.ravel(getattr(s, n)[b, i]).tolist() for n in names[1:])
             for i, k in enumerate(getattr(s, names[0])[b]) if k >= 0}
 

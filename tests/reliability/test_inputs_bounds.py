@@ -10,7 +10,6 @@ would never end (a field that cannot be placed, a track or a clip of millions of
 
 from __future__ import annotations
 
-import json
 import os
 import resource
 import signal

@@ -66,7 +66,7 @@ def strategy_sets() -> list[str]:
     """The ``--set`` item of every plug-in strategy (docs/strategies.md), prey first."""
     from typing import get_args
 
-    from ..config import PredatorStrategy, PreyStrategy
+    from ..parameters import PredatorStrategy, PreyStrategy
     return [f"{key}={s}" for key, choice in (("prey.strategy", PreyStrategy),
                                              ("predators.strategy", PredatorStrategy))
             for s in get_args(choice) if s != "paper"]

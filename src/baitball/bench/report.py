@@ -166,8 +166,8 @@ def machine() -> dict:
         pass
     import numba
 
-    from ..engine import batch
-    return dict(cpu=cpu, cores=os.cpu_count(), kernel_threads=batch.THREADS,
+    from ..engine import entries
+    return dict(cpu=cpu, cores=os.cpu_count(), kernel_threads=entries.THREADS,
                 python=platform.python_version(), numpy=np.__version__,
                 numba=numba.__version__)
 

@@ -7,7 +7,6 @@ import json
 import os
 from pathlib import Path
 
-from ..errors import UsageError
 from ._common import (add_config_arguments, add_force_argument, config_from_args, output_file,
                       positive_int, seed_type)
 

@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import BudgetError, UsageError
 from ..models.control import CONTROLLERS
 from ..storage import DirLock, staged_dir
-from ..tracking import KEYS, simulate_tracking
+from ..tracking_case import KEYS, simulate_tracking
 from ._common import check_replaceable, output_dir, positive_float, positive_int
 
 NAME = "track"
@@ -43,7 +43,7 @@ def csv_text(data: dict) -> str:
 
 
 def read_csv(path) -> dict:
-    """A ``tracking*.csv`` back as the dict of :func:`baitball.tracking.simulate_tracking`."""
+    """A ``tracking*.csv`` back as the dict of :func:`baitball.tracking_case.simulate_tracking`."""
     try:
         with open(path) as fh:
             header = fh.readline().strip().split(",")
@@ -72,9 +72,9 @@ def plot_track_dir(d: Path, formats=("png", "svg")) -> tuple[list[Path], dict]:
     """Fig. 2 of every table of a track directory, side by side, into ``d/figures/``.
 
     Returns the paths written and the drawn data per controller (see
-    :func:`baitball.viz.tracking.plot_tracking_comparison`).
+    :func:`baitball.viz.tracking_figures.plot_tracking_comparison`).
     """
-    from ..viz.tracking import plot_tracking_comparison
+    from ..viz.tracking_figures import plot_tracking_comparison
     tables = {name: read_csv(p) for name, p in track_tables(Path(d)).items()}
     fig_dir = Path(d) / "figures"
     with staged_dir(fig_dir) as stage:  # figures/ whole, or as it was
@@ -100,7 +100,7 @@ def main(args) -> int:
         if args.controller == "all":
             datasets = {name: simulate_tracking(name, t_end=args.t_end, dt=args.dt)
                         for name in CONTROLLERS}
-            from ..viz.tracking import plot_tracking_comparison
+            from ..viz.tracking_figures import plot_tracking_comparison
             with staged_dir(out) as d:
                 for name, data in datasets.items():
                     (d / f"tracking-{name}.csv").write_text(csv_text(data))
@@ -111,7 +111,7 @@ def main(args) -> int:
             print(f"-> {out}")
             return 0
         data = simulate_tracking(args.controller, t_end=args.t_end, dt=args.dt)
-        from ..viz.tracking import plot_tracking
+        from ..viz.tracking_figures import plot_tracking
         with staged_dir(out) as d:
             (d / "tracking.csv").write_text(csv_text(data))
             plot_tracking(data, d / "tracking.png", title=f"controller: {args.controller}")

@@ -21,12 +21,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import world
-from ..config import Config
+from ..parameters import Config
 from ..errors import NonFiniteError
 from ..geometry import grid_positions
 from ..models import food as food_motion, obstacles
 from ..seeds import check_seeds
-from . import batch, layout, params, streams, warm
+from . import entries, first_run, layout, params, streams
 from .state import Actions, Decision, State
 
 __all__ = ["Engine", "init", "step", "decide", "advance", "Runner", "Actions", "Decision",
@@ -80,7 +80,7 @@ class Engine:
     backend: str = "auto"
     #: some episode goes on with another's generator (:meth:`adopt`): no replay
     adopted: bool = False
-    #: the sparse backend's Verlet lists, by episode (``batch._sparse_lists``)
+    #: the sparse backend's Verlet lists, by episode (``entries._sparse_lists``)
     verlet: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -273,12 +273,12 @@ def init(cfg: Config, seeds: list[int] | int, backend: str = "auto") -> tuple[En
     theta = np.arctan2(face[..., 1], face[..., 0])
     # the first estimates: the first measurements (MODEL.md §4.2, §5.2)
     w, xg = np.zeros((B, N, 2)), np.zeros((B, P, 2))
-    batch.init_estimates(eng.streams, food[0], food[1], math.sqrt(pr.kappa), pd.r_sense,
+    entries.init_estimates(eng.streams, food[0], food[1], math.sqrt(pr.kappa), pd.r_sense,
                          pd.sigma_g, x, xp, x.mean(axis=1), w, xg)
     # the lists (alarms, held noise): room for every entry on the fast backend; the
     # sparse backend grows them as they fill
     sparse = eng.backend == "sparse"
-    arrays = layout.blank(layout.sizes(B, N, P, batch.history(eng._params),
+    arrays = layout.blank(layout.sizes(B, N, P, entries.history(eng._params),
                                        1 if sparse else N * P,
                                        1 if sparse else layout.held_room(N, P)))
     arrays.update(pos=pos, theta=theta, w=w, xg=xg, wp=xp.copy(), home=xp.copy(),
@@ -287,7 +287,7 @@ def init(cfg: Config, seeds: list[int] | int, backend: str = "auto") -> tuple[En
                   ref=np.concatenate([pos, theta[..., None], np.zeros((B, N + P, 1))], axis=2))
     st = State(n_prey=N, **arrays).copy()  # packed
     if cold:
-        warm.compile(eng, st)
+        first_run.compile(eng, st)
     return eng, st
 
 
@@ -306,17 +306,17 @@ def step(eng: Engine, st: State, actions: Actions | None = None,
     """
     if out is not None:
         _check_out(eng, st, out)
-    return batch.step(eng, st, actions, out)
+    return entries.step(eng, st, actions, out)
 
 
 def decide(eng: Engine, st: State) -> Decision:
     """Sense, estimate and behave: the desired velocity of every vehicle (one noise draw)."""
-    return batch.decide(eng, st)
+    return entries.decide(eng, st)
 
 
 def advance(eng: Engine, st: State, dec: Decision, actions: Actions | None = None) -> State:
     """Move every vehicle by its decided (or external) command and apply the events."""
-    return batch.advance(eng, st, dec, actions)
+    return entries.advance(eng, st, dec, actions)
 
 
 class Runner:
@@ -351,15 +351,15 @@ class Runner:
             setattr(self._spare, k, getattr(self.state, k))
         self._packed = eng.backend == "fast"
         if self._packed:  # the kernel's arguments both ways, made once
-            self._calls = (batch.packed_args(eng, self.state, self._spare),
-                           batch.packed_args(eng, self._spare, self.state))
+            self._calls = (entries.packed_args(eng, self.state, self._spare),
+                           entries.packed_args(eng, self._spare, self.state))
         self._views = {id(s): _finite_views(s) for s in (self.state, self._spare)}
         self._names = [k for k, _ in _guarded(st)]
 
     def step(self, actions: Actions | None = None) -> State:
         """Advance the batch one step; the new state (also ``self.state``)."""
         if self._packed and actions is None:
-            batch.step_packed(self._calls[0], self.state, self._spare)
+            entries.step_packed(self._calls[0], self.state, self._spare)
         else:
             step(self.eng, self.state, actions, out=self._spare)
         if self._packed:

@@ -28,7 +28,7 @@ from ..models import (control, dynamics, estimation, events, food as fd, hunting
                       links as lk, obstacles as ob, predators as pm, prey as pr,
                       schooling as sc)
 from ..models.spacing import spacing_separation
-from ..models.vec import TINY, norm, segment_distance, sort_small
+from ..models.planar import TINY, norm, segment_distance, sort_small
 from .neighbours import candidates, make_grid
 
 

@@ -180,7 +180,7 @@ def _unpack_source() -> str:
     sym = {"B": "size[0]", "M": "size[1]", "N": "size[2]", "P": "size[3]", "H": "size[4]",
            "C": "size[5]", "D": "size[6]"}
     for j, (_, names) in enumerate(PACKED):
-        lines.append(f"    o = 0")
+        lines.append("    o = 0")
         for n in names:
             dims = ", ".join(sym.get(d, str(d)) for d in BY_NAME[n].shape)
             lines.append(f"    {n}, o = cut(bufs[{j}], o, ({dims},))")

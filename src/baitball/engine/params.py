@@ -20,7 +20,7 @@ import numba
 import numpy as np
 from pydantic import BaseModel
 
-from ..config import Config
+from ..parameters import Config
 
 
 def _strip_optional(ann):

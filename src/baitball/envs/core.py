@@ -22,7 +22,7 @@ import numpy as np
 from .. import engine
 from ..config import Config, load_config, merge, nest, to_dict, validate
 from ..errors import ConfigError
-from ..geometry import norm
+from ..models import dynamics
 from ..seeds import check_seed as _check_seed
 from ..engine.state import RESOLVED, T_MAX, State
 from . import observations as obs_mod
@@ -32,7 +32,6 @@ from .rewards import RewardWeights, step_rewards
 ACTION_MODES = ("velocity", "unicycle")
 #: Why an agent left the game (``reason`` codes of :class:`StepOut`).
 REASONS = ("", "killed", "escaped", "resolved", "t_max")
-_CLIP_TOL = 1e-9
 
 
 # -- configuration ----------------------------------------------------------------
@@ -236,7 +235,7 @@ class HuntCore:
         if self.action_mode == "velocity":
             high = np.stack([v_max, v_max], axis=-1)
             return -high, high
-        u1_max = cfg.vehicle.u1_margin * v_max
+        u1_max = dynamics.u1_max(cfg.vehicle.u1_margin, v_max)
         w = np.full_like(v_max, cfg.vehicle.omega_max)
         return np.stack([np.zeros_like(v_max), -w], axis=-1), np.stack([u1_max, w], axis=-1)
 
@@ -309,19 +308,12 @@ class HuntCore:
         M = old.pos.shape[1]
         mask = np.zeros((B, M), dtype=bool)
         mask[:, self.vehicles] = given
-        if self.action_mode == "velocity":
-            # the built-in command is already clipped (up to rounding): it passes unchanged
-            v_max = self.v_max
-            n = norm(a)
-            over = n > v_max * (1.0 + _CLIP_TOL)
-            v = np.where(over[..., None], a * (v_max / np.where(over, n, 1.0))[..., None], a)
-            v_cmd = dec.v_cmd.copy()
-            v_cmd[:, self.vehicles] = np.where(given[..., None], v, v_cmd[:, self.vehicles])
-            new = engine.advance(self.eng, old, engine.Decision(dec.memory, v_cmd, dec.active))
+        full = np.zeros((B, M, 2))
+        full[:, self.vehicles] = a
+        if self.action_mode == "velocity":  # held to v_max by the engine's one rule
+            new = engine.advance(self.eng, old, dec, engine.Actions(mask, velocity=full))
         else:
-            inputs = np.zeros((B, M, 2))
-            inputs[:, self.vehicles] = a
-            new = engine.advance(self.eng, old, dec, engine.Actions(mask, inputs=inputs))
+            new = engine.advance(self.eng, old, dec, engine.Actions(mask, inputs=full))
 
         rewards = step_rewards(cfg, self.weights, old, new, self.vehicles)
         idx = np.where(self.is_prey, self.vehicles, 0)

@@ -58,7 +58,7 @@ from numba import njit
 
 from ..models.events import in_play
 from .. import world as world_mod
-from ..config import MAX_MAGNITUDE, CircleObstacle, Config
+from ..parameters import MAX_MAGNITUDE, CircleObstacle, Config
 from ..errors import short
 from ..geometry import norm
 from ..engine.state import State, alarm_table

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..models.events import in_play
-from ..config import Config
+from ..parameters import Config
 from ..engine.state import State
 
 

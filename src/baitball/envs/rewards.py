@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..models.events import in_play
-from ..config import Config
+from ..parameters import Config
 from ..errors import short, shown
 from ..geometry import norm
 from ..engine.state import State

@@ -20,7 +20,6 @@ the network's names and shapes.
 from __future__ import annotations
 
 import io
-import math
 import zipfile
 from pathlib import Path
 from typing import Literal, Optional
@@ -34,7 +33,6 @@ from ..config import format_error
 from ..envs.observations import MAX_NEIGHBOURS, ObsSpec
 from ..errors import ConfigError, short
 from ..storage import atomic_write
-from .team import ACTIONS
 
 FORMAT = "baitball-policy/1"
 ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU}

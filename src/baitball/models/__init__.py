@@ -12,7 +12,7 @@ Reference counts: a compiled function that takes arrays counts a reference to ea
 entry and drops it on return (atomic operations), unless it is a leaf, one that calls no
 other compiled function with arrays; then LLVM removes the pair. So a behaviour called
 in a loop is kept a leaf: the small helpers it calls with arrays are inlined
-(``inline="always"``: ``vec.find`` and ``sort_small``, ``prey.nearest_threat`` and
+(``inline="always"``: ``planar.find`` and ``sort_small``, ``prey.nearest_threat`` and
 ``alarm_sources``, ``estimation.held_noise``, ``obstacles.count``), and the kernel calls
 the obstacles' functions only when there are obstacles (without, each returns its input).
 """

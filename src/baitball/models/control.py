@@ -39,7 +39,7 @@ from typing import Callable
 from numba import njit
 
 from .estimation import gain
-from .vec import sinc, wrap
+from .planar import sinc, wrap
 
 #: Tracking laws, in the order of the schema's ``controller.kind``.
 PAPER, KANAYAMA, JIANG_NIJMEIJER = 0, 1, 2

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from numba import njit, vectorize
 
-from .vec import sinc, wrap
+from .planar import sinc, wrap
 
 #: Integrators, in the order of the schema's ``vehicle.integrator``.
 ARC, RK4 = 0, 1
@@ -28,11 +28,12 @@ def substeps(dt, h):
     return max(1, int(math.ceil(dt / h - 1e-9)))
 
 
-@njit(cache=True)
+@vectorize(["float64(float64, float64)"], cache=True)
 def u1_max(margin, v_max):
     """The forward-speed limit of a vehicle whose group flies at most ``v_max``:
     ``vehicle.u1_margin * v_max``, the headroom the tracking law has above the command
-    (MODEL.md §2)."""
+    (MODEL.md §2). A ufunc: the kernels call it on one vehicle, the environments on the
+    learners' arrays."""
     return margin * v_max
 
 

@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .vec import find, unit
+from .planar import find, unit
 
 #: Combination rules, in the order of the schema's ``prey.weights``.
 UNIFORM, METROPOLIS, RELATIVE_DEGREE = 0, 1, 2

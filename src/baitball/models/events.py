@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, vectorize
 
-from .vec import TINY, norm
+from .planar import TINY, norm
 
 #: Episode ends, as ``State.end_reason`` holds them.
 RUNNING, RESOLVED, T_MAX = 0, 1, 2
@@ -51,9 +51,11 @@ def clock(steps, dt):
     return np.rint(steps * dt * 1e10) / 1e10
 
 
-@njit(cache=True)
+@vectorize(["boolean(float64, float64, float64, float64, float64)"], cache=True)
 def at(x, y, tx, ty, tol):
-    """Within ``tol`` of ``(tx, ty)`` (a predator home, a survivor at the food)."""
+    """Within ``tol`` of ``(tx, ty)`` (a predator home, a survivor at the food). A ufunc,
+    as :func:`in_play`: the end of an episode (:func:`end_reason`) and the reasons it has
+    not ended (``metrics.unresolved``) read the same rule."""
     return norm(x - tx, y - ty) <= tol
 
 

@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from .obstacles import PATH, PATHS, reach, slide
-from .vec import TWO_PI, clip
+from .planar import TWO_PI, clip
 
 STATIC, LINEAR, CIRCLE, WAYPOINTS, RANDOM_WALK = range(5)
 

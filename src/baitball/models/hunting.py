@@ -24,12 +24,11 @@ for ``x^g_q`` as if it were a prey at rest.
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 from numba import njit
 
-from .vec import clip, norm, unit
+from .planar import clip, norm, unit
 
 #: Rules in the order of the schema's ``predators.strategy``.
 PAPER, PURE_PURSUIT, PREDICTIVE_PURSUIT, WOLF_PACK, JANOSOV = 0, 1, 2, 3, 4

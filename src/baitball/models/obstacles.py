@@ -32,7 +32,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .vec import PI, TWO_PI, clip, unit
+from .dynamics import u1_max
+from .planar import PI, TWO_PI, clip, unit
 
 CIRC, VERT, PPTR, BOX, GINFO, GSTART, GITEMS, PATH, PATHS, HULL, HPTR, BOUND = range(12)
 #: Angular bins of a viewpoint's shadows (:func:`shadows`)
@@ -47,7 +48,7 @@ def reach(r_avoid, dt, u1_margin, v_max, skin):
     the longest move of one step (``dt u1_margin v_max``, ``v_max`` the faster group's)
     if longer, and the skin. Every obstacle this close to a cell is listed in it, so a
     point's cell holds all a query at it needs."""
-    return max(r_avoid, dt * u1_margin * v_max) + skin
+    return max(r_avoid, dt * u1_max(u1_margin, v_max)) + skin
 
 
 @njit(cache=True, inline="always")

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .vec import TINY, TWO_PI, clip, find, norm, remainder, saturate_unit, unit, wrap
+from .planar import TINY, TWO_PI, clip, find, norm, remainder, saturate_unit, unit, wrap
 
 S0, S1, S2, S3, RETURN = 0, 1, 2, 3, 4
 STATE_NAMES = ("S0", "S1", "S2", "S3", "RETURN")

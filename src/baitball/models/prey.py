@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .vec import TINY, clip, norm, saturate_unit, sign, sort_small, unit
+from .planar import TINY, clip, norm, saturate_unit, sign, sort_small, unit
 
 
 @njit(cache=True)

@@ -37,7 +37,7 @@ from numba import njit
 
 from .hunting import predicted
 from .prey import forage, nearest_threat
-from .vec import TINY, clip, norm, saturate_unit, sign, tie_direction, unit, wrap
+from .planar import TINY, clip, norm, saturate_unit, sign, tie_direction, unit, wrap
 
 #: Rules in the order of the schema's ``prey.strategy``.
 PAPER, COUZIN, VICSEK, BOIDS, DOMENICI = 0, 1, 2, 3, 4
@@ -93,7 +93,7 @@ def couzin(k, x, vel, ptr, idx, dist, member, hx, hy, gx, gy, r_r, r_o, r_a, alp
     individuals add theirs, ``d' = u(d) + g`` [R]; the direction gets a Gaussian angular
     noise ``sigma xi`` (wrapped), and the prey turns toward it by at most ``theta dt``
     (``alpha``, ``theta`` in degrees and degrees a second) and flies at the constant speed
-    ``s``. A coincident neighbour repels along :func:`~.vec.tie_direction`, seen or not;
+    ``s``. A coincident neighbour repels along :func:`~.planar.tie_direction`, seen or not;
     at ``alpha = 360`` nothing is blind (no test, which rounding could fail straight
     behind).
     """
@@ -181,7 +181,7 @@ def boids(k, x, vel, ptr, idx, dist, member, gx, gy, r_sep, r_nbr, w_sep, w_ali,
     neighbours), and the goal ``g`` (:func:`goal`) is a seek of weight ``||g||``:
     ``v = truncate(v_i + w_sep f_sep + w_ali f_ali + w_coh f_coh + ||g|| f_g, v_max)``,
     ``v_i`` the velocity flown last step. A coincident neighbour is separated along
-    :func:`~.vec.tie_direction`.
+    :func:`~.planar.tie_direction`.
     """
     vx, vy = vel[k, 0], vel[k, 1]
     sx, sy, ax, ay, cx, cy = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0

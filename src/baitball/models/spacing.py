@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from .vec import tie_direction
+from .planar import tie_direction
 
 
 @njit(cache=True)
@@ -21,7 +21,7 @@ def spacing_separation(k, x, ptr, idx, dist, member, rest, r_link, r_sep):
     length ``rest`` (prey: ``r`` within ``r_c``; predators: ``r_p`` within ``r_p``).
     ``s_k = -sum_{||x_l - x_k|| < r_sep} (r_sep - ||x_l - x_k||) u(x_l - x_k)`` over every
     listed agent, summed, not averaged (MODEL.md §4.4 DECISION: averaging dilutes close
-    repulsion); coincident agents are pushed apart along :func:`~.vec.tie_direction`.
+    repulsion); coincident agents are pushed apart along :func:`~.planar.tie_direction`.
 
     Returns
     -------

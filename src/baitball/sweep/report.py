@@ -243,7 +243,7 @@ def plot_key(table, key: str, path: Path, title: str = "") -> None:
     """Four panels (kill, escape, time to resolution, attacks per kill) against ``key``."""
     from matplotlib.figure import Figure
 
-    from ..viz.figures import literal
+    from ..viz.style import literal
     from ..viz.style import STATE_COLORS, save_figure
 
     t = table[table["key"] == key]
@@ -354,7 +354,7 @@ def plot_matrix(cells, rows: str, cols: str, path: Path, title: str = "") -> Non
     runs that resolved of the cell's)."""
     from matplotlib.figure import Figure
 
-    from ..viz.figures import literal
+    from ..viz.style import literal
     from ..viz.style import save_figure
 
     cv = list(dict.fromkeys(cells[cols]))

@@ -33,7 +33,7 @@ from ..errors import BudgetError
 from ..recorder import _file_mode
 from .arena import food_positions, obstacle_handle, obstacle_patches
 from .style import (COG_EST_COLOR, ESCAPE_COLOR, FOOD_COLOR, KILL_COLOR, ORBIT_COLOR,
-                    PREY_COLOR, STATE_COLORS, STATE_LABELS)
+                    PREY_COLOR, STATE_COLORS, STATE_LABELS, literal)
 
 __all__ = ["frame_times", "sample", "Renderer", "animate", "FORMATS"]
 
@@ -149,7 +149,6 @@ class Renderer:
         self.clock = self.fig.text(0.02, 0.968, "", fontsize=11 * k, va="center",
                                    family="monospace")
         if title:
-            from .figures import literal
             self.fig.text(0.02, 0.932, literal(title), fontsize=9 * k, va="center", color="0.35")
         handles = [Line2D([], [], ls="none", marker="^", color=c, label=lab)
                    for c, lab in zip(STATE_COLORS, STATE_LABELS)]

@@ -12,7 +12,7 @@ from typing import Iterable
 import numpy as np
 from matplotlib.patches import Circle, Patch, Polygon
 
-from ..config import CircleObstacle
+from ..parameters import CircleObstacle
 from .style import OBSTACLE_COLOR, OBSTACLE_EDGE
 
 __all__ = ["obstacle_patches", "obstacle_handle", "food_positions", "food_moves"]

@@ -24,7 +24,8 @@ from ..models.events import in_play
 from ..models.predators import STATE_NAMES, TRANSITIONS
 from .frames import frames_figure
 from .style import (DEFAULT_FORMATS, ESCAPE_COLOR, KILL_COLOR, PREY_COLOR, STATE_COLORS,
-                    STATE_LABELS, COG_EST_COLOR, FOOD_EST_COLOR, save_figures)
+                    STATE_LABELS, COG_EST_COLOR, FOOD_EST_COLOR, literal,
+                    save_figures)
 
 __all__ = ["survival_data", "plot_survival", "state_segments", "plot_states",
            "estimation_data", "plot_estimation", "tracking_data", "plot_tracking_error",
@@ -32,13 +33,6 @@ __all__ = ["survival_data", "plot_survival", "state_segments", "plot_states",
 
 #: Stems of the files :func:`write_figures` writes, in order.
 FIGURES = ("frames", "survival", "states", "estimation", "tracking_error", "state_diagram")
-
-
-def literal(text) -> str:
-    """``text`` drawn as written: every ``$`` escaped, so that matplotlib never parses a
-    user's string (a summary's name, a sweep's key or value) as mathtext, which fails
-    the whole figure on a malformed formula (``$\\frac{a}{$``)."""
-    return str(text).replace("$", r"\$")
 
 
 def _title(fig, title):

@@ -17,7 +17,7 @@ from ..metrics import RING_CLOSED_DEG, largest_gap_deg
 from ..models.predators import S0, S1, S3
 from .arena import food_moves, food_positions, obstacle_handle, obstacle_patches
 from .style import (ESCAPE_COLOR, FOOD_COLOR, KILL_COLOR, PREY_COLOR, STATE_COLORS,
-                    STATE_LABELS, save_figure)
+                    STATE_LABELS, save_figure, literal)
 
 
 def event_frames(traj: dict) -> list[tuple[str, int]]:
@@ -162,6 +162,5 @@ def frames_figure(traj: dict, title: str | None = None, obstacles=()):
         handles.append(obstacle_handle())
     fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8)
     if title:
-        from .figures import literal
         fig.suptitle(literal(title))
     return fig, picks

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import CircleObstacle
+from ..parameters import CircleObstacle
 from ..errors import BudgetError
 from ..recorder import atomic_write
 from ..world import obstacles, occluding

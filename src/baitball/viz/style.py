@@ -68,3 +68,10 @@ def save_figures(fig, stem, formats=DEFAULT_FORMATS) -> list[Path]:
         save_figure(fig, path)
         paths.append(path)
     return paths
+
+
+def literal(text) -> str:
+    """``text`` drawn as written: every ``$`` escaped, so that matplotlib never parses a
+    user's string (a summary's name, a sweep's key or value) as mathtext, which fails
+    the whole figure on a malformed formula (``$\\frac{a}{$``)."""
+    return str(text).replace("$", r"\$")

@@ -8,17 +8,17 @@ the vehicle-frame error equals ``e0 = (x_e, y_e, theta_e)`` (the paper's
 poses, the selected law gives ``(u1, u2)``, the inputs are saturated and held
 over the step while the vehicle moves on the exact arc (or by RK4).
 
-Pure computation; plotting lives in :mod:`baitball.viz.tracking`.
+Pure computation; plotting lives in :mod:`baitball.viz.tracking_figures`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .config import Controller as ControllerConfig
+from .parameters import Controller as ControllerConfig
 from .models.control import CONTROLLERS, tracking_error
 from .models.dynamics import METHODS, integrate, saturate
-from .models.vec import wrap
+from .models.planar import wrap
 
 __all__ = ["simulate_tracking", "lyapunov", "reference_circle", "KEYS"]
 

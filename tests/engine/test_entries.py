@@ -16,7 +16,7 @@ import sys
 import numpy as np
 import pytest
 
-from baitball.engine import batch as kernels
+from baitball.engine import entries as kernels
 from baitball.engine import layout
 from baitball.engine.state import State
 from baitball.bench import ScaleScenario, scale_check

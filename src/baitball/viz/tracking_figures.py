@@ -67,7 +67,7 @@ def plot_tracking(data, path, title=None):
     Parameters
     ----------
     data : dict
-        Output of :func:`baitball.tracking.simulate_tracking`.
+        Output of :func:`baitball.tracking_case.simulate_tracking`.
     path : str or os.PathLike, or a list of them
         Output file(s); the format follows the extension (PNG if none).
     title : str, optional
@@ -101,7 +101,7 @@ def plot_tracking_comparison(datasets, path, title=None):
     Parameters
     ----------
     datasets : dict of str to dict
-        Controller name to :func:`baitball.tracking.simulate_tracking` output.
+        Controller name to :func:`baitball.tracking_case.simulate_tracking` output.
     path : str or os.PathLike, or a list of them
         Output file(s); the format follows the extension (PNG if none).
     title : str, optional

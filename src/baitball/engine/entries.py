@@ -21,7 +21,7 @@ from numba import njit
 from ..models import estimation
 from ..models.events import in_play
 from ..models.sensing import sees
-from ..models.vec import clip, norm
+from ..models.planar import clip_command, norm
 from . import layout, streams
 from .kernel import (Commands, Lists, advance_episode, decide_episode, draws, history,
                      neighbour_radius, occludes)
@@ -152,13 +152,13 @@ def commands(cfg, st: State, v_cmd: np.ndarray, actions: Actions | None) -> Comm
 @njit(cache=True)
 def clipped(v_ext, mask, v_cmd, N, v_prey, v_pred):
     """``v_cmd`` with the masked vehicles' external velocities in, each held to its
-    group's ``v_max`` (:func:`~baitball.models.vec.clip`)."""
+    group's ``v_max`` (:func:`~baitball.models.planar.clip_command`)."""
     out = v_cmd.copy()
     for b in range(v_ext.shape[0]):
         for i in range(v_ext.shape[1]):
             if mask[b, i]:
-                out[b, i, 0], out[b, i, 1] = clip(v_ext[b, i, 0], v_ext[b, i, 1],
-                                                  v_prey if i < N else v_pred)
+                out[b, i, 0], out[b, i, 1] = clip_command(v_ext[b, i, 0], v_ext[b, i, 1],
+                                                          v_prey if i < N else v_pred)
     return out
 
 

@@ -21,7 +21,7 @@ import sys
 import numba
 import numpy as np
 
-from . import batch, kernel, layout, neighbours
+from . import entries, kernel, layout, neighbours
 from .state import State
 
 #: Longest wait for the helper [s]; then this process goes on and compiles what is left.
@@ -34,16 +34,15 @@ def compile(eng, st: State) -> None:
         return
     try:
         helper = subprocess.Popen(
-            [sys.executable, "-c",
-             f"from baitball.engine.warm import _helper; _helper({eng.cfg.sim.mode!r})"],
+            [sys.executable, "-c", HELPER.format(mode=eng.cfg.sim.mode)],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     except OSError:  # no process to spare: compile here, as the steps come
         return
     old, new = layout.groups(st), layout.groups(st)
     N, P = st.n_prey, st.mode.shape[1]
-    noise = kernel.draws(eng._params, N, P, batch._NO_LISTS, np.zeros(1))
+    noise = kernel.draws(eng._params, N, P, entries._NO_LISTS, np.zeros(1))
     _compile(kernel.decide_episode, 0, eng._params, eng._world, N, P, old, new,
-             batch._NO_LISTS, noise)
+             entries._NO_LISTS, noise)
     try:
         helper.wait(HELPER_TIMEOUT)
     except subprocess.TimeoutExpired:
@@ -51,21 +50,28 @@ def compile(eng, st: State) -> None:
         helper.wait()
 
 
-def _helper(mode: str) -> None:
-    """The helper process: compile the neighbour search and the advance phases."""
-    from . import _ANNOUNCED, init
-    from ..config import Config
-    _ANNOUNCED.append(True)  # its own init is no first run: no helper of its own
-    # the default scenario in that mode: the argument types do not depend on the sizes
-    eng, st = init(Config.model_validate({"sim": {"mode": mode}}), [0], backend="fast")
+#: The helper process: the default scenario in the run's mode (the argument types do not
+#: depend on the sizes), whose own ``init`` starts no helper of its own.
+HELPER = """
+from baitball.engine import _ANNOUNCED, init
+from baitball.engine.first_run import helper_side
+from baitball.parameters import Config
+_ANNOUNCED.append(True)
+helper_side(*init(Config.model_validate({{"sim": {{"mode": {mode!r}}}}}), [0], backend="fast"))
+"""
+
+
+def helper_side(eng, st: State) -> None:
+    """The helper's side: compile the neighbour search and the advance phases for the
+    types of ``eng``'s steps from ``st``."""
     N, P = st.n_prey, st.mode.shape[1]
     p = eng._params
-    _compile(neighbours.structures, N > batch.CELL_THRESHOLD, kernel.neighbour_radius(p),
+    _compile(neighbours.structures, N > entries.CELL_THRESHOLD, kernel.neighbour_radius(p),
              p.prey_r_d, p.predators_r_sense, st.pos[0, :N], st.alive[0], st.escaped[0],
              st.pos[0, N:], eng._world, False)
     g = layout.groups(st)
-    _compile(kernel.advance_episode, 0, p, eng._world, N, P, mode == "unicycle",
-             N > batch.CELL_THRESHOLD, g, g, batch._no_commands(st))
+    _compile(kernel.advance_episode, 0, p, eng._world, N, P, eng.cfg.sim.mode == "unicycle",
+             N > entries.CELL_THRESHOLD, g, g, entries._no_commands(st))
 
 
 def _compile(kern, *args) -> None:

@@ -76,6 +76,21 @@ def clip(x, y, v_max):
     return x * s, y * s
 
 
+#: Relative slack of :func:`clip_command`
+COMMAND_SLACK = 1e-9
+
+
+@njit(cache=True)
+def clip_command(x, y, v_max):
+    """An external command ``z`` (a policy's, a user's) held to ``v_max``: :func:`clip`
+    beyond a relative ``COMMAND_SLACK``, so that a command the model itself clipped
+    passes unchanged whatever its rounding."""
+    n = math.sqrt(x * x + y * y)
+    if n > v_max * (1.0 + COMMAND_SLACK):
+        return x * (v_max / n), y * (v_max / n)
+    return x, y
+
+
 @njit(cache=True)
 def saturate_unit(x, y):
     """``h(z)``: ``z`` when ``||z|| <= 1``, else ``u(z)`` (a saturated approach)."""

@@ -13,6 +13,8 @@ import sys
 
 import pytest
 
+from baitball.engine import first_run
+
 pytestmark = pytest.mark.slow
 
 SIGNATURES = """
@@ -20,12 +22,12 @@ def signatures():
     # the types of every behaviour this process compiled (a function loaded from the
     # cache lists no signatures of the behaviours it calls)
     from numba.core.registry import CPUDispatcher
-    from baitball.engine import batch, kernel, neighbours
+    from baitball.engine import entries, kernel, neighbours
     from baitball.models import (control, dynamics, estimation, events, food, obstacles,
-                                 predators, prey, spacing, vec)
+                                 predators, prey, spacing, planar)
     out = {}
-    for mod in (kernel, batch, neighbours, control, dynamics, estimation, events, food,
-                obstacles, predators, prey, spacing, vec):
+    for mod in (kernel, entries, neighbours, control, dynamics, estimation, events, food,
+                obstacles, predators, prey, spacing, planar):
         for name, f in vars(mod).items():
             if isinstance(f, CPUDispatcher) and f.__module__ == mod.__name__ and f.signatures:
                 out[f"{mod.__name__}.{name}"] = sorted(map(str, f.signatures))
@@ -35,7 +37,7 @@ def signatures():
 COLD_RUN = SIGNATURES + """
 import json
 from baitball.config import load_config
-from baitball.engine import Runner, batch, init, kernel, neighbours
+from baitball.engine import Runner, entries, init, kernel, neighbours
 first = {}
 for mode in ("unicycle", "point-mass"):
     run = Runner(*init(load_config("paper", overrides=[f"sim.mode={mode}"]), [0]))
@@ -46,18 +48,14 @@ print(json.dumps({
     "structures_compiled": sum(neighbours.structures.stats.cache_misses.values()),
     "advance_compiled": sum(kernel.advance_episode.stats.cache_misses.values()),
     "advance_loaded": sum(kernel.advance_episode.stats.cache_hits.values()),
-    "entry_signatures": len(batch._fast.signatures),
+    "entry_signatures": len(entries._fast.signatures),
     "decide_signatures": len(kernel.decide_episode.signatures),
     "signatures": first,
 }))
 """
 
-HELPER = SIGNATURES + """
+HELPER = SIGNATURES + first_run.HELPER.format(mode="unicycle") + """
 import json
-import baitball.engine as E
-from baitball.engine import warm
-E._ANNOUNCED.append(True)  # no warm-up of its own: this process is the helper alone
-warm._helper("unicycle")
 print(json.dumps(signatures()))
 """
 
@@ -74,7 +72,7 @@ def test_the_step_loads_what_the_helper_compiled_and_both_compile_the_same_types
     got = _python(COLD_RUN, [], tmp_path / "first")
     assert got["structures_compiled"] == 0
     assert got["advance_compiled"] == 0 and got["advance_loaded"] >= 1
-    # compiled once, for the types warm.py gave it, for both modes: one entry point
+    # compiled once, for the types first_run.py gave it, for both modes: one entry point
     assert got["decide_signatures"] == 1 and got["entry_signatures"] == 1
     # numba's cache is safe for two writers of one function only with the same types
     helper, main = _python(HELPER, [], tmp_path / "helper"), got["signatures"]
