@@ -28,6 +28,10 @@
     ``.NAME.baitball``, recording the command and the file's size and SHA-256: an
     existing file is replaced only when its sidecar proves it is the one baitball wrote.
 
+:class:`Ground`
+    The directories a transaction stands on, held open and checked before it
+    publishes: one removed or replaced meanwhile is reported, never made again.
+
 Only a lock holder may stage: ``with DirLock(out, "run"), staged_dir(out) as d: ...``.
 """
 
@@ -50,11 +54,12 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterator
 
-from .errors import BusyError, UsageError
+from .errors import BusyError, RunError, UsageError
 
 __all__ = ["atomic_write", "DirLock", "staged_dir", "single_output", "lock_path",
            "file_mode", "MARKER", "read_marker", "write_marker", "replace_problem",
-           "check_marked_files", "output_is_ours", "check_single_output", "held_lock"]
+           "check_marked_files", "output_is_ours", "check_single_output", "held_lock",
+           "Ground"]
 
 #: Longest file name most file systems take (bytes)
 NAME_MAX = 255
@@ -111,6 +116,64 @@ def atomic_write(path: Path, data: bytes, mode: int | None = None) -> None:
         _unlink(tmp)
         raise
     _fsync_dir(path.parent)
+
+
+class Ground:
+    """The directories (and the lock file) a transaction stands on, each held open from
+    the moment it is added: while it is open its inode cannot be reused, so a directory
+    removed (and perhaps made again under the same name) is told from the one added.
+
+    :meth:`check` raises :class:`~baitball.errors.RunError`, one line naming the
+    directory, when one was removed or replaced since: a lost directory is reported,
+    never silently made again.
+    """
+
+    def __init__(self):
+        self._held: list[tuple[Path, int, Path, bool]] = []
+
+    def add(self, path, name=None, fd: int | None = None) -> "Ground":
+        """Hold ``path`` (a directory, or the file open as ``fd``, not closed here);
+        ``name`` is what a failed check names (default ``path``)."""
+        path = Path(path)
+        name = path if name is None else name
+        if fd is None:
+            try:
+                fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC)
+            except FileNotFoundError:
+                raise self._lost(name) from None
+            self._held.append((path, fd, name, True))
+        else:
+            self._held.append((path, fd, name, False))
+        return self
+
+    @staticmethod
+    def _lost(name) -> RunError:
+        return RunError(f"{name}: removed or replaced while the command ran; nothing "
+                        "was written")
+
+    def check(self) -> None:
+        """Raise :class:`~baitball.errors.RunError` if an entry was lost since added."""
+        for path, fd, name, _ in self._held:
+            held = os.fstat(fd)
+            try:
+                now = os.stat(path)  # a link to a directory stands for it
+            except OSError:
+                raise self._lost(name) from None
+            if held.st_nlink == 0 or (now.st_dev, now.st_ino) != (held.st_dev, held.st_ino):
+                raise self._lost(name)
+
+    def close(self) -> None:
+        """Let go of the directories held (not of a lock file)."""
+        for _, fd, _, owned in self._held:
+            if owned:
+                os.close(fd)
+        self._held = []
+
+    def __enter__(self) -> "Ground":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 def _unlink(p: Path) -> None:
@@ -201,7 +264,7 @@ class DirLock:
         self.command = command
         self.shared = shared
         self.path = lock_path(self.target)
-        self.fd = -1
+        self.fd = self.target_fd = -1
         self.info: dict[str, Any] = {}
 
     def _open(self) -> int | None:
@@ -222,6 +285,18 @@ class DirLock:
             raise UsageError(f"{self.target}: cannot lock ({exc.strerror or exc})") from None
 
     def acquire(self) -> "DirLock":
+        """Take the lock (see the class); the directory, when it exists, is held open
+        for :meth:`ground` from now on."""
+        self._take()
+        if self.fd >= 0:
+            try:
+                self.target_fd = os.open(self.target, os.O_RDONLY | os.O_DIRECTORY
+                                         | os.O_CLOEXEC)
+            except OSError:
+                self.target_fd = -1  # made later, or replaced whole: not ground
+        return self
+
+    def _take(self) -> None:
         if not self.shared:
             try:
                 self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -229,11 +304,11 @@ class DirLock:
                 raise UsageError(f"{self.target}: cannot create {self.path.parent} "
                                  f"({exc.strerror or exc})") from None
         elif not self.path.parent.is_dir():
-            return self
+            return
         for _ in range(100):
             fd = self._open()
             if fd is None:
-                return self
+                return
             try:
                 st = os.fstat(fd)
                 if not stat.S_ISREG(st.st_mode):
@@ -270,7 +345,7 @@ class DirLock:
             self.fd = fd
             if self.shared:
                 _HELD.setdefault(_key(self.target), self)
-                return self
+                return
             self.info = {"pid": os.getpid(), "host": socket.gethostname(),
                          "command": self.command,
                          "since": _dt.datetime.now().isoformat(timespec="seconds"),
@@ -284,8 +359,19 @@ class DirLock:
             _HELD[_key(self.target)] = self
             if previous:
                 _recover(self.path.parent, previous)
-            return self
+            return
         raise BusyError(f"{self.target}: its lock keeps changing hands; try again")
+
+    def ground(self, within=None) -> Ground:
+        """A :class:`Ground` holding the lock file (one no longer at its path means its
+        directory was removed or replaced under the holder) and, when ``within`` is the
+        locked directory, that directory as it was when the lock was taken."""
+        ground = Ground()
+        if self.fd >= 0:
+            ground.add(self.path, self.path.parent, fd=self.fd)
+        if self.target_fd >= 0 and within is not None and _key(within) == _key(self.target):
+            ground.add(self.target, fd=self.target_fd)
+        return ground
 
     def _save(self) -> None:
         data = (json.dumps(self.info) + "\n").encode()
@@ -329,6 +415,9 @@ class DirLock:
             pass
         os.close(self.fd)
         self.fd = -1
+        if self.target_fd >= 0:
+            os.close(self.target_fd)
+            self.target_fd = -1
 
     def __enter__(self) -> "DirLock":
         return self.acquire()
@@ -681,7 +770,9 @@ def _late(target: Path, problem: str) -> UsageError:
                       "nothing was replaced: move it away or choose another directory")
 
 
-def _commit(stage: Path, target: Path, command: str | None, lock: DirLock) -> None:
+def _commit(stage: Path, target: Path, command: str | None, lock: DirLock,
+            ground: Ground) -> None:
+    ground.check()
     problem = replace_problem(target, command)
     if problem is not None:
         raise _late(target, problem)
@@ -738,32 +829,42 @@ def staged_dir(target, command: str | None = "") -> Iterator[Path]:
 
 @contextmanager
 def _staged(target: Path, command: str | None, lock: DirLock) -> Iterator[Path]:
-    target.parent.mkdir(parents=True, exist_ok=True)
-    # a part of a marked directory (figures/ of a run) is listed in the directory's
-    # marker; anything else carries its own
-    part_of = read_marker(target.parent) is not None and command is None
-    stage = _new_dir(lock, "stages", target)
-    try:
-        if _is_real_dir(target):
-            os.chmod(stage, stat.S_IMODE(os.lstat(target).st_mode))
-        else:
-            os.chmod(stage, file_mode(directory=True))
-        yield stage
-        if not part_of:
-            write_marker(stage, lock.command)
-        _fsync_tree(stage)
-        _commit(stage, target, command, lock)
-        if part_of:
-            _relist(target.parent, target.name)
-    except BaseException:
-        shutil.rmtree(stage, ignore_errors=True)
-        raise
-    finally:
-        if lock.fd >= 0:
+    # the lock made the directory it is in; a directory missing now was lost since,
+    # and is never made again (the results would land where nobody holds the lock)
+    with lock.ground(within=target.parent) as ground:
+        ground.check()
+        ground.add(target.parent)
+        # a part of a marked directory (figures/ of a run) is listed in the directory's
+        # marker; anything else carries its own
+        part_of = read_marker(target.parent) is not None and command is None
+        stage = _new_dir(lock, "stages", target)
+        try:
+            ground.add(stage)  # removed under the writer: a half-written stage
+            if _is_real_dir(target):
+                os.chmod(stage, stat.S_IMODE(os.lstat(target).st_mode))
+            else:
+                os.chmod(stage, file_mode(directory=True))
+            yield stage
+            ground.check()
+            if not part_of:
+                write_marker(stage, lock.command)
+            _fsync_tree(stage)
+            _commit(stage, target, command, lock, ground)
+            if part_of:
+                _relist(target.parent, target.name)
+        except BaseException as exc:
             try:
-                lock.forget("stages", stage)
-            except OSError:
-                pass
+                if isinstance(exc, OSError):
+                    ground.check()  # a write that failed for a lost directory names it
+            finally:
+                shutil.rmtree(stage, ignore_errors=True)
+            raise
+        finally:
+            if lock.fd >= 0:
+                try:
+                    lock.forget("stages", stage)
+                except OSError:
+                    pass
 
 
 @contextmanager
@@ -778,10 +879,22 @@ def single_output(path, command: str, force: bool = False,
     """
     path = Path(path)
     check_single_output(path, command, force, option)
+    lock = held_lock(path.parent)
+    with (lock.ground(within=path.parent) if lock is not None else Ground()) as ground:
+        ground.check()
+        ground.add(path.parent)
+        with _single(path, command, force, option, ground) as tmp:
+            yield tmp
+
+
+@contextmanager
+def _single(path: Path, command: str, force: bool, option: str,
+            ground: Ground) -> Iterator[Path]:
     fd, tmp = _temp_file(path.parent, path.name, suffix=f".tmp{path.suffix}")
     os.close(fd)
     try:
         yield tmp
+        ground.check()
         check_single_output(path, command, force, option)
         fd = os.open(tmp, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
         try:
@@ -801,8 +914,12 @@ def single_output(path, command: str, force: bool = False,
             {"baitball": _MARKER_FORMAT, "command": command, "version": __version__,
              "name": path.name, "type": "f", "size": size, "sha256": sha,
              "mtime_ns": mtime}) + "\n").encode())
-    except BaseException:
-        _unlink(tmp)
+    except BaseException as exc:
+        try:
+            if isinstance(exc, OSError):
+                ground.check()  # a write that failed for a lost directory names it
+        finally:
+            _unlink(tmp)
         raise
 
 

@@ -162,3 +162,127 @@ def test_a_sweep_directory_lost_during_the_sweep_is_reported(tmp_path):
         shutil.rmtree(out)  # the directory removed under the running sweep
         with pytest.raises(StoreError, match="removed or replaced while the sweep ran"):
             journal.append([{"run": 1, "seed": 2}])
+
+
+# -- a lost directory ---------------------------------------------------------------------
+
+def _one_line(capsys, code, *needles):
+    out, err = capsys.readouterr()
+    assert code == 1, err
+    assert "Traceback" not in err and err.splitlines() == [err.strip()], err
+    for n in needles:
+        assert n in err, err
+    return err
+
+
+@pytest.mark.parametrize("remade", [False, True], ids=["removed", "removed-and-remade"])
+def test_an_output_parent_lost_during_a_run_is_one_line_and_never_made_again(
+        tmp_path, capsys, monkeypatch, remade):
+    import shutil
+
+    from baitball.commands import run as run_command
+    parent = tmp_path / "results"
+    real = run_command.simulate
+
+    def then_lose_the_parent(*args, **kwargs):
+        runs = real(*args, **kwargs)
+        shutil.rmtree(parent)  # the user removes the directory while the run runs
+        if remade:
+            parent.mkdir()  # ... and makes another of the same name
+        return runs
+
+    monkeypatch.setattr(run_command, "simulate", then_lose_the_parent)
+    code = cli.main(["run", *SHORT, "--out", str(parent / "run")])
+    _one_line(capsys, code, f"{parent}: removed or replaced while the command ran")
+    if remade:
+        assert list(parent.iterdir()) == []  # nothing written into the new one
+    else:
+        assert not parent.exists()  # not silently made again
+
+
+def test_a_staging_directory_lost_during_a_run_leaves_nothing_half_written(
+        tmp_path, capsys, monkeypatch):
+    import shutil
+
+    from baitball.viz import figures
+    out = tmp_path / "run"
+    assert cli.main(["run", *SHORT, "--seed", "1", "--out", str(out)]) == 0
+    before = _tree(out)
+    capsys.readouterr()
+
+    def lose_the_stage(trajectory, summary, d, *args, **kwargs):
+        shutil.rmtree(d.parent)  # the staging directory, with the run written so far
+        d.mkdir(parents=True)  # what a figure writer does: makes its directory
+        (d / "frames.png").write_bytes(b"a figure")
+
+    monkeypatch.setattr(figures, "write_figures", lose_the_stage)
+    args = [a for a in SHORT if a != "--no-plots"]
+    code = cli.main(["run", *args, "--seed", "2", "--out", str(out)])
+    _one_line(capsys, code, ".run.stage-", "removed or replaced while the command ran")
+    assert _tree(out) == before  # not a run of figures only
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+def test_a_run_directory_lost_while_plot_draws_is_not_made_again(tmp_path, capsys,
+                                                                   monkeypatch):
+    import shutil
+
+    from baitball.viz import figures
+    out = tmp_path / "run"
+    assert cli.main(["run", *SHORT, "--out", str(out)]) == 0
+    capsys.readouterr()
+    real = figures.write_figures
+
+    def lose_the_run(*args, **kwargs):
+        shutil.rmtree(out)  # the run directory, with the staging directory in it
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(figures, "write_figures", lose_the_run)
+    code = cli.main(["plot", str(out), "--format", "png", "--quiet"])
+    _one_line(capsys, code, "removed or replaced while the command ran")
+    assert not out.exists()  # not a run directory of figures only
+
+
+def test_a_run_directory_lost_while_view_reads_it_gets_no_page(tmp_path, capsys,
+                                                                 monkeypatch):
+    import shutil
+
+    from baitball.viz import rundata
+    out = tmp_path / "run"
+    assert cli.main(["run", *SHORT, "--out", str(out)]) == 0
+    capsys.readouterr()
+    real = rundata.load_run
+
+    def read_then_lose(*args, **kwargs):
+        run = real(*args, **kwargs)
+        shutil.rmtree(out)
+        out.mkdir()  # another directory of the same name
+        return run
+
+    monkeypatch.setattr(rundata, "load_run", read_then_lose)
+    code = cli.main(["view", str(out)])
+    _one_line(capsys, code, f"{out}: removed or replaced while the command ran")
+    assert list(out.iterdir()) == []  # the page of a run that is gone is not put there
+
+
+def test_a_sweep_whose_parent_is_lost_before_it_starts_is_not_made_again(tmp_path,
+                                                                         monkeypatch):
+    import shutil
+
+    from baitball.errors import RunError
+    from baitball.sweep import runner
+    from baitball.sweep.spec import parse_spec
+    spec_path = tmp_path / "spec.yaml"
+    spec_path.write_text(SPEC.replace("seeds: 24", "seeds: 1").replace("t_max: 8", "t_max: 1"))
+    parent = tmp_path / "sweeps"
+    real = runner.make_backend
+
+    def connect_then_lose(*args, **kwargs):
+        backend = real(*args, **kwargs)
+        shutil.rmtree(parent)  # removed while the backend was connecting
+        return backend
+
+    monkeypatch.setattr(runner, "make_backend", connect_then_lose)
+    with pytest.raises(RunError, match="removed or replaced while the command ran"):
+        runner.run_sweep(parse_spec(spec_path), parent / "s", workers=1, quiet=True)
+    assert not parent.exists()

@@ -69,7 +69,7 @@ class Session:
         self.t0 = time.perf_counter()
         self.rows: list[dict] = []
         self.task, self.best = get_task(meta["task"]), None
-        self.out.mkdir(parents=True, exist_ok=True)
+        self.out.mkdir(exist_ok=True)
         atomic_write(self.out / "config.yaml", dump_yaml(team.cfg).encode())
         atomic_write(self.out / "train.json", json.dumps(meta, indent=2).encode())
         self.writer = tb.SummaryWriter(str(self.out / "tb" / "eval"))

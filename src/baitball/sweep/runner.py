@@ -17,7 +17,7 @@ from ..config import to_dict
 from ..errors import StoreError, SweepError
 from ..progress import count_bar
 from ..recorder import Run, check_budget, write_run
-from ..storage import DirLock
+from ..storage import DirLock, held_lock
 from .backends import Task, make_backend
 from .spec import RunSpec, Spec
 from .store import (FORMAT, RUNS_DIR, Journal, export_parquet, make_row, read_manifest,
@@ -214,7 +214,11 @@ def _run_locked(spec, out, backend, workers, scheduler, resume, keep_runs, batch
 
     n_runs = spec.n_runs
     with make_backend(backend, workers, scheduler, timeout) as be:  # connects before writing
-        out.mkdir(parents=True, exist_ok=True)
+        with held_lock(out).ground() as ground:
+            ground.check()  # its directory not lost meanwhile
+        out.mkdir(exist_ok=True)
+        if keep_runs:
+            (out / RUNS_DIR).mkdir(exist_ok=True)
         if old is None:
             write_manifest(out, manifest)
         with Journal(out) as journal:

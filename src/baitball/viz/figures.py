@@ -279,7 +279,8 @@ def write_figures(traj: dict, summary: dict, out_dir, formats=DEFAULT_FORMATS,
         The run's ``summary.json``: its ``mode``, ``seed`` and ``controller`` name the
         figures; tracking errors are drawn in unicycle mode only.
     out_dir : path
-        Folder of the figures, ``<stem>.<format>`` each.
+        Folder of the figures, ``<stem>.<format>`` each, made if missing (in a directory
+        that exists).
     formats : sequence of str
         Any of ``png``, ``svg``, ``pdf``.
     progress : callable, optional
@@ -294,7 +295,7 @@ def write_figures(traj: dict, summary: dict, out_dir, formats=DEFAULT_FORMATS,
         Stem to ``{"paths": [...], "data": ...}``, the data as returned by each plot.
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out.mkdir(exist_ok=True)  # in a directory that exists: a lost one is not made again
     tag = f"seed {summary.get('seed', '?')}: {summary.get('mode', '?')}, " \
           f"{summary.get('controller', '?')}"
     jobs = [("frames", lambda stem: _frames(traj, stem, formats, tag, obstacles)),
