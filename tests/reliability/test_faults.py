@@ -286,3 +286,76 @@ def test_a_sweep_whose_parent_is_lost_before_it_starts_is_not_made_again(tmp_pat
     with pytest.raises(RunError, match="removed or replaced while the command ran"):
         runner.run_sweep(parse_spec(spec_path), parent / "s", workers=1, quiet=True)
     assert not parent.exists()
+
+
+# -- a read-only file system, for real ------------------------------------------------------
+
+#: Runs in a mount namespace of its own (``unshare``: nothing is seen outside it, and it
+#: goes with the process): a tmpfs holding a copy of a run, remounted read-only (``RO``
+#: ``all``), or with the run directory alone mounted read-only (``run``); prints
+#: the tree's listing (its root aside: a lock file comes and goes there), the
+#: command's status and stderr, and the listing again
+READ_ONLY = """
+set -e
+mount -t tmpfs none "$MNT"
+cp -a "$RUN" "$MNT/run"
+mkdir "$MNT/runs"
+if [ "$RO" = all ]; then
+    mount -o remount,ro "$MNT"
+else  # the run directory alone, a read-only mount in a writable directory
+    mount --bind "$MNT/run" "$MNT/run" && mount -o remount,ro,bind "$MNT/run"
+fi
+list() { (cd "$MNT" && find . -mindepth 1 -printf '%p %s %m %T@\\n' | sort); }
+list
+echo "--"
+set +e
+"$@" 2>"$TMPDIR/err" >/dev/null
+echo "status $?"
+cat "$TMPDIR/err"
+echo "--"
+list
+"""
+
+RO_COMMANDS = {
+    "run": ["run", *SHORT, "--out", "{m}/run"],
+    "run-new": ["run", *SHORT, "--out", "{m}/runs/new"],
+    "view": ["view", "{m}/run"],
+    "animate": ["animate", "{m}/run", "--quiet", "--size", "64"],
+    "plot": ["plot", "{m}/run", "--format", "png", "--quiet"],
+    "track": ["track", "--out", "{m}/track"],
+    "sweep": ["sweep", "{spec}", "--out", "{m}/sweep", "--quiet"],
+}
+#: The commands that write into the run directory, when it alone is read-only
+RO_RUN_COMMANDS = ("view", "animate", "plot")
+
+
+@pytest.fixture(scope="module")
+def ro_run(tmp_path_factory):
+    root = tmp_path_factory.mktemp("ro")
+    assert cli.main(["run", *SHORT, "--out", str(root / "run")]) == 0
+    (root / "spec.yaml").write_text(SPEC.replace("seeds: 24", "seeds: 1"))
+    return root
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("ro,command", [("all", c) for c in RO_COMMANDS]
+                         + [("run", c) for c in RO_RUN_COMMANDS])
+def test_a_read_only_file_system_is_one_line_naming_the_path(ro_run, tmp_path, ro, command):
+    # root is not stopped by chmod: a real read-only mount, in a namespace of the test's
+    # own (unshare maps the user to root in a user namespace: no privilege needed)
+    mnt = tmp_path / "ro"
+    mnt.mkdir()
+    argv = [a.format(m=mnt, spec=ro_run / "spec.yaml") for a in RO_COMMANDS[command]]
+    env = {**os.environ, "TMPDIR": str(tmp_path), "MNT": str(mnt), "RUN": str(ro_run / "run"),
+           "RO": ro}
+    p = subprocess.run(["unshare", "--map-root-user", "--mount", "sh", "-c", READ_ONLY, "sh",
+                        sys.executable, "-m", "baitball.cli", *argv],
+                       capture_output=True, text=True, env=env, timeout=300)
+    assert p.returncode == 0, p.stderr  # the namespace and the mount were made
+    before, result, after = p.stdout.split("--\n")
+    status, *err = result.splitlines()
+    assert status != "status 0", err
+    assert len(err) == 1 and "Traceback" not in err[0], err
+    assert str(mnt) in err[0] and os.strerror(errno.EROFS) in err[0], err
+    assert "./run/summary.json" in before
+    assert after == before  # nothing on it changed, no temporary left
