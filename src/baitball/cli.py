@@ -114,8 +114,22 @@ class _GuardedOutput:
         return None
 
     def write(self, text: str) -> int:
-        self._guard(self._stream.write, text) if self._stream is not None else None
+        if self._stream is not None:
+            self._guard(self._stream.write, self._terminal_safe(text))
         return len(text)
+
+    def _terminal_safe(self, text: str) -> str:
+        """``text`` with its control characters escaped (a path or key of the user's
+        cannot clear the screen), lines and tabs kept, and what the stream cannot
+        encode (a file name of non-UTF-8 bytes, any non-ASCII under an ASCII locale)
+        written as escapes."""
+        text = "\n".join("\t".join(printable(part) for part in line.split("\t"))
+                         for line in text.split("\n"))
+        encoding = getattr(self._stream, "encoding", None) or "utf-8"
+        try:
+            return text.encode(encoding, "backslashreplace").decode(encoding)
+        except LookupError:
+            return text
 
     def flush(self) -> None:
         if self._stream is not None:

@@ -185,10 +185,11 @@ def _unlink(p: Path) -> None:
 
 def _stem(name: str) -> str:
     """``name`` short enough that ``.NAME.stage-XXXXXXXX`` stays a legal file name."""
-    if len(name.encode()) <= NAME_MAX - 40:
+    raw = os.fsencode(name)  # a name of any bytes (not UTF-8: surrogate escapes)
+    if len(raw) <= NAME_MAX - 40:
         return name
-    digest = hashlib.sha1(name.encode("utf-8", "surrogateescape")).hexdigest()[:12]
-    return name.encode()[:NAME_MAX - 60].decode("utf-8", "ignore") + "~" + digest
+    digest = hashlib.sha1(raw).hexdigest()[:12]
+    return raw[:NAME_MAX - 60].decode("utf-8", "ignore") + "~" + digest
 
 
 def lock_path(target: Path) -> Path:

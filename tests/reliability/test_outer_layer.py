@@ -185,3 +185,21 @@ def test_ctrl_c_is_one_line_status_130_and_the_old_run_stays(old_run):
     assert err.splitlines() == ["baitball run: interrupted"]
     assert _tree(out) == before
     assert sorted(x.name for x in out.parent.iterdir()) == ["old"]
+
+
+# -- names of any bytes, printed safely -----------------------------------------------------
+
+@pytest.mark.parametrize("name,env,shown", [
+    (b"bad\xffname", {}, b"bad\\udcffname"),  # not UTF-8: Linux takes any bytes
+    ("clear\x1b[2Jscreen".encode(), {}, b"clear\\x1b[2Jscreen"),
+    ("caf\u00e9".encode(), {"PYTHONIOENCODING": "ascii"}, b"caf\\xe9"),
+], ids=["non-utf8", "escape-sequence", "ascii-locale"])
+def test_an_output_name_of_any_bytes_is_written_and_printed_escaped(tmp_path, name, env,
+                                                                     shown):
+    p = subprocess.run([sys.executable, "-m", "baitball.cli", "run", *SHORT, "--out",
+                        os.fsdecode(name)], cwd=tmp_path, capture_output=True,
+                       env={**os.environ, **env}, timeout=300)
+    assert p.returncode == 0 and p.stderr == b"", p.stderr
+    assert os.path.isdir(tmp_path / os.fsdecode(name))  # the very name asked for
+    assert p.stdout.endswith(b"-> " + shown + b"\n"), p.stdout  # no raw escape, no error
+    assert b"\x1b" not in p.stdout
