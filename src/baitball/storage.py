@@ -315,6 +315,10 @@ class DirLock:
                 if not stat.S_ISREG(st.st_mode):
                     raise UsageError(f"{self.target}: its lock file {self.path} is not a "
                                      "regular file; remove it")
+                if st.st_nlink > 1:  # a hard link: writing the record would write there
+                    raise UsageError(f"{self.target}: its lock file {self.path} has other "
+                                     "names (a hard link to a file of someone else's?); "
+                                     "remove it")
                 fcntl.flock(fd, (fcntl.LOCK_SH if self.shared else fcntl.LOCK_EX)
                             | fcntl.LOCK_NB)
             except BlockingIOError:

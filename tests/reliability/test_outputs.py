@@ -185,6 +185,20 @@ def test_a_lock_file_of_someone_elses_is_refused_and_kept(tmp_path):
     assert lock_path(target).read_text() == "my own notes, named like a lock\n"
 
 
+@pytest.mark.parametrize("content", ["", "my notes\n"], ids=["empty", "notes"])
+def test_a_hard_link_where_the_lock_goes_is_never_written(tmp_path, content):
+    from baitball.errors import UsageError
+    victim = tmp_path / "mine.txt"
+    victim.write_text(content)  # an empty file would pass for a lock left empty
+    target = tmp_path / "run"
+    os.link(victim, lock_path(target))
+    for shared in (False, True):
+        with pytest.raises(UsageError, match="has other names"):
+            DirLock(target, "run", shared=shared).acquire()
+    assert victim.read_text() == content
+    assert lock_path(target).exists()
+
+
 def test_a_file_put_in_the_directory_during_the_run_is_kept(tmp_path):
     from baitball.errors import UsageError
     target = tmp_path / "run"
