@@ -89,6 +89,12 @@ def test_reward_weights_are_numbers_only(value):
         _env(rewards={"capture": value})
 
 
+@pytest.mark.parametrize("weights", [[1], [("capture", 1)], "capture", 1.0])
+def test_reward_weights_are_a_mapping_only(weights):
+    with pytest.raises(TypeError, match="rewards: must be a mapping"):
+        RewardWeights.from_mapping(weights)
+
+
 def test_reward_weights_that_are_numbers_are_taken():
     w = RewardWeights.from_mapping({"capture": 2, "death": np.float32(-0.5)})
     assert w.capture == 2.0 and w.death == -0.5

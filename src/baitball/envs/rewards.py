@@ -34,6 +34,7 @@ initial silence of a sparse reward.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -66,9 +67,12 @@ class RewardWeights:
             return cls()
         if isinstance(weights, RewardWeights):
             return weights
+        if not isinstance(weights, Mapping):
+            raise TypeError(f"rewards: must be a mapping of reward terms to numbers, got "
+                            f"{short(weights)} ({type(weights).__name__})")
         known = {f.name for f in dataclasses.fields(cls)}
         values = {}
-        for key, value in dict(weights).items():
+        for key, value in weights.items():
             if key not in known:
                 raise ValueError(f"rewards.{shown(str(key))}: unknown reward term (known: "
                                  f"{', '.join(sorted(known))})")
