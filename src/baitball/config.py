@@ -12,6 +12,7 @@ Errors are raised as :class:`ConfigError` with one line naming the field.
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 import math
@@ -30,6 +31,7 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 from .errors import ConfigError, printable, short, shown  # noqa: F401  (ConfigError: also importable from here)
+from .storage import read_regular
 
 PRESETS_DIR = Path(__file__).parent / "presets"
 
@@ -717,18 +719,10 @@ def read_mapping(path: Path, kind: str = "config file") -> dict[str, Any]:
     path = Path(path)
     if path.is_dir():
         raise ConfigError(f"{path}: is a directory, not a {kind}")
-    if path.exists() and not path.is_file():
-        # a device or a pipe (/dev/zero, a FIFO) would be read for ever
-        raise ConfigError(f"{path}: not a regular file")
-    try:
-        with path.open("rb") as f:
-            raw = f.read(MAX_CONFIG_BYTES + 1)
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: no such file") from None
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
-    if len(raw) > MAX_CONFIG_BYTES:
-        raise ConfigError(f"{path}: too large for a {kind} (over {MAX_CONFIG_BYTES} bytes)")
+    if not os.path.exists(path):
+        raise ConfigError(f"{path}: no such file")
+    # a device or a pipe (/dev/zero, a FIFO) is refused, never read for ever
+    raw = read_regular(path, MAX_CONFIG_BYTES, ConfigError, f"a {kind}")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:

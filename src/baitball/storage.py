@@ -59,7 +59,7 @@ from .errors import BusyError, RunError, UsageError
 __all__ = ["atomic_write", "DirLock", "staged_dir", "single_output", "lock_path",
            "file_mode", "MARKER", "read_marker", "write_marker", "replace_problem",
            "check_marked_files", "output_is_ours", "check_single_output", "held_lock",
-           "Ground"]
+           "Ground", "read_regular"]
 
 #: Longest file name most file systems take (bytes)
 NAME_MAX = 255
@@ -174,6 +174,47 @@ class Ground:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def read_regular(path, limit: int, error: type[Exception] = UsageError,
+                 what: str = "this file") -> bytes:
+    """The bytes of the regular file ``path``, at most ``limit`` of them: the one reader
+    of the files a command is given (a table, a manifest, a summary).
+
+    A FIFO or a device (``/dev/zero``: read for ever, or until memory runs out), or a
+    file of more than ``limit`` bytes, is refused before anything is read; opening never
+    waits for a FIFO's writer.
+
+    Raises
+    ------
+    error
+        One line naming the file and the problem (``what`` names the kind of file).
+    """
+    path = Path(path)
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
+    except OSError as exc:
+        raise error(f"{path}: cannot read ({exc.strerror or exc})") from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise error(f"{path}: not a regular file")
+        if st.st_size > limit:
+            raise error(f"{path}: too large for {what} (over {limit:,} bytes)")
+        chunks, n = [], 0
+        while n <= limit:
+            chunk = os.read(fd, min(_CHUNK, limit + 1 - n))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            n += len(chunk)
+    except OSError as exc:
+        raise error(f"{path}: cannot read ({exc.strerror or exc})") from None
+    finally:
+        os.close(fd)
+    if n > limit:  # grown while read
+        raise error(f"{path}: too large for {what} (over {limit:,} bytes)")
+    return b"".join(chunks)
 
 
 def _unlink(p: Path) -> None:

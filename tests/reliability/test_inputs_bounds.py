@@ -259,3 +259,45 @@ def test_an_environment_of_a_huge_observation_is_refused_at_once():
     assert status == 0, err[-2000:]
     assert "k_prey" in out and "1024" in out
     assert rss < LIMIT_RSS and seconds < LIMIT_S
+
+
+# -- tables that never end ----------------------------------------------------------------
+
+def _endless(path: Path, kind: str) -> None:
+    """``path`` as a FIFO nobody writes, ``/dev/zero``, or a sparse file of 300 MB."""
+    path.unlink(missing_ok=True)
+    if kind == "fifo":
+        os.mkfifo(path)
+    elif kind == "zero":
+        path.symlink_to("/dev/zero")
+    else:
+        with open(path, "wb") as f:
+            f.truncate(300 << 20)
+
+
+@pytest.mark.parametrize("kind", ["fifo", "zero", "huge"])
+@pytest.mark.parametrize("command,member", [
+    ("report", "manifest.json"), ("report", "runs.jsonl"),
+    ("sweep", "manifest.json"), ("sweep", "runs.jsonl")])
+def test_a_sweep_table_that_never_ends_is_refused(tiny_sweep_dir, tmp_path, command,
+                                                  member, kind):
+    import shutil
+    d = tmp_path / "sweep"
+    shutil.copytree(tiny_sweep_dir, d)
+    _endless(d / member, kind)
+    argv = (["report", d, "--out", tmp_path / "report", "--no-plots"] if command == "report"
+            else ["sweep", tiny_sweep_dir.parent / "s.yaml", "--out", d, "--resume",
+                  "--quiet"])
+    line = refused(bounded(*argv), str(d))
+    # refused as what it is, or taken for a missing file (a device is no manifest)
+    assert ("too large" if kind == "huge" else "not a regular file") in line \
+        or f"has no {member}" in line, line
+
+
+@pytest.mark.parametrize("kind", ["zero", "huge"])
+def test_a_tracking_table_that_never_ends_is_refused(tmp_path, kind):
+    d = tmp_path / "track"
+    assert bounded("track", "--out", d, "--t-end", "1")[0] == 0
+    _endless(d / "tracking.csv", kind)
+    line = refused(bounded("plot", d), str(d))
+    assert "too large" in line if kind == "huge" else "has no trajectory.npz" in line, line

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import BudgetError, UsageError
 from ..models.control import CONTROLLERS
-from ..storage import DirLock, staged_dir
+from ..storage import DirLock, read_regular, staged_dir
 from ..tracking import KEYS, simulate_tracking
 from ._common import check_replaceable, output_dir, positive_float, positive_int
 
@@ -20,6 +20,8 @@ HELP = ("the paper's single-UAV tracking case: tracking.csv and tracking.png "
 
 #: Most control steps of a track command by default (--max-steps; 30 us a step)
 MAX_TRACK_STEPS = 1_000_000
+#: Largest tracking table read back (one of --max-steps rows takes some 150 MB)
+MAX_TABLE_BYTES = 256 << 20
 
 
 def add_arguments(p):
@@ -44,11 +46,12 @@ def csv_text(data: dict) -> str:
 
 def read_csv(path) -> dict:
     """A ``tracking*.csv`` back as the dict of :func:`baitball.tracking.simulate_tracking`."""
+    text = read_regular(path, MAX_TABLE_BYTES, UsageError, "a tracking table")
     try:
-        with open(path) as fh:
-            header = fh.readline().strip().split(",")
-            rows = np.loadtxt(fh, delimiter=",", ndmin=2)
-    except (OSError, ValueError) as exc:
+        fh = io.StringIO(text.decode("utf-8"))
+        header = fh.readline().strip().split(",")
+        rows = np.loadtxt(fh, delimiter=",", ndmin=2)
+    except ValueError as exc:
         raise UsageError(f"{path}: not a readable tracking table ({exc})") from None
     if tuple(header) != KEYS or rows.shape[1] != len(KEYS):
         raise UsageError(f"{path}: expected the columns {','.join(KEYS)}")

@@ -33,12 +33,16 @@ from typing import Any, Iterable
 from ..errors import RunDataError, StoreError, short
 from ..recorder import json_bytes
 from ..schema import check_summary
-from ..storage import atomic_write
+from ..storage import atomic_write, read_regular
 
 MANIFEST = "manifest.json"
 JOURNAL = "runs.jsonl"
 PARQUET = "runs.parquet"
 RUNS_DIR = "runs"
+#: Largest manifest read (one of 100,000 points takes a few MB)
+MAX_MANIFEST_BYTES = 64 << 20
+#: Largest table read (100,000 rows of some 1.5 kB take 150 MB)
+MAX_JOURNAL_BYTES = 256 << 20
 FORMAT = 1
 #: Columns every row starts with, before the swept keys and the figures.
 INDEX_COLUMNS = ("run", "point", "replicate")
@@ -106,9 +110,10 @@ def read_manifest(out: Path) -> dict[str, Any] | None:
     path = Path(out) / MANIFEST
     if not path.exists():
         return None
+    raw = read_regular(path, MAX_MANIFEST_BYTES, StoreError, "a manifest")
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+        data = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError, RecursionError) as exc:
         raise StoreError(f"{path}: unreadable manifest ({' '.join(str(exc).split())[:120]})") \
             from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
@@ -227,10 +232,7 @@ def read_rows(out: str | os.PathLike,
     path = Path(out) / JOURNAL
     if not path.exists():
         return []
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise StoreError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    data = read_regular(path, MAX_JOURNAL_BYTES, StoreError, "a sweep's table")
     rows, _ = _parse(path, data)
     seen: dict[int, dict[str, Any]] = {}
     for row in rows:
@@ -258,14 +260,13 @@ class Journal:
 
     def __init__(self, out: Path):
         self.path = Path(out) / JOURNAL
-        existed = self.path.exists()
+        existed = os.path.lexists(self.path)
+        data = b""
+        if existed:  # a FIFO or a device is refused, not read for ever
+            data = read_regular(self.path, MAX_JOURNAL_BYTES, StoreError, "a sweep's table")
         self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_APPEND | os.O_NOFOLLOW
                           | os.O_CLOEXEC, 0o666)
         try:
-            data = b""
-            if existed:
-                with open(self.path, "rb") as f:
-                    data = f.read()
             rows, end = _parse(self.path, data)
             if end < len(data):
                 os.ftruncate(self.fd, end)

@@ -17,6 +17,7 @@ from typing import Iterable
 
 from ..config import Config, load_config
 from ..errors import ConfigError, RunDataError, UsageError
+from ..storage import read_regular
 from ..schema import BASE_KEYS, TRAJECTORY, check_summary, read_trajectory
 
 #: Trajectory keys every renderer needs (see :mod:`baitball.recorder`).
@@ -48,13 +49,7 @@ def _no_constant(name: str):
 
 
 def _read_json(path: Path) -> dict:
-    try:
-        with path.open("rb") as f:
-            raw = f.read(MAX_SUMMARY_BYTES + 1)
-    except OSError as exc:
-        raise RunDataError(f"{path}: cannot read ({exc.strerror or exc})") from None
-    if len(raw) > MAX_SUMMARY_BYTES:
-        raise RunDataError(f"{path}: too large for a summary (over {MAX_SUMMARY_BYTES} bytes)")
+    raw = read_regular(path, MAX_SUMMARY_BYTES, RunDataError, "a summary")
     try:
         return json.loads(raw.decode("utf-8"), parse_constant=_no_constant)
     except (ValueError, RecursionError) as exc:
