@@ -59,7 +59,7 @@ from .errors import BusyError, RunError, UsageError
 __all__ = ["atomic_write", "DirLock", "staged_dir", "single_output", "lock_path",
            "file_mode", "MARKER", "read_marker", "write_marker", "replace_problem",
            "check_marked_files", "output_is_ours", "check_single_output", "held_lock",
-           "Ground", "read_regular"]
+           "Ground", "read_regular", "named"]
 
 #: Longest file name most file systems take (bytes)
 NAME_MAX = 255
@@ -112,6 +112,9 @@ def atomic_write(path: Path, data: bytes, mode: int | None = None) -> None:
                 mode = None
         os.chmod(tmp, file_mode() if mode is None else mode)
         os.replace(tmp, path)
+    except OSError as exc:
+        _unlink(tmp)
+        raise named(exc, path, tmp) from None
     except BaseException:
         _unlink(tmp)
         raise
@@ -174,6 +177,22 @@ class Ground:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def named(exc: OSError, path, temporary=None) -> OSError:
+    """``exc`` naming ``path`` when it names no file (a write or a flush that fails,
+    ``ENOSPC``, ``EIO``, names none, and the line would not say where), or names the
+    ``temporary`` file or directory standing for ``path`` (a name the user never gave)."""
+    where = exc.filename
+    if where is not None and temporary is not None and not isinstance(where, int):
+        where, tmp = os.fsdecode(where), os.fsdecode(temporary)
+        if where == tmp or where.startswith(tmp + os.sep):
+            where = os.fsdecode(path) + where[len(tmp):]
+    elif where is None:
+        where = os.fsdecode(path)
+    if where == exc.filename:
+        return exc
+    return OSError(exc.errno, exc.strerror or str(exc), where)
 
 
 def read_regular(path, limit: int, error: type[Exception] = UsageError,
@@ -904,6 +923,8 @@ def _staged(target: Path, command: str | None, lock: DirLock) -> Iterator[Path]:
                     ground.check()  # a write that failed for a lost directory names it
             finally:
                 shutil.rmtree(stage, ignore_errors=True)
+            if isinstance(exc, OSError):
+                raise named(exc, target, stage) from None
             raise
         finally:
             if lock.fd >= 0:
@@ -966,6 +987,8 @@ def _single(path: Path, command: str, force: bool, option: str,
                 ground.check()  # a write that failed for a lost directory names it
         finally:
             _unlink(tmp)
+        if isinstance(exc, OSError):
+            raise named(exc, path, tmp) from None
         raise
 
 

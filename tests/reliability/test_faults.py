@@ -305,7 +305,10 @@ if [ "$RO" = all ]; then
 else  # the run directory alone, a read-only mount in a writable directory
     mount --bind "$MNT/run" "$MNT/run" && mount -o remount,ro,bind "$MNT/run"
 fi
-list() { (cd "$MNT" && find . -mindepth 1 -printf '%p %s %m %T@\\n' | sort); }
+list() {  # directories' times aside: a temporary file comes and goes there
+    (cd "$MNT" && find . -mindepth 1 \\( -type d -printf '%p %m\\n' \\) \\
+        -o -printf '%p %s %m %T@\\n' | sort)
+}
 list
 echo "--"
 set +e
@@ -359,3 +362,69 @@ def test_a_read_only_file_system_is_one_line_naming_the_path(ro_run, tmp_path, r
     assert str(mnt) in err[0] and os.strerror(errno.EROFS) in err[0], err
     assert "./run/summary.json" in before
     assert after == before  # nothing on it changed, no temporary left
+
+
+# -- a full disk, for real ----------------------------------------------------------------
+
+#: A tmpfs of ``SIZE`` bytes (a mount namespace of its own, as above) holding a copy of a
+#: run, nearly full; prints its listing, the command's status and stderr, the listing
+FULL = READ_ONLY.replace('mount -t tmpfs none "$MNT"', 'mount -t tmpfs -o size="$SIZE" none "$MNT"')
+
+FULL_COMMANDS = {
+    "run": ["run", *SHORT[:3], "sim.t_max=30", *SHORT[4:], "--out", "{m}/run"],
+    "view": ["view", "{m}/run"],
+    "track": ["track", "--out", "{m}/track"],
+    "sweep": ["sweep", "{spec}", "--out", "{m}/sweep", "--keep-runs", "--quiet"],
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", list(FULL_COMMANDS))
+def test_a_full_disk_is_one_line_naming_the_path_and_the_old_output_stays(ro_run, tmp_path,
+                                                                          command):
+    mnt = tmp_path / "full"
+    mnt.mkdir()
+    pages = sum(-(-p.stat().st_size // 4096) for p in (ro_run / "run").rglob("*"))
+    argv = [a.format(m=mnt, spec=ro_run / "spec.yaml") for a in FULL_COMMANDS[command]]
+    env = {**os.environ, "TMPDIR": str(tmp_path), "MNT": str(mnt), "RUN": str(ro_run / "run"),
+           "RO": "none", "SIZE": str((pages + 6) * 4096)}  # room for a few small files
+    script = FULL.replace('if [ "$RO" = all ]', 'if false').replace(
+        'mount --bind "$MNT/run" "$MNT/run" && mount -o remount,ro,bind "$MNT/run"', ':')
+    p = subprocess.run(["unshare", "--map-root-user", "--mount", "sh", "-c", script, "sh",
+                        sys.executable, "-m", "baitball.cli", *argv],
+                       capture_output=True, text=True, env=env, timeout=300)
+    assert p.returncode == 0, p.stderr
+    before, result, after = p.stdout.split("--\n")
+    status, *err = result.splitlines()
+    assert status == "status 1", err
+    assert len(err) == 1 and "Traceback" not in err[0], err
+    assert f"error: {mnt}/" in err[0] and os.strerror(errno.ENOSPC) in err[0], err
+    assert ".stage-" not in err[0] and ".tmp" not in err[0]  # the user's name, not ours
+    if command in ("run", "view"):
+        assert after == before  # the old run exactly, no temporary left
+    assert ".stage-" not in after and ".tmp" not in after
+
+
+def test_a_full_disk_mid_row_leaves_the_sweep_table_as_it_was(tmp_path, monkeypatch):
+    from baitball.sweep.store import Journal
+    out = tmp_path / "sweep"
+    out.mkdir()
+    with Journal(out) as journal:
+        journal.append([{"run": 0, "seed": 1}])
+        before = (out / "runs.jsonl").read_bytes()
+        real = os.write
+
+        def half_then_full(fd, data):
+            if fd != journal.fd:
+                return real(fd, data)
+            if len(data) > 4:
+                return real(fd, bytes(data[:4]))  # part of the row reached the disk
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+        monkeypatch.setattr(os, "write", half_then_full)
+        with pytest.raises(OSError) as err:
+            journal.append([{"run": 1, "seed": 2}])
+        monkeypatch.undo()
+        assert err.value.errno == errno.ENOSPC and err.value.filename == str(journal.path)
+        assert (out / "runs.jsonl").read_bytes() == before  # no torn row
+        assert journal.append([{"run": 1, "seed": 2}]) == 1  # and it goes on when it can

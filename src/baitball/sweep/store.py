@@ -33,7 +33,7 @@ from typing import Any, Iterable
 from ..errors import RunDataError, StoreError, short
 from ..recorder import json_bytes
 from ..schema import check_summary
-from ..storage import atomic_write, read_regular
+from ..storage import atomic_write, named, read_regular
 
 MANIFEST = "manifest.json"
 JOURNAL = "runs.jsonl"
@@ -299,10 +299,18 @@ class Journal:
                              f"the rows of {len(new)} finished runs are not written")
         blob = b"".join(json.dumps(r, allow_nan=False, separators=(",", ":")).encode() + b"\n"
                         for r in new)
+        end = os.lseek(self.fd, 0, os.SEEK_END)
         view = memoryview(blob)
-        while view:
-            view = view[os.write(self.fd, view):]
-        os.fsync(self.fd)
+        try:
+            while view:
+                view = view[os.write(self.fd, view):]
+            os.fsync(self.fd)
+        except OSError as exc:  # a full disk: the table as it was, not a torn row
+            try:
+                os.ftruncate(self.fd, end)
+            except OSError:
+                pass
+            raise named(exc, self.path) from None
         for r in new:
             self.done[r["run"]] = r.get("seed")
             self.versions[r["run"]] = r.get("version")
