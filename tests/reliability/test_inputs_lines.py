@@ -284,3 +284,12 @@ def test_a_2_mb_string_in_a_sweep_row_is_not_echoed_whole(tmp_path):
     line = one_line(bb("report", tmp_path / "sweep", "--no-plots"), 2, "runs.jsonl",
                     longest=cli.MAX_LINE)
     assert "\x1b" not in line
+
+
+@pytest.mark.parametrize("episodes", [str(10 ** 20), str(2 ** 63)])
+def test_evaluate_of_more_episodes_than_it_may_fly_is_one_line(tmp_path, episodes):
+    code, out, err = bb("evaluate", "hunt", "--episodes", episodes, "--out",
+                        tmp_path / "e.json")
+    assert code == 2 and out == "", err
+    assert err.splitlines() == [err.strip()] and "--episodes" in err, err
+    assert "internal error" not in err and not (tmp_path / "e.json").exists()

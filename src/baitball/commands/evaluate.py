@@ -8,19 +8,23 @@ import os
 from pathlib import Path
 
 from ..errors import UsageError
-from ._common import (add_config_arguments, add_force_argument, config_from_args, output_file,
-                      positive_int, seed_type)
+from ._common import (add_config_arguments, add_force_argument, config_from_args, number,
+                      output_file, seed_type)
 
 NAME = "evaluate"
 HELP = ("fly a learned policy, the paper's policy and random actions on the same seeds; "
         "means and 95 percent intervals of kills, escapes, survivors, t_end and attacks")
 
+#: Most episodes per policy (as many as a sweep's points)
+MAX_EPISODES = 100_000
+
 
 def add_arguments(p):
     p.add_argument("policy", metavar="DIR_OR_POLICY",
                    help="a training directory (baitball train --out) or a policy file")
-    p.add_argument("--episodes", type=positive_int, default=100, metavar="K",
-                   help="episodes per policy (default 100)")
+    p.add_argument("--episodes", type=number(int, 1, strict=False, maximum=MAX_EPISODES),
+                   default=100, metavar="K", help=f"episodes per policy (default 100, at "
+                   f"most {MAX_EPISODES:,})")
     p.add_argument("--first-seed", type=seed_type, default=0,
                    help="seeds first-seed .. first-seed + K - 1 (default 0)")
     p.add_argument("--out", metavar="FILE", help="the JSON written (default "
