@@ -195,6 +195,16 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
                            quiet, stream, engine, max_steps, timeout)
 
 
+def _make_dirs(out: Path, keep_runs: bool) -> None:
+    """The sweep directory (and its ``runs/``), in the directory its lock was taken in:
+    one lost meanwhile is reported, never made again (:class:`baitball.storage.Ground`)."""
+    with held_lock(out).ground() as ground:
+        ground.check()
+    out.mkdir(exist_ok=True)
+    if keep_runs:
+        (out / RUNS_DIR).mkdir(exist_ok=True)
+
+
 def _run_locked(spec, out, backend, workers, scheduler, resume, keep_runs, batch, quiet,
                 stream, engine, max_steps, timeout) -> Outcome:
     manifest = build_manifest(spec)
@@ -214,11 +224,7 @@ def _run_locked(spec, out, backend, workers, scheduler, resume, keep_runs, batch
 
     n_runs = spec.n_runs
     with make_backend(backend, workers, scheduler, timeout) as be:  # connects before writing
-        with held_lock(out).ground() as ground:
-            ground.check()  # its directory not lost meanwhile
-        out.mkdir(exist_ok=True)
-        if keep_runs:
-            (out / RUNS_DIR).mkdir(exist_ok=True)
+        _make_dirs(out, keep_runs)
         if old is None:
             write_manifest(out, manifest)
         with Journal(out) as journal:
