@@ -162,3 +162,269 @@ def test_a_sweep_directory_lost_during_the_sweep_is_reported(tmp_path):
         shutil.rmtree(out)  # the directory removed under the running sweep
         with pytest.raises(StoreError, match="removed or replaced while the sweep ran"):
             journal.append([{"run": 1, "seed": 2}])
+
+
+# -- a lost directory ---------------------------------------------------------------------
+
+def _one_line(capsys, code, *needles):
+    out, err = capsys.readouterr()
+    assert code == 1, err
+    assert "Traceback" not in err and err.splitlines() == [err.strip()], err
+    for n in needles:
+        assert n in err, err
+    return err
+
+
+@pytest.mark.parametrize("remade", [False, True], ids=["removed", "removed-and-remade"])
+def test_an_output_parent_lost_during_a_run_is_one_line_and_never_made_again(
+        tmp_path, capsys, monkeypatch, remade):
+    import shutil
+
+    from baitball.commands import run as run_command
+    parent = tmp_path / "results"
+    real = run_command.simulate
+
+    def then_lose_the_parent(*args, **kwargs):
+        runs = real(*args, **kwargs)
+        shutil.rmtree(parent)  # the user removes the directory while the run runs
+        if remade:
+            parent.mkdir()  # ... and makes another of the same name
+        return runs
+
+    monkeypatch.setattr(run_command, "simulate", then_lose_the_parent)
+    code = cli.main(["run", *SHORT, "--out", str(parent / "run")])
+    _one_line(capsys, code, f"{parent}: removed or replaced while the command ran")
+    if remade:
+        assert list(parent.iterdir()) == []  # nothing written into the new one
+    else:
+        assert not parent.exists()  # not silently made again
+
+
+def test_a_staging_directory_lost_during_a_run_leaves_nothing_half_written(
+        tmp_path, capsys, monkeypatch):
+    import shutil
+
+    from baitball.viz import figures
+    out = tmp_path / "run"
+    assert cli.main(["run", *SHORT, "--seed", "1", "--out", str(out)]) == 0
+    before = _tree(out)
+    capsys.readouterr()
+
+    def lose_the_stage(trajectory, summary, d, *args, **kwargs):
+        shutil.rmtree(d.parent)  # the staging directory, with the run written so far
+        d.mkdir(parents=True)  # what a figure writer does: makes its directory
+        (d / "frames.png").write_bytes(b"a figure")
+
+    monkeypatch.setattr(figures, "write_figures", lose_the_stage)
+    args = [a for a in SHORT if a != "--no-plots"]
+    code = cli.main(["run", *args, "--seed", "2", "--out", str(out)])
+    _one_line(capsys, code, ".run.stage-", "removed or replaced while the command ran")
+    assert _tree(out) == before  # not a run of figures only
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+def test_a_run_directory_lost_while_plot_draws_is_not_made_again(tmp_path, capsys,
+                                                                   monkeypatch):
+    import shutil
+
+    from baitball.viz import figures
+    out = tmp_path / "run"
+    assert cli.main(["run", *SHORT, "--out", str(out)]) == 0
+    capsys.readouterr()
+    real = figures.write_figures
+
+    def lose_the_run(*args, **kwargs):
+        shutil.rmtree(out)  # the run directory, with the staging directory in it
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(figures, "write_figures", lose_the_run)
+    code = cli.main(["plot", str(out), "--format", "png", "--quiet"])
+    _one_line(capsys, code, "removed or replaced while the command ran")
+    assert not out.exists()  # not a run directory of figures only
+
+
+def test_a_run_directory_lost_while_view_reads_it_gets_no_page(tmp_path, capsys,
+                                                                 monkeypatch):
+    import shutil
+
+    from baitball.viz import rundata
+    out = tmp_path / "run"
+    assert cli.main(["run", *SHORT, "--out", str(out)]) == 0
+    capsys.readouterr()
+    real = rundata.load_run
+
+    def read_then_lose(*args, **kwargs):
+        run = real(*args, **kwargs)
+        shutil.rmtree(out)
+        out.mkdir()  # another directory of the same name
+        return run
+
+    monkeypatch.setattr(rundata, "load_run", read_then_lose)
+    code = cli.main(["view", str(out)])
+    _one_line(capsys, code, f"{out}: removed or replaced while the command ran")
+    assert list(out.iterdir()) == []  # the page of a run that is gone is not put there
+
+
+def test_a_sweep_whose_parent_is_lost_before_it_starts_is_not_made_again(tmp_path,
+                                                                         monkeypatch):
+    import shutil
+
+    from baitball.errors import RunError
+    from baitball.sweep import runner
+    from baitball.sweep.spec import parse_spec
+    spec_path = tmp_path / "spec.yaml"
+    spec_path.write_text(SPEC.replace("seeds: 24", "seeds: 1").replace("t_max: 8", "t_max: 1"))
+    parent = tmp_path / "sweeps"
+    real = runner.make_backend
+
+    def connect_then_lose(*args, **kwargs):
+        backend = real(*args, **kwargs)
+        shutil.rmtree(parent)  # removed while the backend was connecting
+        return backend
+
+    monkeypatch.setattr(runner, "make_backend", connect_then_lose)
+    with pytest.raises(RunError, match="removed or replaced while the command ran"):
+        runner.run_sweep(parse_spec(spec_path), parent / "s", workers=1, quiet=True)
+    assert not parent.exists()
+
+
+# -- a read-only file system, for real ------------------------------------------------------
+
+#: Runs in a mount namespace of its own (``unshare``: nothing is seen outside it, and it
+#: goes with the process): a tmpfs holding a copy of a run, remounted read-only (``RO``
+#: ``all``), or with the run directory alone mounted read-only (``run``); prints
+#: the tree's listing (its root aside: a lock file comes and goes there), the
+#: command's status and stderr, and the listing again
+READ_ONLY = """
+set -e
+mount -t tmpfs none "$MNT"
+cp -a "$RUN" "$MNT/run"
+mkdir "$MNT/runs"
+if [ "$RO" = all ]; then
+    mount -o remount,ro "$MNT"
+else  # the run directory alone, a read-only mount in a writable directory
+    mount --bind "$MNT/run" "$MNT/run" && mount -o remount,ro,bind "$MNT/run"
+fi
+list() {  # directories' times aside: a temporary file comes and goes there
+    (cd "$MNT" && find . -mindepth 1 \\( -type d -printf '%p %m\\n' \\) \\
+        -o -printf '%p %s %m %T@\\n' | sort)
+}
+list
+echo "--"
+set +e
+"$@" 2>"$TMPDIR/err" >/dev/null
+echo "status $?"
+cat "$TMPDIR/err"
+echo "--"
+list
+"""
+
+RO_COMMANDS = {
+    "run": ["run", *SHORT, "--out", "{m}/run"],
+    "run-new": ["run", *SHORT, "--out", "{m}/runs/new"],
+    "view": ["view", "{m}/run"],
+    "animate": ["animate", "{m}/run", "--quiet", "--size", "64"],
+    "plot": ["plot", "{m}/run", "--format", "png", "--quiet"],
+    "track": ["track", "--out", "{m}/track"],
+    "sweep": ["sweep", "{spec}", "--out", "{m}/sweep", "--quiet"],
+}
+#: The commands that write into the run directory, when it alone is read-only
+RO_RUN_COMMANDS = ("view", "animate", "plot")
+
+
+@pytest.fixture(scope="module")
+def ro_run(tmp_path_factory):
+    root = tmp_path_factory.mktemp("ro")
+    assert cli.main(["run", *SHORT, "--out", str(root / "run")]) == 0
+    (root / "spec.yaml").write_text(SPEC.replace("seeds: 24", "seeds: 1"))
+    return root
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("ro,command", [("all", c) for c in RO_COMMANDS]
+                         + [("run", c) for c in RO_RUN_COMMANDS])
+def test_a_read_only_file_system_is_one_line_naming_the_path(ro_run, tmp_path, ro, command):
+    # root is not stopped by chmod: a real read-only mount, in a namespace of the test's
+    # own (unshare maps the user to root in a user namespace: no privilege needed)
+    mnt = tmp_path / "ro"
+    mnt.mkdir()
+    argv = [a.format(m=mnt, spec=ro_run / "spec.yaml") for a in RO_COMMANDS[command]]
+    env = {**os.environ, "TMPDIR": str(tmp_path), "MNT": str(mnt), "RUN": str(ro_run / "run"),
+           "RO": ro}
+    p = subprocess.run(["unshare", "--map-root-user", "--mount", "sh", "-c", READ_ONLY, "sh",
+                        sys.executable, "-m", "baitball.cli", *argv],
+                       capture_output=True, text=True, env=env, timeout=300)
+    assert p.returncode == 0, p.stderr  # the namespace and the mount were made
+    before, result, after = p.stdout.split("--\n")
+    status, *err = result.splitlines()
+    assert status != "status 0", err
+    assert len(err) == 1 and "Traceback" not in err[0], err
+    assert str(mnt) in err[0] and os.strerror(errno.EROFS) in err[0], err
+    assert "./run/summary.json" in before
+    assert after == before  # nothing on it changed, no temporary left
+
+
+# -- a full disk, for real ----------------------------------------------------------------
+
+#: A tmpfs of ``SIZE`` bytes (a mount namespace of its own, as above) holding a copy of a
+#: run, nearly full; prints its listing, the command's status and stderr, the listing
+FULL = READ_ONLY.replace('mount -t tmpfs none "$MNT"', 'mount -t tmpfs -o size="$SIZE" none "$MNT"')
+
+FULL_COMMANDS = {
+    "run": ["run", *SHORT[:3], "sim.t_max=30", *SHORT[4:], "--out", "{m}/run"],
+    "view": ["view", "{m}/run"],
+    "track": ["track", "--out", "{m}/track"],
+    "sweep": ["sweep", "{spec}", "--out", "{m}/sweep", "--keep-runs", "--quiet"],
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", list(FULL_COMMANDS))
+def test_a_full_disk_is_one_line_naming_the_path_and_the_old_output_stays(ro_run, tmp_path,
+                                                                          command):
+    mnt = tmp_path / "full"
+    mnt.mkdir()
+    pages = sum(-(-p.stat().st_size // 4096) for p in (ro_run / "run").rglob("*"))
+    argv = [a.format(m=mnt, spec=ro_run / "spec.yaml") for a in FULL_COMMANDS[command]]
+    env = {**os.environ, "TMPDIR": str(tmp_path), "MNT": str(mnt), "RUN": str(ro_run / "run"),
+           "RO": "none", "SIZE": str((pages + 6) * 4096)}  # room for a few small files
+    script = FULL.replace('if [ "$RO" = all ]', 'if false').replace(
+        'mount --bind "$MNT/run" "$MNT/run" && mount -o remount,ro,bind "$MNT/run"', ':')
+    p = subprocess.run(["unshare", "--map-root-user", "--mount", "sh", "-c", script, "sh",
+                        sys.executable, "-m", "baitball.cli", *argv],
+                       capture_output=True, text=True, env=env, timeout=300)
+    assert p.returncode == 0, p.stderr
+    before, result, after = p.stdout.split("--\n")
+    status, *err = result.splitlines()
+    assert status == "status 1", err
+    assert len(err) == 1 and "Traceback" not in err[0], err
+    assert f"error: {mnt}/" in err[0] and os.strerror(errno.ENOSPC) in err[0], err
+    assert ".stage-" not in err[0] and ".tmp" not in err[0]  # the user's name, not ours
+    if command in ("run", "view"):
+        assert after == before  # the old run exactly, no temporary left
+    assert ".stage-" not in after and ".tmp" not in after
+
+
+def test_a_full_disk_mid_row_leaves_the_sweep_table_as_it_was(tmp_path, monkeypatch):
+    from baitball.sweep.store import Journal
+    out = tmp_path / "sweep"
+    out.mkdir()
+    with Journal(out) as journal:
+        journal.append([{"run": 0, "seed": 1}])
+        before = (out / "runs.jsonl").read_bytes()
+        real = os.write
+
+        def half_then_full(fd, data):
+            if fd != journal.fd:
+                return real(fd, data)
+            if len(data) > 4:
+                return real(fd, bytes(data[:4]))  # part of the row reached the disk
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+        monkeypatch.setattr(os, "write", half_then_full)
+        with pytest.raises(OSError) as err:
+            journal.append([{"run": 1, "seed": 2}])
+        monkeypatch.undo()
+        assert err.value.errno == errno.ENOSPC and err.value.filename == str(journal.path)
+        assert (out / "runs.jsonl").read_bytes() == before  # no torn row
+        assert journal.append([{"run": 1, "seed": 2}]) == 1  # and it goes on when it can
