@@ -212,7 +212,7 @@ def test_only_the_bench_command_imports_the_harness():
                    and any(m == "baitball.bench" or m.startswith("baitball.bench.")
                            for m in _imports(p)))
     assert users == ["commands/bench.py"]
-    assert _imports(SRC / "engine" / "batch.py")      # the scan sees imports at all
+    assert _imports(SRC / "engine" / "entries.py")      # the scan sees imports at all
     assert "baitball.bench" in _imports(SRC / "commands" / "bench.py")
 
 

@@ -53,7 +53,9 @@ def _find(rows, **match):
 
 
 def targets(rows: list[dict]) -> list[dict]:
-    """The issue's targets against the rows of a full run: one row each with ``target``,
+    """The targets against the rows of a full run (the step's issue: a paper episode at
+    60,000 / 25,000 steps/s, 40x VMAS at B = 1024, a first run in 10 s, a cached one in
+    1 s; the earlier targets kept): one row each with ``target``,
     ``value``, ``need`` and ``met`` (None when a row it needs is missing)."""
     out = []
 
@@ -62,12 +64,12 @@ def targets(rows: list[dict]) -> list[dict]:
                         met=None if value is None else bool(ok(value, need))))
 
     ge, le = (lambda v, n: v >= n), (lambda v, n: v <= n)
-    for mode, need in (("point-mass", 30_000), ("unicycle", 10_000)):
+    for mode, need in (("point-mass", 60_000), ("unicycle", 25_000)):
         r = _find(rows, case="paper", mode=mode, backend="fast", strategy=None)
         add(f"paper episode, {mode}, steps/s", r and r["steps_per_s"], need, ge)
     vmas = _find(rows, case="peer", peer="VMAS simple_tag", batch=1024)
     add("B = 1024, point-mass agent-steps/s over VMAS simple_tag's", vmas and vmas["ratio"],
-        20, ge)
+        40, ge)
     for api in ("parallel", "aec"):
         r = _find(rows, case="peer", peer=f"MPE2 simple_tag ({api})")
         add(f"B = 1, point-mass agent-steps/s over MPE2 simple_tag's ({api})",
@@ -90,8 +92,8 @@ def targets(rows: list[dict]) -> list[dict]:
     add("gymnasium.make_vec Hunt-v0 x256, point-mass, agent-steps/s",
         r and r["agent_steps_per_s"], 400_000, ge)
     r = _find(rows, case="compile")
-    add("first run, compiling, wall s", r and r["cold_s"], 20, le)
-    add("cached run of the paper scenario, wall s", r and r["cached_s"], 1.5, le)
+    add("first run, compiling, wall s", r and r["cold_s"], 10, le)
+    add("cached run of the paper scenario, wall s", r and r["cached_s"], 1.0, le)
     return out
 
 
