@@ -135,3 +135,17 @@ def test_the_vector_env_refuses_human_rendering():
 def test_observation_sizes_are_bounded(kw, word):
     with pytest.raises(ValueError, match=word):
         _env(**kw)
+
+
+def test_a_batch_too_large_for_memory_is_refused_before_it_is_allocated():
+    import resource
+    from baitball.envs.core import MAX_BATCH_BYTES
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    with pytest.raises(ValueError, match=r"^num_envs: 1,000,000 episodes .* GiB, more than "
+                                         rf"{MAX_BATCH_BYTES >> 30} GiB at once: run fewer$"):
+        HuntVectorEnv(10 ** 6, SMALL)
+    grown_mb = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024
+    assert grown_mb < 100  # refused from an estimate, not by trying
+    envs = HuntVectorEnv(64, SMALL)  # a batch that fits still runs
+    obs, _ = envs.reset(seed=0)
+    assert obs.shape[0] == 64

@@ -32,6 +32,10 @@ from .rewards import RewardWeights, step_rewards
 ACTION_MODES = ("velocity", "unicycle")
 #: Why an agent left the game (``reason`` codes of :class:`StepOut`).
 REASONS = ("", "killed", "escaped", "resolved", "t_max")
+#: Most memory a batch of episodes may take [bytes]: a batch whose engine states (the
+#: two a step uses, its decision) and observations would take more is refused before it
+#: is allocated (``num_envs``, the learners' batches)
+MAX_BATCH_BYTES = 2 << 30
 
 
 # -- configuration ----------------------------------------------------------------
@@ -223,6 +227,7 @@ class HuntCore:
         self.dec: engine.Decision | None = None
         self.seeds: np.ndarray | None = None
         self.in_game: np.ndarray | None = None
+        self._episode_bytes: int | None = None
 
     # -- spaces -------------------------------------------------------------------
     @property
@@ -240,9 +245,24 @@ class HuntCore:
         return np.stack([np.zeros_like(v_max), -w], axis=-1), np.stack([u1_max, w], axis=-1)
 
     # -- episodes -----------------------------------------------------------------
+    def check_batch(self, n: int, name: str = "num_envs") -> None:
+        """Refuse ``n`` episodes at once when they would take more than
+        :data:`MAX_BATCH_BYTES` (a ValueError naming ``name``), before anything of that
+        size exists: three engine states and the learners' observations an episode."""
+        if self._episode_bytes is None:
+            _, st = engine.init(self.cfg, [0])
+            self._episode_bytes = 3 * sum(a.nbytes for a in st.arrays().values()) \
+                + 8 * self.n_learners * (self.obs_spec.dim + 1)
+        need = n * self._episode_bytes
+        if need > MAX_BATCH_BYTES:
+            raise ValueError(f"{name}: {n:,} episodes of this scenario take about "
+                             f"{need / 2 ** 30:,.1f} GiB, more than {MAX_BATCH_BYTES >> 30} "
+                             "GiB at once: run fewer")
+
     def reset(self, seeds) -> None:
         """Start ``len(seeds)`` episodes; the engine's episode seeds are ``seeds``."""
         seeds = [check_seed(s) for s in seeds]
+        self.check_batch(len(seeds), "seeds")
         self.eng, self.st = engine.init(self.cfg, seeds)
         self.seeds = _seed_array(seeds)
         self.in_game = np.ones((len(seeds), self.n_learners), dtype=bool)

@@ -48,6 +48,7 @@ class HuntVectorEnv(Rendering, VectorEnv):
         self.core = make_core(config, learners, preset, action_mode,
                               ObsSpec(k_prey, k_predators, obs_radius, k_obstacles), rewards,
                               overrides)
+        self.core.check_batch(int(num_envs))
         self.cfg = self.core.cfg
         self.learners = list(self.core.names)
         self.num_envs = int(num_envs)
