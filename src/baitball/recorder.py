@@ -99,6 +99,11 @@ def _duration(seconds: float) -> str:
     return f"{seconds / 86400:.0f} days"
 
 
+def megabytes(mb: float) -> str:
+    """``mb`` as a message prints it: whole megabytes, three digits below ten."""
+    return f"{mb:,.0f}" if mb >= 10 else f"{mb:.3g}"
+
+
 def check_budget(cfg: Config, episodes: int = 1, record: bool = True,
                  max_steps: int | None = None, max_record_mb: float | None = None) -> dict:
     """Refuse, before any work, a batch beyond its budget of steps or recorded bytes.
@@ -129,7 +134,7 @@ def check_budget(cfg: Config, episodes: int = 1, record: bool = True,
                           f"{episodes} episode{'s' if episodes != 1 else ''} of "
                           f"{N + P} agents")
     if record_mb > max_record_mb:
-        raise BudgetError(f"the recorded trajectory would take {record_mb:,.0f} MB "
+        raise BudgetError(f"the recorded trajectory would take {megabytes(record_mb)} MB "
                           f"({steps + 1:,} frames of {N} prey and {P} predators), over the "
                           f"budget of {max_record_mb:g} MB (raise it with --max-record-mb, "
                           f"or max_record_mb=; lower sim.t_max or raise sim.dt): about "

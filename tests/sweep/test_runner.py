@@ -8,7 +8,8 @@ import pytest
 
 from baitball.config import load_config
 from baitball.recorder import simulate
-from baitball.sweep.runner import batch_size, make_tasks, run_sweep
+from baitball.errors import BudgetError
+from baitball.sweep.runner import batch_size, fit_record, make_tasks, run_sweep
 from baitball.sweep.spec import parse_spec
 from baitball.sweep.store import JOURNAL, MANIFEST, PARQUET, StoreError, read_rows
 
@@ -178,3 +179,23 @@ def test_columns_that_vary_by_point(tmp_path):
 def test_compiled_engine_gives_the_same_rows(spec, tmp_path):
     run_sweep(spec, tmp_path / "fast", workers=1, quiet=True, engine="fast")
     assert read_rows(tmp_path / "fast") == expected_rows(spec)
+
+
+def test_a_batch_of_recorded_runs_is_held_to_the_record_budget():
+    # a batch keeps its runs' trajectories at once: no more of them than the budget holds
+    assert fit_record(8, None, per_run_mb=300.0, budget_mb=2048.0) == 6
+    assert fit_record(4, None, per_run_mb=300.0, budget_mb=2048.0) == 4
+    assert fit_record(8, None, per_run_mb=5000.0, budget_mb=2048.0) == 1  # one run: its own check
+    assert fit_record(64, None, per_run_mb=0.0, budget_mb=1.0) == 64      # nothing recorded
+    assert fit_record(6, 6, per_run_mb=300.0, budget_mb=2048.0) == 6
+    with pytest.raises(BudgetError, match=r"^--batch 7: 7 recorded runs at once would take "
+                                          r"2,100 MB, over the budget of 2048 MB \(at most "
+                                          r"6 fit; raise it with --max-record-mb\)$"):
+        fit_record(7, 7, per_run_mb=300.0, budget_mb=2048.0)
+
+
+def test_a_too_large_batch_of_kept_runs_is_refused_before_anything_is_written(spec, tmp_path):
+    out = tmp_path / "sweep"
+    with pytest.raises(BudgetError, match="--batch 4: 4 recorded runs at once"):
+        run_sweep(spec, out, keep_runs=True, batch=4, quiet=True, max_record_mb=0.5)
+    assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["spec.yaml"]

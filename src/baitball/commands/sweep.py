@@ -29,10 +29,14 @@ def add_arguments(p):
     p.add_argument("--batch", type=small_count, metavar="N",
                    help="episodes per simulate call (default: automatic, at most 64); "
                         "results do not depend on it")
-    from ..recorder import MAX_STEPS
+    from ..recorder import MAX_RECORD_MB, MAX_STEPS
     p.add_argument("--max-steps", type=positive_int, default=MAX_STEPS, metavar="N",
                    help=f"refuse a point whose runs may take more than N steps, t_max / dt "
                    f"(default {MAX_STEPS:,})")
+    p.add_argument("--max-record-mb", type=positive_float, default=MAX_RECORD_MB,
+                   metavar="MB", help="with --keep-runs: refuse a run whose trajectory "
+                   "takes more than MB in memory, and make batches no larger than fit "
+                   f"(default {MAX_RECORD_MB:,})")
     p.add_argument("--timeout", type=positive_float, default=10.0, metavar="S",
                    help="seconds to wait for a Dask scheduler and its first worker "
                    "(default 10)")
@@ -58,7 +62,7 @@ def main(args) -> int:
         from ..recorder import check_budget
         worst = max(math.ceil(p.config.sim.t_max / p.config.sim.dt) for p in spec.points)
         for p in spec.points:
-            check_budget(p.config, 1, args.keep_runs, args.max_steps)
+            check_budget(p.config, 1, args.keep_runs, args.max_steps, args.max_record_mb)
         print(f"{len(spec.points):,} points x {spec.seeds:,} seeds = {spec.n_runs:,} runs, "
               f"each at most {worst:,} steps")
         return 0
@@ -67,7 +71,8 @@ def main(args) -> int:
         res = run_sweep(spec, out, backend=backend, workers=args.workers,
                         scheduler=args.scheduler, resume=args.resume,
                         keep_runs=args.keep_runs, batch=args.batch, quiet=args.quiet,
-                        max_steps=args.max_steps, timeout=args.timeout)
+                        max_steps=args.max_steps, timeout=args.timeout,
+                        max_record_mb=args.max_record_mb)
     except StoreError as exc:
         raise UsageError(str(exc)) from None
     except SweepError as exc:

@@ -14,9 +14,9 @@ from typing import Any, Iterable, Iterator, TextIO
 
 from .. import __version__
 from ..config import to_dict
-from ..errors import StoreError, SweepError
+from ..errors import BudgetError, StoreError, SweepError
 from ..progress import count_bar
-from ..recorder import Run, check_budget, write_run
+from ..recorder import MAX_RECORD_MB, Run, check_budget, megabytes, write_run
 from ..storage import DirLock, held_lock
 from .backends import Task, make_backend
 from .spec import RunSpec, Spec
@@ -151,7 +151,8 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
               scheduler: str | None = None, resume: bool = False, keep_runs: bool = False,
               batch: int | None = None, quiet: bool = False,
               stream: TextIO | None = None, engine: str = "auto",
-              max_steps: int | None = None, timeout: float = 10.0) -> Outcome:
+              max_steps: int | None = None, timeout: float = 10.0,
+              max_record_mb: float | None = None) -> Outcome:
     """Run every run of ``spec`` not yet in ``out``'s table.
 
     Parameters
@@ -180,6 +181,9 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
         checked for every point before anything runs.
     timeout : float
         Seconds to wait for a Dask scheduler and its first worker.
+    max_record_mb : float, optional
+        The budget of recorded trajectories in memory (``keep_runs``): a run's, and a
+        batch's, which holds its runs' at once; batches are made no larger than fit.
 
     Raises
     ------
@@ -188,11 +192,28 @@ def run_sweep(spec: Spec, out: str | Path, backend: str = "local", workers: int 
         writer at a time (:class:`baitball.storage.DirLock`).
     """
     out = Path(out)
-    for p in spec.points:  # a point beyond the budget is refused before any run
-        check_budget(p.config, 1, keep_runs, max_steps)
+    # a point beyond the budget is refused before any run
+    per_run_mb = max(check_budget(p.config, 1, keep_runs, max_steps, max_record_mb)
+                     ["record_mb"] for p in spec.points)
+    budget = (per_run_mb, MAX_RECORD_MB if max_record_mb is None else max_record_mb)
+    if batch is not None:
+        fit_record(batch, batch, *budget)  # a --batch too large: refused before writing
     with DirLock(out, "sweep"):
         return _run_locked(spec, out, backend, workers, scheduler, resume, keep_runs, batch,
-                           quiet, stream, engine, max_steps, timeout)
+                           quiet, stream, engine, max_steps, timeout, budget)
+
+
+def fit_record(size: int, given: int | None, per_run_mb: float, budget_mb: float) -> int:
+    """A batch of ``size`` runs held to the record budget: a batch keeps the trajectories
+    of its runs (``per_run_mb`` each) at once. A ``--batch`` given larger is refused."""
+    if per_run_mb <= 0:
+        return size
+    fits = max(1, int(budget_mb // per_run_mb))
+    if given is not None and given > fits:
+        raise BudgetError(f"--batch {given}: {given} recorded runs at once would take "
+                          f"{megabytes(given * per_run_mb)} MB, over the budget of {budget_mb:g} MB "
+                          f"(at most {fits} fit; raise it with --max-record-mb)")
+    return min(size, fits)
 
 
 def _make_dirs(out: Path, keep_runs: bool) -> None:
@@ -206,7 +227,7 @@ def _make_dirs(out: Path, keep_runs: bool) -> None:
 
 
 def _run_locked(spec, out, backend, workers, scheduler, resume, keep_runs, batch, quiet,
-                stream, engine, max_steps, timeout) -> Outcome:
+                stream, engine, max_steps, timeout, budget) -> Outcome:
     manifest = build_manifest(spec)
     old = read_manifest(out) if out.exists() else None
     if old is not None and not resume:
@@ -238,7 +259,8 @@ def _run_locked(spec, out, backend, workers, scheduler, resume, keep_runs, batch
                                      f"{version}, this is {__version__}: results would mix "
                                      "versions (use another --out)")
             before = len(journal.done)
-            size = batch_size(n_runs - before, be.slots, keep_runs, batch)
+            size = fit_record(batch_size(n_runs - before, be.slots, keep_runs, batch), batch,
+                              *budget)
             tasks = iter_tasks(spec, journal.done, size, keep_runs, engine, max_steps)
             bar = count_bar("sweep", n_runs, before, quiet=quiet, stream=stream)
             width = max(6, len(str(n_runs - 1)))
