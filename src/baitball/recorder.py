@@ -69,6 +69,7 @@ from .errors import BudgetError, NonFiniteError
 from .geometry import norm
 from .metrics import Monitor, food_estimate_error, summary
 from .models.events import in_play
+from .engine.layout import RECORDED
 from .engine.state import State
 from .schema import frame_bytes
 from .seeds import check_seeds
@@ -141,25 +142,11 @@ def check_budget(cfg: Config, episodes: int = 1, record: bool = True,
                           f"{_duration(seconds)} of work")
     return {"steps": steps, "record_mb": record_mb, "seconds": seconds}
 
-_FRAME = {  # npz key -> (state field, group)
-    "prey_pos": ("pos", "prey"), "prey_theta": ("theta", "prey"),
-    "prey_vel": ("vel", "prey"), "prey_vel_cmd": ("vel_cmd", "prey"),
-    "prey_alive": ("alive", None), "prey_escaped": ("escaped", None),
-    "prey_food_est": ("w", None),
-    "prey_track_err": ("err_pos", "prey"), "prey_head_err": ("err_head", "prey"),
-    "pred_pos": ("pos", "pred"), "pred_theta": ("theta", "pred"),
-    "pred_vel": ("vel", "pred"), "pred_vel_cmd": ("vel_cmd", "pred"),
-    "pred_state": ("mode", None), "pred_cog_est": ("xg", None),
-    "pred_target": ("target", None), "pred_target_est": ("wp", None), "pred_c2": ("c2", None),
-    "pred_track_err": ("err_pos", "pred"), "pred_head_err": ("err_head", "pred"),
-    "food_pos": ("food", None),
-}
-
 
 def _frame(cfg: Config, st: State) -> dict[str, np.ndarray]:
     N = st.n_prey
     out = {"t": st.t.copy()}
-    for key, (field, group) in _FRAME.items():
+    for key, (field, group) in RECORDED.items():
         a = getattr(st, field)
         if group == "prey":
             a = a[:, :N]

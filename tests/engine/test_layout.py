@@ -54,3 +54,17 @@ def test_the_docs_hold_the_layouts_table():
     text = DOCS.read_text()
     start = text.index("<!-- layout table -->\n") + len("<!-- layout table -->\n")
     assert text[start:text.index("<!-- /layout table -->")] == layout.table()
+
+
+def test_the_recorded_keys_are_the_fields_in_the_trajectory_schema():
+    # each key the recorder writes a frame of comes from one field, its shape the
+    # field's with the vehicles cut to the prey or the predators and T for B
+    from baitball.schema import TRAJECTORY
+    fields = {f.name: f for f in layout.FIELDS}
+    assert layout.RECORDED and set(layout.RECORDED) <= set(TRAJECTORY)
+    for key, (name, side) in layout.RECORDED.items():
+        shape = fields[name].shape
+        cut = {"prey": "N", "pred": "P", None: None}[side]
+        want = tuple("T" if s == "B" else cut if s == "M" else s for s in shape)
+        assert TRAJECTORY[key][0] == want, key
+        assert key.startswith({"prey": "prey_", "pred": "pred_"}.get(side, ""))

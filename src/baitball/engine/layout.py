@@ -3,8 +3,9 @@
 Everything else is made from :data:`FIELDS`: the :class:`~.state.State` of a batch, its
 zeros at ``init`` (:func:`blank`), the groups the kernels take (namedtuples of arrays:
 :data:`GROUPS`, :func:`groups`), the packed buffers of the fast backend and the compiled
-function that cuts them back into groups (:data:`PACKED`, :func:`unpack`), and the table
-of ``docs/architecture.md`` (:func:`table`).
+function that cuts them back into groups (:data:`PACKED`, :func:`unpack`), the keys the
+recorder writes each frame (:data:`RECORDED`), and the table of ``docs/architecture.md``
+(:func:`table`).
 
 Shapes are written in symbols: ``B`` episodes, ``M = N + P`` vehicles (prey first),
 ``N`` prey, ``P`` predators, ``C`` entries of the alarm list (``N * P`` on the fast
@@ -34,6 +35,9 @@ class Field(NamedTuple):
     #: its value at the start of an episode, where ``init`` does not compute one
     fill: float
     meaning: str
+    #: the keys of ``trajectory.npz`` it is recorded under, each frame: one, or a field
+    #: of every vehicle the prey's and the predators' (``prey_pos``, ``pred_pos``)
+    record: tuple = ()
 
 
 _ = Field
@@ -43,40 +47,54 @@ FIELDS = (
     _("steps", "clock", I8, ("B",), 0, "navigation steps taken"),
     _("done", "clock", B1, ("B",), False, "episode finished (frozen from then on)"),
     _("end_reason", "clock", S1, ("B",), 0, "0 running, 1 resolved, 2 t_max"),
-    _("pos", "vehicles", F8, ("B", "M", 2), 0.0, "vehicle positions x"),
-    _("theta", "vehicles", F8, ("B", "M"), 0.0, "headings theta"),
-    _("vel", "vehicles", F8, ("B", "M", 2), 0.0, "achieved velocity over the last step"),
+    _("pos", "vehicles", F8, ("B", "M", 2), 0.0, "vehicle positions x",
+      record=("prey_pos", "pred_pos")),
+    _("theta", "vehicles", F8, ("B", "M"), 0.0, "headings theta",
+      record=("prey_theta", "pred_theta")),
+    _("vel", "vehicles", F8, ("B", "M", 2), 0.0, "achieved velocity over the last step",
+      record=("prey_vel", "pred_vel")),
     _("vel_cmd", "vehicles", F8, ("B", "M", 2), 0.0,
-      "desired velocity v of the navigation layer"),
+      "desired velocity v of the navigation layer",
+      record=("prey_vel_cmd", "pred_vel_cmd")),
     _("ref", "vehicles", F8, ("B", "M", 4), 0.0,
       "each vehicle's reference, its virtual leader (MODEL.md §2): x_r, y_r, theta_d, "
       "omega_d"),
     _("err_pos", "vehicles", F8, ("B", "M"), 0.0,
-      "RMS position tracking error over the last step's sub-steps"),
+      "RMS position tracking error over the last step's sub-steps",
+      record=("prey_track_err", "pred_track_err")),
     _("err_head", "vehicles", F8, ("B", "M"), 0.0,
-      "RMS heading tracking error over the last step's sub-steps"),
+      "RMS heading tracking error over the last step's sub-steps",
+      record=("prey_head_err", "pred_head_err")),
     _("track_sq", "vehicles", F8, ("B", "M", 2), 0.0,
       "running sums of squared position / heading error"),
     _("track_n", "vehicles", F8, ("B", "M"), 0.0, "number of sub-steps in those sums"),
     _("detour", "vehicles", F8, ("B", "M"), 0.0,
       "side each vehicle goes round the obstacles near it: +1 counter-clockwise, -1 "
       "clockwise, 0 none near"),
-    _("alive", "school", B1, ("B", "N"), True, "prey not killed"),
-    _("escaped", "school", B1, ("B", "N"), False, "prey that left the arena"),
+    _("alive", "school", B1, ("B", "N"), True, "prey not killed",
+      record=("prey_alive",)),
+    _("escaped", "school", B1, ("B", "N"), False, "prey that left the arena",
+      record=("prey_escaped",)),
     _("kill_time", "school", F8, ("B", "N"), np.nan, "time of the kill (NaN if alive)"),
     _("killer", "school", I8, ("B", "N"), -1, "predator that killed it (-1 if alive)"),
     _("escape_time", "school", F8, ("B", "N"), np.nan,
       "time of the escape (NaN if not escaped)"),
-    _("w", "school", F8, ("B", "N", 2), 0.0, "food estimate w_k (ATC)"),
+    _("w", "school", F8, ("B", "N", 2), 0.0, "food estimate w_k (ATC)",
+      record=("prey_food_est",)),
     _("vg", "school", F8, ("B", "N", 2), 0.0, "school velocity estimate v^g_k (ATC)"),
-    _("mode", "pod", S1, ("B", "P"), 0, "predator state S0..S3, RETURN"),
+    _("mode", "pod", S1, ("B", "P"), 0, "predator state S0..S3, RETURN",
+      record=("pred_state",)),
     _("t_entered", "pod", F8, ("B", "P"), 0.0, "time the state was entered"),
-    _("c2", "pod", F8, ("B", "P"), 1.0, "encircle direction (+1 counter-clockwise)"),
-    _("target", "pod", I8, ("B", "P"), -1, "prey of interest (-1 none)"),
+    _("c2", "pod", F8, ("B", "P"), 1.0, "encircle direction (+1 counter-clockwise)",
+      record=("pred_c2",)),
+    _("target", "pod", I8, ("B", "P"), -1, "prey of interest (-1 none)",
+      record=("pred_target",)),
     _("trap", "pod", I8, ("B", "P"), -1, "outlier trapped in S2 (-1 none)"),
-    _("wp", "pod", F8, ("B", "P", 2), 0.0, "node-of-interest estimate w_l (paper eq. 3)"),
+    _("wp", "pod", F8, ("B", "P", 2), 0.0, "node-of-interest estimate w_l (paper eq. 3)",
+      record=("pred_target_est",)),
     _("vw", "pod", F8, ("B", "P", 2), 0.0, "its velocity estimate v_w"),
-    _("xg", "pod", F8, ("B", "P", 2), 0.0, "centre-of-gravity estimate x^g_l (ATC)"),
+    _("xg", "pod", F8, ("B", "P", 2), 0.0, "centre-of-gravity estimate x^g_l (ATC)",
+      record=("pred_cog_est",)),
     _("vs", "pod", F8, ("B", "P", 2), 0.0,
       "the school's velocity as predator l sees it (x^g_l's)"),
     _("xm", "pod", F8, ("B", "N", 2), 0.0,
@@ -102,11 +120,16 @@ FIELDS = (
       "the networks' messages of the last H steps, a ring by step (docs/model.md §9): "
       "prey psi of w_k and v^g_k, predators psi of x^g and position"),
     _("bad", "messages", B1, ("B", "M"), False, "receiver in a bad burst (Gilbert-Elliott)"),
-    _("food", "food", F8, ("B", 2), 0.0, "the food's position w_o (docs/model.md §7)"),
+    _("food", "food", F8, ("B", 2), 0.0, "the food's position w_o (docs/model.md §7)",
+      record=("food_pos",)),
 )
 del _
 
 NAMES = tuple(f.name for f in FIELDS)
+#: The recorder's keys of ``trajectory.npz``, each frame: key -> (field, the vehicles it
+#: takes: "prey", "pred", or None for the whole field)
+RECORDED = {key: (f.name, side if "M" in f.shape else None)
+            for f in FIELDS for key, side in zip(f.record, ("prey", "pred"))}
 BY_NAME = {f.name: f for f in FIELDS}
 #: The groups in order, each with its fields' names.
 GROUP_FIELDS = {}
