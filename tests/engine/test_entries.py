@@ -303,9 +303,9 @@ def test_bench_quick_smoke(tmp_path):
 
 def test_targets_read_the_rows():
     from baitball.bench import format_target, targets
-    rows = [dict(case="paper", mode="point-mass", backend="fast", steps_per_s=31000.0),
-            dict(case="paper", mode="unicycle", backend="fast", steps_per_s=9000.0),
-            dict(case="peer", peer="VMAS simple_tag", batch=1024, ratio=25.0),
+    rows = [dict(case="paper", mode="point-mass", backend="fast", steps_per_s=61000.0),
+            dict(case="paper", mode="unicycle", backend="fast", steps_per_s=24000.0),
+            dict(case="peer", peer="VMAS simple_tag", batch=1024, ratio=41.0),
             dict(case="peer", peer="MPE2 simple_tag (parallel)", batch=1, ratio=99.0),
             dict(case="peer", peer="MPE2 simple_tag (aec)", batch=1, error="boom"),
             dict(case="scale", mode="point-mass", n_prey=10_000, steps_per_s=26.0,
@@ -335,6 +335,6 @@ def test_targets_read_the_rows():
         "cached run of the paper scenario, wall s": True}
     lines = [format_target(t) for t in targets(rows)]
     assert lines[1].split()[0] == "MISSED" and "not measured" in lines[4]
-    assert "<= 20" in lines[-2] and ">= 400,000" in lines[-3]
+    assert "<= 10" in lines[-2] and ">= 400,000" in lines[-3] and ">= 60,000" in lines[0]
 
 
