@@ -3,6 +3,8 @@
 import ast
 from pathlib import Path
 
+import pytest
+
 import baitball
 from baitball import errors
 
@@ -44,3 +46,22 @@ def test_no_module_but_the_entry_point_imports_the_cli():
             continue
         for module, level, names in _imports(path):
             assert not module.endswith("cli") and "cli" not in names, (path.name, module)
+
+
+def test_a_directory_to_read_says_whether_it_is_missing_or_something_else(tmp_path):
+    from baitball.errors import directory_problem
+    (tmp_path / "file").write_text("x")
+    (tmp_path / "dangling").symlink_to(tmp_path / "gone")
+    assert directory_problem(tmp_path) is None
+    assert directory_problem(tmp_path / "gone") == f"{tmp_path / 'gone'}: no such directory"
+    assert directory_problem(tmp_path / "file", "a sweep directory") == \
+        f"{tmp_path / 'file'}: not a sweep directory"
+    assert directory_problem(tmp_path / "dangling") == f"{tmp_path / 'dangling'}: not a run directory"
+
+
+@pytest.mark.parametrize("command", ["view", "animate", "report"])
+def test_a_missing_input_directory_is_one_line_saying_so(tmp_path, command, capsys):
+    from baitball import cli
+    assert cli.main([command, str(tmp_path / "gone")]) == 2
+    err = capsys.readouterr().err
+    assert err == f"baitball {command}: error: {tmp_path / 'gone'}: no such directory\n"

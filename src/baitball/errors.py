@@ -112,3 +112,14 @@ def shown(name: str, limit: int = 64) -> str:
     if isinstance(name, str) and len(name) <= limit and name.isprintable():
         return name
     return short(name)
+
+
+def directory_problem(path, kind: str = "a run directory") -> str | None:
+    """Why ``path`` is not a directory to read from, as the one line a command prints
+    (None when it is one): it does not exist, or it is something else than ``kind``."""
+    import os
+    if os.path.isdir(path):
+        return None
+    if not os.path.lexists(path):
+        return f"{path}: no such directory"
+    return f"{path}: not {kind}"

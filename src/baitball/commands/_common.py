@@ -8,7 +8,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from ..errors import ConfigError, UsageError
+from ..errors import ConfigError, UsageError, directory_problem
 from ..config import Config, load_config
 from ..seeds import parse_seed
 from ..storage import NAME_MAX
@@ -170,17 +170,18 @@ def lock_if_inside(run_dir: Path, out: Path, command: str):
     directory), else shared (a reader: no writer replaces the run while it reads)."""
     from ..storage import DirLock
     run_dir = Path(run_dir)
-    if not run_dir.is_dir():
-        raise UsageError(f"{run_dir}: not a run directory")
+    if directory_problem(run_dir):
+        raise UsageError(directory_problem(run_dir))
     inside = Path(os.path.realpath(Path(out).parent)) == Path(os.path.realpath(run_dir))
     return DirLock(run_dir, command, shared=not inside)
 
 
-def input_dir(path: str | os.PathLike, needs: tuple[str, ...] = ()) -> Path:
-    """A run directory that must exist and hold the files ``needs``."""
+def input_dir(path: str | os.PathLike, needs: tuple[str, ...] = (),
+              kind: str = "a run directory") -> Path:
+    """A directory (``kind``) that must exist and hold the files ``needs``."""
     d = Path(path)
-    if not d.is_dir():
-        raise UsageError(f"{d}: not a run directory")
+    if directory_problem(d, kind):
+        raise UsageError(directory_problem(d, kind))
     for name in needs:
         if not (d / name).is_file():
             raise UsageError(f"{d}: has no {name}")

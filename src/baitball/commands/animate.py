@@ -5,7 +5,7 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
-from ..errors import RunDataError, UsageError
+from ..errors import RunDataError, UsageError, directory_problem
 from ..progress import progress_bar
 from ..storage import single_output
 from ._common import (add_force_argument, lock_if_inside as _lock, number, output_file,
@@ -48,8 +48,8 @@ def main(args) -> int:
     from ..viz.rundata import REQUIRED, load_run
     from ..world import obstacles
     run_dir = Path(args.run_dir)
-    if not run_dir.is_dir():
-        raise UsageError(f"{run_dir}: not a run directory")
+    if directory_problem(run_dir):
+        raise UsageError(directory_problem(run_dir))
     fmt = args.format
     if fmt is None:
         suffix = Path(args.out).suffix.lower().lstrip(".") if args.out else ""

@@ -27,7 +27,7 @@ def main(args) -> int:
                                 plot_matrix, safe_name, summarize, to_csv)
     from ..sweep.store import MANIFEST, read_manifest, read_runs
 
-    d = input_dir(args.dir, needs=(MANIFEST,))
+    d = input_dir(args.dir, needs=(MANIFEST,), kind="a sweep directory")
     try:
         manifest = read_manifest(d)
         df = read_runs(d, manifest)  # every row checked against the manifest

@@ -5,7 +5,7 @@ from __future__ import annotations
 import webbrowser
 from pathlib import Path
 
-from ..errors import RunDataError, UsageError
+from ..errors import RunDataError, UsageError, directory_problem
 from ..storage import single_output
 from ._common import add_force_argument, lock_if_inside as _lock, output_file
 
@@ -31,8 +31,8 @@ def main(args) -> int:
     from ..viz.replay import write_replay
     from ..viz.rundata import load_run
     run_dir = Path(args.run_dir)
-    if not run_dir.is_dir():
-        raise UsageError(f"{run_dir}: not a run directory")
+    if directory_problem(run_dir):
+        raise UsageError(directory_problem(run_dir))
     out = output_file(Path(args.out) if args.out else run_dir / "replay.html",
                       command="view", force=args.force)
     with _lock(run_dir, out, "view"):

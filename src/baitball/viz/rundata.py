@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Iterable
 
 from ..config import Config, load_config
-from ..errors import ConfigError, RunDataError, UsageError
+from ..errors import ConfigError, RunDataError, UsageError, directory_problem
 from ..storage import read_regular
 from ..schema import BASE_KEYS, TRAJECTORY, check_summary, read_trajectory
 
@@ -73,8 +73,8 @@ def load_run(run_dir, need: Iterable[str] = REQUIRED, want: Iterable[str] | None
         A file is missing, unreadable or invalid (one line naming it and the member).
     """
     d = Path(run_dir)
-    if not d.is_dir():
-        raise RunDataError(f"{d}: not a run directory")
+    if directory_problem(d):
+        raise RunDataError(directory_problem(d))
     for name in ("trajectory.npz", "summary.json", "config.yaml"):
         if not (d / name).is_file():
             raise RunDataError(f"{d}: has no {name} (write one with `baitball run --out {d}`)")
