@@ -1,8 +1,9 @@
-"""The story of the paper preset's hunt over seeds, against the bait ball's acceptance
-figures: runs resolved, predators home, survivors at the food, runs with two attacks or
-more, attack starts from a closed ring (largest gap <= 90 deg), first attacks in open
-water (the orbit r2 about the school inside the arena), escapes by side, the closest
-pairs, trap and re-chase times.
+"""The story of the paper preset's hunt over seeds, against the hunt's acceptance
+figures (summary.json's "story"): runs resolved, predators home, survivors at the food;
+the first ring before the school reaches the food, hunting predators inside the arena;
+the full cycle (attack, chase, ring, attack), both fates, no kill before the first
+attack; attack starts from a closed ring (largest gap <= 1.5 x 360/P), first attacks in
+open water; the closest pairs, predators to escaped prey, the top speeds.
 
     python scripts/story.py [--seeds 100] [--mode unicycle] [--set key=value ...]
 """
@@ -16,7 +17,7 @@ from collections import Counter
 import numpy as np
 
 from baitball.config import load_config
-from baitball.metrics import RING_CLOSED_DEG, SIDES
+from baitball.metrics import SIDES
 from baitball.recorder import simulate
 
 
@@ -24,27 +25,40 @@ def story(cfg, seeds: list[int]) -> dict:
     runs = [r.summary for r in simulate(cfg, seeds, record=False)]
     starts = [a for s in runs for a in s["attack_starts"]]
     firsts = [s["attack_starts"][0] for s in runs if s["attack_starts"]]
+    P = cfg.predators.count
     sides = Counter()
     for s in runs:
         sides.update(s["escapes_by_side"])
-    share = lambda xs: float(np.mean(xs)) if len(xs) else float("nan")  # noqa: E731
+    share = lambda xs: float(np.mean(xs)) if len(xs) else float("nan")
+    st = [s["story"] for s in runs]
+    least = lambda key: min((s[key] if s[key] is not None else np.inf)
+                            for s in runs + st if key in s)
     return {
         "runs": len(runs),
         "resolved": share([s["end_reason"] == "resolved" for s in runs]),
         "home": share([s["max_home_error"] <= cfg.sim.home_tol for s in runs]),
         "food": share([s["max_food_error"] <= cfg.sim.food_tol for s in runs]),
-        "two_attacks": share([s["attacks"] >= 2 for s in runs]),
-        "closed_ring": share([a["ring_gap_deg"] <= RING_CLOSED_DEG for a in starts]),
+        "ring_before_food": share([s["ring_before_food"] for s in st]),
+        "full_cycle": share([s["full_cycle"] for s in st]),
+        "both_fates": share([s["both_fates"] for s in st]),
+        "no_early_kill": share([not s["kill_before_attack"] for s in st]),
+        "closed_ring": share([a["ring_gap_deg"] <= 1.5 * 360.0 / P for a in starts]),
         "gap_median": float(np.median([a["ring_gap_deg"] for a in starts])) if starts
         else float("nan"),
         "open_water": share([a["edge_distance"] >= cfg.predators.r2 for a in firsts]),
+        "outside": max(s["predator_outside_m"] for s in st),
         "escapes": {side: sides[side] for side in SIDES},
-        "min_prey": min((s["min_prey_distance"] or np.inf) for s in runs),
-        "min_pred": min((s["min_predator_distance"] or np.inf) for s in runs),
+        "min_prey": least("min_prey_distance"),
+        "min_pred": least("min_predator_distance"),
+        "min_escaped": least("min_predator_escaped_distance"),
+        "speed": {g: max(s["max_speed_ratio"][g] for s in st) for g in ("prey", "predators")},
         "kills": float(np.mean([s["killed"] for s in runs])),
+        "survivors": float(np.mean([s["alive"] + s["escaped"] for s in runs])),
         "t_end": float(np.mean([s["t_end"] for s in runs])),
-        "trap": float(np.mean([s["story"]["trap_time"] for s in runs])),
-        "rechase": float(np.mean([s["story"]["rechase_time"] for s in runs])),
+        "t_ring": float(np.nanmean([s["first_ring_time"] or np.nan for s in st])),
+        "t_food": float(np.nanmean([s["school_at_food_time"] or np.nan for s in st])),
+        "trap": float(np.mean([s["trap_time"] for s in st])),
+        "rechase": float(np.mean([s["rechase_time"] for s in st])),
     }
 
 
@@ -58,15 +72,23 @@ def main(argv=None) -> int:
     for mode in modes:
         cfg = load_config("paper", overrides=[f"sim.mode={mode}", *a.set])
         r = story(cfg, list(range(a.seeds)))
-        print(f"{mode}: {r['runs']} runs, kills {r['kills']:.2f}, t_end {r['t_end']:.1f} s")
-        print(f"  resolved {r['resolved']:.0%}, home {r['home']:.0%}, food {r['food']:.0%}, "
-              f"two attacks or more {r['two_attacks']:.0%} (need 90%)")
-        print(f"  attack starts from a closed ring {r['closed_ring']:.0%} (need 80%), median "
+        print(f"{mode}: {r['runs']} runs, kills {r['kills']:.2f}, survivors "
+              f"{r['survivors']:.2f}, t_end {r['t_end']:.1f} s")
+        print(f"  resolved {r['resolved']:.0%}, home {r['home']:.0%}, food {r['food']:.0%}")
+        print(f"  first ring before the school at the food {r['ring_before_food']:.0%} (80%; "
+              f"ring at {r['t_ring']:.1f} s, school at the food at {r['t_food']:.1f} s); "
+              f"a hunting predator outside the arena by up to {r['outside']:.2f} m (0)")
+        print(f"  full cycle {r['full_cycle']:.0%} (80%), both fates {r['both_fates']:.0%} "
+              f"(50%), no kill before the first attack {r['no_early_kill']:.0%} (95%)")
+        print(f"  attack starts from a closed ring {r['closed_ring']:.0%} (80%), median "
               f"gap {r['gap_median']:.0f} deg; first attacks in open water "
-              f"{r['open_water']:.0%} (need 80%)")
-        print(f"  escapes by side {r['escapes']}; closest prey {r['min_prey']:.3f} m (0.1), "
-              f"predators {r['min_pred']:.3f} m (0.2)")
-        print(f"  trap {r['trap']:.1f} pred-s, re-chase {r['rechase']:.1f} pred-s a run")
+              f"{r['open_water']:.0%} (80%)")
+        print(f"  closest: prey {r['min_prey']:.3f} m (0.1), predators {r['min_pred']:.3f} m "
+              f"(0.2), predator to escaped prey {r['min_escaped']:.3f} m (r_kill "
+              f"{cfg.prey.r_kill}); top speed / v_max: prey {r['speed']['prey']:.2f}, "
+              f"predators {r['speed']['predators']:.2f} (1)")
+        print(f"  escapes by side {r['escapes']}; trap {r['trap']:.1f} pred-s, re-chase "
+              f"{r['rechase']:.1f} pred-s a run")
     return 0
 
 

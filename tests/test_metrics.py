@@ -8,7 +8,7 @@ import pytest
 from baitball.config import load_config
 from baitball.engine import init
 from baitball.metrics import SIDES, Monitor, escape_side, largest_gap_deg, summary
-from baitball.models.predators import S0, S1, S3
+from baitball.models.predators import RETURN, S0, S1, S3
 
 
 def _ring(angles_deg, r=2.0, centre=(1.0, -1.0)):
@@ -64,3 +64,77 @@ def test_monitor_records_attack_starts_escapes_and_rechases():
     assert story["ring_closed_share"] == 1.0
     assert story["first_attack_open_water"] == (cfg.sim.arena - 3.0 >= cfg.predators.r2)
     assert story["escapes_west_share"] == 0.0
+
+
+def _step(st, cfg, **fields):
+    # the state one step on from st, with the given fields replaced for episode 0
+    new = st.copy()
+    new.t[0] = st.t[0] + cfg.sim.dt
+    for k, v in fields.items():
+        getattr(new, k)[0] = v
+    return new
+
+
+def test_pod_phase_names_attack_chase_ring():
+    from baitball.metrics import ATTACK, CHASE, RING, pod_phase
+    from baitball.models.predators import RETURN, S2
+    mode = np.array([[S3, S0, S1], [S0, S1, S1], [S1, S2, S1], [S1, RETURN, S1]])
+    assert pod_phase(mode).tolist() == [ATTACK, CHASE, RING, 0]
+
+
+def test_hunt_counts_the_cycle_only_in_order():
+    cfg = load_config("paper", overrides=["prey.count=3", "predators.count=3"])
+    _, st = init(cfg, [0])
+    mon = Monitor(cfg, st)
+    # ring, attack, ring (no chase between: not a beat), chase, ring, attack
+    for mode in ([S1] * 3, [S3, S1, S1], [S1] * 3, [S0, S0, S1], [S1] * 3, [S1, S3, S1]):
+        new = _step(st, cfg, mode=mode)
+        mon.update(st, new)
+        st = new
+    assert mon.hunt.cycle[0] == 4
+
+
+def test_hunt_times_the_ring_and_the_school_at_the_food():
+    cfg = load_config("paper", overrides=["prey.count=2", "predators.count=3"])
+    _, st = init(cfg, [0])
+    mon = Monitor(cfg, st)
+    food = st.food[0].copy()
+    school = food + [[-5.0, 0.0], [-5.0, 0.2]]  # 5 m off the food
+    ring = np.array([[np.cos(a), np.sin(a)] for a in np.radians([0, 120, 240])]) * 3.0
+    # step 1: an uneven ring (gap 240 deg > 1.5 x 120) is no ring
+    new = _step(st, cfg, mode=[S1] * 3, pos=np.r_[school, school.mean(0) + ring[[0, 0, 1]]
+                                                 + [[0, 0.1], [0, -0.1], [0, 0]]])
+    mon.update(st, new)
+    assert np.isnan(mon.hunt.t_ring[0])
+    # step 2: an even ring about the school's centre, the school still away
+    st, new = new, _step(new, cfg, pos=np.r_[school, school.mean(0) + ring])
+    mon.update(st, new)
+    assert mon.hunt.t_ring[0] == pytest.approx(2 * cfg.sim.dt)
+    # step 3: the school's centre at the food (within food_tol)
+    st, new = new, _step(new, cfg, pos=np.r_[food + [[0.5, 0.0], [0.7, 0.0]], food + ring])
+    mon.update(st, new)
+    assert mon.hunt.t_food[0] == pytest.approx(3 * cfg.sim.dt)
+    beats = summary(cfg, new, mon, 0, 0)["story"]
+    assert beats["ring_before_food"] and beats["first_ring_time"] < beats["school_at_food_time"]
+
+
+def test_hunt_measures_outside_escaped_clearance_and_top_speed():
+    cfg = load_config("paper", overrides=["prey.count=2", "predators.count=2"])
+    _, st = init(cfg, [0])
+    mon = Monitor(cfg, st)
+    A, dt = cfg.sim.arena, cfg.sim.dt
+    pos = np.array([[0.0, 0.0], [A + 0.5, 0.0], [0.0, A + 0.3], [A + 0.2, 0.0]])
+    st.pos[0] = pos - [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [2 * dt, 0.0]]  # one moves 2 m/s
+    new = _step(st, cfg, pos=pos, mode=[S1, S0], escaped=[False, True])
+    mon.update(st, new)
+    assert mon.hunt.outside[0] == pytest.approx(0.3)
+    assert mon.hunt.near_escaped[0] == pytest.approx(0.3)  # (A + 0.2, 0) to (A + 0.5, 0)
+    assert mon.hunt.speed[0, 1] == pytest.approx(2.0 / cfg.predators.v_max)
+    # going home is not hunting: outside the arena then is not counted
+    newer = _step(new, cfg, pos=pos + [[0, 0], [0, 0], [0, 1.0], [0, 0]],
+                  mode=[RETURN, RETURN])
+    mon.update(new, newer)
+    assert mon.hunt.outside[0] == pytest.approx(0.3)
+
+
+

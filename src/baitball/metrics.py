@@ -11,12 +11,11 @@ from __future__ import annotations
 import numpy as np
 
 from . import __version__
-from .parameters import Config
+from .engine.state import END_REASONS, State
 from .geometry import differences, norm
 from .models.events import at, in_play
-from .models.predators import RETURN, S0, S1, STATE_NAMES, ring_gap
-from .engine.state import END_REASONS, State
-
+from .models.predators import RETURN, S0, S1, S2, S3, STATE_NAMES, ring_gap
+from .parameters import Config
 
 #: Agent counts from which the closest pair is found with a KD-tree, not all N^2 pairs.
 KDTREE_FROM = 2000
@@ -110,6 +109,7 @@ class Monitor:
         self.attack_starts: list[list[dict]] = [[] for _ in range(B)]
         self.escape_sides = np.zeros((B, len(SIDES)), dtype=np.int64)
         self.rechase = np.zeros(B)
+        self.hunt = Hunt(B)
         # the food-estimate error: its time integral and its largest value
         self.food_err_sum = np.zeros(B)
         self.food_err_max = food_estimate_error(st)
@@ -152,6 +152,67 @@ class Monitor:
                 "edge_distance": float(arena - np.abs(centre).max())})
         for b, k in zip(*np.nonzero(new.escaped & ~old.escaped & run[:, None])):
             self.escape_sides[b, escape_side(*new.prey_pos[b, k])] += 1
+        self.hunt.update(self.cfg, old, new, run)
+
+
+#: The pod's phase in a step, for the cycle (:class:`Hunt`): an attack (a predator in
+#: S3), a chase (none in S3, one in S0), a ring (all in S1 or S2).
+ATTACK, CHASE, RING = 1, 2, 3
+#: The cycle's beats in order: attack, chase, ring, attack again.
+CYCLE = (ATTACK, CHASE, RING, ATTACK)
+
+
+def pod_phase(mode: np.ndarray) -> np.ndarray:
+    """(B,) the pod's phase of each episode (:data:`ATTACK`, :data:`CHASE`, :data:`RING`,
+    0 otherwise) from the predators' states ``mode`` (B, P)."""
+    attack, chase = (mode == S3).any(axis=1), (mode == S0).any(axis=1)
+    ring = ((mode == S1) | (mode == S2)).all(axis=1)
+    return np.where(attack, ATTACK, np.where(chase, CHASE, np.where(ring, RING, 0)))
+
+
+class Hunt:
+    """The beats of the paper's story (Fig. 3) per episode, step by step: when the first
+    ring closed (every predator in S1, the largest gap at most 1.5 x 360/P about the prey
+    in play) and when the school's centre first came within ``food_tol`` of the food; how
+    far the cycle got (attack, chase, ring, attack again: 0-4); the farthest a hunting
+    predator (S0-S3) went outside the arena; the closest a predator came to an escaped
+    prey; the largest achieved speed over ``v_max``, prey and predators."""
+
+    def __init__(self, B: int):
+        self.t_ring, self.t_food = np.full(B, np.nan), np.full(B, np.nan)
+        self.cycle = np.zeros(B, dtype=np.int64)
+        self.outside = np.zeros(B)
+        self.near_escaped = np.full(B, np.inf)
+        self.speed = np.zeros((B, 2))
+
+    def update(self, cfg: Config, old: State, new: State, run: np.ndarray) -> None:
+        N, P = new.n_prey, new.mode.shape[1]
+        active = in_play(new.alive, new.escaped)
+        n_act = active.sum(axis=1)
+        centre = (new.prey_pos * active[..., None]).sum(axis=1) / np.maximum(n_act, 1)[:, None]
+        fresh = run & np.isnan(self.t_food) & (n_act > 0)
+        fresh &= norm(centre - new.food) <= cfg.sim.food_tol
+        self.t_food[fresh] = new.t[fresh]
+        ringed = (new.mode == S1).all(axis=1) & run & np.isnan(self.t_ring) & (n_act > 0)
+        for b in np.flatnonzero(ringed):
+            if largest_gap_deg(new.pred_pos[b], centre[b]) <= 1.5 * 360.0 / P:
+                self.t_ring[b] = new.t[b]
+        phase = pod_phase(new.mode)
+        beat = np.array(CYCLE + (-1,))[np.minimum(self.cycle, len(CYCLE))]
+        self.cycle += run & (phase == beat)
+        hunting = (new.mode != RETURN) & run[:, None]
+        out = np.abs(new.pred_pos).max(axis=2) - cfg.sim.arena
+        self.outside = np.maximum(self.outside, np.where(hunting, out, 0.0).max(axis=1))
+        esc = new.alive & new.escaped
+        if esc.any():
+            _, d = differences(new.pred_pos, new.prey_pos)  # (B, P, N)
+            d = np.where(esc[:, None, :] & run[:, None, None], d, np.inf)
+            self.near_escaped = np.minimum(self.near_escaped, d.min(axis=(1, 2)))
+        moved = norm(new.pos - old.pos) / cfg.sim.dt
+        for g, (part, v_max) in enumerate(((slice(0, N), cfg.prey.v_max),
+                                           (slice(N, N + P), cfg.predators.v_max))):
+            top = np.where(run, moved[:, part].max(axis=1), 0.0) / v_max
+            self.speed[:, g] = np.maximum(self.speed[:, g], top)
 
 
 def _finite_or_none(x: float):
@@ -215,11 +276,11 @@ def summary(cfg: Config, st: State, mon: Monitor, b: int, seed: int) -> dict:
         if unicycle else None,
         "attack_starts": mon.attack_starts[b],
         "escapes_by_side": {side: int(n) for side, n in zip(SIDES, mon.escape_sides[b])},
-        "story": _story(cfg, mon, b),
+        "story": _story(cfg, st, mon, b),
     }
 
 
-def _story(cfg: Config, mon: Monitor, b: int) -> dict:
+def _story(cfg: Config, st: State, mon: Monitor, b: int) -> dict:
     # per-run figures of the hunt's story, for the sweep report
     starts = mon.attack_starts[b]
     gaps = [a["ring_gap_deg"] for a in starts]
@@ -233,4 +294,24 @@ def _story(cfg: Config, mon: Monitor, b: int) -> dict:
         if mon.escape_sides[b].sum() else None,
         "trap_time": float(mon.time_in_state[b, STATE_NAMES.index("S2")]),
         "rechase_time": float(mon.rechase[b]),
+        **_beats(cfg, st, mon, b),
+    }
+
+
+def _beats(cfg: Config, st: State, mon: Monitor, b: int) -> dict:
+    # the story's beats (Hunt) of episode b
+    h, starts = mon.hunt, mon.attack_starts[b]
+    kills = st.kill_time[b][np.isfinite(st.kill_time[b])]
+    at_food = st.alive[b] & (norm(st.prey_pos[b] - st.food[b]) <= cfg.sim.food_tol)
+    return {
+        "first_ring_time": _finite_or_none(h.t_ring[b]),
+        "school_at_food_time": _finite_or_none(h.t_food[b]),
+        "ring_before_food": bool(np.isfinite(h.t_ring[b]) and not h.t_food[b] < h.t_ring[b]),
+        "cycle_beats": int(h.cycle[b]),
+        "full_cycle": bool(h.cycle[b] >= len(CYCLE)),
+        "kill_before_attack": bool(kills.size and (not starts or kills.min() < starts[0]["t"])),
+        "both_fates": bool(kills.size and at_food.any()),
+        "predator_outside_m": float(h.outside[b]),
+        "min_predator_escaped_distance": _finite_or_none(h.near_escaped[b]),
+        "max_speed_ratio": {"prey": float(h.speed[b, 0]), "predators": float(h.speed[b, 1])},
     }
