@@ -259,7 +259,7 @@ def test_arrays_grid_lists_every_obstacle_within_reach_of_each_cell():
     order = [o for o in obs if isinstance(o, CircleObstacle)] + \
         [o for o in obs if not isinstance(o, CircleObstacle)]
     x0, y0, cs, nx, ny = W[ob.GINFO]
-    reach = ob.reach(1.0, 0.1, 1.2, 1.3, 1e-3)
+    reach = ob.reach(1.0, 0.1, 1.3, 1e-3)
     start, items = W[ob.GSTART], W[ob.GITEMS]
     for j in range(int(ny)):
         for i in range(int(nx)):

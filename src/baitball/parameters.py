@@ -165,7 +165,9 @@ class Vehicle(_Section):
     """Unicycle limits (MODEL.md §1-2)."""
 
     omega_max: float = _pos(3.0, description="turn-rate limit |u2| [rad/s]")
-    u1_margin: float = Field(1.2, ge=1.0, le=10.0, description="u1_max = u1_margin * v_max")
+    u1_margin: float = Field(1.2, ge=1.0, le=10.0, description=(
+        "headroom of the tracking law: commands at most v_max / u1_margin, the forward "
+        "input saturates at v_max"))
     integrator: Literal["arc", "rk4"] = Field(
         "arc", description="exact arc for constant inputs, or RK4")
     h: float = Field(0.01, gt=0, le=0.5, description="controller sub-step [s]: each dt is "
@@ -426,6 +428,9 @@ class Predators(_Section):
     t_attack: float = _pos(6.0, description="longest attack [s]")
     t_dwell: float = _nonneg(1.0, description="least time in a state [s]")
     r_lost: float = _pos(6.0, description="any -> S0 beyond this distance to x^g")
+    wall: float = _pos(1.0, description=(
+        "the arena's wall for the hunting pod: within this distance [m] of an edge a "
+        "predator's velocity out across it fades to zero at the edge"))
     strategy: PredatorStrategy = Field(
         "paper", description="the pod's rule (docs/strategies.md): the paper's state machine, "
         "or a published pursuit rule (S0 while any prey is in sight, else RETURN)")

@@ -4,9 +4,9 @@ the kernels take.
 ``world.obstacles`` lists discs and simple polygons; ``world.field`` generates a seeded
 "unstructured" field of them (:func:`generate`). :func:`obstacles` gives both, in that
 order: obstacle ``i`` of the lines and figures is ``obstacles(cfg)[i]``. :func:`check`
-validates the geometry with shapely (a polygon that crosses itself or has no area, an
-obstacle outside the arena, over a start position or the food, or across the food's
-path), raising :class:`~baitball.errors.ConfigError` with one line naming the obstacle;
+validates the geometry (a start position outside the arena; with shapely, a polygon that
+crosses itself or has no area, an obstacle outside the arena, over a start position or
+the food, or across the food's path), raising :class:`~baitball.errors.ConfigError` with one line naming the obstacle;
 :func:`baitball.config.validate` calls it, so every configuration a command builds is
 checked. :func:`arrays` lays the obstacles out for :mod:`baitball.models.obstacles`.
 
@@ -180,8 +180,24 @@ def _check_food(cfg: Config) -> None:
         raise ConfigError(f"{where}: {what} [-{A:g}, {A:g}]^2")
 
 
+def _check_starts(cfg: Config) -> None:
+    # every start inside the arena, JITTER_SIGMAS of its jitter included: a prey that
+    # started outside would count as escaped at the first step
+    A = cfg.sim.arena
+    for (name, grid), g in zip(start_positions(cfg), (cfg.prey, cfg.predators)):
+        keep = JITTER_SIGMAS * g.start.jitter
+        far = np.abs(grid).max(axis=1) + keep
+        if grid.size and far.max() >= A:
+            x, y = grid[int(np.argmax(far))]
+            section = "prey" if name == "prey" else "predators"
+            raise ConfigError(f"{section}.start: a start position ({x:g}, {y:g}) is outside "
+                              f"the arena [-{A:g}, {A:g}]^2 (or within {keep:g} m of its "
+                              f"edge, {JITTER_SIGMAS:g} x the start jitter)")
+
+
 def check(cfg: Config) -> None:
     """Validate the world's geometry (module docstring); raises ConfigError."""
+    _check_starts(cfg)
     _check_food(cfg)
     for i, ob in enumerate(cfg.world.obstacles):
         why = _check_polygon(ob) if isinstance(ob, PolygonObstacle) else None
@@ -323,9 +339,8 @@ def arrays(cfg: Config) -> tuple:
                        o.center[0] + o.radius, o.center[1] + o.radius] for o in discs]
                      + [[*r.min(axis=0), *r.max(axis=0)] for r in rings],
                      dtype=float).reshape(-1, 4)
-    v = cfg.vehicle
-    R = _reach(cfg.world.r_avoid, cfg.sim.dt, v.u1_margin,
-               max(cfg.prey.v_max, cfg.predators.v_max), cfg.world.skin)
+    R = _reach(cfg.world.r_avoid, cfg.sim.dt, max(cfg.prey.v_max, cfg.predators.v_max),
+               cfg.world.skin)
     ginfo, start, items = _grid(boxes, R)
     _, path, s_at = food_path(cfg)
     bound = np.array([[*o.center, o.radius] for o in discs]

@@ -64,9 +64,10 @@ def test_one_prey(mode):
     assert last.end_reason[0] == RESOLVED
     assert (~last.alive).sum() + last.escaped.sum() == 1
     # until a threat shows up, a lone prey with exact sensing forages straight at the
-    # food: v = lambda h(food - x) (delta = s = 0 alone, v^g starts at zero)
+    # food: v = lambda h(food - x) (delta = s = 0 alone, v^g starts at zero), held to the
+    # command's limit
     cfg = _cfg("prey.count=1", "sim.mode=point-mass", "prey.kappa=0", "prey.beta=0",
-               "prey.start.center=[-5.0, 0.0]", "predators.start.center=[8.0, -8.0]",
+               "prey.start.center=[-5.0, 0.0]", "predators.start.center=[6.0, -7.0]",
                "food.position=[5.0, 0.0]")
     eng, st = init(cfg, [3])
     food = np.asarray(cfg.food.position)
@@ -74,6 +75,9 @@ def test_one_prey(mode):
         x0 = st.prey_pos
         z = food - x0   # h(z): z, scaled down to unit length where longer
         expected = cfg.prey.lambda_ * z / np.maximum(norm(z), 1.0)[..., None]
+        # then held to the command's limit v_max / u1_margin
+        v_cmd = cfg.prey.v_max / cfg.vehicle.u1_margin
+        expected *= np.minimum(1.0, v_cmd / norm(expected))[..., None]
         np.testing.assert_allclose(st_next.vel_cmd[:, :1], expected, rtol=1e-12, atol=1e-12)
         st = st_next
 
@@ -122,12 +126,31 @@ def test_prey_starting_inside_the_kill_radius(mode):
     assert set(st1.killer[0]) <= {0, 1}
 
 
+@pytest.mark.parametrize("group", ["prey", "predators"])
+def test_a_start_outside_the_arena_is_refused(group):
+    with pytest.raises(ConfigError, match=rf"^{group}\.start: a start position .* outside "
+                       r"the arena \[-10, 10\]\^2"):
+        _cfg(f"{group}.start.center=[-12.0, -12.0]")
+    with pytest.raises(ConfigError, match="within 0.3 m of its edge"):  # 3 x the jitter
+        _cfg(f"{group}.start.center=[-9.4, 0.0]", f"{group}.start.spacing=0.3",
+             f"{group}.start.jitter=0.1")
+
+
+def _outside(cfg, st):
+    # st with every prey moved 2 m beyond the south-west corner of the arena (a state
+    # no configuration starts: prey that left the arena before the first step)
+    A, N = cfg.sim.arena, cfg.prey.count
+    st.pos[:, :N] += -(A + 2.0) - st.pos[:, :N].max(axis=1, keepdims=True)
+    return st
+
+
 @pytest.mark.parametrize("mode", MODES)
-def test_all_prey_starting_outside_the_arena(mode):
+def test_all_prey_outside_the_arena(mode):
     """They escape at the first step, nobody is killed, the predators go home and
     the survivors fly back to the food: the episode resolves."""
-    cfg = _cfg(f"sim.mode={mode}", "prey.start.center=[-12.0, -12.0]", "sim.t_max=200")
-    states = run(cfg, [0])
+    cfg = _cfg(f"sim.mode={mode}", "sim.t_max=200")
+    eng, st = init(cfg, [0])
+    states = _steps(cfg, eng, _outside(cfg, st), int(round(cfg.sim.t_max / cfg.sim.dt)))
     st1, last = states[1], states[-1]
     assert st1.escaped.all() and st1.alive.all()
     np.testing.assert_array_equal(st1.escape_time, np.full((1, 16), cfg.sim.dt))
@@ -192,8 +215,9 @@ def test_a_predator_already_at_home(mode):
     Every prey has escaped before the first step (outside the arena), so the pod has
     nothing to hunt and returns at once, from its start: its home.
     """
-    cfg = _cfg(f"sim.mode={mode}", "prey.start.center=[-12.0, -12.0]", "sim.t_max=60")
+    cfg = _cfg(f"sim.mode={mode}", "sim.t_max=60")
     eng, st = init(cfg, [0])
+    st = _outside(cfg, st)
     st.escaped[:] = True
     st.escape_time[:] = 0.0
     N = cfg.prey.count
@@ -226,7 +250,7 @@ def test_a_fast_pass_at_the_largest_dt_still_kills(mode):
     starts and ends outside the kill radius kills along the path (MODEL.md §4.7)."""
     cfg = _cfg(f"sim.mode={mode}", "sim.dt=0.5", "prey.count=1", "predators.count=1",
                "prey.start.jitter=0", "predators.start.jitter=0", "prey.start.center=[0.0, 0.0]",
-               "predators.start.center=[-0.33, 0.0]")
+               "predators.start.center=[-0.33, 0.0]", "vehicle.u1_margin=1")  # at v_max
     eng, st = init(cfg, [0])
     st.theta[:] = 0.0
     st.ref[..., 2] = 0.0

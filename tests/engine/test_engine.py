@@ -46,8 +46,6 @@ def test_accounting_invariants_every_step(mode):
     cfg = load_config("paper", overrides=[f"sim.mode={mode}"])
     N = cfg.prey.count
     eng, st = init(cfg, [0, 1, 2])
-    u1_max = cfg.vehicle.u1_margin * np.r_[[cfg.prey.v_max] * N,
-                                           [cfg.predators.v_max] * cfg.predators.count]
     v_max = np.r_[[cfg.prey.v_max] * N, [cfg.predators.v_max] * cfg.predators.count]
     while not st.done.all():
         new = step(eng, st)
@@ -58,9 +56,9 @@ def test_accounting_invariants_every_step(mode):
         assert (killed >= ~st.alive).all() and (escaped >= st.escaped).all()
         assert np.array_equal(np.isfinite(new.kill_time), killed)
         assert np.array_equal(np.isfinite(new.escape_time), escaped)
-        speed = norm(new.vel)
-        limit = u1_max if mode == "unicycle" else v_max
-        assert (speed <= limit + 1e-9).all()
+        # the vehicles never fly faster than v_max; the commands leave the headroom
+        assert (norm(new.vel) <= v_max + 1e-9).all()
+        assert (norm(new.vel_cmd) <= v_max / cfg.vehicle.u1_margin + 1e-12).all()
         assert ((new.mode >= 0) & (new.mode <= 4)).all()
         for a in (new.pos, new.theta, new.vel, new.w, new.xg, new.wp):
             assert np.isfinite(a).all()
@@ -73,7 +71,8 @@ def _one_on_one(dt=0.5):
                                           "prey.count=1", "predators.count=1",
                                           "prey.start.jitter=0", "predators.start.jitter=0",
                                           "prey.start.center=[0,0]",
-                                          "predators.start.center=[-0.35,0.1]"])
+                                          "predators.start.center=[-0.35,0.1]",
+                                          "vehicle.u1_margin=1"])  # commands at v_max
     return cfg, *init(cfg, [0])
 
 

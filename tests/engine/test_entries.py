@@ -169,9 +169,10 @@ def test_decide_and_advance_with_actions_match_step(monkeypatch):
             new = advance(er, sr, dr, act)
             sf = step(ef, sf, act)
             _assert_same(new, sf, mode)
-            if kind == "velocity":  # the commanded velocities were obeyed, clipped
-                v_max = np.r_[[cfg.prey.v_max] * cfg.prey.count,
-                              [cfg.predators.v_max] * cfg.predators.count]
+            if kind == "velocity":  # the commanded velocities were obeyed, clipped to
+                # v_max / u1_margin
+                v_max = np.r_[[cfg.prey.v_max] * cfg.prey.count, [cfg.predators.v_max]
+                              * cfg.predators.count] / cfg.vehicle.u1_margin
                 n = np.linalg.norm(cmd, axis=-1)
                 want = cmd * np.minimum(1.0, v_max / n)[..., None]
                 go = mask & np.concatenate(

@@ -121,6 +121,18 @@ def test_the_pod_graph_lists_every_pair_at_its_distance():
     np.testing.assert_allclose(g.ap.reshape(P, P).sum(axis=0), 1.0)
 
 
+def test_commands_are_held_to_v_max_over_the_margin():
+    p, _ = _setup()
+    v = np.array([[[3.0, 4.0], [0.3, 0.4], [0.0, 0.0], [-6.0, 8.0], [0.1, 0.0]]])
+    new = layout.groups(_state(vel_cmd=v))
+    kernel.command_limits(0, p, N, P, new)
+    cap = np.r_[[p.prey_v_max] * N, [p.predators_v_max] * P] / p.vehicle_u1_margin
+    n = np.hypot(*v[0].T)
+    want = v[0] * np.minimum(1.0, cap / np.where(n > 0, n, 1.0))[:, None]
+    np.testing.assert_allclose(new.vehicles.vel_cmd[0], want, rtol=1e-15, atol=0)
+    assert np.hypot(*new.vehicles.vel_cmd[0].T)[[0, 3]] == pytest.approx(cap[[0, 3]])
+
+
 def test_the_static_food_stays_put():
     p, world = _setup()
     old, new = layout.groups(_state(food=[[6.0, 6.0]])), layout.groups(_state())

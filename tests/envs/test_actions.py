@@ -23,8 +23,9 @@ def test_point_mass_moves_exactly_with_the_commanded_velocity():
     env.step({"predator_0": np.array([0.3, -0.4]), "prey_1": np.array([3.0, 4.0])})
     p1 = env.core.st.pos[0]
     np.testing.assert_allclose(p1[i_pred] - p0[i_pred], dt * np.array([0.3, -0.4]), atol=1e-12)
-    # longer than v_max: scaled to v_max along the same direction
-    v = env.cfg.prey.v_max * np.array([0.6, 0.8])
+    # longer than the command's limit v_max / u1_margin: scaled to it along the same
+    # direction
+    v = env.cfg.prey.v_max / env.cfg.vehicle.u1_margin * np.array([0.6, 0.8])
     np.testing.assert_allclose(p1[i_prey] - p0[i_prey], dt * v, atol=1e-12)
 
 
@@ -53,7 +54,7 @@ def test_raw_unicycle_inputs_follow_the_exact_arc(u):
     th = env.core.st.theta[0, i]
     env.step({"predator_0": np.array(u)})
     # closed form: constant (u1, u2), saturated to the vehicle's limits, over dt
-    u1 = min(max(u[0], 0.0), cfg.vehicle.u1_margin * cfg.predators.v_max)
+    u1 = min(max(u[0], 0.0), cfg.predators.v_max)
     u2 = max(min(u[1], cfg.vehicle.omega_max), -cfg.vehicle.omega_max)
     T = cfg.sim.dt
     if u2 == 0:

@@ -93,7 +93,7 @@ def test_spaces_are_cached_and_per_group():
     assert env.action_space("prey_0").dtype == np.float64
     raw = parallel_env(learners="all", action_mode="unicycle", **{**KW, "sim__mode": "unicycle"})
     sp = raw.action_space("predator_0")
-    assert sp.low[0] == 0.0 and sp.high[0] == cfg.vehicle.u1_margin * cfg.predators.v_max
+    assert sp.low[0] == 0.0 and sp.high[0] == cfg.predators.v_max
     assert sp.high[1] == -sp.low[1] == cfg.vehicle.omega_max
 
 

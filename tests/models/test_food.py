@@ -169,7 +169,7 @@ def test_moved_random_walk_is_one_random_step():
     cfg = config(circle(0.0, 2.0, 1.0), overrides=["food.motion.kind=random-walk",
                                                     "food.motion.sigma=0.5"])
     p, W = record(cfg), world.arrays(cfg)
-    R = ob.reach(1.0, 0.1, 1.2, 1.3, SKIN)
+    R = ob.reach(1.0, 0.1, 1.3, SKIN)
     for n0, n1 in [(0.3, -1.2), (0.0, 2.0), (40.0, 1.0)]:
         assert fd.moved(p, W, 0.0, 0.5, 3.0, n0, n1) == \
             fd.random_step(W, 0.0, 0.5, 0.5, 0.1, n0, n1, ARENA, R, SKIN)

@@ -64,8 +64,8 @@ def on_boundary(boundary, x, y, tol=1e-9):
 
 
 def test_reach_is_the_avoidance_reach_or_the_longest_move_plus_the_skin():
-    assert ob.reach(1.0, 0.1, 1.2, 1.3, 1e-3) == pytest.approx(1.001, abs=1e-15)
-    assert ob.reach(0.1, 0.5, 2.0, 3.0, 0.01) == pytest.approx(3.01, abs=1e-15)
+    assert ob.reach(1.0, 0.1, 1.3, 1e-3) == pytest.approx(1.001, abs=1e-15)
+    assert ob.reach(0.1, 0.5, 6.0, 0.01) == pytest.approx(3.01, abs=1e-15)
 
 
 def test_count_is_discs_plus_polygons():
@@ -262,8 +262,8 @@ def test_clearance_outside_the_grid_is_inf():
 def test_clearance_is_the_nearest_obstacle_within_reach(seed):
     cfg = field_config(seed)
     W, obs = world.arrays(cfg), ordered(cfg)
-    R = ob.reach(cfg.world.r_avoid, cfg.sim.dt, cfg.vehicle.u1_margin,
-                 max(cfg.prey.v_max, cfg.predators.v_max), cfg.world.skin)
+    R = ob.reach(cfg.world.r_avoid, cfg.sim.dt, max(cfg.prey.v_max, cfg.predators.v_max),
+                 cfg.world.skin)
     rng = np.random.default_rng(seed)
     for px, py in rng.uniform(-11.0, 11.0, size=(1500, 2)):
         ds = [signed_distance(o, px, py) for o in obs]

@@ -643,3 +643,14 @@ def test_transition_makes_exactly_the_tables_edges():
     others = {(S1, S2), (S1, S3)} | {(a, RETURN) for a in (S0, S1, S2, S3)}
     assert made == table - others
     assert len(table) == len(pm.TRANSITIONS)   # one row per edge
+
+
+@pytest.mark.parametrize("px, py, vx, vy, want", [
+    (0.0, 0.0, 1.0, -1.0, (1.0, -1.0)),        # far from every edge: untouched
+    (9.5, 0.0, 1.0, 0.5, (0.5, 0.5)),          # half the wall left: outward part halved
+    (9.5, 0.0, -1.0, 0.5, (-1.0, 0.5)),        # heading in: kept
+    (-9.75, 9.9, -1.0, 1.0, (-0.25, 0.1)),     # a corner: both outward parts faded
+    (10.2, 0.0, 1.0, 0.3, (0.0, 0.3)),         # beyond the edge: no way further out
+])
+def test_inside_fades_the_outward_velocity_within_the_wall(px, py, vx, vy, want):
+    assert pm.inside(px, py, vx, vy, 10.0, 1.0) == pytest.approx(want, abs=1e-12)

@@ -62,11 +62,25 @@ def team_size() -> st.SearchStrategy[int]:
 
 @st.composite
 def starts(draw, count: int, arena: float) -> dict:
-    reach = 1.3 * arena
-    return {"center": [draw(_f(-reach, reach)), draw(_f(-reach, reach))],
-            "spacing": draw(st.one_of(st.just(1e-6), _f(1e-3, 2.0))),
-            "cols": draw(st.one_of(st.none(), st.integers(1, count + 1))),
-            "jitter": draw(st.one_of(st.just(0.0), _f(0.0, 1.0)))}
+    """A start grid anywhere inside the arena (a start outside it is a configuration
+    error): its spacing and jitter drawn, then held to what the arena holds."""
+    start = {"spacing": draw(st.one_of(st.just(1e-6), _f(1e-3, 2.0))),
+             "cols": draw(st.one_of(st.none(), st.integers(1, count + 1))),
+             "jitter": min(draw(st.one_of(st.just(0.0), _f(0.0, 1.0))), arena / 10)}
+    start, free = fit_start(start, count, arena)
+    return {**start, "center": [draw(_f(-1.0, 1.0)) * free[0], draw(_f(-1.0, 1.0)) * free[1]]}
+
+
+def fit_start(start: dict, count: int, arena: float) -> tuple[dict, np.ndarray]:
+    """``start`` (no centre) with its grid's spacing shrunk to what the arena holds,
+    keeping the check's margin (3 x the jitter, default 0.1) and a millimetre; and how
+    far (x, y) its centre may go from the arena's centre."""
+    from baitball.geometry import grid_positions
+    from baitball.world import JITTER_SIGMAS
+    room = arena - JITTER_SIGMAS * start.get("jitter", 0.1) - 1e-3
+    half = np.abs(grid_positions(count, (0.0, 0.0), 1.0, start.get("cols"))).max(axis=0)
+    spacing = min(start.get("spacing", 0.8), 0.9 * room / max(half.max(), 1e-9))
+    return {**start, "spacing": spacing}, room - spacing * half
 
 
 #: every choice among names of the schema (``Literal`` leaves), with its options: drawn
@@ -173,6 +187,14 @@ def strategy_params(draw, reach: float) -> dict:
             "domenici": {"speed_ratio": draw(st.one_of(st.none(), _f(0.1, 2.0)))}}
 
 
+def _paper_pod_start(p: int, x: float, y: float) -> dict:
+    # the paper's pod grid at (x, y), held inside the arena: moved in, shrunk if wider
+    from baitball.parameters import Config
+    start, free = fit_start({"spacing": 2.0}, p, Config().sim.arena)
+    return {**start, "center": [float(np.clip(x, -free[0], free[0])),
+                                float(np.clip(y, -free[1], free[1]))]}
+
+
 @st.composite
 def paper_like_dicts(draw) -> dict:
     """The paper's parameters with drawn teams, mode, controllers, ``dt`` and starts.
@@ -188,9 +210,8 @@ def paper_like_dicts(draw) -> dict:
         "sim": {"dt": dt, "t_max": dt * draw(st.integers(1, MAX_STEPS_DRAWN))},
         "vehicle": {"h": dt / draw(st.integers(1, 12))},
         "prey": {"count": n, "start": {"center": [cx, cy], "spacing": 0.8}},
-        "predators": {"count": p, "start": {"center": [cx + dist * np.cos(ang),
-                                                       cy + dist * np.sin(ang)],
-                                            "spacing": 2.0}},
+        "predators": {"count": p, "start": _paper_pod_start(p, cx + dist * np.cos(ang),
+                                                            cy + dist * np.sin(ang))},
         "food": {"position": [draw(_f(-8.0, 8.0)), draw(_f(-8.0, 8.0))]}})
 
 
@@ -348,11 +369,11 @@ def check_state(cfg: Config, s: State, first: bool = False) -> None:
         assert (norm(s.pred_pos - s.home)[res] <= cfg.sim.home_tol).all()
         near = norm(s.prey_pos - food) <= cfg.sim.food_tol
         assert (near | ~s.alive)[res].all(), "resolved with a survivor away from the food"
-    # speeds: commands within v_max, achieved within the vehicle's limit
+    # speeds: commands within v_max / u1_margin, achieved within v_max
     tol = 1e-9
-    v_max = np.r_[np.full(N, cfg.prey.v_max), np.full(P, cfg.predators.v_max)]
-    assert (norm(s.vel_cmd) <= v_max * (1 + tol) + 1e-12).all(), "command above v_max"
-    limit = v_max * (cfg.vehicle.u1_margin if cfg.sim.mode == "unicycle" else 1.0)
+    limit = np.r_[np.full(N, cfg.prey.v_max), np.full(P, cfg.predators.v_max)]
+    assert (norm(s.vel_cmd) <= limit / cfg.vehicle.u1_margin * (1 + tol) + 1e-12).all(), \
+        "command above v_max / u1_margin"
     slack = 1e-12 * (np.abs(s.pos).max() + 1.0) / cfg.sim.dt
     speed = norm(s.vel)
     assert (speed <= limit * (1 + tol) + slack).all(), \

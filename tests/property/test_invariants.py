@@ -24,7 +24,8 @@ def _big(n: int, p: int, mode: str):
     cfg = load_config(overrides=[f"prey.count={n}", f"predators.count={p}",
                                  f"sim.mode={mode}", "sim.t_max=1.0",
                                  "prey.start.cols=null", "predators.start.cols=null",
-                                 "predators.start.center=[-6.0, -2.0]"])
+                                 "predators.start.center=[0.0, 2.0]",
+                                 "predators.start.spacing=1.0"])
     return cfg
 
 

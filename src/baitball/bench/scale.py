@@ -17,16 +17,15 @@ def scale_check(cfg, states) -> dict:
     from ..metrics import Monitor, summary
     mon = Monitor(cfg, states[0])
     vmax = 0.0
-    pr, pd, veh = cfg.prey, cfg.predators, cfg.vehicle
+    pr, pd = cfg.prey, cfg.predators
     N = states[0].n_prey
-    margin = veh.u1_margin if cfg.sim.mode == "unicycle" else 1.0
     speed_ok, finite = True, True
     for old, new in zip(states, states[1:]):
         mon.update(old, new)
         sp = np.sqrt((new.vel ** 2).sum(axis=-1))
         vmax = max(vmax, float(sp.max()))
-        speed_ok &= bool((sp[:, :N] <= margin * pr.v_max + 1e-9).all()
-                         and (sp[:, N:] <= margin * pd.v_max + 1e-9).all())
+        speed_ok &= bool((sp[:, :N] <= pr.v_max + 1e-9).all()
+                         and (sp[:, N:] <= pd.v_max + 1e-9).all())
         finite &= all(np.isfinite(new.__dict__[k]).all() for k in
                       ("pos", "theta", "vel", "w", "vg", "xg", "wp", "vw"))
     s = summary(cfg, states[-1], mon, 0, 0)

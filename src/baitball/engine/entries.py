@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit
 
 from ..models import estimation
+from ..models.dynamics import command_max
 from ..models.events import in_play
 from ..models.sensing import sees
 from ..models.planar import clip_command, norm
@@ -130,7 +131,7 @@ def _run(kernel, B, *args):
 
 def commands(cfg, st: State, v_cmd: np.ndarray, actions: Actions | None) -> Commands:
     """The step's commands: the desired velocities with ``actions``' velocities in
-    (clipped to each group's ``v_max``, :func:`clipped`), dead prey still, and the raw
+    (clipped to each group's ``v_max / u1_margin`` as the model's own, :func:`clipped`), dead prey still, and the raw
     unicycle inputs, if any."""
     if actions is None:
         return Commands(v_cmd, *_NO_RAW)
@@ -138,7 +139,9 @@ def commands(cfg, st: State, v_cmd: np.ndarray, actions: Actions | None) -> Comm
     raw = _NO_RAW
     if actions.velocity is not None:
         v_ext = np.ascontiguousarray(actions.velocity, dtype=float)
-        v_cmd = clipped(v_ext, actions.mask, v_cmd, N, cfg.prey.v_max, cfg.predators.v_max)
+        margin = cfg.vehicle.u1_margin
+        v_cmd = clipped(v_ext, actions.mask, v_cmd, N, command_max(margin, cfg.prey.v_max),
+                        command_max(margin, cfg.predators.v_max))
     if actions.inputs is not None:
         if cfg.sim.mode != "unicycle":
             raise ValueError("raw unicycle inputs need sim.mode = unicycle")
@@ -152,7 +155,7 @@ def commands(cfg, st: State, v_cmd: np.ndarray, actions: Actions | None) -> Comm
 @njit(cache=True)
 def clipped(v_ext, mask, v_cmd, N, v_prey, v_pred):
     """``v_cmd`` with the masked vehicles' external velocities in, each held to its
-    group's ``v_max`` (:func:`~baitball.models.planar.clip_command`)."""
+    group's speed limit ``v_prey`` or ``v_pred`` (:func:`~baitball.models.planar.clip_command`)."""
     out = v_cmd.copy()
     for b in range(v_ext.shape[0]):
         for i in range(v_ext.shape[1]):

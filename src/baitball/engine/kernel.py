@@ -4,7 +4,8 @@
 found by :mod:`.neighbours`, handed in), the school's estimates (ATC of the food and the
 school's velocity), the alarms (one-hop), the school's behaviour, the pod's estimates
 (x^g by ATC, the prey's tracks), the pod's state machine (skipped under a plug-in pod),
-the pod's targets (the node of interest by LMS), the pod's behaviour, the food's motion.
+the pod's targets (the node of interest by LMS), the pod's behaviour, the commands' speed
+limit, the food's motion.
 :func:`advance_episode`: the kill candidates, the motion (point mass, or the unicycles'
 references, tracking laws and integration), the kills, the events.
 
@@ -28,7 +29,7 @@ from ..models import (control, dynamics, estimation, events, food as fd, hunting
                       links as lk, obstacles as ob, predators as pm, prey as pr,
                       schooling as sc)
 from ..models.spacing import spacing_separation
-from ..models.planar import TINY, norm, segment_distance, sort_small
+from ..models.planar import TINY, clip, norm, segment_distance, sort_small
 from .neighbours import candidates, make_grid
 
 
@@ -759,11 +760,24 @@ def pod_behaviour(b, p, world, N, P, old, new, graph, seen):
                                  seen.vptr[q], seen.vptr[q + 1], new.pod.xm[b],
                                  old.vehicles.vel[b, :N], new.pod.xg[b, q, 0],
                                  new.pod.xg[b, q, 1])
+        elif mode[q] != pm.RETURN:
+            vx, vy = pm.inside(xp[q, 0], xp[q, 1], vx, vy, p.sim_arena, p.predators_wall)
         v[q, 0], v[q, 1], detour_new[q] = vx, vy, 0.0
         if obstacles:  # as in school_behaviour
             v[q, 0], v[q, 1], detour_new[q] = ob.avoid(
                 world, xp[q, 0], xp[q, 1], vx, vy, detour[q], p.world_r_avoid,
                 p.world_k_avoid, p.predators_v_max)
+
+
+@phase
+def command_limits(b, p, N, P, new):
+    """Phase *commands*: every desired velocity held to the navigation's speed limit
+    ``v_max / u1_margin`` (:func:`~baitball.models.dynamics.command_max`), so that the
+    tracking law has its headroom below the vehicle's limit ``v_max``."""
+    v, margin = new.vehicles.vel_cmd[b], p.vehicle_u1_margin
+    for i in range(N + P):
+        v_max = dynamics.command_max(margin, p.prey_v_max if i < N else p.predators_v_max)
+        v[i, 0], v[i, 1] = clip(v[i, 0], v[i, 1], v_max)
 
 
 @phase
@@ -804,6 +818,7 @@ def decide_episode(b, p, world, N, P, old, new, lists, noise):
     m_h = pod_targets(b, p, N, P, old, new, seen, noise, window, m_h)
     _close_window(new.held.held_key[b], window.nz, m_h if window.keep else 0)
     pod_behaviour(b, p, world, N, P, old, new, graph, seen)
+    command_limits(b, p, N, P, new)
     food_motion(b, p, world, old, new, noise)
 
 
@@ -819,8 +834,7 @@ def kill_candidates(b, p, N, P, use_cells, old, active):
     """Phase *kills* (the search): the prey in play within reach of each predator over
     the step (:data:`Reach`), ascending, at distance inf until the motion measures it."""
     x0, xp = old.vehicles.pos[b, :N], old.vehicles.pos[b, N:]
-    reach = p.sim_dt * (dynamics.u1_max(p.vehicle_u1_margin, p.prey_v_max)
-                        + dynamics.u1_max(p.vehicle_u1_margin, p.predators_v_max))
+    reach = p.sim_dt * (p.prey_v_max + p.predators_v_max)  # no vehicle flies faster
     g = make_grid(use_cells, x0, active, neighbour_radius(p))
     buf, cptr = np.empty(N, dtype=np.int64), np.zeros(P + 1, dtype=np.int64)
     cn = np.empty(16, dtype=np.int64)
@@ -928,9 +942,8 @@ def _substep(b, p, world, N, M, cur, nxt, rf, vx, vy, vd, h, cmd, movable, sq):
         raw = cmd.has_raw and raw_mask[b, i]
         if raw:
             u1, u2 = raw_u[b, i, 0], raw_u[b, i, 1]
-        u1, u2 = dynamics.saturate(u1, u2, dynamics.u1_max(
-            p.vehicle_u1_margin, p.prey_v_max if prey else p.predators_v_max),
-            p.vehicle_omega_max)
+        u1, u2 = dynamics.saturate(u1, u2, p.prey_v_max if prey else p.predators_v_max,
+                                   p.vehicle_omega_max)
         if not movable[i]:
             u1, u2 = 0.0, 0.0
         nxt[i, 0], nxt[i, 1], nxt[i, 2] = dynamics.integrate(

@@ -22,7 +22,6 @@ import numpy as np
 from .. import engine
 from ..config import Config, load_config, merge, nest, to_dict, validate
 from ..errors import ConfigError
-from ..models import dynamics
 from ..seeds import check_seed as _check_seed
 from ..engine.state import RESOLVED, T_MAX, State
 from . import observations as obs_mod
@@ -240,9 +239,8 @@ class HuntCore:
         if self.action_mode == "velocity":
             high = np.stack([v_max, v_max], axis=-1)
             return -high, high
-        u1_max = dynamics.u1_max(cfg.vehicle.u1_margin, v_max)
-        w = np.full_like(v_max, cfg.vehicle.omega_max)
-        return np.stack([np.zeros_like(v_max), -w], axis=-1), np.stack([u1_max, w], axis=-1)
+        w = np.full_like(v_max, cfg.vehicle.omega_max)  # u1 saturates at v_max
+        return np.stack([np.zeros_like(v_max), -w], axis=-1), np.stack([v_max, w], axis=-1)
 
     # -- episodes -----------------------------------------------------------------
     def check_batch(self, n: int, name: str = "num_envs") -> None:

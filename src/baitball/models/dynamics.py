@@ -1,7 +1,7 @@
 """Unicycle kinematics (MODEL.md §1): input limits and integration over a sub-step.
 
 ``x' = u1 cos(theta)``, ``y' = u1 sin(theta)``, ``theta' = u2`` with
-``0 <= u1 <= u1_max`` and ``|u2| <= omega_max``; the inputs are held over each sub-step
+``0 <= u1 <= v_max`` and ``|u2| <= omega_max``; the inputs are held over each sub-step
 ``h``, so the exact solution is an arc (``ARC``); ``RK4`` is the classical fourth-order
 scheme, a second integrator to check the first against.
 """
@@ -29,12 +29,13 @@ def substeps(dt, h):
 
 
 @vectorize(["float64(float64, float64)"], cache=True)
-def u1_max(margin, v_max):
-    """The forward-speed limit of a vehicle whose group flies at most ``v_max``:
-    ``vehicle.u1_margin * v_max``, the headroom the tracking law has above the command
-    (MODEL.md §2). A ufunc: the kernels call it on one vehicle, the environments on the
-    learners' arrays."""
-    return margin * v_max
+def command_max(margin, v_max):
+    """The navigation's speed limit, ``v_max / vehicle.u1_margin``: a vehicle's forward
+    speed saturates at its group's ``v_max`` (``u1 <= v_max``), and the commands leave
+    the tracking law the headroom ``u1_margin`` above them to close a gap (docs/model.md
+    §2, "Speed limits"). A ufunc: the kernel calls it on one vehicle, the engine on the
+    external commands' arrays."""
+    return v_max / margin
 
 
 @njit(cache=True)

@@ -92,7 +92,7 @@ def moved(p, world, fx, fy, t, n0, n1):
         return fx, fy
     if kind == RANDOM_WALK:
         return random_step(world, fx, fy, p.food_motion_sigma, p.sim_dt, n0, n1,
-                           p.sim_arena, reach(p.world_r_avoid, p.sim_dt, p.vehicle_u1_margin,
+                           p.sim_arena, reach(p.world_r_avoid, p.sim_dt,
                                            max(p.prey_v_max, p.predators_v_max),
                                            p.world_skin), p.world_skin)
     return position(kind, p.food_position_0, p.food_position_1, p.food_motion_velocity_0,

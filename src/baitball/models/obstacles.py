@@ -32,7 +32,6 @@ import math
 import numpy as np
 from numba import njit
 
-from .dynamics import u1_max
 from .planar import PI, TWO_PI, clip, unit
 
 CIRC, VERT, PPTR, BOX, GINFO, GSTART, GITEMS, PATH, PATHS, HULL, HPTR, BOUND = range(12)
@@ -43,12 +42,12 @@ MAX_SLIDES = 4
 
 
 @njit(cache=True)
-def reach(r_avoid, dt, u1_margin, v_max, skin):
+def reach(r_avoid, dt, v_max, skin):
     """How far [m] the obstacle grid looks around each cell: the reach of avoidance, or
-    the longest move of one step (``dt u1_margin v_max``, ``v_max`` the faster group's)
-    if longer, and the skin. Every obstacle this close to a cell is listed in it, so a
-    point's cell holds all a query at it needs."""
-    return max(r_avoid, dt * u1_max(u1_margin, v_max)) + skin
+    the longest move of one step (``dt v_max``, ``v_max`` the faster group's) if longer,
+    and the skin. Every obstacle this close to a cell is listed in it, so a point's cell
+    holds all a query at it needs."""
+    return max(r_avoid, dt * v_max) + skin
 
 
 @njit(cache=True, inline="always")

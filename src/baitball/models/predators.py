@@ -336,6 +336,23 @@ def desired_direction(mode, px, py, gx, gy, vgx, vgy, wx, wy, vwx, vwy, hx, hy, 
 
 
 @njit(cache=True)
+def inside(px, py, vx, vy, arena, wall):
+    """The arena's wall for a hunting predator (docs/model.md §5, "The pod stays in the
+    arena"): within ``wall`` of an edge, the velocity's component out across that edge
+    is scaled by ``(arena - |x|) / wall``, zero at the edge, so the pod hunts inside
+    the arena (the paper's frames) and keeps clear of the escaped prey hovering beyond
+    it; the component along the edge and any inward one are kept."""
+    return _fade(px, vx, arena, wall), _fade(py, vy, arena, wall)
+
+
+@njit(cache=True, inline="always")
+def _fade(x, v, arena, wall):
+    # one axis of inside: v, its outward part faded within wall of the edge
+    room = arena - abs(x)
+    return v * max(room, 0.0) / wall if room < wall and x * v > 0.0 else v
+
+
+@njit(cache=True)
 def velocity(vdx, vdy, dx, dy, sx, sy, returning, lam, gamma, gamma_sep, v_max):
     """Predator velocity, paper eq. (1) with separation (MODEL.md §5.1):
     ``v^p = lambda^p v^d + gamma^p delta^p + gamma_sep s^p``, ``||v^p|| <= v_max``.
