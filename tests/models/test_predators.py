@@ -429,15 +429,35 @@ def test_select_target_ties_and_slices():
 
 
 def test_chase_points_at_the_centre_without_lead():
-    np.testing.assert_allclose(pm.chase(3.0, 4.0, 0.0, 0.0, 0.5, -0.2, 0.0), [-0.6, -0.8],
-                               rtol=1e-15)
-    assert pm.chase(1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 5.0) == (0.0, 0.0)
+    np.testing.assert_allclose(pm.chase(3.0, 4.0, 0.0, 0.0, 0.5, -0.2, 0.0, 1.0),
+                               [-0.6, -0.8], rtol=1e-15)
+    assert pm.chase(1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 5.0, 1.0) == (0.0, 0.0)
 
 
-def test_chase_heads_for_where_the_school_will_be():
-    # school at the origin moving +y at 0.5 m/s, lead 8 s: aim at (0, 4) from (3, 0)
-    np.testing.assert_allclose(pm.chase(3.0, 0.0, 0.0, 0.0, 0.0, 0.5, 8.0), [-0.6, 0.8],
-                               rtol=1e-15)
+def test_chase_heads_for_where_it_meets_the_school():
+    # school at the origin moving +y at 0.6 m/s, the predator at (4, 0) at 1 m/s: they
+    # meet at (0, 3) after 5 s (|(0, 3) - (4, 0)| = 5), the lead cap 8 s
+    np.testing.assert_allclose(pm.chase(4.0, 0.0, 0.0, 0.0, 0.0, 0.6, 8.0, 1.0), [-0.8, 0.6],
+                               rtol=1e-14)
+    # capped at t_lead = 2.5 s: the aim is (0, 1.5)
+    np.testing.assert_allclose(pm.chase(4.0, 0.0, 0.0, 0.0, 0.0, 0.6, 2.5, 1.0),
+                               [-4.0 / 4.272, 1.5 / 4.272], rtol=1e-4)
+
+
+@pytest.mark.parametrize("d, vg, v, want", [
+    ((4.0, 0.0), (0.0, 0.6), 1.0, 5.0),            # faster pursuer: 16 + 0.36 T^2 = T^2
+    ((-4.0, 0.0), (0.0, 0.6), 1.0, 5.0),           # the same from the other side
+    ((3.0, 0.0), (-1.0, 0.0), 1.0, 1.5),           # head on, as fast: 3 - T = T
+    ((3.0, 0.0), (1.0, 0.0), 1.0, math.inf),       # as fast, drawing away: never
+    ((3.0, 0.0), (2.0, 0.0), 1.0, math.inf),       # faster, drawing away: never
+    ((3.0, 0.0), (-2.0, 0.0), 1.0, 1.0),           # faster, closing head on: 3 - 2T = T
+    ((0.0, 0.0), (1.0, 1.0), 1.0, 0.0),            # already there
+])
+def test_intercept_time_solves_the_meeting(d, vg, v, want):
+    T = pm.intercept_time(*d, *vg, v)
+    assert T == pytest.approx(want, rel=1e-12)
+    if math.isfinite(T):  # the closed form: where the target is then, the pursuer too
+        assert math.hypot(d[0] + T * vg[0], d[1] + T * vg[1]) == pytest.approx(v * T)
 
 
 @pytest.mark.parametrize("c2", [1.0, -1.0])
@@ -560,10 +580,10 @@ def test_desired_direction_dispatches_by_state():
 
     def dd(mode, rule=pm.C3_AWAY, alone=False):
         return pm.desired_direction(mode, px, py, gx, gy, vgx, vgy, wx, wy, vwx, vwy, hx, hy,
-                                    c2, arc, alone, P.r2, P.k_rad, P.k_slot, P.t_lead, P.r3,
-                                    rule, dt)
+                                    c2, arc, alone, P.r2, P.k_rad, P.k_slot, P.t_lead, 1.1,
+                                    P.r3, rule, dt)
 
-    assert dd(S0) == pm.chase(px, py, gx, gy, vgx, vgy, P.t_lead)
+    assert dd(S0) == pm.chase(px, py, gx, gy, vgx, vgy, P.t_lead, 1.1)
     for alone in (False, True):
         assert dd(S1, alone=alone) == pm.encircle(px, py, gx, gy, c2, P.r2, P.k_rad, arc,
                                                   P.k_slot, alone)
@@ -654,3 +674,27 @@ def test_transition_makes_exactly_the_tables_edges():
 ])
 def test_inside_fades_the_outward_velocity_within_the_wall(px, py, vx, vy, want):
     assert pm.inside(px, py, vx, vy, 10.0, 1.0) == pytest.approx(want, abs=1e-12)
+
+
+def _tight(mode, dist_g, gap, tight=False):
+    return pm.tightens(tight, np.array(mode, dtype=np.int8), np.array(dist_g, dtype=float),
+                       gap, P.r1, P.ring_tol, P.gap_tol)
+
+
+def test_the_ring_tightens_once_the_whole_pod_is_on_the_wide_orbit_and_even():
+    even = 2 * math.pi / 3
+    assert _tight([S1] * 3, [P.r1] * 3, even)
+    assert _tight([S1] * 3, [P.r1 + P.ring_tol, P.r1 - P.ring_tol, P.r1], even)
+    # not yet: one off the orbit, one still chasing or trapping, the ring uneven
+    assert not _tight([S1] * 3, [P.r1, P.r1, P.r1 + 1.1 * P.ring_tol], even)
+    assert not _tight([S1, S1, S0], [P.r1] * 3, even)
+    assert not _tight([S1, S1, S2], [P.r1] * 3, even)
+    assert not _tight([S1] * 3, [P.r1] * 3, (1 + 1.01 * P.gap_tol) * even)
+
+
+def test_a_tight_ring_stays_tight_until_the_pod_chases_or_goes_home():
+    even = 2 * math.pi / 3
+    # an attack, a trap, a ring off the wide orbit: still tight
+    assert _tight([S3, S1, S2], [0.5, 2.5, 2.5], 2 * math.pi, tight=True)
+    assert not _tight([S3, S0, S1], [0.5, 2.5, 2.5], even, tight=True)
+    assert not _tight([RETURN] * 3, [P.r1] * 3, even, tight=True)

@@ -651,6 +651,8 @@ def pod_machine(b, p, N, P, old, new, play, seen, noise):
     if go:
         nxt[turn] = pm.S3
     new.pod.rr[b], new.pod.attacks[b] = pod.rr[b] + go, pod.attacks[b] + go
+    new.pod.tight[b] = pm.tightens(pod.tight[b], nxt, dist_g, gap, p.predators_r1,
+                                   p.predators_ring_tol, p.predators_gap_tol)
     t, npod = old.clock.t[b], new.pod
     for q in range(P):
         nw = nxt[q] if visible_any else pm.RETURN
@@ -667,7 +669,7 @@ def plugin_machine(b, P, old, new, seen):
     """Phase *the pod's state machine* under a plug-in pod (docs/model.md §10): S0 while
     any prey is in sight, else RETURN; no ring, no trap, no attack."""
     pod, npod, t = old.pod, new.pod, old.clock.t[b]
-    npod.rr[b], npod.attacks[b] = pod.rr[b], pod.attacks[b]
+    npod.rr[b], npod.attacks[b], npod.tight[b] = pod.rr[b], pod.attacks[b], False
     for q in range(P):
         _enter(b, q, pm.S0 if seen.vptr[P] > 0 else pm.RETURN, t, pod.mode, pod.t_entered,
                npod.mode, npod.t_entered)
@@ -720,18 +722,21 @@ def _paper_pod_velocities(b, p, N, P, old, new, graph, paper):
         npod.wp[b], npod.vw[b], npod.c2[b]
     pptr, pidx, pdist = graph.pptr, graph.pidx, graph.pdist
     ringed, everyone = mode == pm.S1, np.ones(P, dtype=np.bool_)
+    v_chase = dynamics.command_max(p.vehicle_u1_margin, p.predators_v_max)
+    orbit = p.predators_r2 if npod.tight[b] else p.predators_r1
     out = np.empty((P, 2))
     for q in range(P):
         if not paper[q]:
             continue
         nw = mode[q]
-        arc = pm.slot_arc(q, ringed, heard[q], xgn[q, 0], xgn[q, 1], p.predators_r2) \
+        arc = pm.slot_arc(q, ringed, heard[q], xgn[q, 0], xgn[q, 1], orbit) \
             if nw == pm.S1 else 0.0
         vdx, vdy = pm.desired_direction(
             nw, xp[q, 0], xp[q, 1], xgn[q, 0], xgn[q, 1], vs[q, 0], vs[q, 1], wp[q, 0],
             wp[q, 1], vw[q, 0], vw[q, 1], home[q, 0], home[q, 1], c2[q], arc,
-            ringed.sum() < 2, p.predators_r2, p.predators_k_rad, p.predators_k_slot,
-            p.predators_t_lead, p.predators_r3, p.predators_c3_rule, p.predators_t_intercept)
+            ringed.sum() < 2, orbit, p.predators_k_rad, p.predators_k_slot,
+            p.predators_t_lead, v_chase, p.predators_r3, p.predators_c3_rule,
+            p.predators_t_intercept)
         tx, ty, sx, sy = spacing_separation(q, xp, pptr, pidx, pdist, everyone,
                                             p.predators_r_p, p.predators_r_p,
                                             p.predators_r_sep)

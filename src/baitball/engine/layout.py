@@ -105,6 +105,8 @@ FIELDS = (
     _("kills", "pod", I8, ("B", "P"), 0, "kills by each predator in the last step"),
     _("rr", "pod", I8, ("B",), 0, "round-robin pointer of the next attacker"),
     _("attacks", "pod", I8, ("B",), 0, "attacks started"),
+    _("tight", "pod", B1, ("B",), False,
+      "the ring closed at r1 and tightened to r2 (until the pod chases again)"),
     _("alarm_key", "alarms", I8, ("B", "C"), -1,
       "the alarm memory as a list: k * P + p of each entry, prey k's knowledge of "
       "predator p (ascending, -1 after the last)"),

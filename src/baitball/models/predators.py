@@ -150,6 +150,23 @@ def attack_turn(new, dwelt, dist_g, gap, rr, r2, ring_tol, gap_tol, visible_any)
 
 
 @njit(cache=True)
+def tightens(tight, mode, dist_g, gap, r1, ring_tol, gap_tol):
+    """The ring's radius (docs/model.md §5.4, "The ring forms wide"): the encircling
+    predators hold the orbit ``r1``, where the chase hands them over and beyond the prey's
+    sight of them, until the whole pod is on it within ``ring_tol`` and evenly spread
+    (the largest ``gap`` at most ``(1 + gap_tol) 2 pi / P``); then the ring tightens to
+    ``r2`` and stays tight until a predator chases again or goes home. Returns whether
+    it is tight after the step (``tight`` before it; ``mode`` the states after it)."""
+    P = mode.shape[0]
+    closed = gap <= (1.0 + gap_tol) * TWO_PI / P
+    for q in range(P):
+        if mode[q] == S0 or mode[q] == RETURN:
+            return False
+        closed = closed and mode[q] == S1 and abs(dist_g[q] - r1) <= ring_tol
+    return tight or closed
+
+
+@njit(cache=True)
 def ring_gap(ringed, xp, gx, gy):
     """The largest angle [rad] between angularly consecutive ringed predators seen from
     ``x^g = (gx, gy)``: ``2 pi / n`` for an even ring of n, ``2 pi`` below two."""
@@ -251,13 +268,38 @@ def select_target(mode, trap, q0, q1, vn, vg, vd):
 
 
 @njit(cache=True)
-def chase(px, py, gx, gy, vgx, vgy, t_lead):
-    """S0 chase (Table I, MODEL.md §5.4 REVISED): head for where the school will be
-    ``t_lead`` seconds on, ``v^d = u(x^g + t_lead v^g - x^p)``, ``v^g`` the school's
-    velocity as the predator sees it (the change of its ``x^g`` over the step); the pod
-    comes across the school's way rather than from behind. ``t_lead = 0`` is the paper's
-    ``u(x^g - x^p)``."""
-    return unit(gx + t_lead * vgx - px, gy + t_lead * vgy - py)
+def chase(px, py, gx, gy, vgx, vgy, t_lead, v):
+    """S0 chase (Table I, docs/model.md §5.4 REVISED): head for where the predator, at
+    speed ``v``, meets the school on its way, ``v^d = u(x^g + T v^g - x^p)``, ``v^g``
+    the school's velocity as the predator sees it (the change of its ``x^g`` over the
+    step) and ``T`` the interception time (:func:`intercept_time`), at most ``t_lead``;
+    the pod comes across the school's way to block it rather than from behind.
+    ``t_lead = 0`` is the paper's ``u(x^g - x^p)``."""
+    T_c = max(0.0, -(gx * vgx + gy * vgy) / max(vgx * vgx + vgy * vgy, TINY))
+    T = min(max(intercept_time(gx - px, gy - py, vgx, vgy, v), T_c), t_lead)
+    return unit(gx + T * vgx - px, gy + T * vgy - py)
+
+
+@njit(cache=True)
+def intercept_time(dx, dy, vgx, vgy, v):
+    """The least ``T >= 0`` at which a pursuer of speed ``v`` meets a target ``d`` away
+    moving at ``v^g``: the root of ``|d + T v^g| = v T``; inf when it cannot (the
+    target as fast and drawing away)."""
+    a = vgx * vgx + vgy * vgy - v * v
+    b = 2.0 * (dx * vgx + dy * vgy)
+    c = dx * dx + dy * dy
+    if c == 0.0:
+        return 0.0
+    if abs(a) < TINY:  # as fast: one root, if closing
+        return -c / b if b < 0.0 else np.inf
+    disc = b * b - 4.0 * a * c
+    if disc < 0.0:
+        return np.inf
+    sq = math.sqrt(disc)
+    lo, hi = (-b - sq) / (2.0 * a), (-b + sq) / (2.0 * a)
+    if a < 0.0:  # the pursuer is faster: one root of each sign, the positive one
+        return max(lo, hi)
+    return min(lo, hi) if min(lo, hi) >= 0.0 else np.inf
 
 
 @njit(cache=True)
@@ -322,10 +364,10 @@ def go_home(px, py, hx, hy):
 
 @njit(cache=True)
 def desired_direction(mode, px, py, gx, gy, vgx, vgy, wx, wy, vwx, vwy, hx, hy, c2, arc,
-                      alone, r2, k_rad, k_slot, t_lead, r3, c3_rule, t_intercept):
-    """``v^d`` of the predator's state (Table I)."""
+                      alone, r2, k_rad, k_slot, t_lead, v_chase, r3, c3_rule, t_intercept):
+    """``v^d`` of the predator's state (Table I); ``v_chase`` the speed it chases at."""
     if mode == S0:
-        return chase(px, py, gx, gy, vgx, vgy, t_lead)
+        return chase(px, py, gx, gy, vgx, vgy, t_lead, v_chase)
     if mode == S1:
         return encircle(px, py, gx, gy, c2, r2, k_rad, arc, k_slot, alone)
     if mode == S2:

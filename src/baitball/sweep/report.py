@@ -41,6 +41,10 @@ METRICS = (
     ("story.escapes_west_share", "escapes west"),
     ("story.trap_time", "trap [pred-s]"),
     ("story.rechase_time", "re-chase [pred-s]"),
+    ("story.ring_before_food", "ring before the school at the food"),
+    ("story.full_cycle", "full cycle"),
+    ("story.both_fates", "both fates"),
+    ("story.kill_before_attack", "kill before the first attack"),
 )
 ALL = "(all)"
 
