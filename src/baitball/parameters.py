@@ -422,6 +422,9 @@ class Predators(_Section):
         "away", description="trap circling side: the short way to the outlier's side away "
         "from x^g, or the sign printed in Table I")
     r_g: float = _pos(2.5, description="outlier distance from x^g")
+    after_attack: Literal["chase", "encircle-near"] = Field(
+        "chase", description="when an attack ends: the whole pod chases again (the paper), "
+        "or encircles again where the school is within r1")
     ring_tol: float = _pos(1.0, description="ring closed: all within this of the orbit")
     gap_tol: float = _nonneg(0.3, description="ring closed: largest angular gap at most "
                              "(1 + gap_tol) 2 pi / (predators on the ring)")

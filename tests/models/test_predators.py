@@ -42,9 +42,9 @@ def lists(prey_g, prey_d):
 
 
 def transition(old, dwelt=True, trap_gone=False, trapped_g=INF, attack_done=False,
-               dist_g=P.r2):
+               dist_g=P.r2, after=pm.AFTER_NEAR):
     return pm.transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, P.r_g, P.r1,
-                         P.r_lost)
+                         P.r_lost, after)
 
 
 # ------------------------------------------------------------------ schema codes
@@ -53,6 +53,8 @@ def transition(old, dwelt=True, trap_gone=False, trapped_g=INF, attack_done=Fals
 def test_codes_follow_the_schema():
     assert option("predators.c3_rule", "away") == pm.C3_AWAY
     assert option("predators.c3_rule", "printed") == pm.C3_PRINTED
+    assert option("predators.after_attack", "chase") == pm.AFTER_CHASE
+    assert option("predators.after_attack", "encircle-near") == pm.AFTER_NEAR
     assert pm.STATE_NAMES[S0] == "S0" and pm.STATE_NAMES[RETURN] == "RETURN"
     assert len({S0, S1, S2, S3, RETURN}) == 5
 
@@ -97,6 +99,15 @@ def test_end_of_attack_rechases_only_a_school_out_of_reach(old):
     assert transition(old, dwelt=True, attack_done=True, dist_g=1.0) == (S1, old == S1)
 
 
+@pytest.mark.parametrize("old", [S1, S2, S3])
+def test_end_of_attack_the_whole_pod_chases_again_by_default(old):
+    # the paper: "the predator group is again in state 0", near or far
+    for dist_g, dwelt in ((1.0, False), (1.0, True), (P.r1 + 0.5, True)):
+        assert transition(old, dwelt=dwelt, attack_done=True, dist_g=dist_g,
+                          after=pm.AFTER_CHASE) == (S0, False)
+    assert option("predators.after_attack", P.after_attack) == pm.AFTER_CHASE
+
+
 def test_end_of_attack_leaves_a_chaser_chasing():
     assert transition(S0, dwelt=False, attack_done=True, dist_g=1.0) == (S0, False)
 
@@ -137,7 +148,8 @@ def test_one_transition_per_step_trap_gone_and_school_lost():
     assert transition(S1, dwelt=False, dist_g=P.r_lost + 1) == (S1, False)
 
 
-def test_at_most_one_transition_on_every_combination():
+@pytest.mark.parametrize("after", [pm.AFTER_CHASE, pm.AFTER_NEAR])
+def test_at_most_one_transition_on_every_combination(after):
     """Exhaustive: ``new`` is ``old`` or the target of one rule whose guard holds at
     ``old`` (no chaining); a guard that holds makes a change; ``dwelt`` survives only
     without a change."""
@@ -146,14 +158,15 @@ def test_at_most_one_transition_on_every_combination():
             [1.0, P.r_g + 1.0, INF], [False, True], [1.0, P.r1 + 0.5, P.r_lost + 1.0]):
         targets = set()
         if done and old in (S1, S2, S3):
-            targets.add(S1 if dg <= P.r1 else S0)
+            targets.add(S1 if after == pm.AFTER_NEAR and dg <= P.r1 else S0)
         if old == S2 and (gone or (dwelt and tg <= P.r_g)):
             targets.add(S1)
         if old == S0 and dwelt and dg <= P.r1:
             targets.add(S1)
         if old in (S1, S2, S3) and dwelt and dg > P.r_lost:
             targets.add(S0)
-        new, still = pm.transition(old, dwelt, gone, tg, done, dg, P.r_g, P.r1, P.r_lost)
+        new, still = pm.transition(old, dwelt, gone, tg, done, dg, P.r_g, P.r1, P.r_lost,
+                                   after)
         case = (old, dwelt, gone, tg, done, dg)
         if targets:
             assert new in targets, case
@@ -650,12 +663,13 @@ def test_velocity_going_home_drops_the_spring_keeps_separation():
 
 def test_transition_makes_exactly_the_tables_edges():
     # every input combination around the guards' thresholds (r_g 2.5, r1 4, r_lost 6)
+    # under either after_attack rule
     made = set()
-    for old, dwelt, gone, trapped_g, done, dist_g in itertools.product(
+    for old, dwelt, gone, trapped_g, done, dist_g, after in itertools.product(
             range(5), (False, True), (False, True), (1.0, 3.0, INF), (False, True),
-            (2.0, 5.0, 7.0)):
+            (2.0, 5.0, 7.0), (pm.AFTER_CHASE, pm.AFTER_NEAR)):
         new, _ = pm.transition(np.int8(old), dwelt, gone, trapped_g, done, dist_g, P.r_g,
-                               P.r1, P.r_lost)
+                               P.r1, P.r_lost, after)
         if new != old:
             made.add((old, int(new)))
     table = {(a, b) for a, b, _ in pm.TRANSITIONS}

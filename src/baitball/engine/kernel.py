@@ -640,7 +640,8 @@ def pod_machine(b, p, N, P, old, new, play, seen, noise):
         nxt[q], dwell[q] = pm.transition(
             pod.mode[b, q], dwelt, trap_gone,
             pm.trapped_distance(q, trp[q], seen.vptr, seen.vn, seen.dg), attack_done,
-            dist_g[q], p.predators_r_g, p.predators_r1, p.predators_r_lost)
+            dist_g[q], p.predators_r_g, p.predators_r1, p.predators_r_lost,
+            p.predators_after_attack)
     pm.select_trap(nxt, dwell, trp, seen.vptr, seen.vn, seen.dg, seen.dd, N, p.predators_r_g,
                    p.predators_r2)
     visible_any = seen.vptr[P] > 0

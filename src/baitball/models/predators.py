@@ -24,11 +24,11 @@ TRANSITIONS = (
     (S0, S1, "||x^g - x^p|| <= r1"),
     (S1, S2, "an outlier beyond r_g"),
     (S1, S3, "its turn, ring closed"),
-    (S3, S1, "attack over, school within r1"),
+    (S3, S1, "attack over, school within r1 (after_attack: encircle-near)"),
     (S2, S1, "outlier back, killed or escaped, or attack over"),
-    (S3, S0, "attack over beyond r1, or school lost"),
-    (S1, S0, "attack over beyond r1, or school lost"),
-    (S2, S0, "attack over beyond r1, or school lost"),
+    (S3, S0, "attack over (encircle-near: beyond r1), or school lost"),
+    (S1, S0, "attack over (encircle-near: beyond r1), or school lost"),
+    (S2, S0, "attack over (encircle-near: beyond r1), or school lost"),
     (S0, RETURN, "no prey in sight"),
     (S1, RETURN, "no prey in sight"),
     (S2, RETURN, "no prey in sight"),
@@ -36,6 +36,8 @@ TRANSITIONS = (
 )
 #: Trap circling sides, in the order of the schema's ``predators.c3_rule``.
 C3_AWAY, C3_PRINTED = 0, 1
+#: What the pod does when an attack ends, in the order of ``predators.after_attack``.
+AFTER_CHASE, AFTER_NEAR = 0, 1
 
 
 @njit(cache=True)
@@ -46,7 +48,8 @@ def attack_over(mode, kills, target_gone, t, t_entered, t_attack):
 
 
 @njit(cache=True)
-def transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, r_g, r1, r_lost):
+def transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, r_g, r1, r_lost,
+               after=AFTER_CHASE):
     """The guarded transitions of one predator (MODEL.md §5.5), one per step at most.
 
     Parameters
@@ -65,6 +68,9 @@ def transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, r_g, r1, r
         ``||x^g_l - x^p_l||``.
     r_g, r1, r_lost : float
         Outlier distance, encircle distance and the distance the school is lost at.
+    after : int
+        ``AFTER_CHASE``: when an attack ends the whole pod chases again, the paper's
+        cycle; ``AFTER_NEAR``: it chases only where the school is beyond ``r1``.
 
     Returns
     -------
@@ -72,11 +78,11 @@ def transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, r_g, r1, r
     dwelt : bool
         Still dwelt (False once a transition fired: a state entered has not dwelt).
     """
-    # the attack over: the whole pod re-chases at once if the school is out of reach,
-    # else encircles again (MODEL.md §5.5 REVISED), overriding the dwell time
+    # the attack over: the whole pod chases again (the paper's cycle), or only where the
+    # school is out of reach (MODEL.md §5.5 REVISED), overriding the dwell time
     new = old
     if attack_done and old != RETURN and old != S0:
-        new = S1 if dist_g <= r1 else S0
+        new = S1 if after == AFTER_NEAR and dist_g <= r1 else S0
     # S2 -> S1: outlier back in the school, killed or escaped
     if new == S2 and (trap_gone or (dwelt and trapped_g <= r_g)):
         new = S1
