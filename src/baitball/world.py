@@ -184,15 +184,24 @@ def _check_starts(cfg: Config) -> None:
     # every start inside the arena, JITTER_SIGMAS of its jitter included: a prey that
     # started outside would count as escaped at the first step
     A = cfg.sim.arena
-    for (name, grid), g in zip(start_positions(cfg), (cfg.prey, cfg.predators)):
+    for section, g in (("prey", cfg.prey), ("predators", cfg.predators)):
         keep = JITTER_SIGMAS * g.start.jitter
-        far = np.abs(grid).max(axis=1) + keep
-        if grid.size and far.max() >= A:
-            x, y = grid[int(np.argmax(far))]
-            section = "prey" if name == "prey" else "predators"
+        x, y = grid_corner(g.count, g.start.center, g.start.spacing, g.start.cols)
+        if max(abs(x), abs(y)) + keep >= A:
             raise ConfigError(f"{section}.start: a start position ({x:g}, {y:g}) is outside "
                               f"the arena [-{A:g}, {A:g}]^2 (or within {keep:g} m of its "
                               f"edge, {JITTER_SIGMAS:g} x the start jitter)")
+
+
+def grid_corner(count: int, center, spacing: float, cols: int | None) -> tuple[float, float]:
+    """The point of :func:`~baitball.geometry.grid_positions`' grid farthest out along
+    each axis (a corner of its box), without making the grid (a team of millions is
+    refused for its memory, not here)."""
+    cols = min(cols or math.ceil(math.sqrt(count)), count)
+    rows = math.ceil(count / cols)
+    hx, hy = spacing * (cols - 1) / 2.0, spacing * (rows - 1) / 2.0
+    cx, cy = center
+    return cx + math.copysign(hx, cx), cy + math.copysign(hy, cy)
 
 
 def check(cfg: Config) -> None:

@@ -125,7 +125,7 @@
 - {id: dt-relative-to-t-max, args: [run, --set, sim.t_max=1e7, --set, sim.dt=1e-5], expect: [sim, "t_max / dt", steps]}
 - {id: steps-over-budget, args: [run, --set, sim.t_max=1e6, --set, sim.dt=0.01], expect: ["--max-steps", "of work"]}
 - {id: steps-over-a-lowered-budget, args: [run, --max-steps, "100"], expect: ["--max-steps", "3,000 steps"]}
-- {id: record-over-budget, args: [run, --set, prey.count=20000], expect: ["--max-record-mb", "MB"]}
+- {id: record-over-budget, args: [run, --set, prey.count=20000, --set, prey.start.spacing=0.04, --set, "prey.start.cols=null"], expect: ["--max-record-mb", "MB"]}
 - {id: sweep-too-many-points, args: [sweep, "{case:sweep_many_points.yaml}", --dry-run], expect: [sweep_many_points.yaml, "1,000,000 points"]}
 - {id: animate-tiny-speed, args: [animate, "{case:run_ok}", --speed, "1e-300", --out, "{tmp}/a.gif"], expect: [--speed, --max-frames]}
 - {id: dask-not-an-address, args: [sweep, "{case:sweep_ok.yaml}", --scheduler, "not-an-address"], expect: [--scheduler, "PROTOCOL://HOST:PORT"]}

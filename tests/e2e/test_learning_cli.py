@@ -64,9 +64,12 @@ def test_same_seed_same_learning_curve(tmp_path):
         assert train(d, "evade", "sb3", seed=3, steps=4000).returncode == 0
     strip = lambda rows: [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]
     assert strip(curve(a)) == strip(curve(b))
+    assert (a / "policy.pt").read_bytes() == (b / "policy.pt").read_bytes()
+    # another seed: another policy (its evaluations can agree: a school in its first
+    # steps of training may be eaten alike)
     c = tmp_path / "c"
     assert train(c, "evade", "sb3", seed=4, steps=4000).returncode == 0
-    assert strip(curve(c)) != strip(curve(a))
+    assert (c / "policy.pt").read_bytes() != (a / "policy.pt").read_bytes()
 
 
 @pytest.mark.parametrize("args, message", [

@@ -20,9 +20,9 @@ PROBES = {
     "sim.v_eps": (0.5, []),
     # at the preset's dt every step opens a window: holding over two shows
     "sim.noise_hold": (0.2, []),
-    # with the bait ball few escape and survive: the straight chase lets more
-    "sim.food_tol": (0.2, ["predators.t_lead=0"]),
-    "sim.escape_band": (None, ["predators.t_lead=0"]),
+    # the preset's school is eaten whole: a stronger evasion lets some escape and survive
+    "sim.food_tol": (0.2, ["prey.lambda_e=2"]),
+    "sim.escape_band": (None, ["prey.lambda_e=2"]),
     "controller.kind_predators": ("paper", []),
     "predators.weights": ("uniform", ["predators.r_comm=3"]),
     "predators.r_comm": (3.0, []),

@@ -14,8 +14,8 @@ from baitball.learning.team import TeamBatch, scaled_observation
 # the suite does not load them
 
 POINT = {"sim.mode": "point-mass"}
-#: a small hunt whose episodes end (every prey killed) between steps 380 and 430, each
-#: at its own step: the collector's resets are partial
+#: a small hunt whose episodes end (every prey killed) between steps 370 and 470, each
+#: at its own step, and the next ones after step 870: the collector's resets are partial
 SMALL = {**POINT, "prey.count": 4, "predators.count": 2}
 
 
@@ -76,7 +76,7 @@ def _rollout(task, B, seed, steps):
 
 @pytest.fixture(scope="module", params=["hunt", "evade"])
 def rollout(request):
-    task, B, seed, steps = request.param, 6, 3, 450
+    task, B, seed, steps = request.param, 6, 3, 520
     env, rewards, log = _rollout(task, B, seed, steps)
     # the same episodes by TeamBatch's own loop (its restart step earns nothing)
     team = TeamBatch(task, B, overrides=SMALL)
@@ -280,7 +280,10 @@ def test_train_returns_the_actors_deterministic_policy(tmp_path, monkeypatch):
 
 @pytest.mark.slow
 def test_same_seed_same_curve():
-    curves = [[(n, r) for n, r, _ in _train(seed)[1]] for seed in (3, 3, 4)]
+    # the curve and the policy's action at each point of it: the same bit for bit from
+    # the same seed, another from another seed (the returns alone can agree: a short
+    # training may see no kill)
+    curves = [[(n, r, a.tobytes()) for n, r, a in _train(seed)[1]] for seed in (3, 3, 4)]
     assert curves[0] == curves[1]
     assert curves[0] != curves[2]
 

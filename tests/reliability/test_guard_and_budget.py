@@ -97,7 +97,8 @@ def test_steps_beyond_the_budget_are_refused_with_the_option_and_the_time():
 
 
 def test_a_recording_beyond_the_budget_is_refused():
-    cfg = load_config("paper", overrides=["prey.count=20000", "sim.t_max=300"])
+    cfg = load_config("paper", overrides=["prey.count=20000", "sim.t_max=300",
+                                          "prey.start.spacing=0.04", "prey.start.cols=null"])
     mb = (3000 + 1) * frame_bytes(20000, 6) / 2 ** 20
     with pytest.raises(BudgetError, match=f"{mb:,.0f} MB .*--max-record-mb"):
         check_budget(cfg)

@@ -69,7 +69,9 @@ def test_duplicate_merge_keys_are_refused(tmp_path):
 @pytest.mark.parametrize("key", ["sim.arena", "prey.r_c", "predators.r_sense",
                                  "controller.paper.k1", "predators.v_max", "prey.start.spacing"])
 def test_magnitudes_are_bounded(key):
-    load_config("paper", overrides=[f"{key}={MAX_MAGNITUDE}"])  # the bound itself
+    # the bound itself (a start grid of one prey has no extent: any spacing fits)
+    one = ["prey.count=1"] if key == "prey.start.spacing" else []
+    load_config("paper", overrides=[*one, f"{key}={MAX_MAGNITUDE}"])
     with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
         load_config("paper", overrides=[f"{key}={MAX_MAGNITUDE * 10}"])
 
