@@ -6,7 +6,8 @@ the kernels take.
 order: obstacle ``i`` of the lines and figures is ``obstacles(cfg)[i]``. :func:`check`
 validates the geometry (a start position outside the arena; with shapely, a polygon that
 crosses itself or has no area, an obstacle outside the arena, over a start position or
-the food, or across the food's path), raising :class:`~baitball.errors.ConfigError` with one line naming the obstacle;
+the food, or across the food's path), raising :class:`~baitball.errors.ConfigError`
+with one line naming the start or the obstacle;
 :func:`baitball.config.validate` calls it, so every configuration a command builds is
 checked. :func:`arrays` lays the obstacles out for :mod:`baitball.models.obstacles`.
 

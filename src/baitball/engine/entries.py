@@ -131,8 +131,8 @@ def _run(kernel, B, *args):
 
 def commands(cfg, st: State, v_cmd: np.ndarray, actions: Actions | None) -> Commands:
     """The step's commands: the desired velocities with ``actions``' velocities in
-    (clipped to each group's ``v_max / u1_margin`` as the model's own, :func:`clipped`), dead prey still, and the raw
-    unicycle inputs, if any."""
+    (clipped to each group's ``v_max / u1_margin``, as the model's own are, :func:`clipped`),
+    dead prey still, and the raw unicycle inputs, if any."""
     if actions is None:
         return Commands(v_cmd, *_NO_RAW)
     N = st.n_prey
@@ -155,7 +155,7 @@ def commands(cfg, st: State, v_cmd: np.ndarray, actions: Actions | None) -> Comm
 @njit(cache=True)
 def clipped(v_ext, mask, v_cmd, N, v_prey, v_pred):
     """``v_cmd`` with the masked vehicles' external velocities in, each held to its
-    group's speed limit ``v_prey`` or ``v_pred`` (:func:`~baitball.models.planar.clip_command`)."""
+    group's limit ``v_prey`` or ``v_pred`` (:func:`~baitball.models.planar.clip_command`)."""
     out = v_cmd.copy()
     for b in range(v_ext.shape[0]):
         for i in range(v_ext.shape[1]):
