@@ -431,8 +431,7 @@ def test_field_obstacles_are_the_configs_types():
 @pytest.mark.parametrize("count, cols", [(1, None), (6, 3), (16, 4), (17, None), (50, 7),
                                          (5, 9)])
 def test_grid_corner_is_the_grids_farthest_point_on_each_axis(count, cols):
-    from baitball.geometry import grid_positions
-    from baitball.world import grid_corner
+    from baitball.geometry import grid_corner, grid_positions
     for center in [(-6.0, -6.0), (5.0, 0.0), (0.0, 3.5)]:
         g = grid_positions(count, center, 0.8, cols)
         x, y = grid_corner(count, center, 0.8, cols)

@@ -191,7 +191,8 @@ class Hunt:
         n_act = active.sum(axis=1)
         centre = (new.prey_pos * active[..., None]).sum(axis=1) / np.maximum(n_act, 1)[:, None]
         fresh = run & np.isnan(self.t_food) & (n_act > 0)
-        fresh &= norm(centre - new.food) <= cfg.sim.food_tol
+        fresh &= at(centre[:, 0], centre[:, 1], new.food[:, 0], new.food[:, 1],
+                    cfg.sim.food_tol)
         self.t_food[fresh] = new.t[fresh]
         ringed = (new.mode == S1).all(axis=1) & run & np.isnan(self.t_ring) & (n_act > 0)
         for b in np.flatnonzero(ringed):
@@ -302,7 +303,8 @@ def _beats(cfg: Config, st: State, mon: Monitor, b: int) -> dict:
     # the story's beats (Hunt) of episode b
     h, starts = mon.hunt, mon.attack_starts[b]
     kills = st.kill_time[b][np.isfinite(st.kill_time[b])]
-    at_food = st.alive[b] & (norm(st.prey_pos[b] - st.food[b]) <= cfg.sim.food_tol)
+    x, food = st.prey_pos[b], st.food[b]
+    at_food = st.alive[b] & at(x[:, 0], x[:, 1], food[0], food[1], cfg.sim.food_tol)
     return {
         "first_ring_time": _finite_or_none(h.t_ring[b]),
         "school_at_food_time": _finite_or_none(h.t_food[b]),

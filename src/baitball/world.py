@@ -28,7 +28,7 @@ from shapely.validation import explain_validity
 
 from .errors import ConfigError
 from .parameters import CircleObstacle, Config, PolygonObstacle
-from .geometry import grid_positions
+from .geometry import grid_corner, grid_positions
 from .models.obstacles import reach as _reach
 
 #: Vertices of a generated polygon (least, most)
@@ -192,17 +192,6 @@ def _check_starts(cfg: Config) -> None:
             raise ConfigError(f"{section}.start: a start position ({x:g}, {y:g}) is outside "
                               f"the arena [-{A:g}, {A:g}]^2 (or within {keep:g} m of its "
                               f"edge, {JITTER_SIGMAS:g} x the start jitter)")
-
-
-def grid_corner(count: int, center, spacing: float, cols: int | None) -> tuple[float, float]:
-    """The point of :func:`~baitball.geometry.grid_positions`' grid farthest out along
-    each axis (a corner of its box), without making the grid (a team of millions is
-    refused for its memory, not here)."""
-    cols = min(cols or math.ceil(math.sqrt(count)), count)
-    rows = math.ceil(count / cols)
-    hx, hy = spacing * (cols - 1) / 2.0, spacing * (rows - 1) / 2.0
-    cx, cy = center
-    return cx + math.copysign(hx, cx), cy + math.copysign(hy, cy)
 
 
 def check(cfg: Config) -> None:

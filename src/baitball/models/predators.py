@@ -147,12 +147,20 @@ def attack_turn(new, dwelt, dist_g, gap, rr, r2, ring_tol, gap_tol, visible_any)
     of the orbit ``r2`` and the largest angular ``gap`` between them at most ``(1 +
     gap_tol) 2 pi / P``), it has dwelt, and some prey is visible. Returns whether it
     goes."""
-    P = new.shape[0]
-    turn = rr % P
-    go = visible_any and dwelt[turn] and gap <= (1.0 + gap_tol) * TWO_PI / P
-    for p in range(P):
-        go = go and new[p] == S1 and abs(dist_g[p] - r2) <= ring_tol
-    return go
+    turn = rr % new.shape[0]
+    return visible_any and dwelt[turn] and ring_closed(new, dist_g, gap, r2, ring_tol,
+                                                       gap_tol)
+
+
+@njit(cache=True)
+def ring_closed(mode, dist_g, gap, orbit, ring_tol, gap_tol):
+    """The ring is closed: the whole pod in S1, each within ``ring_tol`` of the
+    ``orbit``, the largest angular ``gap`` at most ``(1 + gap_tol) 2 pi / P``."""
+    P = mode.shape[0]
+    closed = gap <= (1.0 + gap_tol) * TWO_PI / P
+    for q in range(P):
+        closed = closed and mode[q] == S1 and abs(dist_g[q] - orbit) <= ring_tol
+    return closed
 
 
 @njit(cache=True)
@@ -163,13 +171,10 @@ def tightens(tight, mode, dist_g, gap, r1, ring_tol, gap_tol):
     (the largest ``gap`` at most ``(1 + gap_tol) 2 pi / P``); then the ring tightens to
     ``r2`` and stays tight until a predator chases again or goes home. Returns whether
     it is tight after the step (``tight`` before it; ``mode`` the states after it)."""
-    P = mode.shape[0]
-    closed = gap <= (1.0 + gap_tol) * TWO_PI / P
-    for q in range(P):
+    for q in range(mode.shape[0]):
         if mode[q] == S0 or mode[q] == RETURN:
             return False
-        closed = closed and mode[q] == S1 and abs(dist_g[q] - r1) <= ring_tol
-    return tight or closed
+    return tight or ring_closed(mode, dist_g, gap, r1, ring_tol, gap_tol)
 
 
 @njit(cache=True)
