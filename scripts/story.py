@@ -18,6 +18,7 @@ import numpy as np
 
 from baitball.config import load_config
 from baitball.metrics import SIDES
+from baitball.models.events import food_reach
 from baitball.recorder import simulate
 
 
@@ -37,7 +38,8 @@ def story(cfg, seeds: list[int]) -> dict:
         "runs": len(runs),
         "resolved": share([s["end_reason"] == "resolved" for s in runs]),
         "home": share([s["max_home_error"] <= cfg.sim.home_tol for s in runs]),
-        "food": share([s["max_food_error"] <= cfg.sim.food_tol for s in runs]),
+        "food": share([s["max_food_error"] <= food_reach(len(s["food_errors"]), cfg.prey.r,
+                                                         cfg.sim.food_tol) for s in runs]),
         "ring_before_food": share([s["ring_before_food"] for s in st]),
         "full_cycle": share([s["full_cycle"] for s in st]),
         "both_fates": share([s["both_fates"] for s in st]),
@@ -58,6 +60,9 @@ def story(cfg, seeds: list[int]) -> dict:
         "t_ring": float(np.nanmean([s["first_ring_time"] or np.nan for s in st])),
         "t_food": float(np.nanmean([s["school_at_food_time"] or np.nan for s in st])),
         "trap": float(np.mean([s["trap_time"] for s in st])),
+        "traps": float(np.mean([s["traps"] for s in st])),
+        "returns": share(sum(([1] * s["trap_returns"] + [0] * (s["traps"] - s["trap_returns"])
+                              for s in st), [])),
         "rechase": float(np.mean([s["rechase_time"] for s in st])),
     }
 
@@ -87,8 +92,9 @@ def main(argv=None) -> int:
               f"(0.2), predator to escaped prey {r['min_escaped']:.3f} m (r_kill "
               f"{cfg.prey.r_kill}); top speed / v_max: prey {r['speed']['prey']:.2f}, "
               f"predators {r['speed']['predators']:.2f} (1)")
-        print(f"  escapes by side {r['escapes']}; trap {r['trap']:.1f} pred-s, re-chase "
-              f"{r['rechase']:.1f} pred-s a run")
+        print(f"  escapes by side {r['escapes']}; {r['traps']:.1f} traps a run, "
+              f"{r['returns']:.0%} ending with the outlier back, {r['trap']:.1f} pred-s; "
+              f"re-chase {r['rechase']:.1f} pred-s a run")
     return 0
 
 

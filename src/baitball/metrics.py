@@ -13,8 +13,10 @@ import numpy as np
 from . import __version__
 from .engine.state import END_REASONS, State
 from .geometry import differences, norm
-from .models.events import at, in_play
+from .models.estimation import focus
+from .models.events import at, food_reach, in_play
 from .models.predators import RETURN, S0, S1, S2, S3, STATE_NAMES, ring_gap
+from .models.spacing import school_radius
 from .parameters import Config
 
 #: Agent counts from which the closest pair is found with a KD-tree, not all N^2 pairs.
@@ -67,6 +69,24 @@ def food_estimate_error(st: State) -> np.ndarray:
     return err / np.maximum(alive.sum(axis=1), 1)
 
 
+def hunted_centre(cfg: Config, st: State, b: int) -> np.ndarray:
+    """The true centre of the part of the school the pod hunts in episode ``b``: the rule
+    of its ``x^g`` (``estimation.focus``, within the school's diameter of the pod's mean
+    estimate) on the true positions of the prey in play; all prey when none is."""
+    active = in_play(st.alive[b], st.escaped[b])
+    if not active.any():
+        return st.prey_pos[b].mean(axis=0)
+    x = st.prey_pos[b, active]
+    g = st.xg[b].mean(axis=0)
+    w = 2.0 * school_radius(len(x), cfg.prey.r)
+    return np.array(focus(g[0], g[1], x[:, 0].copy(), x[:, 1].copy(), 0, len(x), w))
+
+
+def at_food_within(cfg: Config, alive: np.ndarray) -> float:
+    """How near the food each survivor must be (``events.food_reach`` of their count)."""
+    return food_reach(int(alive.sum()), cfg.prey.r, cfg.sim.food_tol)
+
+
 def unresolved(cfg: Config, st: State, b: int) -> list[str]:
     """Why episode ``b`` is not resolved (empty when it is): the conditions of the end
     (MODEL.md §4.7) it misses, for a run that reached ``t_max``."""
@@ -78,7 +98,7 @@ def unresolved(cfg: Config, st: State, b: int) -> list[str]:
                    + ("hidden from the pod, gone home with none in sight" if lost
                       else "the hunt still on"))
     x, xp, food, home = st.prey_pos[b], st.pred_pos[b], st.food[b], st.home[b]
-    away = alive & ~at(x[:, 0], x[:, 1], food[0], food[1], cfg.sim.food_tol)
+    away = alive & ~at(x[:, 0], x[:, 1], food[0], food[1], at_food_within(cfg, alive))
     if away.any() and not play.any():
         why.append(f"{int(away.sum())} survivors not at the food")
     far = ~at(xp[:, 0], xp[:, 1], home[:, 0], home[:, 1], cfg.sim.home_tol)
@@ -142,9 +162,7 @@ class Monitor:
         self.rechase += np.where(run & (old.attacks > 0), self.cfg.sim.dt
                                  * (new.mode == S0).sum(axis=1), 0.0)
         for b in np.flatnonzero(run & (new.attacks > old.attacks)):
-            active = in_play(old.alive[b], old.escaped[b])
-            centre = old.prey_pos[b, active].mean(axis=0) if active.any() \
-                else old.prey_pos[b].mean(axis=0)
+            centre = hunted_centre(self.cfg, old, b)
             ring = old.pred_pos[b, old.mode[b] == S1]
             self.attack_starts[b].append({
                 "t": float(new.t[b]),
@@ -176,7 +194,9 @@ class Hunt:
     in play) and when the school's centre first came within ``food_tol`` of the food; how
     far the cycle got (attack, chase, ring, attack again: 0-4); the farthest a hunting
     predator (S0-S3) went outside the arena; the closest a predator came to an escaped
-    prey; the largest achieved speed over ``v_max``, prey and predators."""
+    prey; the largest achieved speed over ``v_max``, prey and predators; the traps and
+    their returns (a trap that ends with its outlier back in the school, S2 -> S1 with
+    the outlier in play, not killed, escaped nor cut short by a chase)."""
 
     def __init__(self, B: int):
         self.t_ring, self.t_food = np.full(B, np.nan), np.full(B, np.nan)
@@ -184,6 +204,7 @@ class Hunt:
         self.outside = np.zeros(B)
         self.near_escaped = np.full(B, np.inf)
         self.speed = np.zeros((B, 2))
+        self.traps, self.returns = np.zeros(B, dtype=np.int64), np.zeros(B, dtype=np.int64)
 
     def update(self, cfg: Config, old: State, new: State, run: np.ndarray) -> None:
         N, P = new.n_prey, new.mode.shape[1]
@@ -198,6 +219,9 @@ class Hunt:
         for b in np.flatnonzero(ringed):
             if largest_gap_deg(new.pred_pos[b], centre[b]) <= 1.5 * 360.0 / P:
                 self.t_ring[b] = new.t[b]
+        self.traps += ((new.mode == S2) & (old.mode != S2)).sum(axis=1) * run
+        outlier = np.take_along_axis(active, np.maximum(old.trap, 0), axis=1)
+        self.returns += ((old.mode == S2) & (new.mode == S1) & outlier).sum(axis=1) * run
         phase = pod_phase(new.mode)
         beat = np.array(CYCLE + (-1,))[np.minimum(self.cycle, len(CYCLE))]
         self.cycle += run & (phase == beat)
@@ -304,7 +328,8 @@ def _beats(cfg: Config, st: State, mon: Monitor, b: int) -> dict:
     h, starts = mon.hunt, mon.attack_starts[b]
     kills = st.kill_time[b][np.isfinite(st.kill_time[b])]
     x, food = st.prey_pos[b], st.food[b]
-    at_food = st.alive[b] & at(x[:, 0], x[:, 1], food[0], food[1], cfg.sim.food_tol)
+    at_food = st.alive[b] & at(x[:, 0], x[:, 1], food[0], food[1],
+                               at_food_within(cfg, st.alive[b]))
     return {
         "first_ring_time": _finite_or_none(h.t_ring[b]),
         "school_at_food_time": _finite_or_none(h.t_food[b]),
@@ -316,4 +341,6 @@ def _beats(cfg: Config, st: State, mon: Monitor, b: int) -> dict:
         "predator_outside_m": float(h.outside[b]),
         "min_predator_escaped_distance": _finite_or_none(h.near_escaped[b]),
         "max_speed_ratio": {"prey": float(h.speed[b, 0]), "predators": float(h.speed[b, 1])},
+        "traps": int(h.traps[b]),
+        "trap_returns": int(h.returns[b]),
     }

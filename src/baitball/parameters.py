@@ -365,7 +365,7 @@ class Prey(_Section):
     v_max: float = _pos(1.0, description="prey speed limit v_max [m/s]")
     r_d: float = _pos(2.0, description="predator detection radius")
     sigma_p: float = _nonneg(0.1, description="noise of measured predator positions [m]")
-    lambda_e: float = _nonneg(1.0, description="evasion gain")
+    lambda_e: float = _nonneg(1.35, description="evasion gain")
     eta: float = _nonneg(0.5, description="fountain (sideways) share of the evasion")
     t_alarm: float = _nonneg(0.3, description="lifetime of a one-hop alarm [s]")
     r_kill: float = _pos(0.25, description="a prey this close to a predator is killed")
@@ -421,7 +421,8 @@ class Predators(_Section):
     c3_rule: Literal["away", "printed"] = Field(
         "away", description="trap circling side: the short way to the outlier's side away "
         "from x^g, or the sign printed in Table I")
-    r_g: float = _pos(2.5, description="outlier distance from x^g")
+    r_g: float = _nonneg(1.0, description="a prey is an outlier (trapped) beyond the "
+                         "school's radius R plus r_g from x^g, and back once within R [m]")
     after_attack: Literal["chase", "encircle-near"] = Field(
         "chase", description="when an attack ends: the whole pod chases again (the paper), "
         "or encircles again where the school is within r1")

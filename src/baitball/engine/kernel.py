@@ -28,7 +28,7 @@ from numba import njit
 from ..models import (control, dynamics, estimation, events, food as fd, hunting as hu,
                       links as lk, obstacles as ob, predators as pm, prey as pr,
                       schooling as sc)
-from ..models.spacing import spacing_separation
+from ..models.spacing import clearance, school_radius, spacing_separation
 from ..models.planar import TINY, clip, norm, segment_distance, sort_small
 from .neighbours import candidates, make_grid
 
@@ -57,8 +57,9 @@ Draws = _named("Draws", ("buf", "food", "dist", "unit", "tie", "threat", "sight"
 #: when the next step shares the window (``keep``).
 Window = _named("Window", ("hk", "hz", "nk", "nz", "win", "keep"))
 #: Who is in play: ``act`` the prey in the arena alive, ``member`` the school's network
-#: (the prey in play during the hunt, the survivors after it), ``hunting`` any in play.
-Play = _named("Play", ("act", "member", "hunting"))
+#: (the prey in play during the hunt, the survivors after it), ``hunting`` any in play,
+#: ``back`` the survivors fly back to the food (the hunt over and the pod home).
+Play = _named("Play", ("act", "member", "hunting", "back"))
 #: The message ring's slot of this step, its length and the oldest age a message has.
 Ring = _named("Ring", ("slot", "H", "age_max"))
 #: The live threats of each prey (CSR by prey): predator ``tp``, known position ``txy``.
@@ -151,8 +152,10 @@ def _ring_slot(t, dt, H):
 # --- sense ------------------------------------------------------------------------------
 
 @phase
-def who_plays(b, N, old):
-    """Phase *sense*: who is in play (:data:`Play`; ``events.in_play``)."""
+def who_plays(b, p, N, P, old):
+    """Phase *sense*: who is in play (:data:`Play`; ``events.in_play``), and whether the
+    survivors fly back: only once the hunt is over and every predator is home, so that
+    no survivor crosses a predator's way home (docs/model.md §4.7)."""
     act = np.empty(N, dtype=np.bool_)
     hunting = False
     for k in range(N):
@@ -161,7 +164,12 @@ def who_plays(b, N, old):
     member = np.empty(N, dtype=np.bool_)
     for k in range(N):  # during the hunt the network is the prey in the arena
         member[k] = act[k] if hunting else old.school.alive[b, k]
-    return Play(act, member, hunting)
+    home = not hunting
+    for q in range(P):
+        home = home and events.at(old.vehicles.pos[b, N + q, 0], old.vehicles.pos[b, N + q, 1],
+                                  old.pod.home[b, q, 0], old.pod.home[b, q, 1],
+                                  p.sim_home_tol)
+    return Play(act, member, hunting, home)
 
 
 @phase
@@ -437,7 +445,11 @@ def school_behaviour(b, p, world, N, old, new, lists, play, threats, noise):
         tx, ty, sx, sy = spacing_separation(k, x, ptr, idx, pd_, play.member, p.prey_r,
                                             p.prey_r_c, p.prey_r)
         push_x, push_y = pr.push(tx, ty, sx, sy, p.prey_gamma, gam_sep)
-        if old.school.escaped[b, k] and play.hunting:
+        if old.school.escaped[b, k]:  # clear of the predators, outside and on the way back
+            cx, cy = clearance(x[k, 0], x[k, 1], old.vehicles.pos[b, N:], p.prey_r)
+            sx, sy = sx + cx, sy + cy
+            push_x, push_y = push_x + gam_sep * cx, push_y + gam_sep * cy
+        if old.school.escaped[b, k] and not play.back:
             vx, vy = pr.hover(x[k, 0], x[k, 1], edge, gam_sep * sx, gam_sep * sy, lam, vmax)
         elif strategy != sc.PAPER and play.hunting:
             xi = noise.buf[noise.strategy + k] if sc.draws(strategy) else 0.0
@@ -552,13 +564,10 @@ def pod_estimates(b, p, world, N, P, old, new, lists, noise, window, ring, m_h):
     for q in range(P):
         gx, gy = old.pod.xg[b, q, 0], old.pod.xg[b, q, 1]
         psi[q, 0], psi[q, 1] = gx, gy
-        if vptr[q + 1] > vptr[q]:
-            s0, s1 = 0.0, 0.0
-            for j in range(vptr[q], vptr[q + 1]):
-                s0 += vx[j]
-                s1 += vy[j]
-            cnt = vptr[q + 1] - vptr[q]
-            psi[q, 0], psi[q, 1] = estimation.adapt(gx, gy, s0 / cnt, s1 / cnt, mu_g)
+        if vptr[q + 1] > vptr[q]:  # the school's part within its diameter of x^g
+            w = 2.0 * school_radius(vptr[q + 1] - vptr[q], p.prey_r)
+            mx, my = estimation.focus(gx, gy, vx, vy, vptr[q], vptr[q + 1], w)
+            psi[q, 0], psi[q, 1] = estimation.adapt(gx, gy, mx, my, mu_g)
     graph = pod_graph(b, p, world, N, P, old)
     _pod_combine(b, p, N, P, old, new, graph, psi, noise, ring)
     xg, xgn = old.pod.xg[b], new.pod.xg[b]
@@ -633,26 +642,30 @@ def pod_machine(b, p, N, P, old, new, play, seen, noise):
         dist_g[q] = norm(xgn[q, 0] - xp[q, 0], xgn[q, 1] - xp[q, 1])
     attack_done = _attack_done(b, p, P, old, play)
     nxt, dwell = np.empty(P, dtype=np.int8), np.empty(P, dtype=np.bool_)
-    trp = pod.trap[b].copy()
+    trp, r_back = pod.trap[b].copy(), np.empty(P)
     for q in range(P):
         dwelt = (old.clock.t[b] - pod.t_entered[b, q]) >= p.predators_t_dwell - TINY
         trap_gone = trp[q] >= 0 and not play.act[max(trp[q], 0)]
+        r_back[q] = school_radius(seen.vptr[q + 1] - seen.vptr[q], p.prey_r)
         nxt[q], dwell[q] = pm.transition(
             pod.mode[b, q], dwelt, trap_gone,
             pm.trapped_distance(q, trp[q], seen.vptr, seen.vn, seen.dg), attack_done,
-            dist_g[q], p.predators_r_g, p.predators_r1, p.predators_r_lost,
+            dist_g[q], r_back[q], p.predators_r1, p.predators_r_lost,
             p.predators_after_attack)
-    pm.select_trap(nxt, dwell, trp, seen.vptr, seen.vn, seen.dg, seen.dd, N, p.predators_r_g,
-                   p.predators_r2)
     visible_any = seen.vptr[P] > 0
     turn = pod.rr[b] % P
     gap = pm.ring_gap(nxt == pm.S1, new.pod.heard[b, turn], xgn[turn, 0], xgn[turn, 1])
-    go = pm.attack_turn(nxt, dwell, dist_g, gap, pod.rr[b], p.predators_r2,
+    r1 = pm.orbit(p.predators_r1, xgn[turn, 0], xgn[turn, 1], hunt_edge(p))
+    r2 = pm.orbit(p.predators_r2, xgn[turn, 0], xgn[turn, 1], hunt_edge(p))
+    go = pm.attack_turn(nxt, dwell, dist_g, gap, pod.rr[b], r2,
                         p.predators_ring_tol, p.predators_gap_tol, visible_any)
     if go:
         nxt[turn] = pm.S3
+    elif pod.tight[b]:  # an outlier is trapped from the tight ring, not the forming one
+        pm.select_trap(nxt, dwell, trp, seen.vptr, seen.vn, seen.dg, N,
+                       r_back + p.predators_r_g, seen.dd, p.predators_r2)
     new.pod.rr[b], new.pod.attacks[b] = pod.rr[b] + go, pod.attacks[b] + go
-    new.pod.tight[b] = pm.tightens(pod.tight[b], nxt, dist_g, gap, p.predators_r1,
+    new.pod.tight[b] = pm.tightens(pod.tight[b], nxt, dist_g, gap, r1,
                                    p.predators_ring_tol, p.predators_gap_tol)
     t, npod = old.clock.t[b], new.pod
     for q in range(P):
@@ -715,6 +728,21 @@ def pod_targets(b, p, N, P, old, new, seen, noise, window, m_h):
 
 
 @phase
+def _escaped(b, N, old):
+    # the positions of the escaped prey alive (the survivors), which the pod keeps clear of
+    sch, x = old.school, old.vehicles.pos[b]
+    m = 0
+    for k in range(N):
+        m += sch.alive[b, k] and sch.escaped[b, k]
+    out, m = np.empty((m, 2)), 0
+    for k in range(N):
+        if sch.alive[b, k] and sch.escaped[b, k]:
+            out[m, 0], out[m, 1] = x[k, 0], x[k, 1]
+            m += 1
+    return out
+
+
+@phase
 def _paper_pod_velocities(b, p, N, P, old, new, graph, paper):
     # the desired velocity of each predator of paper by the paper's Table I, with the
     # pod's spacing
@@ -724,12 +752,14 @@ def _paper_pod_velocities(b, p, N, P, old, new, graph, paper):
     pptr, pidx, pdist = graph.pptr, graph.pidx, graph.pdist
     ringed, everyone = mode == pm.S1, np.ones(P, dtype=np.bool_)
     v_chase = dynamics.command_max(p.vehicle_u1_margin, p.predators_v_max)
-    orbit = p.predators_r2 if npod.tight[b] else p.predators_r1
+    safe = _escaped(b, N, old)
     out = np.empty((P, 2))
     for q in range(P):
         if not paper[q]:
             continue
         nw = mode[q]
+        orbit = pm.orbit(p.predators_r2 if npod.tight[b] else p.predators_r1, xgn[q, 0],
+                         xgn[q, 1], hunt_edge(p))
         arc = pm.slot_arc(q, ringed, heard[q], xgn[q, 0], xgn[q, 1], orbit) \
             if nw == pm.S1 else 0.0
         vdx, vdy = pm.desired_direction(
@@ -741,10 +771,20 @@ def _paper_pod_velocities(b, p, N, P, old, new, graph, paper):
         tx, ty, sx, sy = spacing_separation(q, xp, pptr, pidx, pdist, everyone,
                                             p.predators_r_p, p.predators_r_p,
                                             p.predators_r_sep)
+        cx, cy = clearance(xp[q, 0], xp[q, 1], safe, p.predators_r_sep)
+        sx, sy = sx + cx, sy + cy
         out[q, 0], out[q, 1] = pm.velocity(
             vdx, vdy, tx, ty, sx, sy, nw == pm.RETURN, p.predators_lambda_,
             p.predators_gamma, p.predators_gamma_sep, p.predators_v_max)
     return out
+
+
+@njit(cache=True)
+def hunt_edge(p):
+    """Half the width of the square the pod hunts in: the arena, less a unicycle's turning
+    radius ``v_max / omega_max``, so that it can turn at its wall (docs/model.md §5.1)."""
+    turn = p.predators_v_max / p.vehicle_omega_max if p.sim_mode == dynamics.UNICYCLE else 0.0
+    return p.sim_arena - turn
 
 
 @phase
@@ -767,7 +807,7 @@ def pod_behaviour(b, p, world, N, P, old, new, graph, seen):
                                  old.vehicles.vel[b, :N], new.pod.xg[b, q, 0],
                                  new.pod.xg[b, q, 1])
         elif mode[q] != pm.RETURN:
-            vx, vy = pm.inside(xp[q, 0], xp[q, 1], vx, vy, p.sim_arena, p.predators_wall)
+            vx, vy = pm.inside(xp[q, 0], xp[q, 1], vx, vy, hunt_edge(p), p.predators_wall)
         v[q, 0], v[q, 1], detour_new[q] = vx, vy, 0.0
         if obstacles:  # as in school_behaviour
             v[q, 0], v[q, 1], detour_new[q] = ob.avoid(
@@ -809,7 +849,7 @@ def decide_episode(b, p, world, N, P, old, new, lists, noise):
     (``sim.noise_hold``; :func:`~baitball.models.estimation.held_noise`): the draws are
     the same at every step, and with windows of one step so are the results.
     """
-    play = who_plays(b, N, old)
+    play = who_plays(b, p, N, P, old)
     window = held_window(b, p, old, new)
     ring = _ring_slot(old.clock.t[b], p.sim_dt, history(p))
     heard, m_h = school_estimates(b, p, N, P, old, new, lists, play, noise, window, ring, 0)
@@ -1026,7 +1066,10 @@ def episode_events(b, p, N, P, old, new):
     end (:func:`~baitball.models.events.end_reason`), the achieved velocities."""
     ns, os_, nv, dt = new.school, old.school, new.vehicles, p.sim_dt
     tn = events.clock(old.clock.steps[b] + 1, dt)
-    any_active, food_ok = False, True
+    any_active, food_ok, n_alive = False, True, 0
+    for k in range(N):
+        n_alive += ns.alive[b, k]
+    reach = events.food_reach(n_alive, p.prey_r, p.sim_food_tol)
     for k in range(N):
         al = ns.alive[b, k]
         now = al and not os_.escaped[b, k] and events.outside(nv.pos[b, k, 0],
@@ -1036,7 +1079,7 @@ def episode_events(b, p, N, P, old, new):
         any_active = any_active or events.in_play(al, ns.escaped[b, k])
         food_ok = food_ok and (not al or events.at(nv.pos[b, k, 0], nv.pos[b, k, 1],
                                                    new.food.food[b, 0], new.food.food[b, 1],
-                                                   p.sim_food_tol))
+                                                   reach))
     home_ok = True
     for q in range(P):
         home_ok = home_ok and events.at(nv.pos[b, N + q, 0], nv.pos[b, N + q, 1],

@@ -14,6 +14,8 @@ from numba import njit, vectorize
 
 from .planar import sinc, wrap
 
+#: Vehicle models, in the order of the schema's ``sim.mode``.
+POINT_MASS, UNICYCLE = 0, 1
 #: Integrators, in the order of the schema's ``vehicle.integrator``.
 ARC, RK4 = 0, 1
 METHODS = ("arc", "rk4")

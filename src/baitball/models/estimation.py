@@ -102,6 +102,27 @@ def adapt(wx, wy, qx, qy, mu):
 
 
 @njit(cache=True)
+def focus(gx, gy, vx, vy, j0, j1, w):
+    """The measurement of ``x^g`` (MODEL.md §5.2, docs/model.md §5.2 REVISED): the mean of
+    the prey positions measured (``vx, vy[j0:j1]``) within ``w`` of the estimate ``x^g =
+    (gx, gy)``; when none is, the mean of those within ``w`` of the one nearest it. A
+    mean-shift step: when the school splits, ``x^g`` moves onto one of its parts, where
+    the mean of all would lie between them, over none."""
+    cx, cy, best = gx, gy, np.inf
+    for j in range(j0, j1):
+        d = (vx[j] - gx) ** 2 + (vy[j] - gy) ** 2
+        if d < best:
+            best, cx, cy = d, vx[j], vy[j]
+    if best <= w * w:
+        cx, cy = gx, gy
+    sx, sy, n = 0.0, 0.0, 0
+    for j in range(j0, j1):
+        if (vx[j] - cx) ** 2 + (vy[j] - cy) ** 2 <= w * w:
+            sx, sy, n = sx + vx[j], sy + vy[j], n + 1
+    return sx / n, sy / n
+
+
+@njit(cache=True)
 def combine(ptr, idx, a, psi, k):
     """ATC combination ``sum_{l in N_k} a_lk psi_l`` of node ``k`` (ascending ``l``)."""
     s0, s1 = 0.0, 0.0

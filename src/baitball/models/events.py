@@ -6,6 +6,7 @@ import numpy as np
 from numba import njit, vectorize
 
 from .planar import TINY, norm
+from .spacing import school_radius
 
 #: Episode ends, as ``State.end_reason`` holds them.
 RUNNING, RESOLVED, T_MAX = 0, 1, 2
@@ -68,3 +69,12 @@ def end_reason(any_active, home_ok, food_ok, t, t_max):
     if t >= t_max - TINY:
         return T_MAX
     return RUNNING
+
+
+@njit(cache=True)
+def food_reach(n, r, food_tol):
+    """How near the food the ``n`` survivors must each be to be at it (MODEL.md §4.7,
+    docs/model.md §4.7 REVISED): ``food_tol``, or for a school too large to fit in it,
+    its own radius ``R(n)`` (:func:`~.spacing.school_radius`, at spacing ``r``) plus
+    ``r / 2``; 32 survivors 1 m apart cannot all come within 1.5 m of one point."""
+    return max(food_tol, school_radius(n, r) + 0.5 * r)

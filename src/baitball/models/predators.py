@@ -22,10 +22,10 @@ STATE_NAMES = ("S0", "S1", "S2", "S3", "RETURN")
 #: :func:`attack_turn` and the kernel's all -> RETURN, none else (tested edge by edge).
 TRANSITIONS = (
     (S0, S1, "||x^g - x^p|| <= r1"),
-    (S1, S2, "an outlier beyond r_g"),
+    (S1, S2, "an outlier beyond R + r_g"),
     (S1, S3, "its turn, ring closed"),
     (S3, S1, "attack over, school within r1 (after_attack: encircle-near)"),
-    (S2, S1, "outlier back, killed or escaped, or attack over"),
+    (S2, S1, "outlier back within R, killed or escaped, or attack over"),
     (S3, S0, "attack over (encircle-near: beyond r1), or school lost"),
     (S1, S0, "attack over (encircle-near: beyond r1), or school lost"),
     (S2, S0, "attack over (encircle-near: beyond r1), or school lost"),
@@ -48,7 +48,7 @@ def attack_over(mode, kills, target_gone, t, t_entered, t_attack):
 
 
 @njit(cache=True)
-def transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, r_g, r1, r_lost,
+def transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, r_back, r1, r_lost,
                after=AFTER_CHASE):
     """The guarded transitions of one predator (MODEL.md §5.5), one per step at most.
 
@@ -66,8 +66,10 @@ def transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, r_g, r1, r
         The pod's running attack ends now.
     dist_g : float
         ``||x^g_l - x^p_l||``.
-    r_g, r1, r_lost : float
-        Outlier distance, encircle distance and the distance the school is lost at.
+    r_back, r1, r_lost : float
+        The distance from ``x^g`` a trapped outlier is back within (the school's radius
+        ``R``, :func:`school_radius`), the encircle distance and the distance the school
+        is lost at.
     after : int
         ``AFTER_CHASE``: when an attack ends the whole pod chases again, the paper's
         cycle; ``AFTER_NEAR``: it chases only where the school is beyond ``r1``.
@@ -79,12 +81,13 @@ def transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, r_g, r1, r
         Still dwelt (False once a transition fired: a state entered has not dwelt).
     """
     # the attack over: the whole pod chases again (the paper's cycle), or only where the
-    # school is out of reach (MODEL.md §5.5 REVISED), overriding the dwell time
+    # school is out of reach (MODEL.md §5.5 REVISED), overriding the dwell time; a
+    # predator that traps drives its outlier on
     new = old
-    if attack_done and old != RETURN and old != S0:
+    if attack_done and old != RETURN and old != S0 and old != S2:
         new = S1 if after == AFTER_NEAR and dist_g <= r1 else S0
     # S2 -> S1: outlier back in the school, killed or escaped
-    if new == S2 and (trap_gone or (dwelt and trapped_g <= r_g)):
+    if new == S2 and (trap_gone or (dwelt and trapped_g <= r_back)):
         new = S1
     dwelt = dwelt and new == old
     # S0 -> S1 at the encircle distance
@@ -106,60 +109,57 @@ def trapped_distance(p, trap, vptr, vn, vg):
 
 
 @njit(cache=True)
-def select_trap(new, dwelt, trap, vptr, vn, vg, vd, N, r_g, r2):
-    """S1 -> S2 (MODEL.md §5.5): the farthest outlier from ``x^g`` (beyond ``r_g``, within
-    ``1.5 r2`` of a free encircling predator, not yet trapped) goes to its nearest free
-    predator. Updates ``new`` and ``trap`` in place."""
+def select_trap(new, dwelt, trap, vptr, vn, vg, N, r_out, vd, r2):
+    """S1 -> S2 (MODEL.md §5.5, docs/model.md §5.5 REVISED), one outlier at a time, as
+    the attack: when no predator traps, the farthest outlier from ``x^g`` (clearly out
+    of the school: beyond ``r_out[p]``, the school's radius as predator ``p`` sees it
+    plus ``r_g``; within ``1.5 r2`` of a free encircling predator) goes to its nearest
+    such predator. Updates ``new`` and ``trap`` in place."""
     P = new.shape[0]
-    taken = np.zeros(N + 1, dtype=np.bool_)
     for p in range(P):
-        taken[trap[p] if new[p] == S2 else N] = True
+        if new[p] == S2:
+            return
     lim = 1.5 * r2
-    score = np.full(N, -np.inf)
+    star, far = -1, -np.inf
     for p in range(P):
         if new[p] == S1 and dwelt[p]:
             for j in range(vptr[p], vptr[p + 1]):
-                n = vn[j]
-                if vg[j] > r_g and vd[j] <= lim and not taken[n] and vg[j] > score[n]:
-                    score[n] = vg[j]
-    star = 0
-    for n in range(N):
-        if score[n] > score[star]:
-            star = n
-    if not np.isfinite(score[star]):
+                if vg[j] > r_out[p] and vd[j] <= lim and vg[j] > far:
+                    far, star = vg[j], vn[j]
+    if star < 0:
         return
-    dbest = np.inf
-    trapper = 0
+    dbest, trapper = np.inf, 0
     for p in range(P):
         if new[p] == S1 and dwelt[p]:
             j = find(vn, vptr[p], vptr[p + 1], star)
-            if j >= 0 and vg[j] > r_g and vd[j] <= lim and vd[j] < dbest:
-                dbest = vd[j]
-                trapper = p
+            if j >= 0 and vg[j] > r_out[p] and vd[j] <= lim and vd[j] < dbest:
+                dbest, trapper = vd[j], p
     new[trapper] = S2
     trap[trapper] = star
 
 
 @njit(cache=True)
 def attack_turn(new, dwelt, dist_g, gap, rr, r2, ring_tol, gap_tol, visible_any):
-    """S1 -> S3 by turns (MODEL.md §5.5, REVISED): predator ``rr mod P`` attacks when
-    nobody traps or attacks and the ring is closed (every predator within ``ring_tol``
-    of the orbit ``r2`` and the largest angular ``gap`` between them at most ``(1 +
-    gap_tol) 2 pi / P``), it has dwelt, and some prey is visible. Returns whether it
-    goes."""
+    """S1 -> S3 by turns (MODEL.md §5.5, REVISED): predator ``rr mod P`` attacks from
+    S1 when nobody attacks and the ring is closed (:func:`ring_closed`: every predator
+    but one that traps within ``ring_tol`` of the orbit ``r2``, the largest angular
+    ``gap`` between them at most ``(1 + gap_tol) 2 pi / P``), it has dwelt, and some
+    prey is visible. Returns whether it goes."""
     turn = rr % new.shape[0]
-    return visible_any and dwelt[turn] and ring_closed(new, dist_g, gap, r2, ring_tol,
-                                                       gap_tol)
+    return visible_any and new[turn] == S1 and dwelt[turn] and ring_closed(
+        new, dist_g, gap, r2, ring_tol, gap_tol)
 
 
 @njit(cache=True)
 def ring_closed(mode, dist_g, gap, orbit, ring_tol, gap_tol):
-    """The ring is closed: the whole pod in S1, each within ``ring_tol`` of the
-    ``orbit``, the largest angular ``gap`` at most ``(1 + gap_tol) 2 pi / P``."""
+    """The ring is closed: the whole pod in S1 within ``ring_tol`` of the ``orbit``, but
+    for a predator that traps (S2), and the largest angular ``gap`` between those in S1
+    at most ``(1 + gap_tol) 2 pi / P``."""
     P = mode.shape[0]
     closed = gap <= (1.0 + gap_tol) * TWO_PI / P
     for q in range(P):
-        closed = closed and mode[q] == S1 and abs(dist_g[q] - orbit) <= ring_tol
+        closed = closed and (mode[q] == S2 or (mode[q] == S1
+                                               and abs(dist_g[q] - orbit) <= ring_tol))
     return closed
 
 
@@ -169,12 +169,21 @@ def tightens(tight, mode, dist_g, gap, r1, ring_tol, gap_tol):
     predators hold the orbit ``r1``, where the chase hands them over and beyond the prey's
     sight of them, until the whole pod is on it within ``ring_tol`` and evenly spread
     (the largest ``gap`` at most ``(1 + gap_tol) 2 pi / P``); then the ring tightens to
-    ``r2`` and stays tight until a predator chases again or goes home. Returns whether
-    it is tight after the step (``tight`` before it; ``mode`` the states after it)."""
+    ``r2`` and stays tight until the whole pod chases again or goes home (a predator
+    that lost the school rejoins the tight ring). Returns whether it is tight after the
+    step (``tight`` before it; ``mode`` the states after it)."""
+    hunting = False
     for q in range(mode.shape[0]):
-        if mode[q] == S0 or mode[q] == RETURN:
-            return False
-    return tight or ring_closed(mode, dist_g, gap, r1, ring_tol, gap_tol)
+        hunting = hunting or (mode[q] != S0 and mode[q] != RETURN)
+    return hunting and (tight or ring_closed(mode, dist_g, gap, r1, ring_tol, gap_tol))
+
+
+@njit(cache=True)
+def orbit(r, gx, gy, arena):
+    """The ring's radius about ``x^g = (gx, gy)``: ``r`` (``r1`` forming, ``r2`` tight),
+    or less where the arena's edge is nearer, so that a school pressed to a wall or into
+    a corner can be ringed by a pod that hunts inside the arena (docs/model.md §5.4)."""
+    return max(min(r, arena - abs(gx), arena - abs(gy)), 0.0)
 
 
 @njit(cache=True)

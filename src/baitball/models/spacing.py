@@ -7,6 +7,8 @@ ascending neighbour index, ``k`` included), whichever way the engine found them.
 
 from __future__ import annotations
 
+import math
+
 from numba import njit
 
 from .planar import tie_direction
@@ -50,3 +52,30 @@ def spacing_separation(k, x, ptr, idx, dist, member, rest, r_link, r_sep):
     else:
         tx, ty = 0.0, 0.0
     return tx, ty, -sx, -sy
+
+
+@njit(cache=True)
+def clearance(xk, yk, xs, r_sep):
+    """The separation of an agent at ``(xk, yk)`` from another team's agents at the rows
+    of ``xs``, the term ``s_k`` of :func:`spacing_separation` over them: ``-sum_{d <
+    r_sep} (r_sep - d) u(x_l - x_k)``, ``d = ||x_l - x_k||``. The survivors flying back
+    keep it from the predators at home (docs/model.md §4.7)."""
+    sx, sy = 0.0, 0.0
+    for l in range(xs.shape[0]):
+        ex, ey = xs[l, 0] - xk, xs[l, 1] - yk
+        d = (ex * ex + ey * ey) ** 0.5
+        if d < r_sep:
+            ux, uy = (ex / d, ey / d) if d > 0 else tie_direction(0, 1)
+            sx += (r_sep - d) * ux
+            sy += (r_sep - d) * uy
+    return -sx, -sy
+
+
+@njit(cache=True)
+def school_radius(n, r):
+    """``R = r sqrt(n sqrt(3) / (2 pi))``, the radius of a disc that holds ``n`` agents
+    at their spacing ``r`` packed hexagonally (``sqrt(3) r^2 / 2`` each): 2.1 m for the
+    paper's 16 prey at ``r = 1``, the "school of radius ~2.1" of MODEL.md §5.5. The
+    school's own size, which the trap's outlier and the survivors at the food are
+    measured by (docs/model.md §4.7, §5.5)."""
+    return r * math.sqrt(n * math.sqrt(3.0) / (2.0 * math.pi))
