@@ -6,17 +6,27 @@ attack; attack starts from a closed ring (largest gap <= 1.5 x 360/P), first att
 open water; the closest pairs, predators to escaped prey, the top speeds.
 
     python scripts/story.py [--seeds 100] [--mode unicycle] [--set key=value ...]
+
+With ``--grid examples/sweeps/story-grid.yaml`` it runs every cell of the grid of
+scenarios instead (counts x the food's quadrant x modes, the file's seeds a cell) and
+prints a markdown table of each cell's figures against the acceptance that holds in
+every cell: every run resolved, attack starts from a closed ring and first attacks in
+open water at 80% or more, no prey pair under 0.1 m, no predator pair under 0.2 m, no
+predator within r_kill of an escaped prey, no speed over v_max, no hunting predator
+outside the arena.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import sys
+from pathlib import Path
 from collections import Counter
 
 import numpy as np
 
-from baitball.config import load_config
+from baitball.config import load_config, read_mapping
 from baitball.metrics import SIDES
 from baitball.models.events import food_reach
 from baitball.recorder import simulate
@@ -61,10 +71,51 @@ def story(cfg, seeds: list[int]) -> dict:
         "t_food": float(np.nanmean([s["school_at_food_time"] or np.nan for s in st])),
         "trap": float(np.mean([s["trap_time"] for s in st])),
         "traps": float(np.mean([s["traps"] for s in st])),
-        "returns": share(sum(([1] * s["trap_returns"] + [0] * (s["traps"] - s["trap_returns"])
-                              for s in st), [])),
+        "returns": sum(s["trap_returns"] for s in st) / max(sum(s["traps"] for s in st), 1),
         "rechase": float(np.mean([s["rechase_time"] for s in st])),
     }
+
+
+def passes(cfg, r) -> dict:
+    """The acceptance of every cell of the grid, figure by figure."""
+    return {"resolved": r["resolved"] == 1.0, "closed ring": r["closed_ring"] >= 0.8,
+            "open water": r["open_water"] >= 0.8, "prey pair": r["min_prey"] >= 0.1,
+            "predator pair": r["min_pred"] >= 0.2,
+            "to escaped": r["min_escaped"] > cfg.prey.r_kill,
+            "speed": max(r["speed"].values()) <= 1.0 + 1e-9, "outside": r["outside"] <= 0.0}
+
+
+def grid(path: str, modes, seeds: int | None) -> int:
+    """Every cell of the grid file ``path``: its table, and 1 if any cell fails."""
+    spec = read_mapping(Path(path), "grid file")
+    keys, quadrants = list(spec["grid"]), spec["quadrants"]
+    n = seeds or spec["seeds"]
+    print(f"{n} seeds a cell (0-{n - 1})\n")
+    print("| mode | P | N | food | resolved | closed ring | open water | prey pair [m] | "
+          "predator pair [m] | to escaped [m] | speed / v_max | outside [m] | kills | "
+          "survivors | t_end [s] | fails |")
+    print("|" + "---|" * 16)
+    failed = 0
+    for values in itertools.product(*spec["grid"].values()):
+        point = dict(zip(keys, values))
+        if point.get("sim.mode", modes[0]) not in modes:
+            continue
+        for name, sets in quadrants.items():
+            sets = {**spec["base"].get("set", {}), **point, **sets}
+            cfg = load_config(spec["base"]["preset"], overrides=[
+                f"{k}={'null' if v is None else list(v) if isinstance(v, list) else v}"
+                for k, v in sets.items()])
+            r = story(cfg, list(range(n)))
+            bad = [k for k, ok in passes(cfg, r).items() if not ok]
+            failed += bool(bad)
+            print(f"| {cfg.sim.mode} | {cfg.predators.count} | {cfg.prey.count} | {name} | "
+                  f"{r['resolved']:.0%} | {r['closed_ring']:.0%} | {r['open_water']:.0%} | "
+                  f"{r['min_prey']:.3f} | {r['min_pred']:.3f} | {r['min_escaped']:.3f} | "
+                  f"{max(r['speed'].values()):.2f} | {r['outside']:.2f} | {r['kills']:.1f} | "
+                  f"{r['survivors']:.1f} | {r['t_end']:.0f} | {', '.join(bad) or '-'} |",
+                  flush=True)
+    print(f"\n{failed} cells fail")
+    return int(failed > 0)
 
 
 def main(argv=None) -> int:
@@ -72,8 +123,11 @@ def main(argv=None) -> int:
     p.add_argument("--seeds", type=int, default=100)
     p.add_argument("--mode", choices=("unicycle", "point-mass", "both"), default="both")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--grid", metavar="FILE", help="run the cells of this grid instead")
     a = p.parse_args(argv)
     modes = ("unicycle", "point-mass") if a.mode == "both" else (a.mode,)
+    if a.grid:
+        return grid(a.grid, modes, a.seeds if "--seeds" in (argv or sys.argv) else None)
     for mode in modes:
         cfg = load_config("paper", overrides=[f"sim.mode={mode}", *a.set])
         r = story(cfg, list(range(a.seeds)))

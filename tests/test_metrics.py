@@ -8,7 +8,7 @@ import pytest
 from baitball.config import load_config
 from baitball.engine import init
 from baitball.metrics import SIDES, Monitor, escape_side, largest_gap_deg, summary
-from baitball.models.predators import RETURN, S0, S1, S3
+from baitball.models.predators import RETURN, S0, S1, S2, S3
 
 
 def _ring(angles_deg, r=2.0, centre=(1.0, -1.0)):
@@ -38,8 +38,9 @@ def test_escape_side(x, y, side):
 def test_monitor_records_attack_starts_escapes_and_rechases():
     cfg = load_config("paper", overrides=["prey.count=3", "predators.count=4"])
     _, old = init(cfg, [0])
-    old.pos[0, :3] = [[1.0, 2.0], [3.0, 2.0], [2.0, 5.0]]   # school centre (2, 3)
+    old.pos[0, :3] = [[1.5, 2.5], [2.5, 2.5], [2.0, 4.0]]   # school centre (2, 3)
     old.mode[0] = S1
+    old.xg[0] = [2.0, 3.0]  # the pod's estimate on the school
     old.pos[0, 3:] = [[4.0, 3.0], [2.0, 5.0], [0.0, 3.0], [2.0, 1.0]]  # even: 90 deg
     mon = Monitor(cfg, old)
     new = old.copy()
@@ -92,6 +93,24 @@ def test_hunt_counts_the_cycle_only_in_order():
         mon.update(st, new)
         st = new
     assert mon.hunt.cycle[0] == 4
+
+
+def test_hunt_counts_traps_and_their_returns():
+    cfg = load_config("paper", overrides=["prey.count=3", "predators.count=3"])
+    _, st = init(cfg, [0])
+    mon = Monitor(cfg, st)
+    # predator 0 traps prey 1, which comes back (a return); then prey 2, killed (none)
+    steps = ((dict(mode=[S2, S1, S1], trap=[1, -1, -1])),
+             (dict(mode=[S1, S1, S1], trap=[-1, -1, -1])),
+             (dict(mode=[S2, S1, S1], trap=[2, -1, -1])),
+             (dict(mode=[S2, S1, S1], trap=[2, -1, -1])),
+             (dict(mode=[S1, S1, S1], trap=[-1, -1, -1], alive=[True, True, False])))
+    for fields in steps:
+        new = _step(st, cfg, **fields)
+        mon.update(st, new)
+        st = new
+    beats = summary(cfg, st, mon, 0, 0)["story"]
+    assert (beats["traps"], beats["trap_returns"]) == (2, 1)
 
 
 def test_hunt_times_the_ring_and_the_school_at_the_food():

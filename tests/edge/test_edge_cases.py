@@ -8,6 +8,8 @@ Cost: about 15 s in all on two shared cores.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -159,7 +161,9 @@ def test_all_prey_outside_the_arena(mode):
     assert last.end_reason[0] == RESOLVED
     assert last.alive.all() and last.escaped.all()
     food = np.asarray(cfg.food.position)
-    assert (norm(last.prey_pos - food) <= cfg.sim.food_tol).all()
+    # 16 survivors cannot all fit within food_tol: within their school's radius + r / 2
+    reach = cfg.prey.r * math.sqrt(16 * math.sqrt(3) / (2 * math.pi)) + cfg.prey.r / 2
+    assert (norm(last.prey_pos - food) <= reach).all()
     assert (norm(last.pred_pos - last.home) <= cfg.sim.home_tol).all()
 
 

@@ -25,7 +25,7 @@ def _scene(*links):
     eng, st = init(cfg, [0], backend="fast")
     st.pos[0] = np.vstack([PREY, PRED])
     st.w[0] = [[0.0, 0.0], [10.0, 10.0]]
-    st.xg[0] = [[-3.0, -3.0], [3.0, -3.0]]
+    st.xg[0] = [[0.0, 0.3], [0.0, -0.3]]  # both prey within the school's diameter of each
     return cfg, eng, st
 
 

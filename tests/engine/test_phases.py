@@ -33,14 +33,24 @@ def _setup(*overrides):
 
 
 def test_in_play_is_alive_and_in_the_arena():
-    old = layout.groups(_state(alive=[[True, True, False]], escaped=[[False, True, False]]))
-    play = kernel.who_plays(0, N, old)
-    assert play.act.tolist() == [True, False, False] and play.hunting
+    p, _ = _setup()
+    home = np.array([[[4.0, 4.0], [-4.0, -4.0]]])
+    pos = np.zeros((1, N + 2, 2))
+    pos[0, N:] = home[0]
+    old = layout.groups(_state(alive=[[True, True, False]], escaped=[[False, True, False]],
+                               home=home, pos=pos))
+    play = kernel.who_plays(0, p, N, P, old)
+    assert play.act.tolist() == [True, False, False] and play.hunting and not play.back
     assert play.member.tolist() == [True, False, False]
-    # after the hunt the network is the survivors
-    old = layout.groups(_state(alive=[[True, True, False]], escaped=[[True, True, False]]))
-    play = kernel.who_plays(0, N, old)
-    assert not play.hunting and play.member.tolist() == [True, True, False]
+    # after the hunt the network is the survivors; they fly back once the pod is home
+    old = layout.groups(_state(alive=[[True, True, False]], escaped=[[True, True, False]],
+                               home=home, pos=pos))
+    play = kernel.who_plays(0, p, N, P, old)
+    assert not play.hunting and play.member.tolist() == [True, True, False] and play.back
+    pos[0, N + 1] = home[0, 1] + [p.sim_home_tol * 1.01, 0.0]
+    old = layout.groups(_state(alive=[[True, True, False]], escaped=[[True, True, False]],
+                               home=home, pos=pos))
+    assert not kernel.who_plays(0, p, N, P, old).back
 
 
 def test_point_mass_moves_by_dt_v_and_faces_its_velocity():

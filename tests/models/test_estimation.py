@@ -448,3 +448,29 @@ def test_held_noise_keeps_a_draw_while_measured_within_its_window():
     # this step's list: each key with what it used and the window
     assert new_key.tolist() == [7, 12, 8, -1]
     np.testing.assert_array_equal(new[:3], [[4, 5, 6, 5], [-1, -2, -3, 5], [-1, -2, -3, 5]])
+
+
+# ------------------------------------------------------------------------- focus
+
+
+def _focus(g, xs, w):
+    xs = np.asarray(xs, float)
+    return np.array(est.focus(g[0], g[1], xs[:, 0].copy(), xs[:, 1].copy(), 0, len(xs), w))
+
+
+def test_focus_is_the_mean_of_a_whole_school_within_reach():
+    xs = [[-1.0, 0.0], [1.0, 0.0], [0.0, 1.5]]
+    np.testing.assert_allclose(_focus((0.2, 0.1), xs, 2.0), [0.0, 0.5], atol=1e-15)
+
+
+def test_focus_takes_the_part_within_reach_of_the_estimate():
+    # a school split in two, 10 m apart: x^g near the left part sees it alone
+    left, right = [[-5.0, 0.0], [-5.0, 1.0]], [[5.0, 0.0], [5.0, 1.0], [6.0, 0.0]]
+    np.testing.assert_allclose(_focus((-4.0, 0.0), left + right, 2.0), [-5.0, 0.5])
+    np.testing.assert_allclose(_focus((4.5, 0.5), left + right, 2.0), [16 / 3, 1 / 3])
+
+
+def test_focus_between_the_parts_moves_onto_the_nearer():
+    # none within w of x^g: the part about the prey nearest it
+    xs = [[-5.0, 0.0], [-5.0, 1.0], [4.0, 0.0], [4.0, 1.0]]
+    np.testing.assert_allclose(_focus((0.0, 0.0), xs, 2.0), [4.0, 0.5])

@@ -1,5 +1,6 @@
 """Kills, escapes, the clock and the end of an episode (MODEL.md §4.7)."""
 
+import math
 from fractions import Fraction
 
 import numpy as np
@@ -104,3 +105,13 @@ def test_end_reason_at_the_time_limit():
     assert ev.end_reason(True, False, False, 299.9, 300.0) == ev.RUNNING
     # resolved at the last step counts as resolved
     assert ev.end_reason(False, True, True, 300.0, 300.0) == ev.RESOLVED
+
+
+def test_food_reach_is_food_tol_until_the_school_outgrows_it():
+    # R(n) = r sqrt(n sqrt(3) / (2 pi)): hexagonal packing, sqrt(3) r^2 / 2 a prey
+    from baitball.models.events import food_reach
+    assert food_reach(1, 1.0, 1.5) == 1.5
+    assert food_reach(3, 1.0, 1.5) == 1.5        # R(3) + 0.5 = 1.41
+    R32 = math.sqrt(32 * math.sqrt(3) / (2 * math.pi))
+    assert food_reach(32, 1.0, 1.5) == pytest.approx(R32 + 0.5)
+    assert food_reach(32, 2.0, 1.5) == pytest.approx(2 * R32 + 1.0)   # scales with r

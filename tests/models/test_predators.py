@@ -41,9 +41,14 @@ def lists(prey_g, prey_d):
             np.array(vg or [0.0], dtype=np.float64), np.array(vd or [0.0], dtype=np.float64))
 
 
+#: A hand-built school's radius R: a trapped outlier is back within it, and an outlier
+#: beyond R + r_g
+R = 2.0
+
+
 def transition(old, dwelt=True, trap_gone=False, trapped_g=INF, attack_done=False,
                dist_g=P.r2, after=pm.AFTER_NEAR):
-    return pm.transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, P.r_g, P.r1,
+    return pm.transition(old, dwelt, trap_gone, trapped_g, attack_done, dist_g, R, P.r1,
                          P.r_lost, after)
 
 
@@ -86,7 +91,7 @@ def test_s0_to_s1_within_r1_after_dwell():
     assert transition(S0, dwelt=False, dist_g=P.r1 - 0.1) == (S0, False)
 
 
-@pytest.mark.parametrize("old", [S1, S2, S3])
+@pytest.mark.parametrize("old", [S1, S3])
 def test_end_of_attack_rechases_only_a_school_out_of_reach(old):
     # overriding the dwell time; beyond r1 the whole pod chases, and the new S0 does not
     # go on to S1 in the same step
@@ -99,13 +104,23 @@ def test_end_of_attack_rechases_only_a_school_out_of_reach(old):
     assert transition(old, dwelt=True, attack_done=True, dist_g=1.0) == (S1, old == S1)
 
 
-@pytest.mark.parametrize("old", [S1, S2, S3])
+@pytest.mark.parametrize("old", [S1, S3])
 def test_end_of_attack_the_whole_pod_chases_again_by_default(old):
     # the paper: "the predator group is again in state 0", near or far
     for dist_g, dwelt in ((1.0, False), (1.0, True), (P.r1 + 0.5, True)):
         assert transition(old, dwelt=dwelt, attack_done=True, dist_g=dist_g,
                           after=pm.AFTER_CHASE) == (S0, False)
     assert option("predators.after_attack", P.after_attack) == pm.AFTER_CHASE
+
+
+@pytest.mark.parametrize("after", [pm.AFTER_CHASE, pm.AFTER_NEAR])
+def test_end_of_attack_leaves_a_trapper_trapping(after):
+    # it drives its outlier on while the pod chases or rings again
+    for dist_g in (1.0, P.r1 + 0.5):
+        assert transition(S2, dwelt=False, attack_done=True, dist_g=dist_g,
+                          after=after) == (S2, False)
+    assert transition(S2, dwelt=True, attack_done=True, trapped_g=R - 0.5,
+                      after=after) == (S1, False)
 
 
 def test_end_of_attack_leaves_a_chaser_chasing():
@@ -117,23 +132,24 @@ def test_end_of_attack_leaves_return_alone():
 
 
 def test_s2_to_s1_when_the_outlier_is_back():
-    assert transition(S2, trapped_g=P.r_g - 0.5) == (S1, False)
-    assert transition(S2, trapped_g=P.r_g) == (S1, False)
-    assert transition(S2, trapped_g=P.r_g + 0.5) == (S2, True)
+    # back within the school's radius R, not merely within R + r_g (the hysteresis)
+    assert transition(S2, trapped_g=R - 0.5) == (S1, False)
+    assert transition(S2, trapped_g=R) == (S1, False)
+    assert transition(S2, trapped_g=R + 0.5 * P.r_g) == (S2, True)
     assert transition(S2, trapped_g=INF) == (S2, True)            # out of sight
-    assert transition(S2, dwelt=False, trapped_g=P.r_g - 0.5) == (S2, False)
+    assert transition(S2, dwelt=False, trapped_g=R - 0.5) == (S2, False)
 
 
 def test_s2_to_s1_when_the_outlier_is_gone_even_before_dwell():
     assert transition(S2, dwelt=False, trap_gone=True, trapped_g=INF) == (S1, False)
-    assert transition(S2, dwelt=True, trap_gone=True, trapped_g=P.r_g + 3) == (S1, False)
+    assert transition(S2, dwelt=True, trap_gone=True, trapped_g=R + P.r_g + 3) == (S1, False)
 
 
 @pytest.mark.parametrize("old", [S1, S2, S3])
 def test_lost_school_sends_back_to_chase(old):
-    assert transition(old, dist_g=P.r_lost + 0.5, trapped_g=P.r_g + 1) == (S0, False)
-    assert transition(old, dist_g=P.r_lost, trapped_g=P.r_g + 1) == (old, True)
-    assert transition(old, dwelt=False, dist_g=P.r_lost + 0.5, trapped_g=P.r_g + 1) == \
+    assert transition(old, dist_g=P.r_lost + 0.5, trapped_g=R + P.r_g + 1) == (S0, False)
+    assert transition(old, dist_g=P.r_lost, trapped_g=R + P.r_g + 1) == (old, True)
+    assert transition(old, dwelt=False, dist_g=P.r_lost + 0.5, trapped_g=R + P.r_g + 1) == \
         (old, False)
 
 
@@ -155,18 +171,17 @@ def test_at_most_one_transition_on_every_combination(after):
     without a change."""
     for old, dwelt, gone, tg, done, dg in itertools.product(
             [S0, S1, S2, S3, RETURN], [False, True], [False, True],
-            [1.0, P.r_g + 1.0, INF], [False, True], [1.0, P.r1 + 0.5, P.r_lost + 1.0]):
+            [1.0, R + 0.5, INF], [False, True], [1.0, P.r1 + 0.5, P.r_lost + 1.0]):
         targets = set()
-        if done and old in (S1, S2, S3):
+        if done and old in (S1, S3):
             targets.add(S1 if after == pm.AFTER_NEAR and dg <= P.r1 else S0)
-        if old == S2 and (gone or (dwelt and tg <= P.r_g)):
+        if old == S2 and (gone or (dwelt and tg <= R)):
             targets.add(S1)
         if old == S0 and dwelt and dg <= P.r1:
             targets.add(S1)
         if old in (S1, S2, S3) and dwelt and dg > P.r_lost:
             targets.add(S0)
-        new, still = pm.transition(old, dwelt, gone, tg, done, dg, P.r_g, P.r1, P.r_lost,
-                                   after)
+        new, still = pm.transition(old, dwelt, gone, tg, done, dg, R, P.r1, P.r_lost, after)
         case = (old, dwelt, gone, tg, done, dg)
         if targets:
             assert new in targets, case
@@ -197,14 +212,19 @@ def select_trap(new, prey_g, prey_d, dwelt=None, trap=None):
     trap = np.full(Pn, -1, dtype=np.int64) if trap is None else np.array(trap, np.int64)
     prey_g = np.asarray(prey_g, float)
     vptr, vn, vg, vd = lists(prey_g, prey_d)
-    pm.select_trap(new, dwelt, trap, vptr, vn, vg, vd, prey_g.shape[1], P.r_g, P.r2)
+    pm.select_trap(new, dwelt, trap, vptr, vn, vg, vd, prey_g.shape[1], np.full(Pn, R_OUT),
+                   P.r2)
     return new.tolist(), trap.tolist()
 
 
+#: The outlier distance of the hand-built school, R + r_g
+R_OUT = R + P.r_g
+
+
 def outlier_case(Pn=6):
-    # prey 0 in the school, prey 1 an outlier beyond r_g; predator 2 nearest to it,
+    # prey 0 in the school, prey 1 an outlier beyond R + r_g; predator 2 nearest to it,
     # predator 4 too far (beyond 1.5 r2)
-    prey_g = np.tile([0.5, P.r_g + 1.0], (Pn, 1))
+    prey_g = np.tile([0.5, R_OUT + 1.0], (Pn, 1))
     prey_d = np.tile([2.5, 1.4 * P.r2], (Pn, 1))
     prey_d[2, 1] = 1.0
     prey_d[4, 1] = 1.6 * P.r2
@@ -218,25 +238,28 @@ def test_outlier_goes_to_its_nearest_free_predator():
 
 
 def test_the_farthest_outlier_goes_first_one_per_step():
-    prey_g = np.tile([0.5, P.r_g + 0.5, P.r_g + 1.5], (3, 1))
+    prey_g = np.tile([0.5, R_OUT + 0.5, R_OUT + 1.5], (3, 1))
     prey_d = np.tile([2.0, 1.0, 2.0], (3, 1))
     prey_d[1, 2] = 1.5
     new, trap = select_trap([S1] * 3, prey_g, prey_d)
     assert new == [S1, S2, S1] and trap == [-1, 2, -1]
 
 
-def test_an_outlier_already_trapped_is_not_taken_twice():
+def test_one_trap_at_a_time():
     prey_g, prey_d = outlier_case()
     new, trap = select_trap([S1, S1, S2, S1, S1, S1], prey_g, prey_d,
                             trap=[-1, -1, 1, -1, -1, -1])
     assert new == [S1, S1, S2, S1, S1, S1] and trap == [-1, -1, 1, -1, -1, -1]
-    # with a second outlier, that one goes to its nearest free predator
-    prey_g = np.hstack([prey_g, np.full((6, 1), P.r_g + 0.2)])
+    # a second outlier waits while one is trapped, and goes once the trap is over
+    prey_g = np.hstack([prey_g, np.full((6, 1), R_OUT + 0.2)])
     prey_d = np.hstack([prey_d, np.full((6, 1), 3.0)])
     prey_d[5, 2] = 2.0
     new, trap = select_trap([S1, S1, S2, S1, S1, S1], prey_g, prey_d,
                             trap=[-1, -1, 1, -1, -1, -1])
-    assert new == [S1, S1, S2, S1, S1, S2] and trap == [-1, -1, 1, -1, -1, 2]
+    assert new == [S1, S1, S2, S1, S1, S1] and trap == [-1, -1, 1, -1, -1, -1]
+    prey_g[:, 1] = 0.5
+    new, trap = select_trap([S1] * 6, prey_g, prey_d)
+    assert new == [S1, S1, S1, S1, S1, S2] and trap == [-1, -1, -1, -1, -1, 2]
 
 
 def test_only_dwelt_encircling_predators_trap():
@@ -255,9 +278,9 @@ def test_no_trap_without_a_reachable_outlier():
     far = prey_d.copy()
     far[:, 1] = 1.5 * P.r2 + 0.1
     assert select_trap([S1] * 6, prey_g, far) == ([S1] * 6, [-1] * 6)
-    # the prey within r_g of x^g: no outlier
+    # the prey within R + r_g of x^g: no outlier
     near = prey_g.copy()
-    near[:, 1] = P.r_g
+    near[:, 1] = R_OUT
     assert select_trap([S1] * 6, near, prey_d) == ([S1] * 6, [-1] * 6)
     # unseen by everyone
     unseen = prey_g.copy()
@@ -292,12 +315,16 @@ def test_attack_needs_every_predator_on_the_ring():
         assert not attack_turn([S1] * 6, dist_g=d)
 
 
-def test_attack_needs_every_predator_encircling():
-    for mode in (S0, S2, S3, RETURN):
+def test_attack_needs_every_predator_encircling_or_trapping():
+    for mode in (S0, S3, RETURN):
         for i in range(6):
             new = [S1] * 6
             new[i] = mode
             assert not attack_turn(new)
+    # one that traps, off the ring, does not hold the attack, unless it is the turn's
+    d = [P.r2 + 3.0] + [P.r2] * 5
+    assert attack_turn([S2] + [S1] * 5, dist_g=d, rr=1)
+    assert not attack_turn([S2] + [S1] * 5, dist_g=d, rr=0)
 
 
 def test_attack_needs_the_turns_predator_to_have_dwelt():
@@ -699,16 +726,30 @@ def test_the_ring_tightens_once_the_whole_pod_is_on_the_wide_orbit_and_even():
     even = 2 * math.pi / 3
     assert _tight([S1] * 3, [P.r1] * 3, even)
     assert _tight([S1] * 3, [P.r1 + P.ring_tol, P.r1 - P.ring_tol, P.r1], even)
-    # not yet: one off the orbit, one still chasing or trapping, the ring uneven
+    # not yet: one off the orbit, one still chasing, the ring uneven
     assert not _tight([S1] * 3, [P.r1, P.r1, P.r1 + 1.1 * P.ring_tol], even)
     assert not _tight([S1, S1, S0], [P.r1] * 3, even)
-    assert not _tight([S1, S1, S2], [P.r1] * 3, even)
+    # one that traps, off the orbit, does not hold it
+    assert _tight([S1, S1, S2], [P.r1, P.r1, 0.5], even)
     assert not _tight([S1] * 3, [P.r1] * 3, (1 + 1.01 * P.gap_tol) * even)
 
 
 def test_a_tight_ring_stays_tight_until_the_pod_chases_or_goes_home():
     even = 2 * math.pi / 3
-    # an attack, a trap, a ring off the wide orbit: still tight
+    # an attack, a trap, a ring off the wide orbit, a predator that lost the school:
+    # still tight, until the whole pod chases or goes home
     assert _tight([S3, S1, S2], [0.5, 2.5, 2.5], 2 * math.pi, tight=True)
-    assert not _tight([S3, S0, S1], [0.5, 2.5, 2.5], even, tight=True)
+    assert _tight([S3, S0, S1], [0.5, 2.5, 2.5], even, tight=True)
+    assert not _tight([S0] * 3, [P.r1] * 3, even, tight=True)
+    assert not _tight([S0, RETURN, S0], [P.r1] * 3, even, tight=True)
     assert not _tight([RETURN] * 3, [P.r1] * 3, even, tight=True)
+
+
+# ------------------------------------------------------------------------ orbit
+
+
+def test_orbit_fits_the_arena():
+    assert pm.orbit(2.5, 0.0, 0.0, 10.0) == 2.5
+    assert pm.orbit(2.5, 8.5, 0.0, 10.0) == pytest.approx(1.5)      # by the east wall
+    assert pm.orbit(4.0, -7.0, 8.0, 10.0) == pytest.approx(2.0)     # in a corner
+    assert pm.orbit(4.0, 0.0, 10.5, 10.0) == 0.0                    # never negative

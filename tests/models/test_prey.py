@@ -217,9 +217,9 @@ def test_nearest_threat_decides_the_side():
 
 def test_evasion_adds_the_push_and_clips():
     v = evade((1.0, 0.0), [(0.0, 0.0)], [0], [(0.0, 0.0)], push=(0.0, 1.0))
-    np.testing.assert_allclose(v, [1.0, 1.0], rtol=1e-14)
+    np.testing.assert_allclose(v, [P.lambda_e, 1.0], rtol=1e-14)
     v = evade((1.0, 0.0), [(0.0, 0.0)], [0], [(0.0, 0.0)], push=(0.0, 1.0), v_max=1.0)
-    np.testing.assert_allclose(v, u([1.0, 1.0]), rtol=1e-14)
+    np.testing.assert_allclose(v, u([P.lambda_e, 1.0]), rtol=1e-14)
 
 
 # ---------------------------------------------------------------- hovering

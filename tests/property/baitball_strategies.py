@@ -367,7 +367,7 @@ def check_state(cfg: Config, s: State, first: bool = False) -> None:
         food = s.food[:, None]
         assert not in_play[res].any(), "resolved with prey in play"
         assert (norm(s.pred_pos - s.home)[res] <= cfg.sim.home_tol).all()
-        near = norm(s.prey_pos - food) <= cfg.sim.food_tol
+        near = norm(s.prey_pos - food) <= food_reach(cfg, s.alive)
         assert (near | ~s.alive)[res].all(), "resolved with a survivor away from the food"
     # speeds: commands within v_max / u1_margin, achieved within v_max
     tol = 1e-9
@@ -458,8 +458,17 @@ def check_step(cfg: Config, old: State, new: State) -> None:
     in_play = new.alive & ~new.escaped
     resolved = (~in_play.any(axis=1)
                 & (norm(new.pred_pos - new.home) <= cfg.sim.home_tol).all(axis=1)
-                & (~new.alive | (norm(new.prey_pos - food) <= cfg.sim.food_tol)).all(axis=1))
+                & (~new.alive | (norm(new.prey_pos - food) <= food_reach(cfg, new.alive)))
+                .all(axis=1))
     assert not (resolved & ~new.done).any(), "a resolved episode kept running"
+
+
+def food_reach(cfg, alive: np.ndarray) -> np.ndarray:
+    """(B, 1) how near the food each survivor must be: ``food_tol``, or for a school too
+    large to fit in it its radius ``r sqrt(n sqrt(3) / (2 pi))`` (n survivors packed at
+    spacing ``r``) plus ``r / 2`` (docs/model.md §4.7)."""
+    r, n = cfg.prey.r, alive.sum(axis=1, keepdims=True)
+    return np.maximum(cfg.sim.food_tol, r * np.sqrt(n * np.sqrt(3) / (2 * np.pi)) + r / 2)
 
 
 def _entries(s: State, b: int, names) -> dict:

@@ -662,8 +662,8 @@ def pod_machine(b, p, N, P, old, new, play, seen, noise):
     if go:
         nxt[turn] = pm.S3
     elif pod.tight[b]:  # an outlier is trapped from the tight ring, not the forming one
-        pm.select_trap(nxt, dwell, trp, seen.vptr, seen.vn, seen.dg, N,
-                       r_back + p.predators_r_g, seen.dd, p.predators_r2)
+        pm.select_trap(nxt, dwell, trp, seen.vptr, seen.vn, seen.dg, seen.dd, N,
+                       r_back + p.predators_r_g, p.predators_r2)
     new.pod.rr[b], new.pod.attacks[b] = pod.rr[b] + go, pod.attacks[b] + go
     new.pod.tight[b] = pm.tightens(pod.tight[b], nxt, dist_g, gap, r1,
                                    p.predators_ring_tol, p.predators_gap_tol)

@@ -109,7 +109,7 @@ def trapped_distance(p, trap, vptr, vn, vg):
 
 
 @njit(cache=True)
-def select_trap(new, dwelt, trap, vptr, vn, vg, N, r_out, vd, r2):
+def select_trap(new, dwelt, trap, vptr, vn, vg, vd, N, r_out, r2):
     """S1 -> S2 (MODEL.md §5.5, docs/model.md §5.5 REVISED), one outlier at a time, as
     the attack: when no predator traps, the farthest outlier from ``x^g`` (clearly out
     of the school: beyond ``r_out[p]``, the school's radius as predator ``p`` sees it
