@@ -1,11 +1,15 @@
 """Do the results converge as the navigation step dt shrinks? Mean kills, escapes and
 t_end with standard errors per mode and dt over the same seeds, and each dt against the
-next smaller one in standard errors of the difference.
+next smaller one in standard errors of their paired difference (the same seed at both
+steps, the mean of the seeds' differences over its standard error).
 
     python scripts/dt_convergence.py [--seeds 100] [--first-seed 0] [--dt 0.2 0.1 0.05 0.025]
         [--mode unicycle point-mass] [--food-error] [--set key=value ...]
 
-``--food-error`` adds the school's mean food estimate error [m] as a last figure.
+``--food-error`` adds the school's mean food estimate error [m] as a last figure. Under
+the table, the Holm correction over every comparison made (figures x pairs of dt x
+modes): each comparison's two-sided normal p-value, Holm-adjusted, against the level of
+two standard errors (0.0455); "agree" when no adjusted p-value falls below it.
 """
 
 from __future__ import annotations
@@ -13,7 +17,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from outcomes import mean_se, se_apart
+import math
+
+import numpy as np
+from outcomes import mean_se
+from scipy.stats import norm
 
 from baitball.config import load_config
 from baitball.recorder import simulate
@@ -24,9 +32,31 @@ FIGURES = [("kills", lambda s: s["killed"], 2), ("escapes", lambda s: s["escaped
 FOOD_ERROR = ("food error [m]", lambda s: s["food_estimate_error"]["mean"], 3)
 
 
-def figures(cfg, seeds: list[int], columns=FIGURES) -> list:
+#: The two-sided level of two standard errors
+LEVEL = 2.0 * norm.sf(2.0)
+
+
+def figures(cfg, seeds: list[int], columns=FIGURES) -> np.ndarray:
+    """(figures, seeds) the runs' values."""
     runs = [r.summary for r in simulate(cfg, seeds, record=False)]
-    return [mean_se([get(s) for s in runs]) for _, get, _ in columns]
+    return np.array([[get(s) for s in runs] for _, get, _ in columns], dtype=float)
+
+
+def paired_z(x: np.ndarray, y: np.ndarray) -> float:
+    """The mean of the seeds' differences ``x - y`` in its standard errors (0 if none)."""
+    d = x - y
+    se = d.std(ddof=1) / math.sqrt(len(d))
+    return float(d.mean() / se) if se > 0 else 0.0
+
+
+def holm(p: list[float]) -> list[float]:
+    """Holm's step-down adjusted p-values, in the order given."""
+    order = np.argsort(p)
+    adj, run = np.empty(len(p)), 0.0
+    for i, j in enumerate(order):
+        run = max(run, min(1.0, (len(p) - i) * p[j]))
+        adj[j] = run
+    return adj.tolist()
 
 
 def main(argv=None) -> int:
@@ -44,17 +74,29 @@ def main(argv=None) -> int:
     print(f"| mode | dt [s] | {' | '.join(labels)} | vs the next dt (SE of the difference): "
           f"{', '.join(lab.split(' [')[0] for lab in labels)} |")
     print("|---|---:|" + "---:|" * len(columns) + "---|")
+    tests = []
     for mode in a.mode:
         rows = [(dt, figures(load_config("paper", overrides=[f"sim.mode={mode}",
                                                             f"sim.dt={dt}", *a.set]),
                              seeds, columns))
                 for dt in a.dt]
         for i, (dt, f) in enumerate(rows):
-            cells = [f"{m:.{d}f} +- {e:.{d}f}" for (m, e), (_, _, d) in zip(f, columns)]
+            cells = [f"{m:.{d}f} +- {e:.{d}f}"
+                     for (m, e), (_, _, d) in zip(map(mean_se, f), columns)]
             diff = ""
             if i + 1 < len(rows):
-                diff = ", ".join(f"{se_apart(x, y):+.1f}" for x, y in zip(f, rows[i + 1][1]))
+                z = [paired_z(x, y) for x, y in zip(f, rows[i + 1][1])]
+                tests += [(mode, dt, rows[i + 1][0], lab, zi) for lab, zi in zip(labels, z)]
+                diff = ", ".join(f"{zi:+.1f}" for zi in z)
             print(f"| {mode} | {dt:g} | " + " | ".join(cells) + f" | {diff} |", flush=True)
+    p = [2.0 * norm.sf(abs(t[-1])) for t in tests]
+    adj = holm(p)
+    worst = int(np.argmin(adj)) if adj else None
+    print(f"\nHolm over {len(tests)} comparisons, level {LEVEL:.4f} (two standard errors): "
+          + ("agree" if not adj or min(adj) >= LEVEL else "DISAGREE")
+          + (f"; the largest paired difference {tests[worst][3]} of {tests[worst][0]} from dt "
+             f"{tests[worst][1]:g} to {tests[worst][2]:g}: {tests[worst][4]:+.2f} SE, adjusted p "
+             f"{adj[worst]:.3f}" if adj else ""))
     return 0
 
 

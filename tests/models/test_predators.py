@@ -753,3 +753,8 @@ def test_orbit_fits_the_arena():
     assert pm.orbit(2.5, 8.5, 0.0, 10.0) == pytest.approx(1.5)      # by the east wall
     assert pm.orbit(4.0, -7.0, 8.0, 10.0) == pytest.approx(2.0)     # in a corner
     assert pm.orbit(4.0, 0.0, 10.5, 10.0) == 0.0                    # never negative
+
+
+def test_hunt_edge_leaves_a_unicycle_its_turning_radius():
+    assert pm.hunt_edge(10.0, 1.3, 3.0, False) == 10.0
+    assert pm.hunt_edge(10.0, 1.3, 3.0, True) == pytest.approx(10.0 - 1.3 / 3.0)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from baitball.models.predators import STATE_NAMES, S0, S1, S3
+from baitball.models.predators import STATE_NAMES, S0, S1, S2, S3
 from baitball.viz.figures import (FIGURES, estimation_data, plot_estimation, plot_states,
                                   plot_survival, plot_tracking_error, state_segments,
                                   survival_data, tracking_data, write_figures)
@@ -94,35 +94,33 @@ def test_tracking_error_combines_to_the_summary_rms(paper, tmp_path):
             assert whole == pytest.approx(s["tracking_rms"][key][kind], rel=1e-9), (group, kind)
 
 
-def test_event_frames_are_the_runs_events(paper):
+def test_event_frames_are_the_storys_beats(paper):
     tr, s = paper.trajectory, paper.summary
     picks = dict(event_frames(tr))
     t, st = tr["t"], tr["pred_state"]
     idx = [i for _, i in event_frames(tr)]
     assert idx == sorted(idx) and len(idx) == 8
-    assert t[picks["start"]] == 0.0 and t[picks["end"]] == pytest.approx(s["t_end"])
-    ring = picks["ring closed"]
+    assert t[picks["end"]] == pytest.approx(s["t_end"])
+    ring = picks["ring"]
+    assert picks["chase"] == max(1, ring // 2)
 
     def closed(i):  # every predator encircling, no gap over 90 deg seen from the school
         play = tr["prey_alive"][i] & ~tr["prey_escaped"][i]
         return (st[i] == S1).all() and largest_gap_deg(
             tr["pred_pos"][i], tr["prey_pos"][i][play].mean(axis=0)) <= RING_CLOSED_DEG
     assert closed(ring) and not any(closed(i) for i in range(ring))
-    attack = picks["first attack"]
+    attack, out = picks["first attack"], picks["break-out"]
     assert (st[attack] == S3).any() and not (st[:attack] == S3).any()
-    assert t[picks["first kill"]] == pytest.approx(min(s["kill_times"]))
-    assert (~tr["prey_alive"][picks["first kill"]]).sum() >= 1
-    assert (~tr["prey_alive"][picks["first kill"] - 1]).sum() == 0
-    after = picks["after the attack"]
-    assert after > picks["first kill"]
-    chases = [i for i in range(picks["first kill"] + 1, len(t)) if (st[i] == S0).all()]
-    if chases:   # the last frame of the first all-S0 spell after the first kill
-        assert after >= chases[0] and all((st[i] == S0).all() for i in range(chases[0], after + 1))
-        assert not (st[after + 1] == S0).all()
-    else:        # no re-chase: the first frame after that kill with no attacker
-        assert (st[after] != S3).all()
-        assert all((st[i] == S3).any() for i in range(picks["first kill"] + 1, after))
-    assert t[picks["late hunt"]] == pytest.approx(max(s["kill_times"]))
+    # the break-out: the first attack's last frame
+    assert all((st[i] == S3).any() for i in range(attack, out + 1))
+    assert not (st[out + 1] == S3).any()
+    # the chase again: within the first spell after it of the whole pod in S0
+    again = picks["chase again"]
+    chases = [i for i in range(out + 1, len(t)) if (st[i] == S0).all()]
+    assert again >= chases[0] and all((st[i] == S0).all() for i in range(chases[0], again + 1))
+    ring2 = picks["ring again"]
+    assert closed(ring2) and not any(closed(i) for i in range(again + 1, ring2))
+    assert t[picks["last kill"]] == pytest.approx(max(s["kill_times"]))
 
 
 def test_the_run_wrote_every_figure(paper_dir, paper):
@@ -193,10 +191,10 @@ def test_tiny_event_frames_fall_back_in_order(tiny, tmp_path):
     picks = plot_frames(tr, tmp_path / "frames.png", "tiny")
     idx = dict(picks)
     assert [i for _, i in picks] == sorted(i for _, i in picks)
-    assert idx["ring closed"] == 2 and idx["first attack"] == 3 and idx["first kill"] == 3
-    assert idx["after the attack"] == 4 and idx["end"] == 5
-    # one kill only: the late hunt is half way from the re-chase to the end
-    assert idx["late hunt"] == 4
+    assert idx["chase"] == 1 and idx["ring"] == 2 and idx["first attack"] == 3
+    assert idx["break-out"] == 3 and idx["chase again"] == 4 and idx["end"] == 5
+    # no ring again: it falls back to the chase; the one kill came before, in order
+    assert idx["ring again"] == 4 and idx["last kill"] == 4
 
 
 def test_no_kill_no_ring_still_eight_ordered_frames(tiny):

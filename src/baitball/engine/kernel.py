@@ -655,8 +655,9 @@ def pod_machine(b, p, N, P, old, new, play, seen, noise):
     visible_any = seen.vptr[P] > 0
     turn = pod.rr[b] % P
     gap = pm.ring_gap(nxt == pm.S1, new.pod.heard[b, turn], xgn[turn, 0], xgn[turn, 1])
-    r1 = pm.orbit(p.predators_r1, xgn[turn, 0], xgn[turn, 1], hunt_edge(p))
-    r2 = pm.orbit(p.predators_r2, xgn[turn, 0], xgn[turn, 1], hunt_edge(p))
+    edge = _hunt_edge(p)
+    r1 = pm.orbit(p.predators_r1, xgn[turn, 0], xgn[turn, 1], edge)
+    r2 = pm.orbit(p.predators_r2, xgn[turn, 0], xgn[turn, 1], edge)
     go = pm.attack_turn(nxt, dwell, dist_g, gap, pod.rr[b], r2,
                         p.predators_ring_tol, p.predators_gap_tol, visible_any)
     if go:
@@ -728,6 +729,13 @@ def pod_targets(b, p, N, P, old, new, seen, noise, window, m_h):
 
 
 @phase
+def _hunt_edge(p):
+    # half the width of the square the pod hunts in (predators.hunt_edge)
+    return pm.hunt_edge(p.sim_arena, p.predators_v_max, p.vehicle_omega_max,
+                        p.sim_mode == dynamics.UNICYCLE)
+
+
+@phase
 def _escaped(b, N, old):
     # the positions of the escaped prey alive (the survivors), which the pod keeps clear of
     sch, x = old.school, old.vehicles.pos[b]
@@ -752,14 +760,14 @@ def _paper_pod_velocities(b, p, N, P, old, new, graph, paper):
     pptr, pidx, pdist = graph.pptr, graph.pidx, graph.pdist
     ringed, everyone = mode == pm.S1, np.ones(P, dtype=np.bool_)
     v_chase = dynamics.command_max(p.vehicle_u1_margin, p.predators_v_max)
-    safe = _escaped(b, N, old)
+    safe, edge = _escaped(b, N, old), _hunt_edge(p)
     out = np.empty((P, 2))
     for q in range(P):
         if not paper[q]:
             continue
         nw = mode[q]
         orbit = pm.orbit(p.predators_r2 if npod.tight[b] else p.predators_r1, xgn[q, 0],
-                         xgn[q, 1], hunt_edge(p))
+                         xgn[q, 1], edge)
         arc = pm.slot_arc(q, ringed, heard[q], xgn[q, 0], xgn[q, 1], orbit) \
             if nw == pm.S1 else 0.0
         vdx, vdy = pm.desired_direction(
@@ -779,14 +787,6 @@ def _paper_pod_velocities(b, p, N, P, old, new, graph, paper):
     return out
 
 
-@njit(cache=True)
-def hunt_edge(p):
-    """Half the width of the square the pod hunts in: the arena, less a unicycle's turning
-    radius ``v_max / omega_max``, so that it can turn at its wall (docs/model.md §5.1)."""
-    turn = p.predators_v_max / p.vehicle_omega_max if p.sim_mode == dynamics.UNICYCLE else 0.0
-    return p.sim_arena - turn
-
-
 @phase
 def pod_behaviour(b, p, world, N, P, old, new, graph, seen):
     """Phase *the pod's behaviour* (§5.1, §5.4; a plug-in strategy in S0, docs/model.md
@@ -796,6 +796,7 @@ def pod_behaviour(b, p, world, N, P, old, new, graph, seen):
     mode, detour, detour_new = new.pod.mode[b], old.vehicles.detour[b, N:], \
         new.vehicles.detour[b, N:]
     plugin, obstacles = np.empty(P, dtype=np.bool_), ob.count(world) > 0
+    edge = _hunt_edge(p)
     for q in range(P):
         plugin[q] = p.predators_strategy != hu.PAPER and mode[q] == pm.S0
     paper = _paper_pod_velocities(b, p, N, P, old, new, graph, ~plugin)
@@ -807,7 +808,7 @@ def pod_behaviour(b, p, world, N, P, old, new, graph, seen):
                                  old.vehicles.vel[b, :N], new.pod.xg[b, q, 0],
                                  new.pod.xg[b, q, 1])
         elif mode[q] != pm.RETURN:
-            vx, vy = pm.inside(xp[q, 0], xp[q, 1], vx, vy, hunt_edge(p), p.predators_wall)
+            vx, vy = pm.inside(xp[q, 0], xp[q, 1], vx, vy, edge, p.predators_wall)
         v[q, 0], v[q, 1], detour_new[q] = vx, vy, 0.0
         if obstacles:  # as in school_behaviour
             v[q, 0], v[q, 1], detour_new[q] = ob.avoid(

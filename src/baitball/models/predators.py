@@ -179,6 +179,14 @@ def tightens(tight, mode, dist_g, gap, r1, ring_tol, gap_tol):
 
 
 @njit(cache=True)
+def hunt_edge(arena, v_max, omega_max, unicycle):
+    """Half the width of the square the pod hunts in (docs/model.md §5.1): the arena's,
+    less a unicycle's turning radius ``v_max / omega_max``, so that it can still turn at
+    its wall (a point mass turns at once)."""
+    return arena - (v_max / omega_max if unicycle else 0.0)
+
+
+@njit(cache=True)
 def orbit(r, gx, gy, arena):
     """The ring's radius about ``x^g = (gx, gy)``: ``r`` (``r1`` forming, ``r2`` tight),
     or less where the arena's edge is nearer, so that a school pressed to a wall or into

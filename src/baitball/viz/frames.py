@@ -1,8 +1,8 @@
 """Eight frames of a hunt in the manner of the paper's Fig. 3.
 
-The moments are chosen from the run's own events: the start, the chase, the ring
-closed, the first attack, the first kill, after the attack (the re-chase, or the ring
-again), the late hunt and the end. Each frame shows the obstacles, filled, and the
+The moments are the story's beats, found in the run's own states and events: the chase,
+the ring, the first attack, the break-out, the chase again, the ring again, the last
+kill and the end, the survivors at the food. Each frame shows the obstacles, filled, and the
 food where it is at that frame, with its track over the whole run dashed when it moves.
 """
 
@@ -14,57 +14,62 @@ from matplotlib.patches import Rectangle
 
 from ..models.events import in_play
 from ..metrics import RING_CLOSED_DEG, largest_gap_deg
-from ..models.predators import S0, S1, S3
+from ..models.predators import S0, S1, S2, S3
 from .arena import food_moves, food_positions, obstacle_handle, obstacle_patches
 from .style import (ESCAPE_COLOR, FOOD_COLOR, KILL_COLOR, PREY_COLOR, STATE_COLORS,
                     STATE_LABELS, save_figure, literal)
 
 
 def event_frames(traj: dict) -> list[tuple[str, int]]:
-    """The eight (label, frame index) pairs of a run, in time order.
+    """The eight (label, frame index) pairs of a run, the story's beats in time order
+    (the paper's Fig. 3: chase, ring, attack, break-out, chase again, ring again, the
+    last kill, the survivors back at the food).
 
-    start: frame 0; ring closed: first frame with every predator in S1 and the largest
-    angular gap between them, seen from the centre of the prey in play, at most
-    ``metrics.RING_CLOSED_DEG`` (else the first with every predator in S1); chase: half
-    way to it; first attack: first frame with a predator in S3; first kill: the frame of the
-    earliest kill time; after the attack: the last frame of the first all-S0 spell
-    after it (else the first frame after it with no predator in S3); late hunt: the frame of the last kill (half way from the re-chase to the
-    end if it comes before); end: the last frame. A moment the run never reaches falls
-    back to the one before it.
+    ring: the first frame with every predator in S1 and the largest angular gap between
+    them, seen from the centre of the prey in play, at most ``metrics.RING_CLOSED_DEG``
+    (else the first with every predator in S1); chase: half way to it, the pod on its
+    way across the school's; first attack: the first frame with a predator in S3;
+    break-out: the last frame of that attack; chase again: the first frame after it with
+    the whole pod in S0 (its middle frame when the spell is long); ring again: the first
+    closed ring after that, as the ring (else the first frame with every predator in S1
+    or S2); last kill: the frame of the latest
+    kill; end: the last frame, the survivors at the food. A beat the run never reaches
+    falls back to the one before it.
     """
     t, st = traj["t"], traj["pred_state"]
     T = len(t)
     last = T - 1
+    idx = np.arange(T)
 
     def first(mask, default):
-        idx = np.nonzero(mask)[0]
-        return int(idx[0]) if idx.size else default
+        hits = np.nonzero(mask)[0]
+        return int(hits[0]) if hits.size else default
 
     encircling = (st == S1).all(axis=1)
-    ring = first(encircling, last // 4)
-    for i in np.flatnonzero(encircling):
-        play = traj["prey_alive"][i] & ~traj["prey_escaped"][i]
-        if play.any() and largest_gap_deg(traj["pred_pos"][i], traj["prey_pos"][i][play]
-                                          .mean(axis=0)) <= RING_CLOSED_DEG:
-            ring = int(i)
-            break
-    attack = first((st == S3).any(axis=1), ring)
-    kills = np.sort(traj["kill_time"][np.isfinite(traj["kill_time"])])
-    kill_idx = [int(np.searchsorted(t, k)) for k in kills]
-    first_kill = kill_idx[0] if kill_idx else attack
-    # After the attack: the last frame of the first all-S0 spell after the first kill,
-    # when the school has scattered most and the ring has not yet re-formed; when the pod
-    # encircles again without a chase, the first frame after that kill with no attacker.
-    later = np.arange(T) > first_kill
-    all_chase = (st == S0).all(axis=1) & later
-    rechase = first(all_chase, first((st != S3).all(axis=1) & later, first_kill))
-    if all_chase[rechase]:
-        rechase = rechase + first(~all_chase[rechase:], T - rechase) - 1
-    late = kill_idx[-1] if kill_idx and kill_idx[-1] > rechase else (rechase + last) // 2
-    chase = max(1, ring // 2)
-    picks = [("start", 0), ("chase", chase), ("ring closed", ring), ("first attack", attack),
-             ("first kill", first_kill), ("after the attack", rechase),
-             ("late hunt", late), ("end", last)]
+
+    def closed(after, default):  # the first closed ring after frame `after`
+        for i in np.flatnonzero(encircling & (idx > after)):
+            play = traj["prey_alive"][i] & ~traj["prey_escaped"][i]
+            if play.any() and largest_gap_deg(traj["pred_pos"][i], traj["prey_pos"][i][play]
+                                              .mean(axis=0)) <= RING_CLOSED_DEG:
+                return int(i)
+        return default
+
+    ring = closed(-1, first(encircling, last // 4))
+    attacking = (st == S3).any(axis=1)
+    attack = first(attacking, ring)
+    breakout = first(~attacking & (idx > attack), attack + 1) - 1
+    chasing = (st == S0).all(axis=1) & (idx > breakout)
+    rechase = first(chasing, breakout)
+    if chasing[rechase]:  # the middle of the spell, the pod on its way again
+        rechase += first(~chasing[rechase:], T - rechase) // 2
+    again = closed(rechase, first(((st == S1) | (st == S2)).all(axis=1) & (idx > rechase),
+                                  rechase))
+    kills = traj["kill_time"][np.isfinite(traj["kill_time"])]
+    kill = int(np.searchsorted(t, kills.max())) if kills.size else again
+    picks = [("chase", max(1, ring // 2)), ("ring", ring), ("first attack", attack),
+             ("break-out", breakout), ("chase again", rechase), ("ring again", again),
+             ("last kill", max(kill, again)), ("end", last)]
     return [(label, int(min(max(i, 0), last))) for label, i in picks]
 
 
