@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from baitball.models.predators import STATE_NAMES, S0, S1, S2, S3
+from baitball.models.predators import STATE_NAMES, S0, S1, S3
 from baitball.viz.figures import (FIGURES, estimation_data, plot_estimation, plot_states,
                                   plot_survival, plot_tracking_error, state_segments,
                                   survival_data, tracking_data, write_figures)
