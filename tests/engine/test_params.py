@@ -21,7 +21,7 @@ PROBES = {
     # at the preset's dt every step opens a window: holding over two shows
     "sim.noise_hold": (0.2, []),
     # the preset's school is eaten whole: a stronger evasion lets some escape and survive
-    "sim.food_tol": (0.2, ["prey.lambda_e=2"]),
+    "sim.food_tol": (3.0, ["prey.lambda_e=2"]),   # beyond R(16) + r / 2 = 2.6 m
     "sim.escape_band": (None, ["prey.lambda_e=2"]),
     "controller.kind_predators": ("paper", []),
     "predators.weights": ("uniform", ["predators.r_comm=3"]),

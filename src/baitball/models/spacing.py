@@ -71,7 +71,7 @@ def clearance(xk, yk, xs, r_sep):
     return -sx, -sy
 
 
-@njit(cache=True)
+@njit("float64(float64, float64)", cache=True)  # one signature, whatever counts it gets
 def school_radius(n, r):
     """``R = r sqrt(n sqrt(3) / (2 pi))``, the radius of a disc that holds ``n`` agents
     at their spacing ``r`` packed hexagonally (``sqrt(3) r^2 / 2`` each): 2.1 m for the
