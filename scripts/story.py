@@ -120,17 +120,18 @@ def grid(path: str, modes, seeds: int | None) -> int:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--seeds", type=int, default=100)
+    p.add_argument("--seeds", type=int, default=None,
+                   help="seeds 0..N-1 (default 100; with --grid, the file's)")
     p.add_argument("--mode", choices=("unicycle", "point-mass", "both"), default="both")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--grid", metavar="FILE", help="run the cells of this grid instead")
     a = p.parse_args(argv)
     modes = ("unicycle", "point-mass") if a.mode == "both" else (a.mode,)
     if a.grid:
-        return grid(a.grid, modes, a.seeds if "--seeds" in (argv or sys.argv) else None)
+        return grid(a.grid, modes, a.seeds)
     for mode in modes:
         cfg = load_config("paper", overrides=[f"sim.mode={mode}", *a.set])
-        r = story(cfg, list(range(a.seeds)))
+        r = story(cfg, list(range(a.seeds or 100)))
         print(f"{mode}: {r['runs']} runs, kills {r['kills']:.2f}, survivors "
               f"{r['survivors']:.2f}, t_end {r['t_end']:.1f} s")
         print(f"  resolved {r['resolved']:.0%}, home {r['home']:.0%}, food {r['food']:.0%}")
