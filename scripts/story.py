@@ -14,6 +14,11 @@ every cell: every run resolved, attack starts from a closed ring and first attac
 open water at 80% or more, no prey pair under 0.1 m, no predator pair under 0.2 m, no
 predator within r_kill of an escaped prey, no speed over v_max, no hunting predator
 outside the arena.
+
+With ``--reach FILE`` it prints, for each of the grid file's food positions, whether a
+first attack in open water is within the pod's reach at all (:func:`reach`, no run
+needed): the school flying straight to the food and the pod straight at it, each at its
+command speed ``v_max / u1_margin``.
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ from baitball.config import load_config, read_mapping
 from baitball.metrics import SIDES
 from baitball.models.events import food_reach
 from baitball.recorder import simulate
+from baitball.world import start_positions
 
 
 def story(cfg, seeds: list[int]) -> dict:
@@ -74,6 +80,59 @@ def story(cfg, seeds: list[int]) -> dict:
         "returns": sum(s["trap_returns"] for s in st) / max(sum(s["traps"] for s in st), 1),
         "rechase": float(np.mean([s["rechase_time"] for s in st])),
     }
+
+
+def reach(cfg, step: float = 0.01) -> dict:
+    """Whether the pod can come at the school in open water at all (a bound, no run):
+    the school's centre flies straight from its start to the food at the prey's command
+    speed ``v_s = prey.v_max / u1_margin`` and rests there; each predator flies straight
+    at it from its start position at ``v_p = predators.v_max / u1_margin``. The pod
+    comes at the school once any predator is within ``r2`` of its centre (the ring's
+    radius; a ring needs them all, an attack a closed ring, so the first attack comes
+    later). Open water is an edge distance of the school's centre of at least ``r2`` (the
+    acceptance's); along a straight path it is one interval of time, which the school
+    starts in. When the pod comes after the school left it for good, the first attack
+    cannot be in open water unless the pod drives the school off the food.
+
+    Returns ``t_food`` (the school at the food), ``t_leave`` (it leaves open water; inf
+    when the food is in open water), ``t_meet`` (the pod comes at it; on a grid of
+    ``step`` s), ``food_edge`` (the food's distance from the edge) and ``open``
+    (``t_meet <= t_leave``)."""
+    m = cfg.vehicle.u1_margin
+    v_s, v_p = cfg.prey.v_max / m, cfg.predators.v_max / m
+    s, f = np.array(cfg.prey.start.center, float), np.array(cfg.food.position, float)
+    A, r2 = cfg.sim.arena, cfg.predators.r2
+    pods = start_positions(cfg)[1][1]
+    t_food = float(np.linalg.norm(f - s) / v_s)
+    t = np.arange(0.0, t_food + 2 * A * np.sqrt(2) / v_p + step, step)
+    x = s + (f - s) * np.minimum(t / max(t_food, 1e-300), 1.0)[:, None]
+    near = (np.linalg.norm(x[:, None] - pods[None], axis=2) <= v_p * t[:, None] + r2).any(1)
+    open_ = A - np.abs(x).max(axis=1) >= r2
+    t_meet = float(t[near][0]) if near.any() else np.inf
+    t_leave = float(t[~open_][0]) if (~open_).any() else np.inf
+    return {"t_food": t_food, "t_leave": t_leave, "t_meet": t_meet,
+            "food_edge": float(A - np.abs(f).max()), "open": t_meet <= t_leave}
+
+
+def reaches(path: str) -> int:
+    """:func:`reach` for each pod size and food position of the grid file ``path``."""
+    spec = read_mapping(Path(path), "grid file")
+    print("| P | food | food to the edge [m] | school at the food [s] | leaves open water "
+          "[s] | pod comes at it [s] | window [s] |")
+    print("|" + "---|" * 7)
+    for count in spec["grid"].get("predators.count", [None]):
+        for name, sets in spec["quadrants"].items():
+            sets = {**spec["base"].get("set", {}), **sets}
+            if count is not None:
+                sets["predators.count"] = count
+            cfg = load_config(spec["base"]["preset"], overrides=[
+                f"{k}={'null' if v is None else list(v) if isinstance(v, list) else v}"
+                for k, v in sets.items()])
+            r = reach(cfg)
+            print(f"| {cfg.predators.count} | {name} | {r['food_edge']:.2f} | "
+                  f"{r['t_food']:.1f} | {r['t_leave']:.1f} | {r['t_meet']:.1f} | "
+                  f"{r['t_leave'] - r['t_meet']:.1f} |")
+    return 0
 
 
 def passes(cfg, r) -> dict:
@@ -125,8 +184,12 @@ def main(argv=None) -> int:
     p.add_argument("--mode", choices=("unicycle", "point-mass", "both"), default="both")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--grid", metavar="FILE", help="run the cells of this grid instead")
+    p.add_argument("--reach", metavar="FILE", help="the pod's reach of the school in open "
+                   "water for each food position of this grid file (no run)")
     a = p.parse_args(argv)
     modes = ("unicycle", "point-mass") if a.mode == "both" else (a.mode,)
+    if a.reach:
+        return reaches(a.reach)
     if a.grid:
         return grid(a.grid, modes, a.seeds)
     for mode in modes:

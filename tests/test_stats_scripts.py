@@ -1,0 +1,78 @@
+"""The statistics of the scripts behind docs/model.md: ``scripts/dt_convergence.py``'s
+paired differences and Holm correction, against hand computations; ``scripts/regime.py``
+end to end on one seed, its preset cell against a run of the preset."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _script(name):
+    if str(ROOT / "scripts") not in sys.path:  # the scripts import each other
+        sys.path.insert(0, str(ROOT / "scripts"))
+    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_paired_z_is_the_mean_difference_in_its_standard_errors():
+    import numpy as np
+    dt = _script("dt_convergence")
+    # differences 1, 2, 3: mean 2, sd 1, se 1/sqrt(3)
+    assert dt.paired_z(np.array([1.0, 2.0, 3.0]), np.zeros(3)) == pytest.approx(
+        2.0 * math.sqrt(3.0))
+    assert dt.paired_z(np.array([5.0, 5.0]), np.array([5.0, 5.0])) == 0.0  # no spread
+    # the pairing: a shared seed effect cancels
+    x = np.array([10.0, 20.0, 30.0, 40.0])
+    assert dt.paired_z(x + 1.0, x) == 0.0
+
+
+def test_holm_adjusts_by_the_step_down_rule():
+    dt = _script("dt_convergence")
+    # sorted 0.005, 0.01, 0.03, 0.04 times 4, 3, 2, 1: 0.02, 0.03, 0.06, 0.04 -> the
+    # running maximum 0.02, 0.03, 0.06, 0.06, given back in the input's order
+    assert dt.holm([0.01, 0.04, 0.03, 0.005]) == pytest.approx([0.03, 0.06, 0.06, 0.02])
+    assert dt.holm([0.5, 0.9]) == pytest.approx([1.0, 1.0])           # capped at 1
+    assert dt.holm([0.2]) == pytest.approx([0.2])                     # one test: as is
+
+
+def test_holm_is_the_closed_form_maximum():
+    import numpy as np
+    dt = _script("dt_convergence")
+    rng = np.random.default_rng(3)
+    p = rng.uniform(0, 0.2, 9).tolist()
+    m, s = len(p), sorted(p)
+    want = [max(min(1.0, (m - i) * s[i]) for i in range(s.index(v) + 1)) for v in p]
+    assert dt.holm(p) == pytest.approx(want)
+
+
+@pytest.mark.slow
+def test_regime_map_end_to_end(tmp_path):
+    out = tmp_path / "regime.png"
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "regime.py"), "--seeds", "1",
+                        "--mode", "point-mass", "--out", str(out)],
+                       capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr
+    rows = [[c.strip() for c in line.split("|")[1:-1]] for line in r.stdout.splitlines()
+            if line.startswith("| ") and line[2].isdigit()]
+    assert len(rows) == 25 and out.stat().st_size > 0
+    for pod, v, ratio, share, survivors, both, resolved in rows:
+        assert float(ratio) == pytest.approx(1.0 / float(v), abs=0.005)
+        assert 0.0 <= float(share) <= 1.0 and 0.0 <= float(survivors) <= 16.0
+    # the preset's cell is the preset's run
+    from baitball.config import load_config
+    from baitball.recorder import simulate
+    s = simulate(load_config("paper", overrides=["sim.mode=point-mass"]), [0],
+                 record=False)[0].summary
+    cell = next(row for row in rows if row[0] == "6" and row[1] == "1.3")
+    assert float(cell[3]) == pytest.approx(s["killed"] / 16, abs=0.005)
+    assert float(cell[4]) == pytest.approx(s["escaped"] + s["alive"], abs=0.05)
