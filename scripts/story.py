@@ -87,9 +87,9 @@ def reach(cfg, step: float = 0.01) -> dict:
     the school's centre flies straight from its start to the food at the prey's command
     speed ``v_s = prey.v_max / u1_margin`` and rests there; each predator flies straight
     at it from its start position at ``v_p = predators.v_max / u1_margin``. The pod
-    comes at the school once any predator is within ``r2`` of its centre (the ring's
-    radius; a ring needs them all, an attack a closed ring, so the first attack comes
-    later). Open water is an edge distance of the school's centre of at least ``r2`` (the
+    comes at the school once any predator is within ``r1`` of its centre (where the
+    chase hands over to the ring; the ring needs them all, and the first attack a closed
+    ring, so it comes later: 7-9 s later in the preset). Open water is an edge distance of the school's centre of at least ``r2`` (the
     acceptance's); along a straight path it is one interval of time, which the school
     starts in. When the pod comes after the school left it for good, the first attack
     cannot be in open water unless the pod drives the school off the food.
@@ -101,12 +101,12 @@ def reach(cfg, step: float = 0.01) -> dict:
     m = cfg.vehicle.u1_margin
     v_s, v_p = cfg.prey.v_max / m, cfg.predators.v_max / m
     s, f = np.array(cfg.prey.start.center, float), np.array(cfg.food.position, float)
-    A, r2 = cfg.sim.arena, cfg.predators.r2
+    A, r1, r2 = cfg.sim.arena, cfg.predators.r1, cfg.predators.r2
     pods = start_positions(cfg)[1][1]
     t_food = float(np.linalg.norm(f - s) / v_s)
     t = np.arange(0.0, t_food + 2 * A * np.sqrt(2) / v_p + step, step)
     x = s + (f - s) * np.minimum(t / max(t_food, 1e-300), 1.0)[:, None]
-    near = (np.linalg.norm(x[:, None] - pods[None], axis=2) <= v_p * t[:, None] + r2).any(1)
+    near = (np.linalg.norm(x[:, None] - pods[None], axis=2) <= v_p * t[:, None] + r1).any(1)
     open_ = A - np.abs(x).max(axis=1) >= r2
     t_meet = float(t[near][0]) if near.any() else np.inf
     t_leave = float(t[~open_][0]) if (~open_).any() else np.inf

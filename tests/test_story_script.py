@@ -68,22 +68,22 @@ def _cfg(food, school, pod):
 
 
 def test_reach_of_a_school_resting_in_open_water():
-    # the school starts at the food, in open water: a predator D away comes within r2 of
-    # it at (D - r2) / v_p and it never leaves open water
+    # the school starts at the food, in open water: a predator D away comes within r1 of
+    # it at (D - r1) / v_p and it never leaves open water
     r = _story_module().reach(_cfg((0.0, 0.0), (0.0, 0.0), (-8.0, 0.0)))
     v_p = 1.3 / 1.2
     assert r["t_food"] == 0.0 and r["t_leave"] == float("inf") and r["open"]
-    assert abs(r["t_meet"] - (8.0 - 2.5) / v_p) <= 0.011
+    assert abs(r["t_meet"] - (8.0 - 4.0) / v_p) <= 0.011
 
 
 def test_reach_of_a_school_flying_to_a_food_by_the_wall():
     # east along y = 0 from 0 to a food at x = 9, at v_s: it leaves open water at
     # x = 10 - r2 = 7.5, at 7.5 / v_s = 9 s, and rests at the food from 10.8 s; a
-    # predator starting at x = -9 is too slow to close on it on the way (needs 26 s) and
-    # comes within r2 of it at the food at (18 - 2.5) / v_p = 14.3 s: too late
+    # predator starting at x = -9 is too slow to close on it on the way (needs 20 s) and
+    # comes within r1 of it at the food at (18 - 4) / v_p = 12.9 s: too late
     r = _story_module().reach(_cfg((9.0, 0.0), (0.0, 0.0), (-9.0, 0.0)))
     v_s, v_p = 1.0 / 1.2, 1.3 / 1.2
     assert abs(r["t_food"] - 9.0 / v_s) < 1e-9
     assert abs(r["t_leave"] - 7.5 / v_s) <= 0.011
-    assert abs(r["t_meet"] - 15.5 / v_p) <= 0.011
+    assert abs(r["t_meet"] - 14.0 / v_p) <= 0.011
     assert r["food_edge"] == 1.0 and not r["open"]

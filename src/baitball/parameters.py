@@ -430,6 +430,9 @@ class Predators(_Section):
     gap_tol: float = _nonneg(0.3, description="ring closed: largest angular gap at most "
                              "(1 + gap_tol) 2 pi / (predators on the ring)")
     t_attack: float = _pos(6.0, description="longest attack [s]")
+    t_wait: float = Field(80.0, ge=0, le=MAX_TIME, description="a closed ring attacks only "
+                          "in open water (the tight ring whole inside the square the pod "
+                          "hunts in) until its turn's predator has encircled this long [s]")
     t_dwell: float = _nonneg(1.0, description="least time in a state [s]")
     r_lost: float = _pos(6.0, description="any -> S0 beyond this distance to x^g")
     wall: float = _pos(1.0, description=(

@@ -291,19 +291,41 @@ def test_no_trap_without_a_reachable_outlier():
 # ------------------------------------------------------------------ attack_turn
 
 
-def attack_turn(new, dist_g=None, dwelt=None, rr=0, visible_any=True, gap=None):
+def attack_turn(new, dist_g=None, dwelt=None, rr=0, visible_any=True, gap=None,
+                open_water=True, waited=False):
     new = np.array(new, dtype=np.int8)
     Pn = new.shape[0]
     dist_g = np.full(Pn, P.r2) if dist_g is None else np.array(dist_g, dtype=np.float64)
     dwelt = np.ones(Pn, np.bool_) if dwelt is None else np.array(dwelt, dtype=np.bool_)
     gap = 2 * math.pi / Pn if gap is None else gap
     return pm.attack_turn(new, dwelt, dist_g, gap, rr, P.r2, P.ring_tol, P.gap_tol,
-                          visible_any)
+                          visible_any, open_water, waited)
 
 
 def test_attack_by_turns_on_a_closed_ring():
     assert attack_turn([S1] * 6, rr=7)
     assert attack_turn([S1] * 6, dist_g=[P.r2 + P.ring_tol, P.r2 - P.ring_tol] * 3)
+
+
+def test_attack_waits_for_open_water_up_to_t_wait():
+    assert not attack_turn([S1] * 6, open_water=False)
+    assert attack_turn([S1] * 6, open_water=False, waited=True)
+    # waiting does not open a ring that is not closed
+    assert not attack_turn([S1] * 6, dist_g=[P.r2 + 2 * P.ring_tol] + [P.r2] * 5,
+                           open_water=False, waited=True)
+
+
+def test_open_water_is_a_tight_ring_clear_of_the_walls():
+    assert pm.in_open_water(2.5, 0.0, 0.0, 10.0)
+    assert pm.in_open_water(2.5, 7.5, -7.5, 10.0)                   # just fits
+    assert not pm.in_open_water(2.5, 7.6, 0.0, 10.0)                # by the east wall
+    assert not pm.in_open_water(2.5, -1.0, -8.0, 10.0)              # by the south wall
+    # a unicycle's square is its turning radius smaller (hunt_edge)
+    edge = pm.hunt_edge(10.0, 1.3, 3.0, True)
+    assert pm.in_open_water(2.5, 7.0, 0.0, edge) and not pm.in_open_water(2.5, 7.2, 0.0, edge)
+    # the same as the ring not clipped by a wall (orbit)
+    for gx, gy in [(0.0, 0.0), (7.4, 2.0), (7.6, 2.0), (-3.0, 9.0), (8.0, -8.0)]:
+        assert pm.in_open_water(2.5, gx, gy, 10.0) == (pm.orbit(2.5, gx, gy, 10.0) == 2.5)
 
 
 def test_attack_needs_every_predator_on_the_ring():

@@ -658,8 +658,11 @@ def pod_machine(b, p, N, P, old, new, play, seen, noise):
     edge = _hunt_edge(p)
     r1 = pm.orbit(p.predators_r1, xgn[turn, 0], xgn[turn, 1], edge)
     r2 = pm.orbit(p.predators_r2, xgn[turn, 0], xgn[turn, 1], edge)
-    go = pm.attack_turn(nxt, dwell, dist_g, gap, pod.rr[b], r2,
-                        p.predators_ring_tol, p.predators_gap_tol, visible_any)
+    waited = old.clock.t[b] - pod.t_entered[b, turn] >= p.predators_t_wait - TINY
+    go = pm.attack_turn(nxt, dwell, dist_g, gap, pod.rr[b], r2, p.predators_ring_tol,
+                        p.predators_gap_tol, visible_any,
+                        pm.in_open_water(p.predators_r2, xgn[turn, 0], xgn[turn, 1], edge),
+                        waited)
     if go:
         nxt[turn] = pm.S3
     elif pod.tight[b]:  # an outlier is trapped from the tight ring, not the forming one

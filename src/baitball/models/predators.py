@@ -23,7 +23,7 @@ STATE_NAMES = ("S0", "S1", "S2", "S3", "RETURN")
 TRANSITIONS = (
     (S0, S1, "||x^g - x^p|| <= r1"),
     (S1, S2, "an outlier beyond R + r_g"),
-    (S1, S3, "its turn, ring closed"),
+    (S1, S3, "its turn, ring closed, in open water (or after t_wait)"),
     (S3, S1, "attack over, school within r1 (after_attack: encircle-near)"),
     (S2, S1, "outlier back within R, killed or escaped, or attack over"),
     (S3, S0, "attack over (encircle-near: beyond r1), or school lost"),
@@ -139,15 +139,25 @@ def select_trap(new, dwelt, trap, vptr, vn, vg, vd, N, r_out, r2):
 
 
 @njit(cache=True)
-def attack_turn(new, dwelt, dist_g, gap, rr, r2, ring_tol, gap_tol, visible_any):
+def attack_turn(new, dwelt, dist_g, gap, rr, r2, ring_tol, gap_tol, visible_any, open_water,
+                waited):
     """S1 -> S3 by turns (MODEL.md §5.5, REVISED): predator ``rr mod P`` attacks from
     S1 when nobody attacks and the ring is closed (:func:`ring_closed`: every predator
     but one that traps within ``ring_tol`` of the orbit ``r2``, the largest angular
     ``gap`` between them at most ``(1 + gap_tol) 2 pi / P``), it has dwelt, and some
-    prey is visible. Returns whether it goes."""
+    prey is visible; in ``open_water`` (:func:`in_open_water`), or once it has
+    ``waited`` ``t_wait`` for it (docs/model.md §5.6). Returns whether it goes."""
     turn = rr % new.shape[0]
-    return visible_any and new[turn] == S1 and dwelt[turn] and ring_closed(
-        new, dist_g, gap, r2, ring_tol, gap_tol)
+    return visible_any and (open_water or waited) and new[turn] == S1 and dwelt[turn] \
+        and ring_closed(new, dist_g, gap, r2, ring_tol, gap_tol)
+
+
+@njit(cache=True)
+def in_open_water(r2, gx, gy, edge):
+    """The school at ``x^g = (gx, gy)`` is in open water: the tight ring of radius ``r2``
+    about it lies whole inside the square of half width ``edge`` the pod hunts in
+    (:func:`hunt_edge`), not clipped by a wall (:func:`orbit`)."""
+    return min(edge - abs(gx), edge - abs(gy)) >= r2
 
 
 @njit(cache=True)
