@@ -14,7 +14,7 @@ from . import __version__
 from .engine.state import END_REASONS, State
 from .geometry import differences, norm
 from .models.estimation import focus
-from .models.events import at, food_reach, in_play
+from .models.events import at, food_reach, hunt_on, in_play
 from .models.predators import RETURN, S0, S1, S2, S3, STATE_NAMES, ring_gap
 from .models.spacing import school_radius
 from .parameters import Config
@@ -91,18 +91,19 @@ def unresolved(cfg: Config, st: State, b: int) -> list[str]:
     """Why episode ``b`` is not resolved (empty when it is): the conditions of the end
     (MODEL.md §4.7) it misses, for a run that reached ``t_max``."""
     alive, play = st.alive[b], in_play(st.alive[b], st.escaped[b])
+    over = not hunt_on(bool(play.any()), float(st.t[b]), cfg.predators.t_hunt)
     why = []
-    if play.any():
+    if not over:
         lost = (st.mode[b] == RETURN).all()
         why.append(f"{int(play.sum())} prey in play, "
                    + ("hidden from the pod, gone home with none in sight" if lost
                       else "the hunt still on"))
     x, xp, food, home = st.prey_pos[b], st.pred_pos[b], st.food[b], st.home[b]
     away = alive & ~at(x[:, 0], x[:, 1], food[0], food[1], at_food_within(cfg, alive))
-    if away.any() and not play.any():
+    if away.any() and over:
         why.append(f"{int(away.sum())} survivors not at the food")
     far = ~at(xp[:, 0], xp[:, 1], home[:, 0], home[:, 1], cfg.sim.home_tol)
-    if far.any() and not play.any():
+    if far.any() and over:
         why.append(f"{int(far.sum())} predators not home")
     return why
 

@@ -89,6 +89,16 @@ def test_clock_has_no_drift(dt, den):
         assert ev.clock(n, dt) == float(Fraction(n, den)), n
 
 
+# ------------------------------------------------------------------ hunt_on
+
+
+def test_the_hunt_is_on_while_prey_are_in_play_and_the_pod_has_time():
+    assert ev.hunt_on(True, 0.0, 200.0) and ev.hunt_on(True, 199.9, 200.0)
+    assert not ev.hunt_on(True, 200.0, 200.0)                       # the pod's time is up
+    assert not ev.hunt_on(True, 200.0 - 1e-12, 200.0)               # clock round-off
+    assert not ev.hunt_on(False, 10.0, 200.0)                       # none left in play
+
+
 # ------------------------------------------------------------------ end_reason
 
 

@@ -365,7 +365,9 @@ def check_state(cfg: Config, s: State, first: bool = False) -> None:
     res = s.end_reason == RESOLVED
     if res.any():
         food = s.food[:, None]
-        assert not in_play[res].any(), "resolved with prey in play"
+        # the hunt over: no prey in play, or the pod's t_hunt spent
+        over = ~in_play.any(axis=1) | (s.t >= cfg.predators.t_hunt - 1e-9)
+        assert over[res].all(), "resolved with the hunt on"
         assert (norm(s.pred_pos - s.home)[res] <= cfg.sim.home_tol).all()
         near = norm(s.prey_pos - food) <= food_reach(cfg, s.alive)
         assert (near | ~s.alive)[res].all(), "resolved with a survivor away from the food"
@@ -456,7 +458,7 @@ def check_step(cfg: Config, old: State, new: State) -> None:
     # the episode ends as soon as it is resolved: a running episode is not resolved
     food = new.food[:, None]
     in_play = new.alive & ~new.escaped
-    resolved = (~in_play.any(axis=1)
+    resolved = ((~in_play.any(axis=1) | (new.t >= cfg.predators.t_hunt - 1e-9))
                 & (norm(new.pred_pos - new.home) <= cfg.sim.home_tol).all(axis=1)
                 & (~new.alive | (norm(new.prey_pos - food) <= food_reach(cfg, new.alive)))
                 .all(axis=1))

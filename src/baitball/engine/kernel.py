@@ -153,14 +153,16 @@ def _ring_slot(t, dt, H):
 
 @phase
 def who_plays(b, p, N, P, old):
-    """Phase *sense*: who is in play (:data:`Play`; ``events.in_play``), and whether the
-    survivors fly back: only once the hunt is over and every predator is home, so that
-    no survivor crosses a predator's way home (docs/model.md §4.7)."""
+    """Phase *sense*: who is in play (:data:`Play`; ``events.in_play``), whether the hunt
+    is on (``events.hunt_on``), and whether the survivors fly back: only once the hunt
+    is over and every predator is home, so that no survivor crosses a predator's way
+    home (docs/model.md §4.7)."""
     act = np.empty(N, dtype=np.bool_)
-    hunting = False
+    any_active = False
     for k in range(N):
         act[k] = events.in_play(old.school.alive[b, k], old.school.escaped[b, k])
-        hunting = hunting or act[k]
+        any_active = any_active or act[k]
+    hunting = events.hunt_on(any_active, old.clock.t[b], p.predators_t_hunt)
     member = np.empty(N, dtype=np.bool_)
     for k in range(N):  # during the hunt the network is the prey in the arena
         member[k] = act[k] if hunting else old.school.alive[b, k]
@@ -673,7 +675,7 @@ def pod_machine(b, p, N, P, old, new, play, seen, noise):
                                    p.predators_ring_tol, p.predators_gap_tol)
     t, npod = old.clock.t[b], new.pod
     for q in range(P):
-        nw = nxt[q] if visible_any else pm.RETURN
+        nw = nxt[q] if visible_any and play.hunting else pm.RETURN
         npod.c2[b, q] = pod.c2[b, q]
         if _enter(b, q, nw, t, pod.mode, pod.t_entered, npod.mode, npod.t_entered) \
                 and nw == pm.S1:
@@ -683,14 +685,14 @@ def pod_machine(b, p, N, P, old, new, play, seen, noise):
 
 
 @phase
-def plugin_machine(b, P, old, new, seen):
+def plugin_machine(b, P, old, new, play, seen):
     """Phase *the pod's state machine* under a plug-in pod (docs/model.md §10): S0 while
-    any prey is in sight, else RETURN; no ring, no trap, no attack."""
+    any prey is in sight and the hunt is on, else RETURN; no ring, no trap, no attack."""
     pod, npod, t = old.pod, new.pod, old.clock.t[b]
     npod.rr[b], npod.attacks[b], npod.tight[b] = pod.rr[b], pod.attacks[b], False
     for q in range(P):
-        _enter(b, q, pm.S0 if seen.vptr[P] > 0 else pm.RETURN, t, pod.mode, pod.t_entered,
-               npod.mode, npod.t_entered)
+        _enter(b, q, pm.S0 if seen.vptr[P] > 0 and play.hunting else pm.RETURN, t,
+               pod.mode, pod.t_entered, npod.mode, npod.t_entered)
         npod.c2[b, q], npod.trap[b, q] = pod.c2[b, q], -1
 
 
@@ -864,7 +866,7 @@ def decide_episode(b, p, world, N, P, old, new, lists, noise):
     if p.predators_strategy == hu.PAPER:
         pod_machine(b, p, N, P, old, new, play, seen, noise)
     else:
-        plugin_machine(b, P, old, new, seen)
+        plugin_machine(b, P, old, new, play, seen)
     m_h = pod_targets(b, p, N, P, old, new, seen, noise, window, m_h)
     _close_window(new.held.held_key[b], window.nz, m_h if window.keep else 0)
     pod_behaviour(b, p, world, N, P, old, new, graph, seen)
@@ -1090,7 +1092,9 @@ def episode_events(b, p, N, P, old, new):
                                         old.pod.home[b, q, 0], old.pod.home[b, q, 1],
                                         p.sim_home_tol)
     clock = new.clock
-    clock.end_reason[b] = events.end_reason(any_active, home_ok, food_ok, tn, p.sim_t_max)
+    clock.end_reason[b] = events.end_reason(events.hunt_on(any_active, tn,
+                                                           p.predators_t_hunt),
+                                            home_ok, food_ok, tn, p.sim_t_max)
     clock.done[b] = clock.end_reason[b] != events.RUNNING
     clock.t[b], clock.steps[b] = tn, old.clock.steps[b] + 1
     for i in range(N + P):

@@ -61,10 +61,18 @@ def at(x, y, tx, ty, tol):
 
 
 @njit(cache=True)
-def end_reason(any_active, home_ok, food_ok, t, t_max):
-    """``RESOLVED`` once no prey is in play, every predator is home and every survivor at
-    the food; ``T_MAX`` at the time limit; else ``RUNNING``."""
-    if not any_active and home_ok and food_ok:
+def hunt_on(any_active, t, t_hunt):
+    """The hunt is on at time ``t`` while some prey is in play and the pod has hunted
+    less than ``t_hunt`` (docs/model.md §5.6, "A hunt that ends"): a pod too small for
+    its school goes home after ``t_hunt``, and the prey still in play are survivors."""
+    return any_active and t < t_hunt - TINY
+
+
+@njit(cache=True)
+def end_reason(hunting, home_ok, food_ok, t, t_max):
+    """``RESOLVED`` once the hunt is over (:func:`hunt_on`), every predator is home and
+    every survivor at the food; ``T_MAX`` at the time limit; else ``RUNNING``."""
+    if not hunting and home_ok and food_ok:
         return RESOLVED
     if t >= t_max - TINY:
         return T_MAX

@@ -29,10 +29,10 @@ TRANSITIONS = (
     (S3, S0, "attack over (encircle-near: beyond r1), or school lost"),
     (S1, S0, "attack over (encircle-near: beyond r1), or school lost"),
     (S2, S0, "attack over (encircle-near: beyond r1), or school lost"),
-    (S0, RETURN, "no prey in sight"),
-    (S1, RETURN, "no prey in sight"),
-    (S2, RETURN, "no prey in sight"),
-    (S3, RETURN, "no prey in sight"),
+    (S0, RETURN, "no prey in sight, or the hunt has lasted t_hunt"),
+    (S1, RETURN, "no prey in sight, or the hunt has lasted t_hunt"),
+    (S2, RETURN, "no prey in sight, or the hunt has lasted t_hunt"),
+    (S3, RETURN, "no prey in sight, or the hunt has lasted t_hunt"),
 )
 #: Trap circling sides, in the order of the schema's ``predators.c3_rule``.
 C3_AWAY, C3_PRINTED = 0, 1
