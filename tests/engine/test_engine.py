@@ -8,6 +8,7 @@ from baitball.engine import Actions, init, step
 from baitball.geometry import norm
 from baitball.recorder import simulate
 from baitball.engine.state import RESOLVED
+from baitball.models.predators import RETURN
 
 
 def short(mode, *extra):
@@ -107,6 +108,31 @@ def test_escape_and_hover_in_the_band():
     assert st.end_reason[0] == RESOLVED
     assert norm(st.prey_pos[0, 0] - np.array(cfg.food.position)) <= cfg.sim.food_tol
     assert (norm(st.pred_pos[0] - st.home[0]) <= cfg.sim.home_tol).all()
+
+
+def test_a_hunt_ends_after_t_hunt_with_prey_in_play():
+    # a pod of one against the paper's school cannot kill them all in 20 s: at t_hunt it
+    # goes home, the prey still in play are survivors, and the run resolves once the pod
+    # is home and every survivor at the food
+    cfg = load_config("paper", overrides=["sim.mode=point-mass", "predators.count=1",
+                                          "predators.t_hunt=20"])
+    eng, st = init(cfg, [0])
+    modes = []
+    while not st.done.all():
+        st = step(eng, st)
+        modes.append((float(st.t[0]), int(st.mode[0, 0])))
+    assert st.end_reason[0] == RESOLVED
+    in_play = st.alive[0] & ~st.escaped[0]
+    assert in_play.any(), "the pod should leave prey in play"
+    assert float(st.t[0]) > 20.0
+    # every predator state after t_hunt is RETURN, and one before it is not
+    assert all(m == RETURN for t, m in modes if t > 20.0 + 1e-9)
+    assert any(m != RETURN for t, m in modes if t <= 20.0)
+    assert (norm(st.pred_pos[0] - st.home[0]) <= cfg.sim.home_tol).all()
+    n = st.alive[0].sum()  # the survivors' reach, R(n) + r/2 (docs/model.md §4.7)
+    reach = max(cfg.sim.food_tol, cfg.prey.r * np.sqrt(n * np.sqrt(3) / (2 * np.pi))
+                + 0.5 * cfg.prey.r)
+    assert (norm(st.prey_pos[0][st.alive[0]] - np.array(cfg.food.position)) <= reach).all()
 
 
 def test_point_mass_moves_exactly_with_the_command():

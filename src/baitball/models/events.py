@@ -63,7 +63,7 @@ def at(x, y, tx, ty, tol):
 @njit(cache=True)
 def hunt_on(any_active, t, t_hunt):
     """The hunt is on at time ``t`` while some prey is in play and the pod has hunted
-    less than ``t_hunt`` (docs/model.md §5.6, "A hunt that ends"): a pod too small for
+    less than ``t_hunt`` (docs/model.md §4.7, "a hunt that ends"): a pod too small for
     its school goes home after ``t_hunt``, and the prey still in play are survivors."""
     return any_active and t < t_hunt - TINY
 
