@@ -91,7 +91,8 @@ def main(argv=None) -> int:
             print(f"| {mode} | {dt:g} | " + " | ".join(cells) + f" | {diff} |", flush=True)
     p = [2.0 * norm.sf(abs(t[-1])) for t in tests]
     adj = holm(p)
-    worst = int(np.argmin(adj)) if adj else None
+    # the largest difference is the least raw p: Holm's running maximum ties adjusted ones
+    worst = int(np.argmin(p)) if adj else None
     print(f"\nHolm over {len(tests)} comparisons, level {LEVEL:.4f} (two standard errors): "
           + ("agree" if not adj or min(adj) >= LEVEL else "DISAGREE")
           + (f"; the largest paired difference {tests[worst][3]} of {tests[worst][0]} from dt "
