@@ -11,8 +11,9 @@ from baitball.models import food as fd
 from baitball.recorder import simulate
 
 #: docs/model.md §7: after the first 10 s, the network's mean error stays below this on
-#: drift's seeds 0-99 (measured 3.23 m; a static food 3.97 m: the survivors wait outside,
-#: far from it, until the pod is home)
+#: drift's seeds 0-9 (measured 2.57 m) and on 97 of seeds 0-99; the 3 others reach
+#: 4.1-4.5 m, each with one survivor waiting outside the arena, far from the food, until
+#: the pod is home
 BOUND = 3.3
 
 
@@ -63,8 +64,8 @@ def test_the_survivors_end_at_the_food_where_it_ends(motion):
             assert (d <= max(cfg.sim.food_tol, R + cfg.prey.r / 2)).all()
         assert np.allclose(r.summary["food"], tr["food_pos"][-1])
     assert survivors > 0
-    # a pod of three hunts long: some hunts reach t_max (docs/model.md §5.6, the grid)
-    assert sum(r.summary["end_reason"] == "resolved" for r in runs) >= 4
+    # a pod of three hunts long, but its hunt ends at t_hunt (docs/model.md §4.7)
+    assert all(r.summary["end_reason"] == "resolved" for r in runs)
 
 
 def test_the_food_path_of_waypoints_is_the_closed_form():

@@ -53,6 +53,22 @@ def test_in_play_is_alive_and_in_the_arena():
     assert not kernel.who_plays(0, p, N, P, old).back
 
 
+def test_the_hunt_is_over_at_t_hunt_with_prey_in_play():
+    p, _ = _setup("predators.t_hunt=50")
+    home = np.array([[[4.0, 4.0], [-4.0, -4.0]]])
+    pos = np.zeros((1, N + 2, 2))
+    pos[0, N:] = home[0]
+    for t, hunting in [(49.9, True), (50.0, False)]:
+        old = layout.groups(_state(alive=[[True, True, False]], escaped=[[False, True, False]],
+                                   home=home, pos=pos, t=t))
+        play = kernel.who_plays(0, p, N, P, old)
+        assert play.act.tolist() == [True, False, False] and play.hunting == hunting
+        # once it is over the network is every survivor, and the pod at home lets them back
+        assert play.member.tolist() == ([True, False, False] if hunting
+                                        else [True, True, False])
+        assert play.back == (not hunting)
+
+
 def test_point_mass_moves_by_dt_v_and_faces_its_velocity():
     p, world = _setup()
     pos = np.array([[[0.0, 0.0], [1.0, 2.0], [-3.0, 1.0], [5.0, 5.0], [-5.0, -5.0]]])
@@ -111,13 +127,18 @@ def test_a_plugin_pod_chases_while_it_sees_prey_and_else_returns():
                                trap=[[2, 1]], rr=3, attacks=3))
     new = layout.groups(_state())
     seen = kernel.Sightings(np.array([0, 1, 1]), np.zeros(1, dtype=np.int64), *[np.zeros(1)] * 4)
-    kernel.plugin_machine(0, P, old, new, seen)
+    on = kernel.Play(np.ones(N, np.bool_), np.ones(N, np.bool_), True, False)
+    kernel.plugin_machine(0, P, old, new, on, seen)
     assert new.pod.mode[0].tolist() == [pm.S0, pm.S0]
     assert new.pod.t_entered[0].tolist() == [4.0, 1.0]  # only the one that changed state
     assert new.pod.trap[0].tolist() == [-1, -1] and new.pod.c2[0].tolist() == [-1.0, -1.0]
     assert new.pod.rr[0] == 3 and new.pod.attacks[0] == 3
+    # the hunt over (predators.t_hunt): home, whatever it sees
+    over = kernel.Play(np.ones(N, np.bool_), np.ones(N, np.bool_), False, False)
+    kernel.plugin_machine(0, P, old, new, over, seen)
+    assert new.pod.mode[0].tolist() == [pm.RETURN, pm.RETURN]
     seen = kernel.Sightings(np.zeros(P + 1, dtype=np.int64), *[np.zeros(1)] * 5)
-    kernel.plugin_machine(0, P, old, new, seen)
+    kernel.plugin_machine(0, P, old, new, on, seen)
     assert new.pod.mode[0].tolist() == [pm.RETURN, pm.RETURN]
 
 
