@@ -36,6 +36,10 @@ PROBES = {
     "predators.r_sense": (5.0, []),
     "predators.r2": (3.0, []),
     "predators.t_attack": (2.0, []),
+    # the preset's hunts end before 0.8 t_hunt; cut them short
+    "predators.t_hunt": (30.0, []),
+    # the preset's rings are in open water; a food by the wall makes the ring wait for it
+    "predators.t_wait": (0.0, ["food.position=[8.5, 8.5]"]),
     "predators.r_lost": (3.5, []),
 }
 _WAYPOINTS = ["food.motion.kind=waypoints", "food.motion.waypoints=[[0, 6]]"]
