@@ -114,6 +114,14 @@ def reach(cfg, step: float = 0.01) -> dict:
             "food_edge": float(A - np.abs(f).max()), "open": t_meet <= t_leave}
 
 
+def cell_config(spec: dict, point: dict, quadrant: dict):
+    """The configuration of a grid file's cell: its base, the grid's point, the quadrant."""
+    sets = {**spec["base"].get("set", {}), **point, **quadrant}
+    return load_config(spec["base"]["preset"], overrides=[
+        f"{k}={'null' if v is None else list(v) if isinstance(v, list) else v}"
+        for k, v in sets.items()])
+
+
 def reaches(path: str) -> int:
     """:func:`reach` for each pod size and food position of the grid file ``path``."""
     spec = read_mapping(Path(path), "grid file")
@@ -122,12 +130,8 @@ def reaches(path: str) -> int:
     print("|" + "---|" * 7)
     for count in spec["grid"].get("predators.count", [None]):
         for name, sets in spec["quadrants"].items():
-            sets = {**spec["base"].get("set", {}), **sets}
-            if count is not None:
-                sets["predators.count"] = count
-            cfg = load_config(spec["base"]["preset"], overrides=[
-                f"{k}={'null' if v is None else list(v) if isinstance(v, list) else v}"
-                for k, v in sets.items()])
+            point = {} if count is None else {"predators.count": count}
+            cfg = cell_config(spec, point, sets)
             r = reach(cfg)
             print(f"| {cfg.predators.count} | {name} | {r['food_edge']:.2f} | "
                   f"{r['t_food']:.1f} | {r['t_leave']:.1f} | {r['t_meet']:.1f} | "
@@ -160,10 +164,7 @@ def grid(path: str, modes, seeds: int | None) -> int:
         if point.get("sim.mode", modes[0]) not in modes:
             continue
         for name, sets in quadrants.items():
-            sets = {**spec["base"].get("set", {}), **point, **sets}
-            cfg = load_config(spec["base"]["preset"], overrides=[
-                f"{k}={'null' if v is None else list(v) if isinstance(v, list) else v}"
-                for k, v in sets.items()])
+            cfg = cell_config(spec, point, sets)
             r = story(cfg, list(range(n)))
             bad = [k for k, ok in passes(cfg, r).items() if not ok]
             failed += bool(bad)

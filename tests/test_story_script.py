@@ -87,3 +87,17 @@ def test_reach_of_a_school_flying_to_a_food_by_the_wall():
     assert abs(r["t_leave"] - 7.5 / v_s) <= 0.011
     assert abs(r["t_meet"] - 14.0 / v_p) <= 0.011
     assert r["food_edge"] == 1.0 and not r["open"]
+
+
+def test_reach_prints_a_row_for_each_pod_and_food_of_the_grid(tmp_path):
+    path = tmp_path / "grid.yaml"
+    path.write_text(GRID)
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "story.py"), "--reach",
+                        str(path)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    rows = [[c.strip() for c in line.split("|")[1:-1]] for line in r.stdout.splitlines()
+            if line.startswith("| 3 |")]
+    assert [row[1] for row in rows] == ["NE", "SE"]
+    # the NE food is in open water (4.34 m from the edges), the SE one is not (1.52 m)
+    assert rows[0][2] == "4.34" and rows[0][4] == "inf"
+    assert rows[1][2] == "1.52" and rows[1][4] != "inf"

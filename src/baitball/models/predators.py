@@ -157,7 +157,7 @@ def in_open_water(r2, gx, gy, edge):
     """The school at ``x^g = (gx, gy)`` is in open water: the tight ring of radius ``r2``
     about it lies whole inside the square of half width ``edge`` the pod hunts in
     (:func:`hunt_edge`), not clipped by a wall (:func:`orbit`)."""
-    return min(edge - abs(gx), edge - abs(gy)) >= r2
+    return orbit(r2, gx, gy, edge) >= r2
 
 
 @njit(cache=True)
