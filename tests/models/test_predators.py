@@ -298,8 +298,8 @@ def attack_turn(new, dist_g=None, dwelt=None, rr=0, visible_any=True, gap=None,
     dist_g = np.full(Pn, P.r2) if dist_g is None else np.array(dist_g, dtype=np.float64)
     dwelt = np.ones(Pn, np.bool_) if dwelt is None else np.array(dwelt, dtype=np.bool_)
     gap = 2 * math.pi / Pn if gap is None else gap
-    return pm.attack_turn(new, dwelt, dist_g, gap, rr, P.r2, P.ring_tol, P.gap_tol,
-                          visible_any, open_water, waited)
+    return pm.attack_turn(new, dwelt, dist_g, gap, rr, np.full(Pn, P.r2), P.ring_tol,
+                          P.gap_tol, visible_any, open_water, waited)
 
 
 def test_attack_by_turns_on_a_closed_ring():
@@ -323,9 +323,12 @@ def test_open_water_is_a_tight_ring_clear_of_the_walls():
     # a unicycle's square is its turning radius smaller (hunt_edge)
     edge = pm.hunt_edge(10.0, 1.3, 3.0, True)
     assert pm.in_open_water(2.5, 7.0, 0.0, edge) and not pm.in_open_water(2.5, 7.2, 0.0, edge)
-    # the same as the ring not clipped by a wall (orbit)
+    # the same as the ring clipped by no wall along any bearing (orbit)
+    bearings = np.linspace(-math.pi, math.pi, 721)
     for gx, gy in [(0.0, 0.0), (7.4, 2.0), (7.6, 2.0), (-3.0, 9.0), (8.0, -8.0)]:
-        assert pm.in_open_water(2.5, gx, gy, 10.0) == (pm.orbit(2.5, gx, gy, 10.0) == 2.5)
+        clipped = min(pm.orbit(2.5, gx, gy, gx + math.cos(a), gy + math.sin(a), 10.0)
+                      for a in bearings)
+        assert pm.in_open_water(2.5, gx, gy, 10.0) == (clipped == 2.5)
 
 
 def test_attack_needs_every_predator_on_the_ring():
@@ -741,7 +744,7 @@ def test_inside_fades_the_outward_velocity_within_the_wall(px, py, vx, vy, want)
 
 def _tight(mode, dist_g, gap, tight=False):
     return pm.tightens(tight, np.array(mode, dtype=np.int8), np.array(dist_g, dtype=float),
-                       gap, P.r1, P.ring_tol, P.gap_tol)
+                       gap, np.full(len(mode), P.r1), P.ring_tol, P.gap_tol)
 
 
 def test_the_ring_tightens_once_the_whole_pod_is_on_the_wide_orbit_and_even():
@@ -770,11 +773,41 @@ def test_a_tight_ring_stays_tight_until_the_pod_chases_or_goes_home():
 # ------------------------------------------------------------------------ orbit
 
 
-def test_orbit_fits_the_arena():
-    assert pm.orbit(2.5, 0.0, 0.0, 10.0) == 2.5
-    assert pm.orbit(2.5, 8.5, 0.0, 10.0) == pytest.approx(1.5)      # by the east wall
-    assert pm.orbit(4.0, -7.0, 8.0, 10.0) == pytest.approx(2.0)     # in a corner
-    assert pm.orbit(4.0, 0.0, 10.5, 10.0) == 0.0                    # never negative
+def _orbit(r, gx, gy, bearing_deg, arena=10.0):
+    a = math.radians(bearing_deg)
+    return pm.orbit(r, gx, gy, gx + 3.0 * math.cos(a), gy + 3.0 * math.sin(a), arena)
+
+
+def test_orbit_is_cut_only_along_the_bearings_a_wall_is_on():
+    assert _orbit(2.5, 0.0, 0.0, 37.0) == 2.5                       # open water
+    # by the east wall, 1.5 m off: cut toward it, whole on the open side
+    assert _orbit(2.5, 8.5, 0.0, 0.0) == pytest.approx(1.5)
+    assert _orbit(2.5, 8.5, 0.0, 45.0) == pytest.approx(1.5 * math.sqrt(2.0))
+    assert _orbit(2.5, 8.5, 0.0, 90.0) == 2.5
+    assert _orbit(2.5, 8.5, 0.0, 180.0) == 2.5
+    # in a corner, 3 m from the west wall and 2 m from the north: the nearer wall cuts
+    assert _orbit(4.0, -7.0, 8.0, 90.0) == pytest.approx(2.0)
+    assert _orbit(4.0, -7.0, 8.0, 180.0) == pytest.approx(3.0)
+    assert _orbit(4.0, -7.0, 8.0, 135.0) == pytest.approx(2.0 * math.sqrt(2.0))
+    assert _orbit(4.0, -7.0, 8.0, -90.0) == 4.0
+    # never negative; a predator at x^g itself has no bearing: the whole radius
+    assert _orbit(4.0, 0.0, 10.5, 90.0) == 0.0
+    assert pm.orbit(2.5, 8.5, 0.0, 8.5, 0.0, 10.0) == 2.5
+
+
+def test_a_ring_by_a_wall_is_closed_on_each_predators_own_orbit():
+    # three predators about a school 1.5 m off the east wall: the one toward the wall on
+    # its cut orbit, the two others on the whole one
+    gx, bearings = 8.5, (0.0, 120.0, 240.0)
+    orbits = np.array([_orbit(P.r2, gx, 0.0, a) for a in bearings])
+    mode = np.array([S1] * 3, dtype=np.int8)
+    even = 2 * math.pi / 3
+    assert orbits[0] == pytest.approx(1.5) and orbits[1] == orbits[2] == P.r2
+    assert pm.ring_closed(mode, orbits, even, orbits, P.ring_tol, P.gap_tol)
+    # held at the whole radius toward the wall, it would be beyond the edge: not on it
+    off = orbits.copy()
+    off[0] = P.r2 + 1.1 * P.ring_tol
+    assert not pm.ring_closed(mode, off, even, orbits, P.ring_tol, P.gap_tol)
 
 
 def test_hunt_edge_leaves_a_unicycle_its_turning_radius():

@@ -658,8 +658,10 @@ def pod_machine(b, p, N, P, old, new, play, seen, noise):
     turn = pod.rr[b] % P
     gap = pm.ring_gap(nxt == pm.S1, new.pod.heard[b, turn], xgn[turn, 0], xgn[turn, 1])
     edge = _hunt_edge(p)
-    r1 = pm.orbit(p.predators_r1, xgn[turn, 0], xgn[turn, 1], edge)
-    r2 = pm.orbit(p.predators_r2, xgn[turn, 0], xgn[turn, 1], edge)
+    r1, r2 = np.empty(P), np.empty(P)
+    for q in range(P):
+        r1[q] = pm.orbit(p.predators_r1, xgn[q, 0], xgn[q, 1], xp[q, 0], xp[q, 1], edge)
+        r2[q] = pm.orbit(p.predators_r2, xgn[q, 0], xgn[q, 1], xp[q, 0], xp[q, 1], edge)
     waited = old.clock.t[b] - pod.t_entered[b, turn] >= p.predators_t_wait - TINY
     go = pm.attack_turn(nxt, dwell, dist_g, gap, pod.rr[b], r2, p.predators_ring_tol,
                         p.predators_gap_tol, visible_any,
@@ -772,7 +774,7 @@ def _paper_pod_velocities(b, p, N, P, old, new, graph, paper):
             continue
         nw = mode[q]
         orbit = pm.orbit(p.predators_r2 if npod.tight[b] else p.predators_r1, xgn[q, 0],
-                         xgn[q, 1], edge)
+                         xgn[q, 1], xp[q, 0], xp[q, 1], edge)
         arc = pm.slot_arc(q, ringed, heard[q], xgn[q, 0], xgn[q, 1], orbit) \
             if nw == pm.S1 else 0.0
         vdx, vdy = pm.desired_direction(

@@ -143,10 +143,10 @@ def attack_turn(new, dwelt, dist_g, gap, rr, r2, ring_tol, gap_tol, visible_any,
                 waited):
     """S1 -> S3 by turns (MODEL.md §5.5, REVISED): predator ``rr mod P`` attacks from
     S1 when nobody attacks and the ring is closed (:func:`ring_closed`: every predator
-    but one that traps within ``ring_tol`` of the orbit ``r2``, the largest angular
-    ``gap`` between them at most ``(1 + gap_tol) 2 pi / P``), it has dwelt, and some
-    prey is visible; in ``open_water`` (:func:`in_open_water`), or once it has
-    ``waited`` ``t_wait`` for it (docs/model.md §5.6). Returns whether it goes."""
+    but one that traps within ``ring_tol`` of its tight orbit ``r2`` (by predator), the
+    largest angular ``gap`` between them at most ``(1 + gap_tol) 2 pi / P``), it has
+    dwelt, and some prey is visible; in ``open_water`` (:func:`in_open_water`), or once
+    it has ``waited`` ``t_wait`` for it (docs/model.md §5.6). Returns whether it goes."""
     turn = rr % new.shape[0]
     return visible_any and (open_water or waited) and new[turn] == S1 and dwelt[turn] \
         and ring_closed(new, dist_g, gap, r2, ring_tol, gap_tol)
@@ -156,27 +156,28 @@ def attack_turn(new, dwelt, dist_g, gap, rr, r2, ring_tol, gap_tol, visible_any,
 def in_open_water(r2, gx, gy, edge):
     """The school at ``x^g = (gx, gy)`` is in open water: the tight ring of radius ``r2``
     about it lies whole inside the square of half width ``edge`` the pod hunts in
-    (:func:`hunt_edge`), not clipped by a wall (:func:`orbit`)."""
-    return orbit(r2, gx, gy, edge) >= r2
+    (:func:`hunt_edge`), clipped by no wall along any bearing (:func:`orbit`)."""
+    return max(abs(gx), abs(gy)) + r2 <= edge
 
 
 @njit(cache=True)
 def ring_closed(mode, dist_g, gap, orbit, ring_tol, gap_tol):
-    """The ring is closed: the whole pod in S1 within ``ring_tol`` of the ``orbit``, but
+    """The ring is closed: the whole pod in S1, each within ``ring_tol`` of its
+    ``orbit`` (by predator, :func:`orbit` along its bearing), but
     for a predator that traps (S2), and the largest angular ``gap`` between those in S1
     at most ``(1 + gap_tol) 2 pi / P``."""
     P = mode.shape[0]
     closed = gap <= (1.0 + gap_tol) * TWO_PI / P
     for q in range(P):
         closed = closed and (mode[q] == S2 or (mode[q] == S1
-                                               and abs(dist_g[q] - orbit) <= ring_tol))
+                                               and abs(dist_g[q] - orbit[q]) <= ring_tol))
     return closed
 
 
 @njit(cache=True)
 def tightens(tight, mode, dist_g, gap, r1, ring_tol, gap_tol):
     """The ring's radius (docs/model.md §5.4, "The ring forms wide"): the encircling
-    predators hold the orbit ``r1``, where the chase hands them over and beyond the prey's
+    predators hold the orbit ``r1`` (by predator, along its bearing), where the chase hands them over and beyond the prey's
     sight of them, until the whole pod is on it within ``ring_tol`` and evenly spread
     (the largest ``gap`` at most ``(1 + gap_tol) 2 pi / P``); then the ring tightens to
     ``r2`` and stays tight until the whole pod chases again or goes home (a predator
@@ -197,11 +198,19 @@ def hunt_edge(arena, v_max, omega_max, unicycle):
 
 
 @njit(cache=True)
-def orbit(r, gx, gy, arena):
-    """The ring's radius about ``x^g = (gx, gy)``: ``r`` (``r1`` forming, ``r2`` tight),
-    or less where the arena's edge is nearer, so that a school pressed to a wall or into
-    a corner can be ringed by a pod that hunts inside the arena (docs/model.md §5.4)."""
-    return max(min(r, arena - abs(gx), arena - abs(gy)), 0.0)
+def orbit(r, gx, gy, px, py, arena):
+    """The ring's radius about ``x^g = (gx, gy)`` along the bearing of the predator at
+    ``(px, py)``: ``r`` (``r1`` forming, ``r2`` tight), or less where the arena's edge
+    along that bearing is nearer, so that a school pressed to a wall or into a corner can
+    be ringed by a pod that hunts inside the arena, while the ring keeps its radius on
+    the open side and leaves the school a way out (docs/model.md §5.4, §5.6)."""
+    ux, uy = unit(px - gx, py - gy)
+    room = r
+    if ux != 0.0:
+        room = min(room, ((arena if ux > 0.0 else -arena) - gx) / ux)
+    if uy != 0.0:
+        room = min(room, ((arena if uy > 0.0 else -arena) - gy) / uy)
+    return max(room, 0.0)
 
 
 @njit(cache=True)
