@@ -176,6 +176,9 @@ class Vehicle(_Section):
                             "turn rate omega_d")
     lead_max: float = _pos(0.5, description="largest lead [m] of the reference over its "
                            "vehicle")
+    t_brake: float = _pos(0.2, description="brake time [s]: a vehicle closes on another "
+                          "no faster than it would cover the gap beyond its clearance in "
+                          "this time (docs/model.md §2, \"No collisions\")")
 
 
 class PaperGains(_Section):
@@ -369,6 +372,8 @@ class Prey(_Section):
     eta: float = _nonneg(0.5, description="fountain (sideways) share of the evasion")
     t_alarm: float = _nonneg(0.3, description="lifetime of a one-hop alarm [s]")
     r_kill: float = _pos(0.25, description="a prey this close to a predator is killed")
+    clearance: float = _nonneg(0.15, description="the closest [m] a prey flies at another "
+                               "prey (the brake, vehicle.t_brake)")
     strategy: PreyStrategy = Field(
         "paper", description="the prey's rule (docs/strategies.md): the paper's forage and "
         "evade, or a published schooling or escape rule")
@@ -390,6 +395,8 @@ class Predators(_Section):
     gamma_sep: float = _nonneg(3.0, description="separation gain")
     r_p: float = _pos(2.5, description="spacing radius and rest length r_p of eq. 2")
     r_sep: float = _pos(0.8, description="separation radius")
+    clearance: float = _nonneg(0.3, description="the closest [m] a predator flies at another "
+                               "predator or at an escaped prey (the brake, vehicle.t_brake)")
     v_max: float = _pos(1.3, description="predator speed limit v^p_max [m/s]")
     r_sense: float = _pos(40.0, description="prey sensing radius")
     r_comm: float = _pos(40.0, description="communication radius of the predator network")

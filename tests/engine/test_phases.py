@@ -77,12 +77,62 @@ def test_point_mass_moves_by_dt_v_and_faces_its_velocity():
     reach = kernel.Reach(np.zeros(P + 1, dtype=np.int64), np.zeros(1, dtype=np.int64),
                          np.full(1, np.inf))
     cmd = kernel.Commands(v, np.zeros((1, 1), dtype=bool), np.zeros((1, 1, 2)), False)
-    kernel.move_point_mass(0, p, world, N, P, old, new, cmd, reach)
+    watch = kernel.brake_watch(0, p, N, P, False, old, old, np.ones(N + P, np.bool_),
+                               p.sim_dt)
+    assert watch.ptr[-1] == 0                                  # nobody near anybody
+    kernel.move_point_mass(0, p, world, N, P, old, new, cmd, reach, watch)
     np.testing.assert_allclose(new.vehicles.pos, pos + p.sim_dt * v, rtol=0, atol=1e-15)
     want = [math.atan2(vy, vx) if math.hypot(vx, vy) > p.sim_v_eps else 0.7
             for vx, vy in v[0]]
     np.testing.assert_allclose(new.vehicles.theta[0], want)
     np.testing.assert_array_equal(new.vehicles.ref[0, :, :2], new.vehicles.pos[0])
+
+
+def _watched(watch):
+    return [watch.idx[watch.ptr[i]:watch.ptr[i + 1]].tolist() for i in range(N + P)]
+
+
+@pytest.mark.parametrize("use_cells", [False, True])
+def test_the_brake_watches_prey_pairs_and_predators_with_the_escaped(use_cells):
+    p, _ = _setup()
+    pos = np.array([[[0.0, 0.0], [0.3, 0.0], [5.0, 5.0], [5.2, 5.0], [5.6, 5.0]]])
+    alive, movable = [[True, True, True]], np.ones(N + P, np.bool_)
+    # the brake's reach for a predator: its clearance, t_brake at v_max, one step of both
+    rq = p.predators_clearance + p.vehicle_t_brake * p.predators_v_max \
+        + p.sim_dt * (p.prey_v_max + p.predators_v_max)
+    assert 0.6 <= rq
+    old = layout.groups(_state(pos=pos, alive=alive, escaped=[[False, False, True]]))
+    watch = kernel.brake_watch(0, p, N, P, use_cells, old, old, movable, p.sim_dt)
+    assert _watched(watch) == [[1], [0], [], [4, 2], [3, 2]]
+    # a prey in play is not braked for (a kill is a contact); a dead prey is no one
+    old = layout.groups(_state(pos=pos, alive=alive, escaped=[[False, False, False]]))
+    watch = kernel.brake_watch(0, p, N, P, use_cells, old, old, movable, p.sim_dt)
+    assert _watched(watch) == [[1], [0], [], [4], [3]]
+    movable[1] = False
+    old = layout.groups(_state(pos=pos, alive=[[True, False, True]],
+                               escaped=[[False, False, True]]))
+    watch = kernel.brake_watch(0, p, N, P, use_cells, old, old, movable, p.sim_dt)
+    assert _watched(watch) == [[], [], [], [4, 2], [3, 2]]
+
+
+def test_two_point_masses_head_on_stop_at_their_clearance():
+    # two prey 0.3 m apart flying at each other at 1 m/s: each is held to (d - c) / t_b
+    # with t_b = max(t_brake, 2 dt) = 0.2 s, so each covers 0.075 m and they stop at
+    # the clearance 0.15 m; the predators, far off and apart, fly on
+    p, world = _setup()
+    assert p.prey_clearance == 0.15 and max(p.vehicle_t_brake, 2 * p.sim_dt) == 0.2
+    pos = np.array([[[0.0, 0.0], [0.3, 0.0], [-5.0, 1.0], [5.0, 5.0], [-5.0, -5.0]]])
+    v = np.array([[[1.0, 0.0], [-1.0, 0.0], [0.0, 0.0], [0.3, 0.4], [-1.0, 1.0]]])
+    old, new = layout.groups(_state(pos=pos)), layout.groups(_state())
+    reach = kernel.Reach(np.zeros(P + 1, dtype=np.int64), np.zeros(1, dtype=np.int64),
+                         np.full(1, np.inf))
+    cmd = kernel.Commands(v, np.zeros((1, 1), dtype=bool), np.zeros((1, 1, 2)), False)
+    movable = np.ones(N + P, np.bool_)
+    watch = kernel.brake_watch(0, p, N, P, False, old, old, movable, p.sim_dt)
+    kernel.move_point_mass(0, p, world, N, P, old, new, cmd, reach, watch)
+    x = new.vehicles.pos[0]
+    np.testing.assert_allclose(x[:2], [[0.075, 0.0], [0.225, 0.0]], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(x[3:], pos[0, 3:] + p.sim_dt * v[0, 3:], rtol=0, atol=1e-15)
 
 
 def test_kills_go_to_the_nearest_predator_within_r_kill_and_only_prey_in_play():
@@ -186,3 +236,32 @@ def test_the_noise_layout_gives_each_use_its_own_normals():
     assert (d.food, d.dist, d.unit, d.tie) == (0, 2 * N, 2 * N + P, 2 * N + 3 * P)
     assert d.threat == 2 * N + 4 * P and d.sight == d.threat + 4 and d.walk == d.sight + 6
     assert d.size == d.walk and d.buf.shape[0] >= d.size  # no links, no random walk
+
+
+@pytest.mark.parametrize("clearance", [0.15, 0.0])
+def test_two_unicycles_head_on_keep_their_clearance(clearance):
+    # two prey 1 m apart, facing each other, commanded at each other: braked, the
+    # closest they come is the clearance; without the brake they fly into each other
+    p, world = _setup("sim.mode=unicycle", f"prey.clearance={clearance}")
+    pose = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, math.pi], [-5.0, 1.0, 0.0],
+                     [5.0, 5.0, 0.0], [-5.0, -5.0, 0.0]])
+    v = np.zeros((1, N + P, 2))
+    v[0, 0, 0], v[0, 1, 0] = 0.8, -0.8
+    cmd = kernel.Commands(v, np.zeros((1, 1), dtype=bool), np.zeros((1, 1, 2)), False)
+    reach = kernel.Reach(np.zeros(P + 1, dtype=np.int64), np.zeros(1, dtype=np.int64),
+                         np.full(1, np.inf))
+    ref = np.zeros((1, N + P, 4))
+    ref[0, :, :3] = pose
+    old = layout.groups(_state(pos=pose[None, :, :2], theta=pose[None, :, 2], ref=ref))
+    movable, closest = np.ones(N + P, np.bool_), np.inf
+    h = p.sim_dt / kernel.dynamics.substeps(p.sim_dt, p.vehicle_h)
+    for _ in range(20):
+        new = layout.groups(_state())
+        watch = kernel.brake_watch(0, p, N, P, False, old, old, movable, h)
+        kernel.move_unicycles(0, p, world, N, P, old, new, cmd, reach, movable, watch)
+        closest = min(closest, math.dist(new.vehicles.pos[0, 0], new.vehicles.pos[0, 1]))
+        old = new
+    if clearance:
+        assert clearance - 1e-9 <= closest < clearance + 0.05
+    else:
+        assert closest < 0.05

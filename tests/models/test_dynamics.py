@@ -170,3 +170,71 @@ def test_integrate_dispatches_on_the_method_code():
     assert dynamics.integrate(dynamics.ARC, *args) == dynamics.arc(*args)
     assert dynamics.integrate(dynamics.RK4, *args) == dynamics.rk4(*args)
     assert dynamics.arc(*args) != dynamics.rk4(*args)
+
+
+# ------------------------------------------------------------------------ brake
+
+
+@pytest.mark.parametrize("phi", [0.0, 0.5, 1.2])
+def test_brake_holds_the_closing_speed_to_the_gap_over_t_brake(phi):
+    # the other 0.5 m away at phi off the heading: u1 cos(phi) <= (d - clearance) / t
+    d, c, t = 0.5, 0.15, 0.2
+    ox, oy = d * math.cos(phi), d * math.sin(phi)
+    u1 = dynamics.brake(5.0, 0.0, 0.0, 0.0, ox, oy, c, t)
+    assert u1 * math.cos(phi) == pytest.approx((d - c) / t)
+    # a slower vehicle is not held; one at or inside the clearance stops
+    assert dynamics.brake(0.5, 0.0, 0.0, 0.0, ox, oy, c, t) == 0.5
+    assert dynamics.brake(1.0, 0.0, 0.0, 0.0, 0.1 * ox, 0.1 * oy, c, t) == 0.0
+
+
+@pytest.mark.parametrize("phi", [1.6, 2.0, math.pi])
+def test_brake_lets_a_vehicle_pass_or_leave(phi):
+    # the other abeam or behind: the vehicle does not close on it, whatever the distance
+    ox, oy = 0.05 * math.cos(phi), 0.05 * math.sin(phi)
+    assert dynamics.brake(1.0, 0.0, 0.0, 0.0, ox, oy, 0.15, 0.2) == 1.0
+
+
+def test_two_vehicles_head_on_close_as_the_brake_s_exponential():
+    # two vehicles flying at each other at v, each braked: while it binds the gap beyond
+    # the clearance decays as exp(-2 t / t_brake), and it never goes below the clearance
+    v, c, t_b, h = 1.0, 0.15, 0.2, 0.001
+    xa, xb = 0.0, 2.0
+    t, gaps = 0.0, []
+    for _ in range(3000):
+        ua = dynamics.brake(v, xa, 0.0, 0.0, xb, 0.0, c, t_b)
+        ub = dynamics.brake(v, xb, 0.0, math.pi, xa, 0.0, c, t_b)
+        xa, xb, t = xa + h * ua, xb - h * ub, t + h
+        gaps.append((t, xb - xa))
+    t_bind = (2.0 - c - v * t_b) / (2 * v)  # at full speed until the gap is v t_b
+    for ti, g in gaps:
+        assert g >= c
+        if ti > t_bind + 0.05:
+            want = c + v * t_b * math.exp(-2.0 * (ti - t_bind) / t_b)
+            assert g == pytest.approx(want, rel=2e-2)
+
+
+def test_wall_brake_holds_the_outward_speed_to_the_room_over_t_brake():
+    A, t = 10.0, 0.2
+    # 0.5 m from the east edge heading east: u1 <= 0.5 / t; at 60 deg off, / cos(60)
+    assert dynamics.wall_brake(9.0, 9.5, 0.0, 0.0, A, t) == pytest.approx(0.5 / t)
+    assert dynamics.wall_brake(9.0, 9.5, 0.0, math.pi / 3, A, t) == pytest.approx(
+        0.5 / (t * 0.5))
+    # in a corner both edges hold it; heading inward, or far from the edges, it is free
+    assert dynamics.wall_brake(9.0, 9.9, 9.5, math.pi / 4, A, t) == pytest.approx(
+        0.1 / (t * math.cos(math.pi / 4)))
+    assert dynamics.wall_brake(1.0, 9.9, -9.9, 3 * math.pi / 4, A, t) == 1.0
+    assert dynamics.wall_brake(1.0, 0.0, 0.0, 0.3, A, t) == 1.0
+    # on or beyond an edge: no further out, but free to come back
+    assert dynamics.wall_brake(1.0, 10.0, 0.0, 0.1, A, t) == 0.0
+    assert dynamics.wall_brake(1.0, -10.3, 2.0, math.pi, A, t) == 0.0
+    assert dynamics.wall_brake(1.0, -10.3, 2.0, 0.0, A, t) == 1.0
+
+
+def test_a_vehicle_flying_at_an_edge_stops_short_of_it():
+    # integrated in small steps straight at the east edge, held by the wall brake: it
+    # comes as near as it likes and never reaches it
+    x, h, t_b = 8.0, 0.01, 0.2
+    for _ in range(1000):
+        x += h * dynamics.wall_brake(1.0, x, 0.0, 0.0, 10.0, t_b)
+        assert x < 10.0
+    assert 10.0 - x < 1e-6

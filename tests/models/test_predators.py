@@ -795,6 +795,25 @@ def test_orbit_is_cut_only_along_the_bearings_a_wall_is_on():
     assert pm.orbit(2.5, 8.5, 0.0, 8.5, 0.0, 10.0) == 2.5
 
 
+def test_room_is_the_ray_to_the_edge_along_the_bearing():
+    assert pm.room(8.5, 0.0, 9.0, 0.0, 10.0) == pytest.approx(1.5)
+    assert pm.room(8.5, 0.0, 8.0, 0.0, 10.0) == pytest.approx(18.5)
+    assert pm.room(0.0, 0.0, 1.0, 1.0, 10.0) == pytest.approx(10.0 * math.sqrt(2.0))
+    assert pm.room(0.0, 10.5, 0.0, 11.0, 10.0) == 0.0               # beyond the edge
+    assert pm.room(1.0, 1.0, 1.0, 1.0, 10.0) == math.inf            # no bearing
+
+
+def test_ring_radius_forms_wide_tightens_in_open_water_and_herds_by_a_wall():
+    r1, r2, herd = P.r1, P.r2, 2.9
+    for rm in (0.5, 3.0, 100.0):
+        assert pm.ring_radius(False, True, False, r1, r2, rm, herd) == r1  # forming
+        assert pm.ring_radius(True, True, False, r1, r2, rm, herd) == r2   # open water
+        assert pm.ring_radius(True, False, True, r1, r2, rm, herd) == r2   # waited
+    # formed, by a wall: wide where the wall leaves room, herding where it is nearer
+    assert pm.ring_radius(True, False, False, r1, r2, r1, herd) == r1
+    assert pm.ring_radius(True, False, False, r1, r2, 0.99 * r1, herd) == herd
+
+
 def test_a_ring_by_a_wall_is_closed_on_each_predators_own_orbit():
     # three predators about a school 1.5 m off the east wall: the one toward the wall on
     # its cut orbit, the two others on the whole one

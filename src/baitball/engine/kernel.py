@@ -30,7 +30,7 @@ from ..models import (control, dynamics, estimation, events, food as fd, hunting
                       schooling as sc)
 from ..models.spacing import clearance, school_radius, spacing_separation
 from ..models.planar import TINY, clip, norm, segment_distance, sort_small
-from .neighbours import candidates, make_grid
+from .neighbours import candidates, make_grid, prey_pairs
 
 
 #: A phase, or a part of one: inlined into the step by numba (its IR, not a call), so
@@ -758,7 +758,7 @@ def _escaped(b, N, old):
 
 
 @phase
-def _paper_pod_velocities(b, p, N, P, old, new, graph, paper):
+def _paper_pod_velocities(b, p, N, P, old, new, graph, seen, paper):
     # the desired velocity of each predator of paper by the paper's Table I, with the
     # pod's spacing
     xp, npod, home = old.vehicles.pos[b, N:], new.pod, old.pod.home[b]
@@ -768,13 +768,18 @@ def _paper_pod_velocities(b, p, N, P, old, new, graph, paper):
     ringed, everyone = mode == pm.S1, np.ones(P, dtype=np.bool_)
     v_chase = dynamics.command_max(p.vehicle_u1_margin, p.predators_v_max)
     safe, edge = _escaped(b, N, old), _hunt_edge(p)
+    waited = old.clock.t[b] - npod.t_entered[b, npod.rr[b] % P] >= p.predators_t_wait - TINY
     out = np.empty((P, 2))
     for q in range(P):
         if not paper[q]:
             continue
         nw = mode[q]
-        orbit = pm.orbit(p.predators_r2 if npod.tight[b] else p.predators_r1, xgn[q, 0],
-                         xgn[q, 1], xp[q, 0], xp[q, 1], edge)
+        rm = pm.room(xgn[q, 0], xgn[q, 1], xp[q, 0], xp[q, 1], edge)
+        herd = school_radius(seen.vptr[q + 1] - seen.vptr[q], p.prey_r) + 0.5 * p.prey_r_d
+        r = pm.ring_radius(npod.tight[b], pm.in_open_water(p.predators_r2, xgn[q, 0],
+                                                           xgn[q, 1], edge),
+                           waited, p.predators_r1, p.predators_r2, rm, herd)
+        orbit = min(r, rm)
         arc = pm.slot_arc(q, ringed, heard[q], xgn[q, 0], xgn[q, 1], orbit) \
             if nw == pm.S1 else 0.0
         vdx, vdy = pm.desired_direction(
@@ -799,14 +804,14 @@ def pod_behaviour(b, p, world, N, P, old, new, graph, seen):
     """Phase *the pod's behaviour* (§5.1, §5.4; a plug-in strategy in S0, docs/model.md
     §10): each predator's desired velocity, round the obstacles, into
     ``new.vehicles.vel_cmd``."""
-    xp, v = old.vehicles.pos[b, N:], new.vehicles.vel_cmd[b, N:]
+    xp, ref, v = old.vehicles.pos[b, N:], old.vehicles.ref[b, N:], new.vehicles.vel_cmd[b, N:]
     mode, detour, detour_new = new.pod.mode[b], old.vehicles.detour[b, N:], \
         new.vehicles.detour[b, N:]
     plugin, obstacles = np.empty(P, dtype=np.bool_), ob.count(world) > 0
     edge = _hunt_edge(p)
     for q in range(P):
         plugin[q] = p.predators_strategy != hu.PAPER and mode[q] == pm.S0
-    paper = _paper_pod_velocities(b, p, N, P, old, new, graph, ~plugin)
+    paper = _paper_pod_velocities(b, p, N, P, old, new, graph, seen, ~plugin)
     for q in range(P):
         vx, vy = paper[q, 0], paper[q, 1]
         if plugin[q]:
@@ -814,8 +819,10 @@ def pod_behaviour(b, p, world, N, P, old, new, graph, seen):
                                  seen.vptr[q], seen.vptr[q + 1], new.pod.xm[b],
                                  old.vehicles.vel[b, :N], new.pod.xg[b, q, 0],
                                  new.pod.xg[b, q, 1])
-        elif mode[q] != pm.RETURN:
-            vx, vy = pm.inside(xp[q, 0], xp[q, 1], vx, vy, edge, p.predators_wall)
+        elif mode[q] != pm.RETURN:  # by the nearer to the wall of it and its leader
+            wx = ref[q, 0] if abs(ref[q, 0]) > abs(xp[q, 0]) else xp[q, 0]
+            wy = ref[q, 1] if abs(ref[q, 1]) > abs(xp[q, 1]) else xp[q, 1]
+            vx, vy = pm.inside(wx, wy, vx, vy, edge, p.predators_wall)
         v[q, 0], v[q, 1], detour_new[q] = vx, vy, 0.0
         if obstacles:  # as in school_behaviour
             v[q, 0], v[q, 1], detour_new[q] = ob.avoid(
@@ -913,6 +920,71 @@ def kill_candidates(b, p, N, P, use_cells, old, active):
     return Reach(cptr, cn, np.full(max(m, 1), np.inf))
 
 
+#: The pairs the brake watches over a step (:func:`brake_watch`): row ``i`` of the CSR
+#: ``ptr, idx`` lists the vehicles vehicle ``i`` brakes for; ``walled[i]``, whether it
+#: brakes for the arena's edges too (a predator of the paper's pod, hunting).
+Watch = _named("Watch", ("ptr", "idx", "walled"))
+
+
+@phase
+def _t_brake(p, h):
+    # the brake time over motion steps of h: at least two of them (dynamics.brake)
+    return max(p.vehicle_t_brake, 2.0 * h)
+
+
+@phase
+def brake_watch(b, p, N, P, use_cells, old, new, movable, h):
+    """Phase *motion* (the brake's search, docs/model.md §2, "No collisions"): for each
+    living prey the other living prey, for each predator the other predators and the
+    escaped prey alive, that the brake can bind on over the step (within its group's
+    clearance, plus what it flies in the brake time, plus what both fly in the step);
+    the predators of the paper's pod in S0-S3 (``new``: the decided states) brake for
+    the arena's edges too (§5.1). Motion steps of ``h``."""
+    x, sch = old.vehicles.pos[b], old.school
+    step = p.sim_dt * (p.prey_v_max + p.predators_v_max)
+    t_b = _t_brake(p, h)
+    rk = p.prey_clearance + t_b * p.prey_v_max + step
+    rq = p.predators_clearance + t_b * p.predators_v_max + step
+    pptr, pidx, _ = prey_pairs(use_cells, make_grid(use_cells, x[:N], movable[:N], rk),
+                               x[:N], movable[:N], rk)
+    others = [N + q for q in range(P)]  # what a predator brakes for
+    for k in range(N):
+        if sch.alive[b, k] and sch.escaped[b, k]:
+            others.append(k)
+    ptr = np.zeros(N + P + 1, dtype=np.int64)
+    idx = np.empty(pptr[N] + P * len(others), dtype=np.int64)
+    m = 0
+    for k in range(N):
+        for j in range(pptr[k], pptr[k + 1]):
+            if pidx[j] != k:  # itself left out
+                idx[m] = pidx[j]
+                m += 1
+        ptr[k + 1] = m
+    for q in range(N, N + P):
+        for j in others:
+            if j != q and norm(x[j, 0] - x[q, 0], x[j, 1] - x[q, 1]) <= rq:
+                idx[m] = j
+                m += 1
+        ptr[q + 1] = m
+    walled = np.zeros(N + P, dtype=np.bool_)
+    for q in range(P):
+        walled[N + q] = p.predators_strategy == hu.PAPER and new.pod.mode[b, q] != pm.RETURN
+    return Watch(ptr, idx[:m], walled)
+
+
+@njit(cache=True)
+def _braked(p, N, i, u1, pose, watch, t_brake):
+    # vehicle i's forward input held by the brake for each vehicle it watches
+    c = p.prey_clearance if i < N else p.predators_clearance
+    for j in range(watch.ptr[i], watch.ptr[i + 1]):
+        o = watch.idx[j]
+        u1 = dynamics.brake(u1, pose[i, 0], pose[i, 1], pose[i, 2], pose[o, 0], pose[o, 1],
+                            c, t_brake)
+    if watch.walled[i]:
+        u1 = dynamics.wall_brake(u1, pose[i, 0], pose[i, 1], pose[i, 2], p.sim_arena, t_brake)
+    return u1
+
+
 @njit(cache=True)
 def _closest(b, N, P, a, a_next, c, c_next, reach):
     # each candidate pair's least distance along the segments from a to a_next (prey)
@@ -926,12 +998,21 @@ def _closest(b, N, P, a, a_next, c, c_next, reach):
 
 
 @phase
-def move_point_mass(b, p, world, N, P, old, new, cmd, reach):
-    """Phase *motion*, point mass: ``x <- x + dt v`` sliding along any obstacle, the
-    heading that of ``v`` (held below ``v_eps``); the reference is the vehicle."""
+def move_point_mass(b, p, world, N, P, old, new, cmd, reach, watch):
+    """Phase *motion*, point mass: ``x <- x + dt v`` sliding along any obstacle, ``v``
+    the command held by the brake (:func:`brake_watch`), the heading that of ``v`` (held
+    below ``v_eps``); the reference is the vehicle."""
     ov, nv, dt, obstacles = old.vehicles, new.vehicles, p.sim_dt, ob.count(world) > 0
+    pose = np.empty((N + P, 3))
+    for i in range(N + P):
+        pose[i, 0], pose[i, 1] = ov.pos[b, i, 0], ov.pos[b, i, 1]
+        pose[i, 2] = math.atan2(cmd.v[b, i, 1], cmd.v[b, i, 0])
     for i in range(N + P):
         vx, vy = cmd.v[b, i, 0], cmd.v[b, i, 1]
+        u1 = norm(vx, vy)
+        if u1 > 0.0:  # a point mass flies along its command: the brake scales it
+            f = _braked(p, N, i, u1, pose, watch, _t_brake(p, dt)) / u1
+            vx, vy = f * vx, f * vy
         nv.pos[b, i, 0], nv.pos[b, i, 1] = ov.pos[b, i, 0] + dt * vx, ov.pos[b, i, 1] + dt * vy
         if obstacles:  # as in school_behaviour (without, slide returns the end)
             nv.pos[b, i, 0], nv.pos[b, i, 1] = ob.slide(
@@ -980,10 +1061,10 @@ def _references(b, p, N, P, old, cmd, movable):
 
 
 @phase
-def _substep(b, p, world, N, M, cur, nxt, rf, vx, vy, vd, h, cmd, movable, sq):
-    # every vehicle over one sub-step: its law's inputs (or the raw ones), saturated and
-    # integrated, sliding along any obstacle; its leader moves with the command, on a
-    # leash. The squared tracking errors added to sq
+def _substep(b, p, world, N, M, cur, nxt, rf, vx, vy, vd, h, cmd, movable, sq, watch):
+    # every vehicle over one sub-step: its law's inputs (or the raw ones), saturated,
+    # held by the brake and integrated, sliding along any obstacle; its leader moves with
+    # the command, on a leash. The squared tracking errors added to sq
     raw_mask, raw_u, obstacles = cmd.raw_mask, cmd.u, ob.count(world) > 0
     for i in range(M):
         prey = i < N
@@ -998,6 +1079,7 @@ def _substep(b, p, world, N, M, cur, nxt, rf, vx, vy, vd, h, cmd, movable, sq):
             u1, u2 = raw_u[b, i, 0], raw_u[b, i, 1]
         u1, u2 = dynamics.saturate(u1, u2, p.prey_v_max if prey else p.predators_v_max,
                                    p.vehicle_omega_max)
+        u1 = _braked(p, N, i, u1, cur, watch, _t_brake(p, h))
         if not movable[i]:
             u1, u2 = 0.0, 0.0
         nxt[i, 0], nxt[i, 1], nxt[i, 2] = dynamics.integrate(
@@ -1016,12 +1098,13 @@ def _substep(b, p, world, N, M, cur, nxt, rf, vx, vy, vd, h, cmd, movable, sq):
 
 
 @phase
-def move_unicycles(b, p, world, N, P, old, new, cmd, reach, movable):
+def move_unicycles(b, p, world, N, P, old, new, cmd, reach, movable, watch):
     """Phase *motion*, unicycles (MODEL.md §2 REVISED): over sub-steps of at most
     ``vehicle.h`` seconds each vehicle's reference, a virtual leader, moves with the
     command ``v`` at its heading ``theta_d``, fed forward with the command's smoothed turn
     rate ``omega_d``, held within ``lead_max`` of its vehicle; the vehicle tracks it by
-    its group's law, the inputs saturated and integrated. The kill candidates' distances
+    its group's law, the inputs saturated, held by the brake (:func:`brake_watch`) and
+    integrated. The kill candidates' distances
     are measured along each sub-step's segments."""
     M, ov, nv = N + P, old.vehicles, new.vehicles
     nsub = dynamics.substeps(p.sim_dt, p.vehicle_h)
@@ -1029,7 +1112,7 @@ def move_unicycles(b, p, world, N, P, old, new, cmd, reach, movable):
     cur, rf, vx, vy, vd = _references(b, p, N, P, old, cmd, movable)
     nxt, sq = np.empty((M, 3)), np.zeros((M, 2))
     for _ in range(nsub):
-        _substep(b, p, world, N, M, cur, nxt, rf, vx, vy, vd, h, cmd, movable, sq)
+        _substep(b, p, world, N, M, cur, nxt, rf, vx, vy, vd, h, cmd, movable, sq, watch)
         _closest(b, N, P, cur, nxt, cur, nxt, reach)
         cur, nxt = nxt, cur
     for i in range(M):
@@ -1119,10 +1202,12 @@ def advance_episode(b, p, world, N, P, unicycle, use_cells, old, new, cmd):
         active[k] = events.in_play(old.school.alive[b, k], old.school.escaped[b, k])
         movable[k] = old.school.alive[b, k]
     reach = kill_candidates(b, p, N, P, use_cells, old, active)
+    h = p.sim_dt / dynamics.substeps(p.sim_dt, p.vehicle_h) if unicycle else p.sim_dt
+    watch = brake_watch(b, p, N, P, use_cells, old, new, movable, h)
     if unicycle:
-        move_unicycles(b, p, world, N, P, old, new, cmd, reach, movable)
+        move_unicycles(b, p, world, N, P, old, new, cmd, reach, movable, watch)
     else:
-        move_point_mass(b, p, world, N, P, old, new, cmd, reach)
+        move_point_mass(b, p, world, N, P, old, new, cmd, reach, watch)
     kills(b, p, world, N, P, old, new, reach, active)
     episode_events(b, p, N, P, old, new)
     for i in range(N + P):

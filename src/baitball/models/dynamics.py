@@ -48,6 +48,42 @@ def saturate(u1, u2, u1_max, omega_max):
 
 
 @njit(cache=True)
+def brake(u1, x, y, theta, ox, oy, clearance, t_brake):
+    """The forward input ``u1`` of the vehicle at ``(x, y)`` heading ``theta``, held so
+    that it closes on another vehicle at ``(ox, oy)`` no faster than it would cover the
+    gap beyond ``clearance`` in ``t_brake``: ``u1 cos(phi) <= (d - clearance) /
+    t_brake``, ``d`` the distance and ``phi`` the angle from the heading to the other;
+    unchanged heading away (docs/model.md §2, "No collisions"). Two vehicles that both
+    brake, each over a step of at most ``t_brake / 2``, never come nearer than
+    ``clearance`` head on."""
+    dx, dy = ox - x, oy - y
+    d = math.sqrt(dx * dx + dy * dy)
+    closing = math.cos(theta) * dx + math.sin(theta) * dy  # d cos(phi)
+    if closing <= 0.0:
+        return u1
+    return min(u1, max(d - clearance, 0.0) * d / (t_brake * closing))
+
+
+@njit(cache=True)
+def wall_brake(u1, x, y, theta, arena, t_brake):
+    """The forward input ``u1`` held by the arena's edges as by :func:`brake` with no
+    clearance: on each axis whose edge the heading points out across, ``u1 c <= (arena
+    - |x|) / t_brake``, ``c`` the heading's outward part (docs/model.md §5.1, "The pod
+    stays in the arena"). A vehicle on or beyond an edge flies no further out."""
+    return _edge(_edge(u1, x, math.cos(theta), arena, t_brake), y, math.sin(theta), arena,
+                 t_brake)
+
+
+@njit(cache=True, inline="always")
+def _edge(u1, x, c, arena, t_brake):
+    # one axis of wall_brake: c the heading's part along it
+    out = c if x > 0.0 else -c if x < 0.0 else abs(c)
+    if out <= 0.0:
+        return u1
+    return min(u1, max(arena - abs(x), 0.0) / (t_brake * out))
+
+
+@njit(cache=True)
 def arc(x, y, theta, u1, u2, h):
     """Exact pose after ``h`` with constant ``(u1, u2)``: a chord of length
     ``u1 h sinc(u2 h / 2)`` at the mid-heading ``theta + u2 h / 2`` (a straight line

@@ -198,19 +198,43 @@ def hunt_edge(arena, v_max, omega_max, unicycle):
 
 
 @njit(cache=True)
+def ring_radius(tight, open_water, waited, r1, r2, room, herd):
+    """The ring's radius along a predator's bearing (docs/model.md §5.4, §5.6), before
+    the wall cuts it to the ``room`` there (:func:`room`): the wide ``r1`` while it
+    forms; once formed (``tight``), the tight ``r2`` with the school in ``open_water``
+    (:func:`in_open_water`) or once the attacker's turn has ``waited`` ``t_wait`` for
+    it. Else the school is by a wall and the ring herds it out: wide (``r1``) where the
+    wall leaves it room, beyond the prey's sight, and at ``herd`` (within their sight,
+    ``R(n) + r_d / 2``) where the wall is nearer, so that the school flees the wall."""
+    if not tight:
+        return r1
+    if open_water or waited:
+        return r2
+    return r1 if room >= r1 else herd
+
+
+@njit(cache=True)
+def room(gx, gy, px, py, arena):
+    """The distance from ``x^g = (gx, gy)`` to the edge of the square of half width
+    ``arena`` along the bearing of the predator at ``(px, py)``; 0 beyond the edge, inf
+    for a predator at ``x^g`` (no bearing)."""
+    ux, uy = unit(px - gx, py - gy)
+    d = np.inf
+    if ux != 0.0:
+        d = min(d, ((arena if ux > 0.0 else -arena) - gx) / ux)
+    if uy != 0.0:
+        d = min(d, ((arena if uy > 0.0 else -arena) - gy) / uy)
+    return max(d, 0.0)
+
+
+@njit(cache=True)
 def orbit(r, gx, gy, px, py, arena):
     """The ring's radius about ``x^g = (gx, gy)`` along the bearing of the predator at
-    ``(px, py)``: ``r`` (``r1`` forming, ``r2`` tight), or less where the arena's edge
-    along that bearing is nearer, so that a school pressed to a wall or into a corner can
-    be ringed by a pod that hunts inside the arena, while the ring keeps its radius on
-    the open side and leaves the school a way out (docs/model.md §5.4, §5.6)."""
-    ux, uy = unit(px - gx, py - gy)
-    room = r
-    if ux != 0.0:
-        room = min(room, ((arena if ux > 0.0 else -arena) - gx) / ux)
-    if uy != 0.0:
-        room = min(room, ((arena if uy > 0.0 else -arena) - gy) / uy)
-    return max(room, 0.0)
+    ``(px, py)``: ``r`` (:func:`ring_radius`), or less where the arena's edge along that
+    bearing is nearer (:func:`room`), so that a school pressed to a wall or into a corner
+    can be ringed by a pod that hunts inside the arena, while the ring keeps its radius
+    on the open side and leaves the school a way out (docs/model.md §5.4, §5.6)."""
+    return min(r, room(gx, gy, px, py, arena))
 
 
 @njit(cache=True)
