@@ -441,11 +441,15 @@ def check_step(cfg: Config, old: State, new: State) -> None:
         assert (dmin[i, killer] <= slack[i, killer]).all(), \
             "a kill credited to a predator that was not within r_kill"
     if cfg.sim.mode == "point-mass" and not obstacles(cfg):
-        # agents move exactly with their desired velocity (MODEL.md §2); an obstacle
-        # stops or slides a move (checked in test_obstacles.py)
-        moved = new.pos[run_] - old.pos[run_]
-        np.testing.assert_allclose(moved, cfg.sim.dt * new.vel_cmd[run_], rtol=0,
-                                   atol=1e-9 * (1 + np.abs(old.pos).max()))
+        # agents move along their desired velocity (MODEL.md §2), the brake taking off
+        # some of its length and none of its direction (docs/model.md §2, "No
+        # collisions"); an obstacle stops or slides a move (checked in test_obstacles.py)
+        moved, want = new.pos[run_] - old.pos[run_], cfg.sim.dt * new.vel_cmd[run_]
+        tol = 1e-9 * (1 + np.abs(old.pos).max())
+        share = (moved * want).sum(-1) / np.maximum((want * want).sum(-1), 1e-300)
+        np.testing.assert_allclose(moved, np.clip(share, 0.0, 1.0)[..., None] * want,
+                                   rtol=0, atol=tol,
+                                   err_msg="a point mass moved off its command or beyond it")
     # a prey that escapes this step ends it outside the arena
     esc = new.escaped & ~old.escaped
     assert (np.abs(new.prey_pos[esc]).max(axis=-1) > cfg.sim.arena).all()

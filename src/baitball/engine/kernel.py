@@ -1104,8 +1104,8 @@ def move_unicycles(b, p, world, N, P, old, new, cmd, reach, movable, watch):
     command ``v`` at its heading ``theta_d``, fed forward with the command's smoothed turn
     rate ``omega_d``, held within ``lead_max`` of its vehicle; the vehicle tracks it by
     its group's law, the inputs saturated, held by the brake (:func:`brake_watch`) and
-    integrated. The kill candidates' distances
-    are measured along each sub-step's segments."""
+    integrated. The kill candidates' distances are measured along each sub-step's
+    segments."""
     M, ov, nv = N + P, old.vehicles, new.vehicles
     nsub = dynamics.substeps(p.sim_dt, p.vehicle_h)
     h = p.sim_dt / nsub
