@@ -104,6 +104,12 @@ def test_the_brake_watches_prey_pairs_and_predators_with_the_escaped(use_cells):
     old = layout.groups(_state(pos=pos, alive=alive, escaped=[[False, False, True]]))
     watch = kernel.brake_watch(0, p, N, P, use_cells, old, old, movable, p.sim_dt)
     assert _watched(watch) == [[1], [0], [], [4, 2], [3, 2]]
+    assert watch.walled.tolist() == [False] * N + [True] * P
+    # going home, a predator brakes for the escaped prey only, and not for the edges
+    home = layout.groups(_state(mode=[[pm.RETURN, pm.S1]]))
+    watch = kernel.brake_watch(0, p, N, P, use_cells, old, home, movable, p.sim_dt)
+    assert _watched(watch) == [[1], [0], [], [2], [3, 2]]
+    assert watch.walled.tolist() == [False] * N + [False, True]
     # a prey in play is not braked for (a kill is a contact); a dead prey is no one
     old = layout.groups(_state(pos=pos, alive=alive, escaped=[[False, False, False]]))
     watch = kernel.brake_watch(0, p, N, P, use_cells, old, old, movable, p.sim_dt)

@@ -935,11 +935,11 @@ def _t_brake(p, h):
 @phase
 def brake_watch(b, p, N, P, use_cells, old, new, movable, h):
     """Phase *motion* (the brake's search, docs/model.md §2, "No collisions"): for each
-    living prey the other living prey, for each predator the other predators and the
-    escaped prey alive, that the brake can bind on over the step (within its group's
-    clearance, plus what it flies in the brake time, plus what both fly in the step);
-    the predators of the paper's pod in S0-S3 (``new``: the decided states) brake for
-    the arena's edges too (§5.1). Motion steps of ``h``."""
+    living prey the other living prey, for each predator the escaped prey alive and,
+    while it hunts (``new``: the decided states), the other predators, that the brake
+    can bind on over the step (within its group's clearance, plus what it flies in the
+    brake time, plus what both fly in the step); the predators of the paper's pod in
+    S0-S3 brake for the arena's edges too (§5.1). Motion steps of ``h``."""
     x, sch = old.vehicles.pos[b], old.school
     step = p.sim_dt * (p.prey_v_max + p.predators_v_max)
     t_b = _t_brake(p, h)
@@ -961,8 +961,10 @@ def brake_watch(b, p, N, P, use_cells, old, new, movable, h):
                 m += 1
         ptr[k + 1] = m
     for q in range(N, N + P):
+        hunting = new.pod.mode[b, q - N] != pm.RETURN
         for j in others:
-            if j != q and norm(x[j, 0] - x[q, 0], x[j, 1] - x[q, 1]) <= rq:
+            if j != q and (hunting or j < N) \
+                    and norm(x[j, 0] - x[q, 0], x[j, 1] - x[q, 1]) <= rq:
                 idx[m] = j
                 m += 1
         ptr[q + 1] = m
