@@ -1,6 +1,7 @@
 """The statistics of the scripts behind docs/model.md: ``scripts/dt_convergence.py``'s
-paired differences and Holm correction, against hand computations; ``scripts/regime.py``
-end to end on one seed, its preset cell against a run of the preset."""
+paired differences and Holm correction, and ``scripts/controllers.py``'s speed ratio,
+against hand computations; ``scripts/regime.py`` end to end on one seed, its preset cell
+against a run of the preset."""
 
 from __future__ import annotations
 
@@ -76,3 +77,21 @@ def test_regime_map_end_to_end(tmp_path):
     cell = next(row for row in rows if row[0] == "6" and row[1] == "1.3")
     assert float(cell[3]) == pytest.approx(s["killed"] / 16, abs=0.005)
     assert float(cell[4]) == pytest.approx(s["escaped"] + s["alive"], abs=0.05)
+
+
+def test_speed_ratio_pools_the_commanded_steps_of_vehicles_in_play():
+    import numpy as np
+    from types import SimpleNamespace
+    ctl = _script("controllers")
+    # two prey over three frames (the first is skipped): prey 0 commanded 1 m/s and
+    # flying 0.5 then 0.7; prey 1 commanded 2 m/s, flying 2, then escaped; a command
+    # under 0.05 m/s does not count
+    cmd = np.array([[[9, 0], [9, 0]], [[1, 0], [0, 2]], [[0, 1], [0, 2]]], float)
+    vel = np.array([[[9, 0], [9, 0]], [[0.5, 0], [0, 2]], [[0, 0.7], [0, 1]]], float)
+    tr = {"prey_vel_cmd": cmd, "prey_vel": vel,
+          "prey_alive": np.ones((3, 2), bool),
+          "prey_escaped": np.array([[0, 0], [0, 0], [0, 1]], bool)}
+    run = SimpleNamespace(trajectory=tr)
+    assert ctl.speed_ratio([run], "prey") == pytest.approx((0.5 + 2 + 0.7) / (1 + 2 + 1))
+    cmd[2, 0] = [0.01, 0.0]
+    assert ctl.speed_ratio([run], "prey") == pytest.approx((0.5 + 2) / (1 + 2))
