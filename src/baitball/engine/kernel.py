@@ -634,6 +634,12 @@ def _enter(b, q, nw, t, mode, t_entered, new_mode, new_t_entered):
 
 
 @phase
+def _waited(p, t, t_entered, rr):
+    # the attacker's turn (predator rr mod P) has encircled t_wait for open water
+    return t - t_entered[rr % t_entered.shape[0]] >= p.predators_t_wait - TINY
+
+
+@phase
 def pod_machine(b, p, N, P, old, new, play, seen, noise):
     """Phase *the pod's state machine* (§5.5): each predator's transition, the trap of an
     outlier, the attacker's turn by round robin once the ring is closed; RETURN once no
@@ -662,7 +668,7 @@ def pod_machine(b, p, N, P, old, new, play, seen, noise):
     for q in range(P):
         r1[q] = pm.orbit(p.predators_r1, xgn[q, 0], xgn[q, 1], xp[q, 0], xp[q, 1], edge)
         r2[q] = pm.orbit(p.predators_r2, xgn[q, 0], xgn[q, 1], xp[q, 0], xp[q, 1], edge)
-    waited = old.clock.t[b] - pod.t_entered[b, turn] >= p.predators_t_wait - TINY
+    waited = _waited(p, old.clock.t[b], pod.t_entered[b], pod.rr[b])
     go = pm.attack_turn(nxt, dwell, dist_g, gap, pod.rr[b], r2, p.predators_ring_tol,
                         p.predators_gap_tol, visible_any,
                         pm.in_open_water(p.predators_r2, xgn[turn, 0], xgn[turn, 1], edge),
@@ -768,7 +774,7 @@ def _paper_pod_velocities(b, p, N, P, old, new, graph, seen, paper):
     ringed, everyone = mode == pm.S1, np.ones(P, dtype=np.bool_)
     v_chase = dynamics.command_max(p.vehicle_u1_margin, p.predators_v_max)
     safe, edge = _escaped(b, N, old), _hunt_edge(p)
-    waited = old.clock.t[b] - npod.t_entered[b, npod.rr[b] % P] >= p.predators_t_wait - TINY
+    waited = _waited(p, old.clock.t[b], npod.t_entered[b], npod.rr[b])
     out = np.empty((P, 2))
     for q in range(P):
         if not paper[q]:
@@ -922,14 +928,9 @@ def kill_candidates(b, p, N, P, use_cells, old, active):
 
 #: The pairs the brake watches over a step (:func:`brake_watch`): row ``i`` of the CSR
 #: ``ptr, idx`` lists the vehicles vehicle ``i`` brakes for; ``walled[i]``, whether it
-#: brakes for the arena's edges too (a predator of the paper's pod, hunting).
-Watch = _named("Watch", ("ptr", "idx", "walled"))
-
-
-@phase
-def _t_brake(p, h):
-    # the brake time over motion steps of h: at least two of them (dynamics.brake)
-    return max(p.vehicle_t_brake, 2.0 * h)
+#: brakes for the arena's edges too (a predator of the paper's pod, hunting);
+#: ``t_brake``, the brake time over the step's motion steps (at least two of them).
+Watch = _named("Watch", ("ptr", "idx", "walled", "t_brake"))
 
 
 @phase
@@ -942,7 +943,7 @@ def brake_watch(b, p, N, P, use_cells, old, new, movable, h):
     S0-S3 brake for the arena's edges too (§5.1). Motion steps of ``h``."""
     x, sch = old.vehicles.pos[b], old.school
     step = p.sim_dt * (p.prey_v_max + p.predators_v_max)
-    t_b = _t_brake(p, h)
+    t_b = max(p.vehicle_t_brake, 2.0 * h)  # dynamics.brake: at least two motion steps
     rk = p.prey_clearance + t_b * p.prey_v_max + step
     rq = p.predators_clearance + t_b * p.predators_v_max + step
     pptr, pidx, _ = prey_pairs(use_cells, make_grid(use_cells, x[:N], movable[:N], rk),
@@ -971,19 +972,19 @@ def brake_watch(b, p, N, P, use_cells, old, new, movable, h):
     walled = np.zeros(N + P, dtype=np.bool_)
     for q in range(P):
         walled[N + q] = p.predators_strategy == hu.PAPER and new.pod.mode[b, q] != pm.RETURN
-    return Watch(ptr, idx[:m], walled)
+    return Watch(ptr, idx[:m], walled, t_b)
 
 
 @njit(cache=True)
-def _braked(p, N, i, u1, pose, watch, t_brake):
+def _braked(p, N, i, u1, pose, watch):
     # vehicle i's forward input held by the brake for each vehicle it watches
-    c = p.prey_clearance if i < N else p.predators_clearance
+    c, t_b = (p.prey_clearance if i < N else p.predators_clearance), watch.t_brake
     for j in range(watch.ptr[i], watch.ptr[i + 1]):
         o = watch.idx[j]
         u1 = dynamics.brake(u1, pose[i, 0], pose[i, 1], pose[i, 2], pose[o, 0], pose[o, 1],
-                            c, t_brake)
+                            c, t_b)
     if watch.walled[i]:
-        u1 = dynamics.wall_brake(u1, pose[i, 0], pose[i, 1], pose[i, 2], p.sim_arena, t_brake)
+        u1 = dynamics.wall_brake(u1, pose[i, 0], pose[i, 1], pose[i, 2], p.sim_arena, t_b)
     return u1
 
 
@@ -1013,7 +1014,7 @@ def move_point_mass(b, p, world, N, P, old, new, cmd, reach, watch):
         vx, vy = cmd.v[b, i, 0], cmd.v[b, i, 1]
         u1 = norm(vx, vy)
         if u1 > 0.0:  # a point mass flies along its command: the brake scales it
-            f = _braked(p, N, i, u1, pose, watch, _t_brake(p, dt)) / u1
+            f = _braked(p, N, i, u1, pose, watch) / u1
             vx, vy = f * vx, f * vy
         nv.pos[b, i, 0], nv.pos[b, i, 1] = ov.pos[b, i, 0] + dt * vx, ov.pos[b, i, 1] + dt * vy
         if obstacles:  # as in school_behaviour (without, slide returns the end)
@@ -1081,7 +1082,7 @@ def _substep(b, p, world, N, M, cur, nxt, rf, vx, vy, vd, h, cmd, movable, sq, w
             u1, u2 = raw_u[b, i, 0], raw_u[b, i, 1]
         u1, u2 = dynamics.saturate(u1, u2, p.prey_v_max if prey else p.predators_v_max,
                                    p.vehicle_omega_max)
-        u1 = _braked(p, N, i, u1, cur, watch, _t_brake(p, h))
+        u1 = _braked(p, N, i, u1, cur, watch)
         if not movable[i]:
             u1, u2 = 0.0, 0.0
         nxt[i, 0], nxt[i, 1], nxt[i, 2] = dynamics.integrate(
