@@ -437,7 +437,7 @@ class Predators(_Section):
     gap_tol: float = _nonneg(0.3, description="ring closed: largest angular gap at most "
                              "(1 + gap_tol) 2 pi / (predators on the ring)")
     t_attack: float = _pos(6.0, description="longest attack [s]")
-    t_hunt: float = Field(200.0, gt=0, le=MAX_TIME, description="the pod goes home after "
+    t_hunt: float = Field(120.0, gt=0, le=MAX_TIME, description="the pod goes home after "
                           "hunting this long [s]; the prey still in play are then survivors "
                           "(a pod too small for its school would hunt on to t_max)")
     t_wait: float = Field(80.0, ge=0, le=MAX_TIME, description="a closed ring attacks only "

@@ -205,7 +205,7 @@ def test_trapped_distance_seen_and_unseen():
 # ------------------------------------------------------------------ select_trap
 
 
-def select_trap(new, prey_g, prey_d, dwelt=None, trap=None):
+def select_trap(new, prey_g, prey_d, dwelt=None, trap=None, r_far=None):
     new = np.array(new, dtype=np.int8)
     Pn = new.shape[0]
     dwelt = np.ones(Pn, np.bool_) if dwelt is None else np.array(dwelt, dtype=np.bool_)
@@ -213,12 +213,18 @@ def select_trap(new, prey_g, prey_d, dwelt=None, trap=None):
     prey_g = np.asarray(prey_g, float)
     vptr, vn, vg, vd = lists(prey_g, prey_d)
     pm.select_trap(new, dwelt, trap, vptr, vn, vg, vd, prey_g.shape[1], np.full(Pn, R_OUT),
-                   P.r2)
+                   np.full(Pn, R_FAR if r_far is None else r_far), P.r2)
     return new.tolist(), trap.tolist()
 
 
-#: The outlier distance of the hand-built school, R + r_g
+#: The outlier distance of the hand-built school, R + r_g, and how far out one is trapped
 R_OUT = R + P.r_g
+R_FAR = R_OUT + P.r_g
+
+
+def test_trap_reach_is_one_r_g_beyond_the_outlier_distance_within_r_lost():
+    assert pm.trap_reach(R_OUT, P.r_g, P.r3, P.r_lost) == R_FAR
+    assert pm.trap_reach(5.5, 1.0, 1.0, 6.0) == 5.0   # the trapper behind at r3 <= r_lost
 
 
 def outlier_case(Pn=6):
@@ -238,7 +244,7 @@ def test_outlier_goes_to_its_nearest_free_predator():
 
 
 def test_the_farthest_outlier_goes_first_one_per_step():
-    prey_g = np.tile([0.5, R_OUT + 0.5, R_OUT + 1.5], (3, 1))
+    prey_g = np.tile([0.5, R_OUT + 0.3, R_OUT + 0.8], (3, 1))
     prey_d = np.tile([2.0, 1.0, 2.0], (3, 1))
     prey_d[1, 2] = 1.5
     new, trap = select_trap([S1] * 3, prey_g, prey_d)
@@ -282,6 +288,13 @@ def test_no_trap_without_a_reachable_outlier():
     near = prey_g.copy()
     near[:, 1] = R_OUT
     assert select_trap([S1] * 6, near, prey_d) == ([S1] * 6, [-1] * 6)
+    # beyond the reach (trap_reach): let go; at it, trapped
+    out = prey_g.copy()
+    out[:, 1] = R_FAR + 0.01
+    assert select_trap([S1] * 6, out, prey_d) == ([S1] * 6, [-1] * 6)
+    out[:, 1] = R_FAR
+    assert select_trap([S1] * 6, out, prey_d)[0] == [S1, S1, S2, S1, S1, S1]
+    assert select_trap([S1] * 6, out, prey_d, r_far=R_FAR - 0.1)[0] == [S1] * 6
     # unseen by everyone
     unseen = prey_g.copy()
     unseen[:, 1] = INF
@@ -588,21 +601,44 @@ def trap_dir(xp, rule, w=W, g=(0.0, 0.0)):
     return np.array(pm.trap_outlier(xp[0], xp[1], w[0], w[1], g[0], g[1], P.r3, rule))
 
 
-@pytest.mark.parametrize("rule", [pm.C3_AWAY, pm.C3_PRINTED])
-def test_trap_approaches_from_afar_and_backs_off_when_close(rule):
+def test_trap_backs_off_when_close_and_circles_between_r3_and_one_and_a_half():
+    for rule in (pm.C3_AWAY, pm.C3_PRINTED):
+        close = W + [0.0, 0.9 * P.r3]
+        np.testing.assert_allclose(trap_dir(close, rule), [0.0, 1.0], atol=1e-15)
+        for d in (P.r3, 1.5 * P.r3, 1.2 * P.r3):   # tangential
+            v = trap_dir(W + [0.0, d], rule)
+            assert abs(v[1]) < 1e-15 and abs(abs(v[0]) - 1.0) < 1e-15
+
+
+def test_trap_printed_approaches_from_afar_straight_at_the_outlier():
     far = W + [0.0, 1.5 * P.r3 + 0.1]
-    np.testing.assert_allclose(trap_dir(far, rule), [0.0, -1.0], atol=1e-15)
-    close = W + [0.0, 0.9 * P.r3]
-    np.testing.assert_allclose(trap_dir(close, rule), [0.0, 1.0], atol=1e-15)
-    # at r3 and at 1.5 r3 it circles: tangential
-    for d in (P.r3, 1.5 * P.r3, 1.2 * P.r3):
-        v = trap_dir(W + [0.0, d], rule)
-        assert abs(v[1]) < 1e-15 and abs(abs(v[0]) - 1.0) < 1e-15
+    np.testing.assert_allclose(trap_dir(far, pm.C3_PRINTED), [0.0, -1.0], atol=1e-15)
 
 
-@pytest.mark.parametrize("angle", [0.3, 1.5, 2.8, -0.7, -2.5])
+@pytest.mark.parametrize("d, angle", [(1.6, 1.0), (3.0, 1.5), (5.0, -0.4), (2.2, -2.0)])
+def test_trap_away_from_afar_makes_for_the_tangent_on_the_far_side(d, angle):
+    # seen from w the school is at angle pi, the far side at 0; the predator at pi - angle,
+    # beyond 1.5 r3: its line of flight touches the circle of radius 1.5 r3 about w
+    rel = d * P.r3 * np.array([math.cos(math.pi - angle), math.sin(math.pi - angle)])
+    v = trap_dir(W + rel, pm.C3_AWAY)
+    assert abs(np.linalg.norm(v) - 1.0) < 1e-14
+    miss = abs(rel[0] * v[1] - rel[1] * v[0])      # distance of w from the line
+    assert abs(miss - 1.5 * P.r3) < 1e-12 and rel @ v < 0   # ahead, not behind
+    rate = rel[0] * v[1] - rel[1] * v[0]
+    assert np.sign(rate) == -np.sign(rel[1])       # the short way round to 0
+
+
+@pytest.mark.parametrize("d, angle", [(1.2, 0.0), (0.5, 0.9), (2.0, -1.0), (4.0, 0.3)])
+def test_trap_away_drives_from_behind_to_the_driving_point(d, angle):
+    # within 60 deg of the far side: steer to w + r3 u(w - x^g), whatever the distance
+    rel = d * P.r3 * np.array([math.cos(angle), math.sin(angle)])
+    b = W + P.r3 * u(W)
+    np.testing.assert_allclose(trap_dir(W + rel, pm.C3_AWAY), u(b - W - rel), atol=1e-15)
+
+
+@pytest.mark.parametrize("angle", [0.3, 1.5, 2.0, -0.7, -2.0])
 def test_trap_c3_away_circles_the_short_way_to_the_far_side(angle):
-    # seen from w the school is at angle pi, the far side at 0; the predator at pi - angle
+    # the predator at pi - angle, more than 60 deg from the far side: it circles
     rel = 1.2 * P.r3 * np.array([math.cos(math.pi - angle), math.sin(math.pi - angle)])
     v = trap_dir(W + rel, pm.C3_AWAY)
     rate = rel[0] * v[1] - rel[1] * v[0]          # angular rate about w
@@ -612,7 +648,7 @@ def test_trap_c3_away_circles_the_short_way_to_the_far_side(angle):
 
 
 @pytest.mark.parametrize("angle", [0.3, 1.5, 2.8, -0.7, -2.5])
-def test_trap_c3_printed_is_table_one_sign_and_differs_from_away(angle):
+def test_trap_c3_printed_is_table_one_sign(angle):
     rel = 1.2 * P.r3 * np.array([math.cos(math.pi - angle), math.sin(math.pi - angle)])
     xp = W + rel
     v = trap_dir(xp, pm.C3_PRINTED)
@@ -620,19 +656,21 @@ def test_trap_c3_printed_is_table_one_sign_and_differs_from_away(angle):
     c3 = np.sign((W - 0.0) @ np.array([-rel[1], rel[0]]))
     z = W - xp
     np.testing.assert_allclose(v, c3 * u([-z[1], z[0]]), atol=1e-15)
-    np.testing.assert_allclose(v, -trap_dir(xp, pm.C3_AWAY), atol=1e-15)
     # it circles toward the school side (pi)
     assert np.sign(rel[0] * v[1] - rel[1] * v[0]) == np.sign(rel[1])
 
 
-def test_trap_c3_rules_differ_for_an_outlier_off_axis():
+def test_trap_c3_rules_circle_opposite_ways_out_of_the_drive_cone():
     rng = np.random.default_rng(5)
-    for _ in range(30):
+    n = 0
+    while n < 30:
         w, g = rng.uniform(-4, 4, (2, 2))
-        xp = w + 1.2 * P.r3 * u(rng.normal(size=2))
+        rel = 1.2 * P.r3 * u(rng.normal(size=2))
+        if rel @ u(w - g) >= 0.5 * np.linalg.norm(rel):
+            continue                                # behind: the away rule drives
+        xp, n = w + rel, n + 1
         a, b = trap_dir(xp, pm.C3_AWAY, w, g), trap_dir(xp, pm.C3_PRINTED, w, g)
         np.testing.assert_allclose(a, -b, atol=1e-15)
-        assert np.linalg.norm(a) == pytest.approx(1.0)
 
 
 # ------------------------------------------------------------- desired_direction

@@ -676,8 +676,12 @@ def pod_machine(b, p, N, P, old, new, play, seen, noise):
     if go:
         nxt[turn] = pm.S3
     elif pod.tight[b]:  # an outlier is trapped from the tight ring, not the forming one
-        pm.select_trap(nxt, dwell, trp, seen.vptr, seen.vn, seen.dg, seen.dd, N,
-                       r_back + p.predators_r_g, p.predators_r2)
+        r_out, r_far = r_back + p.predators_r_g, np.empty(P)
+        for q in range(P):
+            r_far[q] = pm.trap_reach(r_out[q], p.predators_r_g, p.predators_r3,
+                                     p.predators_r_lost)
+        pm.select_trap(nxt, dwell, trp, seen.vptr, seen.vn, seen.dg, seen.dd, N, r_out,
+                       r_far, p.predators_r2)
     new.pod.rr[b], new.pod.attacks[b] = pod.rr[b] + go, pod.attacks[b] + go
     new.pod.tight[b] = pm.tightens(pod.tight[b], nxt, dist_g, gap, r1,
                                    p.predators_ring_tol, p.predators_gap_tol)

@@ -22,13 +22,13 @@ STATE_NAMES = ("S0", "S1", "S2", "S3", "RETURN")
 #: :func:`attack_turn` and the kernel's all -> RETURN, none else (tested edge by edge).
 TRANSITIONS = (
     (S0, S1, "||x^g - x^p|| <= r1"),
-    (S1, S2, "an outlier beyond R + r_g"),
+    (S1, S2, "an outlier between R + r_g and its reach"),
     (S1, S3, "its turn, ring closed, in open water (or after t_wait)"),
     (S3, S1, "attack over, school within r1 (after_attack: encircle-near)"),
-    (S2, S1, "outlier back within R, killed or escaped, or attack over"),
+    (S2, S1, "outlier back within R, killed or escaped"),
     (S3, S0, "attack over (encircle-near: beyond r1), or school lost"),
     (S1, S0, "attack over (encircle-near: beyond r1), or school lost"),
-    (S2, S0, "attack over (encircle-near: beyond r1), or school lost"),
+    (S2, S0, "school lost"),
     (S0, RETURN, "no prey in sight, or the hunt has lasted t_hunt"),
     (S1, RETURN, "no prey in sight, or the hunt has lasted t_hunt"),
     (S2, RETURN, "no prey in sight, or the hunt has lasted t_hunt"),
@@ -109,12 +109,22 @@ def trapped_distance(p, trap, vptr, vn, vg):
 
 
 @njit(cache=True)
-def select_trap(new, dwelt, trap, vptr, vn, vg, vd, N, r_out, r2):
+def trap_reach(r_out, r_g, r3, r_lost):
+    """How far out of ``x^g`` an outlier is trapped (docs/model.md §5.5): up to one
+    ``r_g`` beyond the distance ``r_out`` it is an outlier from, and no farther than a
+    trapper behind it (at ``r3``) can be without losing the school (``r_lost``).
+    Farther out, a prey that flees the pod outruns a trapper coming round it."""
+    return min(r_out + r_g, r_lost - r3)
+
+
+@njit(cache=True)
+def select_trap(new, dwelt, trap, vptr, vn, vg, vd, N, r_out, r_far, r2):
     """S1 -> S2 (MODEL.md §5.5, docs/model.md §5.5 REVISED), one outlier at a time, as
     the attack: when no predator traps, the farthest outlier from ``x^g`` (clearly out
     of the school: beyond ``r_out[p]``, the school's radius as predator ``p`` sees it
     plus ``r_g``; within ``1.5 r2`` of a free encircling predator) goes to its nearest
-    such predator. Updates ``new`` and ``trap`` in place."""
+    such predator. An outlier beyond ``r_far[p]`` (:func:`trap_reach`) is let go: the
+    trapper could not come round it in time. Updates ``new`` and ``trap`` in place."""
     P = new.shape[0]
     for p in range(P):
         if new[p] == S2:
@@ -124,7 +134,7 @@ def select_trap(new, dwelt, trap, vptr, vn, vg, vd, N, r_out, r2):
     for p in range(P):
         if new[p] == S1 and dwelt[p]:
             for j in range(vptr[p], vptr[p + 1]):
-                if vg[j] > r_out[p] and vd[j] <= lim and vg[j] > far:
+                if r_out[p] < vg[j] <= r_far[p] and vd[j] <= lim and vg[j] > far:
                     far, star = vg[j], vn[j]
     if star < 0:
         return
@@ -132,7 +142,7 @@ def select_trap(new, dwelt, trap, vptr, vn, vg, vd, N, r_out, r2):
     for p in range(P):
         if new[p] == S1 and dwelt[p]:
             j = find(vn, vptr[p], vptr[p + 1], star)
-            if j >= 0 and vg[j] > r_out[p] and vd[j] <= lim and vd[j] < dbest:
+            if j >= 0 and r_out[p] < vg[j] <= r_far[p] and vd[j] <= lim and vd[j] < dbest:
                 dbest, trapper = vd[j], p
     new[trapper] = S2
     trap[trapper] = star
@@ -396,27 +406,39 @@ def encircle(px, py, gx, gy, c2, r2, k_rad, arc, k_slot, alone):
 
 @njit(cache=True)
 def trap_outlier(px, py, wx, wy, gx, gy, r3, c3_rule):
-    """S2 trap (Table I): approach the outlier ``w`` beyond ``1.5 r3``, back off inside
-    ``r3``, else circle it, ``v^d = c3 u((w - x^p)^perp)``.
+    """S2 trap (Table I): come round the outlier ``w`` to its far side from ``x^g`` and
+    drive it back, ``v^d`` a unit vector.
 
-    ``c3_rule``: ``C3_AWAY`` (MODEL.md DECISION) circles the short way round to the
-    outlier's side away from ``x^g``; ``C3_PRINTED`` takes the sign printed in Table I,
-    ``c3 = sign((w - x^g)^T (x^p - w)^perp)``, which pushes the outlier out.
+    ``c3_rule``: ``C3_AWAY`` (MODEL.md DECISION, docs/model.md §5.5 REVISED) circles the
+    short way round to the outlier's side away from ``x^g``, ``c3 = -sign((w - x^g)^T
+    (x^p - w)^perp)``, and drives: within 60 deg of that side it steers to the driving
+    point ``w + r3 u(w - x^g)``, so that the outlier flees it towards the school; from
+    afar (beyond ``1.5 r3``) it makes for the tangent of the circle of radius ``1.5 r3``
+    about ``w`` on that side, not at ``w``, which would drive the outlier out. Inside
+    ``r3`` it backs off, else it circles, ``v^d = c3 u((w - x^p)^perp)``.
+    ``C3_PRINTED`` is Table I as printed: the sign ``c3 = sign((w - x^g)^T (x^p -
+    w)^perp)``, which pushes the outlier out, approaching ``w`` straight from beyond
+    ``1.5 r3``, no drive.
     """
     zx, zy = wx - px, wy - py
     dz = norm(zx, zy)
     side = (px - wx) * (wy - gy) - (py - wy) * (wx - gx)
-    if c3_rule == C3_PRINTED:
-        c3 = 1.0 if side > 0 else -1.0
-    else:
-        c3 = -1.0 if side > 0 else 1.0
-    if dz > 1.5 * r3:
-        return unit(zx, zy)
+    away = c3_rule != C3_PRINTED
+    c3 = (-1.0 if side > 0 else 1.0) if away else (1.0 if side > 0 else -1.0)
+    ax, ay = unit(wx - gx, wy - gy)
+    if away and -(zx * ax + zy * ay) >= 0.5 * dz:
+        return unit(wx + r3 * ax - px, wy + r3 * ay - py)
     if dz < r3:
         ux, uy = unit(zx, zy)
         return -ux, -uy
-    ux, uy = unit(-zy, zx)
-    return c3 * ux, c3 * uy
+    ux, uy = unit(zx, zy)
+    if dz <= 1.5 * r3:
+        return -c3 * uy, c3 * ux
+    if not away:
+        return ux, uy
+    s = 1.5 * r3 / dz
+    c = math.sqrt(1.0 - s * s)
+    return c * ux - c3 * s * uy, c * uy + c3 * s * ux
 
 
 @njit(cache=True)
