@@ -426,10 +426,12 @@ class Predators(_Section):
                          "predator to its slot on the orbit")
     r3: float = _pos(1.0, description="trap radius")
     c3_rule: Literal["away", "printed"] = Field(
-        "away", description="trap circling side: the short way to the outlier's side away "
-        "from x^g, or the sign printed in Table I")
+        "away", description="the trap: 'away' comes round the short way to the outlier's "
+        "side away from x^g and drives it back from there; 'printed' circles by the sign "
+        "printed in Table I")
     r_g: float = _nonneg(1.0, description="a prey is an outlier (trapped) beyond the "
-                         "school's radius R plus r_g from x^g, and back once within R [m]")
+                         "school's radius R plus r_g from x^g, up to one r_g farther, and "
+                         "back once within R [m]")
     after_attack: Literal["chase", "encircle-near"] = Field(
         "chase", description="when an attack ends: the whole pod chases again (the paper), "
         "or encircles again where the school is within r1")
