@@ -13,7 +13,8 @@ prints a markdown table of each cell's figures against the acceptance that holds
 every cell: every run resolved, attack starts from a closed ring and first attacks in
 open water at 80% or more, no prey pair under 0.1 m, no predator pair under 0.2 m, no
 predator within r_kill of an escaped prey, no speed over v_max, no hunting predator
-outside the arena.
+outside the arena; and two of the preset's figures for the record, the runs with no kill
+before the first attack and the traps that end with the outlier back.
 
 With ``--reach FILE`` it prints, for each of the grid file's food positions, whether a
 first attack in open water is within the pod's reach at all (:func:`reach`, no run
@@ -156,8 +157,8 @@ def grid(path: str, modes, seeds: int | None) -> int:
     print(f"{n} seeds a cell (0-{n - 1})\n")
     print("| mode | P | N | food | resolved | closed ring | open water | prey pair [m] | "
           "predator pair [m] | to escaped [m] | speed / v_max | outside [m] | kills | "
-          "survivors | t_end [s] | fails |")
-    print("|" + "---|" * 16)
+          "survivors | t_end [s] | no early kill | traps back | fails |")
+    print("|" + "---|" * 18)
     failed = 0
     for values in itertools.product(*spec["grid"].values()):
         point = dict(zip(keys, values))
@@ -172,7 +173,8 @@ def grid(path: str, modes, seeds: int | None) -> int:
                   f"{r['resolved']:.0%} | {r['closed_ring']:.0%} | {r['open_water']:.0%} | "
                   f"{r['min_prey']:.3f} | {r['min_pred']:.3f} | {r['min_escaped']:.3f} | "
                   f"{max(r['speed'].values()):.2f} | {r['outside']:.2f} | {r['kills']:.1f} | "
-                  f"{r['survivors']:.1f} | {r['t_end']:.0f} | {', '.join(bad) or '-'} |",
+                  f"{r['survivors']:.1f} | {r['t_end']:.0f} | {r['no_early_kill']:.0%} | "
+                  f"{r['returns']:.0%} | {', '.join(bad) or '-'} |",
                   flush=True)
     print(f"\n{failed} cells fail")
     return int(failed > 0)

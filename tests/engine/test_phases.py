@@ -105,7 +105,7 @@ def test_the_brake_watches_prey_pairs_and_predators_with_the_escaped(use_cells):
     watch = kernel.brake_watch(0, p, N, P, use_cells, old, old, movable, p.sim_dt)
     assert _watched(watch) == [[1], [0], [], [4, 2], [3, 2]]
     assert watch.walled.tolist() == [False] * N + [True] * P
-    # going home, a predator brakes for the escaped prey only, and not for the edges
+    # going home, a predator brakes for the living prey only, and not for the edges
     home = layout.groups(_state(mode=[[pm.RETURN, pm.S1]]))
     watch = kernel.brake_watch(0, p, N, P, use_cells, old, home, movable, p.sim_dt)
     assert _watched(watch) == [[1], [0], [], [2], [3, 2]]
@@ -114,6 +114,9 @@ def test_the_brake_watches_prey_pairs_and_predators_with_the_escaped(use_cells):
     old = layout.groups(_state(pos=pos, alive=alive, escaped=[[False, False, False]]))
     watch = kernel.brake_watch(0, p, N, P, use_cells, old, old, movable, p.sim_dt)
     assert _watched(watch) == [[1], [0], [], [4], [3]]
+    # but going home it is: the hunt is over, the prey in play are survivors
+    watch = kernel.brake_watch(0, p, N, P, use_cells, old, home, movable, p.sim_dt)
+    assert _watched(watch) == [[1], [0], [], [2], [3]]
     movable[1] = False
     old = layout.groups(_state(pos=pos, alive=[[True, False, True]],
                                escaped=[[False, False, True]]))

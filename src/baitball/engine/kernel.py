@@ -940,11 +940,13 @@ Watch = _named("Watch", ("ptr", "idx", "walled", "t_brake"))
 @phase
 def brake_watch(b, p, N, P, use_cells, old, new, movable, h):
     """Phase *motion* (the brake's search, docs/model.md §2, "No collisions"): for each
-    living prey the other living prey, for each predator the escaped prey alive and,
-    while it hunts (``new``: the decided states), the other predators, that the brake
-    can bind on over the step (within its group's clearance, plus what it flies in the
-    brake time, plus what both fly in the step); the predators of the paper's pod in
-    S0-S3 brake for the arena's edges too (§5.1). Motion steps of ``h``."""
+    living prey the other living prey; for each predator that hunts (``new``: the
+    decided states) the other predators and the escaped prey alive, and for one going
+    home every living prey (the hunt is over: the prey in play are survivors, not
+    kills); those the brake can bind on over the step (within its group's clearance,
+    plus what it flies in the brake time, plus what both fly in the step). The
+    predators of the paper's pod in S0-S3 brake for the arena's edges too (§5.1).
+    Motion steps of ``h``."""
     x, sch = old.vehicles.pos[b], old.school
     step = p.sim_dt * (p.prey_v_max + p.predators_v_max)
     t_b = max(p.vehicle_t_brake, 2.0 * h)  # dynamics.brake: at least two motion steps
@@ -952,12 +954,15 @@ def brake_watch(b, p, N, P, use_cells, old, new, movable, h):
     rq = p.predators_clearance + t_b * p.predators_v_max + step
     pptr, pidx, _ = prey_pairs(use_cells, make_grid(use_cells, x[:N], movable[:N], rk),
                                x[:N], movable[:N], rk)
-    others = [N + q for q in range(P)]  # what a predator brakes for
+    hunter = [N + q for q in range(P)]  # what a predator brakes for, hunting
+    home = [0 for _ in range(0)]  # and going home
     for k in range(N):
-        if sch.alive[b, k] and sch.escaped[b, k]:
-            others.append(k)
+        if sch.alive[b, k]:
+            home.append(k)
+            if sch.escaped[b, k]:
+                hunter.append(k)
     ptr = np.zeros(N + P + 1, dtype=np.int64)
-    idx = np.empty(pptr[N] + P * len(others), dtype=np.int64)
+    idx = np.empty(pptr[N] + P * max(len(hunter), len(home)), dtype=np.int64)
     m = 0
     for k in range(N):
         for j in range(pptr[k], pptr[k + 1]):
@@ -966,10 +971,8 @@ def brake_watch(b, p, N, P, use_cells, old, new, movable, h):
                 m += 1
         ptr[k + 1] = m
     for q in range(N, N + P):
-        hunting = new.pod.mode[b, q - N] != pm.RETURN
-        for j in others:
-            if j != q and (hunting or j < N) \
-                    and norm(x[j, 0] - x[q, 0], x[j, 1] - x[q, 1]) <= rq:
+        for j in (hunter if new.pod.mode[b, q - N] != pm.RETURN else home):
+            if j != q and norm(x[j, 0] - x[q, 0], x[j, 1] - x[q, 1]) <= rq:
                 idx[m] = j
                 m += 1
         ptr[q + 1] = m
