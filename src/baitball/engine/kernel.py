@@ -432,7 +432,9 @@ def alarms(b, p, N, P, old, new, lists, heard, play, noise, window, m_h):
 @phase
 def school_behaviour(b, p, world, N, old, new, lists, play, threats, noise):
     """Phase *the school's behaviour* (§4.4-4.7; a plug-in strategy, docs/model.md §10):
-    each prey's desired velocity, round the obstacles, into ``new.vehicles.vel_cmd``."""
+    each prey's desired velocity, round the obstacles, into ``new.vehicles.vel_cmd``.
+    Once the hunt is over the survivors no longer evade the pod going home: they forage,
+    clear of the predators, as the escaped prey fly back (docs/model.md §4.7)."""
     x, vel = old.vehicles.pos[b, :N], old.vehicles.vel[b]
     ptr, idx, pd_ = lists.ptr, lists.idx, lists.dist
     w, vg, v = new.school.w[b], new.school.vg[b], new.vehicles.vel_cmd[b]
@@ -447,7 +449,8 @@ def school_behaviour(b, p, world, N, old, new, lists, play, threats, noise):
         tx, ty, sx, sy = spacing_separation(k, x, ptr, idx, pd_, play.member, p.prey_r,
                                             p.prey_r_c, p.prey_r)
         push_x, push_y = pr.push(tx, ty, sx, sy, p.prey_gamma, gam_sep)
-        if old.school.escaped[b, k]:  # clear of the predators, outside and on the way back
+        if old.school.escaped[b, k] or not play.hunting:
+            # clear of the predators: outside, and on the way back once the hunt is over
             cx, cy = clearance(x[k, 0], x[k, 1], old.vehicles.pos[b, N:], p.prey_r)
             sx, sy = sx + cx, sy + cy
             push_x, push_y = push_x + gam_sep * cx, push_y + gam_sep * cy
@@ -458,7 +461,7 @@ def school_behaviour(b, p, world, N, old, new, lists, play, threats, noise):
             vx, vy = sc.velocity(p, k, x, vel[:N], ptr, idx, pd_, play.member, txy, tp,
                                  tptr[k], tptr[k + 1], vel[N:], w[k, 0], w[k, 1], vg[k, 0],
                                  vg[k, 1], push_x, push_y, xi)
-        elif tptr[k + 1] > tptr[k]:
+        elif tptr[k + 1] > tptr[k] and play.hunting:  # after it, the pod is no threat
             vx, vy = pr.evade(x[k, 0], x[k, 1], txy, tp, tptr[k], tptr[k + 1], vel[N:],
                               push_x, push_y, p.prey_lambda_e, p.prey_eta, vmax)
         else:
