@@ -274,3 +274,34 @@ def test_two_unicycles_head_on_keep_their_clearance(clearance):
         assert clearance - 1e-9 <= closest < clearance + 0.05
     else:
         assert closest < 0.05
+
+
+def test_the_school_evades_during_the_hunt_and_forages_clear_of_the_pod_after_it():
+    # prey 0 at the origin with the food estimated east; predator 0 at (0, 0.5), heard:
+    # while the hunt is on it evades (prey.evade); once it is over it forages
+    # (prey.forage) with the predators' clearance added to its push (gamma_sep s)
+    from baitball.models import prey as pr
+    from baitball.models.spacing import clearance
+    p, world = _setup()
+    pos = np.array([[[0.0, 0.0], [-6.0, 5.0], [6.0, -5.0], [0.0, 0.5], [8.0, 8.0]]])
+    old = layout.groups(_state(pos=pos, alive=True))
+    new = layout.groups(_state(w=[[[5.0, 0.0]] * N]))
+    lone = np.arange(N + 1, dtype=np.int64)                 # each prey alone with itself
+    lists = kernel.Lists(lone, np.arange(N, dtype=np.int64), np.zeros(N), lone,
+                         np.arange(N, dtype=np.int64), np.zeros(N, np.bool_), 0)
+    threats = kernel.Threats(np.array([0, 1, 1, 1]), np.array([0]), np.array([[0.0, 0.5]]))
+    noise = kernel.Draws(np.zeros(8), *[0] * 10, 8)
+    vel = np.zeros((N + P, 2))
+    for hunting in (True, False):
+        play = kernel.Play(np.ones(N, np.bool_), np.ones(N, np.bool_), hunting, False)
+        kernel.school_behaviour(0, p, world, N, old, new, lists, play, threats, noise)
+        if hunting:
+            want = pr.evade(0.0, 0.0, threats.txy, threats.tp, 0, 1, vel[N:], 0.0, 0.0,
+                            p.prey_lambda_e, p.prey_eta, p.prey_v_max)
+        else:
+            cx, cy = clearance(0.0, 0.0, pos[0, N:], p.prey_r)
+            assert cy < 0 and cx == 0                           # away from the predator
+            want = pr.forage(0.0, 0.0, 5.0, 0.0, 0.0, 0.0, p.prey_gamma_sep * cx,
+                             p.prey_gamma_sep * cy, p.prey_lambda_, p.prey_beta,
+                             p.prey_v_max)
+        np.testing.assert_allclose(new.vehicles.vel_cmd[0, 0], want, atol=1e-15)
