@@ -143,7 +143,8 @@ def test_builtin_actions_play_the_engine_episode():
 
 
 def test_hunt_over_when_no_prey_is_left_in_play():
-    team = TeamBatch("hunt", 1)  # the paper's pod takes every prey of seed 0
+    # the paper's pod takes every prey of seed 0 when its hunt is not cut short
+    team = TeamBatch("hunt", 1, overrides={"predators.t_hunt": 1000.0})
     team.reset(0)
     for _ in range(3000):
         r = team.step(team.builtin_action())
