@@ -726,3 +726,12 @@ def test_push_out_of_overlapping_discs_ends_outside_both(px, py):
     x, y = ob.push_out(W, px, py, SKIN)
     assert math.hypot(x + 0.5, y) >= 1.0 + SKIN * (1 - 1e-6), (px, py, x, y)
     assert math.hypot(x - 0.9, y) >= 0.5 + SKIN * (1 - 1e-6), (px, py, x, y)
+
+
+def test_give_way_takes_the_other_side_only_when_near_and_opposite():
+    # k at the origin goes round counter-clockwise (+1); l, 0.3 m off, clockwise (-1)
+    assert ob.give_way(1.0, 0.0, 0.0, 0.3, 0.0, -1.0, 0.35) == -1.0
+    assert ob.give_way(1.0, 0.0, 0.0, 0.3, 0.0, -1.0, 0.29) == 1.0     # beyond reach
+    assert ob.give_way(1.0, 0.0, 0.0, 0.3, 0.0, 1.0, 0.35) == 1.0      # the same way
+    assert ob.give_way(1.0, 0.0, 0.0, 0.3, 0.0, 0.0, 0.35) == 1.0      # l near none
+    assert ob.give_way(0.0, 0.0, 0.0, 0.3, 0.0, -1.0, 0.35) == 0.0     # k near none

@@ -442,6 +442,7 @@ def school_behaviour(b, p, world, N, old, new, lists, play, threats, noise):
     edge = p.sim_arena + p.sim_escape_band
     lam, vmax, gam_sep = p.prey_lambda_, p.prey_v_max, p.prey_gamma_sep
     strategy, obstacles = p.prey_strategy, ob.count(world) > 0
+    reach = p.prey_clearance + p.vehicle_t_brake * vmax  # where the brake binds
     for k in range(N):
         if not old.school.alive[b, k]:
             v[k, 0], v[k, 1], new.vehicles.detour[b, k] = 0.0, 0.0, 0.0
@@ -469,9 +470,15 @@ def school_behaviour(b, p, world, N, old, new, lists, play, threats, noise):
                                push_y, lam, p.prey_beta, vmax)
         v[k, 0], v[k, 1], new.vehicles.detour[b, k] = vx, vy, 0.0
         if obstacles:  # (without, avoid returns v: the call, and its references, spared)
+            side = old.vehicles.detour[b, k]
+            for j in range(ptr[k], ptr[k + 1]):  # the lower index keeps its side
+                l = idx[j]
+                if l < k and old.school.alive[b, l]:
+                    side = ob.give_way(side, x[k, 0], x[k, 1], x[l, 0], x[l, 1],
+                                       old.vehicles.detour[b, l], reach)
             v[k, 0], v[k, 1], new.vehicles.detour[b, k] = ob.avoid(
-                world, x[k, 0], x[k, 1], vx, vy, old.vehicles.detour[b, k], p.world_r_avoid,
-                p.world_k_avoid, vmax)
+                world, x[k, 0], x[k, 1], vx, vy, side, p.world_r_avoid, p.world_k_avoid,
+                vmax)
 
 
 # --- the pod: estimates (§5.2) ----------------------------------------------------------

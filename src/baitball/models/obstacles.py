@@ -364,6 +364,20 @@ def bearing_bin(dx, dy, nb):
 
 
 @njit(cache=True)
+def give_way(side, xk, yk, xl, yl, side_l, reach):
+    """The side a vehicle at ``k`` goes round an obstacle on (:func:`avoid`), given
+    another at ``l`` within ``reach`` that goes round the other way (``side_l =
+    -side``): it gives way and takes ``l``'s side, so that the two go round the same
+    way. Met head on along a face, each would otherwise be held by the other's brake
+    (docs/model.md §2, §7) for good. The caller lets the lower index keep its side.
+    Returns the side."""
+    if side == 0.0 or side_l != -side:
+        return side
+    dx, dy = xl - xk, yl - yk
+    return side_l if dx * dx + dy * dy <= reach * reach else side
+
+
+@njit(cache=True)
 def avoid(world, px, py, vx, vy, side, r_avoid, k_avoid, v_max):
     """The desired velocity ``v`` of a vehicle at ``p`` steered around the obstacles
     within ``r_avoid`` (docs/model.md §7): a tangent rule, and boundary following with a
