@@ -442,7 +442,7 @@ def school_behaviour(b, p, world, N, old, new, lists, play, threats, noise):
     edge = p.sim_arena + p.sim_escape_band
     lam, vmax, gam_sep = p.prey_lambda_, p.prey_v_max, p.prey_gamma_sep
     strategy, obstacles = p.prey_strategy, ob.count(world) > 0
-    reach = p.prey_clearance + p.vehicle_t_brake * vmax  # where the brake binds
+    reach = dynamics.brake_reach(p.prey_clearance, p.vehicle_t_brake, vmax)
     for k in range(N):
         if not old.school.alive[b, k]:
             v[k, 0], v[k, 1], new.vehicles.detour[b, k] = 0.0, 0.0, 0.0
@@ -960,17 +960,14 @@ def brake_watch(b, p, N, P, use_cells, old, new, movable, h):
     x, sch = old.vehicles.pos[b], old.school
     step = p.sim_dt * (p.prey_v_max + p.predators_v_max)
     t_b = max(p.vehicle_t_brake, 2.0 * h)  # dynamics.brake: at least two motion steps
-    rk = p.prey_clearance + t_b * p.prey_v_max + step
-    rq = p.predators_clearance + t_b * p.predators_v_max + step
+    rk = dynamics.brake_reach(p.prey_clearance, t_b, p.prey_v_max) + step
+    rq = dynamics.brake_reach(p.predators_clearance, t_b, p.predators_v_max) + step
     pptr, pidx, _ = prey_pairs(use_cells, make_grid(use_cells, x[:N], movable[:N], rk),
                                x[:N], movable[:N], rk)
-    hunter = [N + q for q in range(P)]  # what a predator brakes for, hunting
-    home = [0 for _ in range(0)]  # and going home
-    for k in range(N):
-        if sch.alive[b, k]:
-            home.append(k)
-            if sch.escaped[b, k]:
-                hunter.append(k)
+    # what a predator brakes for: hunting, the pod and the escaped prey; going home,
+    # every living prey
+    home = [k for k in range(N) if sch.alive[b, k]]
+    hunter = [N + q for q in range(P)] + [k for k in home if sch.escaped[b, k]]
     ptr = np.zeros(N + P + 1, dtype=np.int64)
     idx = np.empty(pptr[N] + P * max(len(hunter), len(home)), dtype=np.int64)
     m = 0

@@ -48,6 +48,13 @@ def saturate(u1, u2, u1_max, omega_max):
 
 
 @njit(cache=True)
+def brake_reach(clearance, t_brake, v_max):
+    """The distance within which :func:`brake` can hold a vehicle flying at ``v_max``:
+    its ``clearance`` plus what it flies in ``t_brake``."""
+    return clearance + t_brake * v_max
+
+
+@njit(cache=True)
 def brake(u1, x, y, theta, ox, oy, clearance, t_brake):
     """The forward input ``u1`` of the vehicle at ``(x, y)`` heading ``theta``, held so
     that it closes on another vehicle at ``(ox, oy)`` no faster than it would cover the
