@@ -64,7 +64,7 @@ def story(cfg, seeds: list[int]) -> dict:
         "closed_ring": share([a["ring_gap_deg"] <= 1.5 * 360.0 / P for a in starts]),
         "gap_median": float(np.median([a["ring_gap_deg"] for a in starts])) if starts
         else float("nan"),
-        "open_water": share([a["edge_distance"] >= cfg.predators.r2 for a in firsts]),
+        "open_water": share([a["edge_distance"] >= a["ring_radius"] for a in firsts]),
         "outside": max(s["predator_outside_m"] for s in st),
         "escapes": {side: sides[side] for side in SIDES},
         "min_prey": least("min_prey_distance"),

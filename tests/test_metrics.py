@@ -7,8 +7,10 @@ import pytest
 
 from baitball.config import load_config
 from baitball.engine import init
-from baitball.metrics import SIDES, Monitor, escape_side, largest_gap_deg, summary
+from baitball.metrics import (SIDES, Monitor, escape_side, largest_gap_deg, summary,
+                              tight_radius)
 from baitball.models.predators import RETURN, S0, S1, S2, S3
+from baitball.models.spacing import school_radius
 
 
 def _ring(angles_deg, r=2.0, centre=(1.0, -1.0)):
@@ -63,8 +65,27 @@ def test_monitor_records_attack_starts_escapes_and_rechases():
     assert mon.rechase[0] == pytest.approx(2 * cfg.sim.dt)
     story = summary(cfg, newer, mon, 0, 0)["story"]
     assert story["ring_closed_share"] == 1.0
+    assert start["ring_radius"] == cfg.predators.r2  # a school of 3 clears the tight ring
     assert story["first_attack_open_water"] == (cfg.sim.arena - 3.0 >= cfg.predators.r2)
     assert story["escapes_west_share"] == 0.0
+
+
+@pytest.mark.parametrize("n, reach", [(60, 4.0), (60, 1.0), (6, 4.0)])
+def test_tight_radius_clears_the_school_in_play(n, reach):
+    # n prey evenly on a circle of radius reach about the pod's estimate, one prey
+    # escaped far out: the ring's radius clears the reach (at most the packing radius
+    # of the count, R(n)) by ring_clear, and is never less than r2
+    cfg = load_config("paper", overrides=[f"prey.count={n + 1}", "prey.start.center=[0,0]"])
+    _, st = init(cfg, [0])
+    a = np.arange(n) * 2 * np.pi / n
+    st.pos[0, :n] = np.c_[reach * np.cos(a), reach * np.sin(a)]
+    st.pos[0, n] = [0.0, cfg.sim.arena + 0.3]
+    st.escaped[0, n] = True
+    st.xg[0] = 0.0
+    pd = cfg.predators
+    want = max(pd.r2, min(reach, school_radius(n, cfg.prey.r)) + pd.ring_clear)
+    assert tight_radius(cfg, st, 0) == pytest.approx(want)
+    assert (tight_radius(cfg, st, 0) > pd.r2) == (n == 60 and reach == 4.0)
 
 
 def _step(st, cfg, **fields):

@@ -15,7 +15,7 @@ from .engine.state import END_REASONS, State
 from .geometry import differences, norm
 from .models.estimation import focus
 from .models.events import at, food_reach, hunt_on, in_play
-from .models.predators import RETURN, S0, S1, S2, S3, STATE_NAMES, ring_gap
+from .models.predators import RETURN, S0, S1, S2, S3, STATE_NAMES, ring_gap, ring_radii, school_extent
 from .models.spacing import school_radius
 from .parameters import Config
 
@@ -80,6 +80,17 @@ def hunted_centre(cfg: Config, st: State, b: int) -> np.ndarray:
     g = st.xg[b].mean(axis=0)
     w = 2.0 * school_radius(len(x), cfg.prey.r)
     return np.array(focus(g[0], g[1], x[:, 0].copy(), x[:, 1].copy(), 0, len(x), w))
+
+
+def tight_radius(cfg: Config, st: State, b: int) -> float:
+    """The tight ring's radius ``r2`` about the school of episode ``b``
+    (``predators.ring_radii``), of its extent on the true positions of its prey in play
+    about :func:`hunted_centre` (``predators.school_extent``)."""
+    pd, active = cfg.predators, in_play(st.alive[b], st.escaped[b])
+    d = norm(st.prey_pos[b, active] - hunted_centre(cfg, st, b))
+    r = school_radius(len(d), cfg.prey.r)
+    e = school_extent(0, np.array([0, len(d)]), d, r, r + pd.r_g)
+    return ring_radii(e, pd.r1, pd.r2, pd.r_lost, pd.ring_clear)[1]
 
 
 def at_food_within(cfg: Config, alive: np.ndarray) -> float:
@@ -168,7 +179,8 @@ class Monitor:
             self.attack_starts[b].append({
                 "t": float(new.t[b]),
                 "ring_gap_deg": largest_gap_deg(ring, centre),
-                "edge_distance": float(arena - np.abs(centre).max())})
+                "edge_distance": float(arena - np.abs(centre).max()),
+                "ring_radius": float(tight_radius(self.cfg, old, b))})
         for b, k in zip(*np.nonzero(new.escaped & ~old.escaped & run[:, None])):
             self.escape_sides[b, escape_side(*new.prey_pos[b, k])] += 1
         self.hunt.update(self.cfg, old, new, run)
@@ -314,7 +326,7 @@ def _story(cfg: Config, st: State, mon: Monitor, b: int) -> dict:
         "ring_gap_deg": float(np.median(gaps)) if gaps else None,
         "ring_closed_share": float(np.mean([g <= RING_CLOSED_DEG for g in gaps]))
         if gaps else None,
-        "first_attack_open_water": bool(starts[0]["edge_distance"] >= cfg.predators.r2)
+        "first_attack_open_water": bool(starts[0]["edge_distance"] >= starts[0]["ring_radius"])
         if starts else None,
         "escapes_west_share": float(mon.escape_sides[b, 0] / mon.escape_sides[b].sum())
         if mon.escape_sides[b].sum() else None,

@@ -11,7 +11,7 @@ from baitball.config import Predators
 from baitball.engine.params import option
 from baitball.models import predators as pm
 from baitball.models.planar import tie_direction
-from baitball.models.spacing import spacing_separation
+from baitball.models.spacing import school_radius, spacing_separation
 
 from neighbour_lists import csr
 
@@ -225,6 +225,29 @@ R_FAR = R_OUT + P.r_g
 def test_trap_reach_is_one_r_g_beyond_the_outlier_distance_within_r_lost():
     assert pm.trap_reach(R_OUT, P.r_g, P.r3, P.r_lost) == R_FAR
     assert pm.trap_reach(5.5, 1.0, 1.0, 6.0) == 5.0   # the trapper behind at r3 <= r_lost
+
+
+# ------------------------------------------------------------------ the ring's radii
+
+
+def test_school_extent_is_its_farthest_prey_within_the_outlier_distance_capped_at_R():
+    # predator 0 sees prey at 1.0, 2.0 and an outlier at 4.0; predator 1 sees none
+    vptr, _, vg, _ = lists([[1.0, 2.0, 4.0], [INF, INF, INF]], [[1.0] * 3, [1.0] * 3])
+    assert pm.school_extent(0, vptr, vg, 3.0, 3.5) == 2.0    # the outlier left out
+    assert pm.school_extent(0, vptr, vg, 3.0, 4.0) == 3.0    # within r_out, capped at R
+    assert pm.school_extent(0, vptr, vg, 1.5, 3.5) == 1.5
+    assert pm.school_extent(1, vptr, vg, 3.0, 3.5) == 0.0    # none in sight
+
+
+def test_ring_radii_clear_the_school_and_keep_their_distances_beyond_the_tight_ring():
+    r1, r2, r_lost, clear = P.r1, P.r2, P.r_lost, P.ring_clear
+    # the paper's school of 16 (R = 2.1 m) leaves the radii as configured, bit for bit
+    assert pm.ring_radii(school_radius(16, 1.0), r1, r2, r_lost, clear) == (r1, r2, r_lost)
+    assert pm.ring_radii(0.0, r1, r2, r_lost, clear) == (r1, r2, r_lost)
+    # a school reaching 4 m: the tight ring at 4 + clear, the others as far beyond it
+    g1, g2, gl = pm.ring_radii(4.0, r1, r2, r_lost, clear)
+    assert g2 == pytest.approx(4.0 + clear)
+    assert (g1 - g2, gl - g2) == pytest.approx((r1 - r2, r_lost - r2))
 
 
 def outlier_case(Pn=6):

@@ -660,36 +660,33 @@ def pod_machine(b, p, N, P, old, new, play, seen, noise):
         dist_g[q] = norm(xgn[q, 0] - xp[q, 0], xgn[q, 1] - xp[q, 1])
     attack_done = _attack_done(b, p, P, old, play)
     nxt, dwell = np.empty(P, dtype=np.int8), np.empty(P, dtype=np.bool_)
-    trp, r_back = pod.trap[b].copy(), np.empty(P)
+    trp, (r_back, r1s, r2s, r_lost) = pod.trap[b].copy(), _pod_radii(p, P, seen)
     for q in range(P):
         dwelt = (old.clock.t[b] - pod.t_entered[b, q]) >= p.predators_t_dwell - TINY
         trap_gone = trp[q] >= 0 and not play.act[max(trp[q], 0)]
-        r_back[q] = school_radius(seen.vptr[q + 1] - seen.vptr[q], p.prey_r)
         nxt[q], dwell[q] = pm.transition(
             pod.mode[b, q], dwelt, trap_gone,
             pm.trapped_distance(q, trp[q], seen.vptr, seen.vn, seen.dg), attack_done,
-            dist_g[q], r_back[q], p.predators_r1, p.predators_r_lost,
-            p.predators_after_attack)
+            dist_g[q], r_back[q], r1s[q], r_lost[q], p.predators_after_attack)
     visible_any = seen.vptr[P] > 0
     turn = pod.rr[b] % P
     gap = pm.ring_gap(nxt == pm.S1, new.pod.heard[b, turn], xgn[turn, 0], xgn[turn, 1])
     edge = _hunt_edge(p)
     r1, r2 = np.empty(P), np.empty(P)
     for q in range(P):
-        r1[q] = pm.orbit(p.predators_r1, xgn[q, 0], xgn[q, 1], xp[q, 0], xp[q, 1], edge)
-        r2[q] = pm.orbit(p.predators_r2, xgn[q, 0], xgn[q, 1], xp[q, 0], xp[q, 1], edge)
+        r1[q] = pm.orbit(r1s[q], xgn[q, 0], xgn[q, 1], xp[q, 0], xp[q, 1], edge)
+        r2[q] = pm.orbit(r2s[q], xgn[q, 0], xgn[q, 1], xp[q, 0], xp[q, 1], edge)
     waited = _waited(p, old.clock.t[b], pod.t_entered[b], pod.rr[b])
     go = pm.attack_turn(nxt, dwell, dist_g, gap, pod.rr[b], r2, p.predators_ring_tol,
                         p.predators_gap_tol, visible_any,
-                        pm.in_open_water(p.predators_r2, xgn[turn, 0], xgn[turn, 1], edge),
+                        pm.in_open_water(r2s[turn], xgn[turn, 0], xgn[turn, 1], edge),
                         waited)
     if go:
         nxt[turn] = pm.S3
     elif pod.tight[b]:  # an outlier is trapped from the tight ring, not the forming one
         r_out, r_far = r_back + p.predators_r_g, np.empty(P)
         for q in range(P):
-            r_far[q] = pm.trap_reach(r_out[q], p.predators_r_g, p.predators_r3,
-                                     p.predators_r_lost)
+            r_far[q] = pm.trap_reach(r_out[q], p.predators_r_g, p.predators_r3, r_lost[q])
         pm.select_trap(nxt, dwell, trp, seen.vptr, seen.vn, seen.dg, seen.dd, N, r_out,
                        r_far, p.predators_r2)
     new.pod.rr[b], new.pod.attacks[b] = pod.rr[b] + go, pod.attacks[b] + go
@@ -704,6 +701,20 @@ def pod_machine(b, p, N, P, old, new, play, seen, noise):
             tie = 1.0 if noise.buf[noise.tie + q] >= 0 else -1.0
             npod.c2[b, q] = pm.encircle_direction(q, xp, xgn[q, 0], xgn[q, 1], tie)
         npod.trap[b, q] = trp[q] if nw == pm.S2 else -1
+
+
+@phase
+def _pod_radii(p, P, seen):
+    # by predator: the school's radius R of the count it sees, and the pod's radii
+    # about x^g in the terms of the school's extent (predators.ring_radii): r1, r2, r_lost
+    out = np.empty((4, P))
+    for q in range(P):
+        r = school_radius(seen.vptr[q + 1] - seen.vptr[q], p.prey_r)
+        e = pm.school_extent(q, seen.vptr, seen.dg, r, r + p.predators_r_g)
+        out[0, q] = r
+        out[1, q], out[2, q], out[3, q] = pm.ring_radii(
+            e, p.predators_r1, p.predators_r2, p.predators_r_lost, p.predators_ring_clear)
+    return out[0], out[1], out[2], out[3]
 
 
 @phase
@@ -789,16 +800,15 @@ def _paper_pod_velocities(b, p, N, P, old, new, graph, seen, paper):
     v_chase = dynamics.command_max(p.vehicle_u1_margin, p.predators_v_max)
     safe, edge = _escaped(b, N, old), _hunt_edge(p)
     waited = _waited(p, old.clock.t[b], npod.t_entered[b], npod.rr[b])
+    r_school, r1, r2, _ = _pod_radii(p, P, seen)
     out = np.empty((P, 2))
     for q in range(P):
         if not paper[q]:
             continue
         nw = mode[q]
         rm = pm.room(xgn[q, 0], xgn[q, 1], xp[q, 0], xp[q, 1], edge)
-        herd = school_radius(seen.vptr[q + 1] - seen.vptr[q], p.prey_r) + 0.5 * p.prey_r_d
-        r = pm.ring_radius(npod.tight[b], pm.in_open_water(p.predators_r2, xgn[q, 0],
-                                                           xgn[q, 1], edge),
-                           waited, p.predators_r1, p.predators_r2, rm, herd)
+        r = pm.ring_radius(npod.tight[b], pm.in_open_water(r2[q], xgn[q, 0], xgn[q, 1], edge),
+                           waited, r1[q], r2[q], rm, r_school[q] + 0.5 * p.prey_r_d)
         orbit = min(r, rm)
         arc = pm.slot_arc(q, ringed, heard[q], xgn[q, 0], xgn[q, 1], orbit) \
             if nw == pm.S1 else 0.0

@@ -109,6 +109,32 @@ def trapped_distance(p, trap, vptr, vn, vg):
 
 
 @njit(cache=True)
+def school_extent(p, vptr, vg, r_school, r_out):
+    """How far the school reaches from ``x^g_p`` as predator ``p`` sees it (docs/model.md
+    §5.4): its farthest prey in sight (measured distances ``vg``) within ``r_out`` (an
+    outlier beyond is not in the school), and no farther than the radius ``r_school`` of
+    its count at its spacing (:func:`~baitball.models.spacing.school_radius`), which a
+    school in a fountain or in flight overshoots; 0 with none in sight."""
+    e = 0.0
+    for j in range(vptr[p], vptr[p + 1]):
+        if vg[j] <= r_out:
+            e = max(e, vg[j])
+    return min(e, r_school)
+
+
+@njit(cache=True)
+def ring_radii(extent, r1, r2, r_lost, clear):
+    """The pod's radii about ``x^g`` in the school's own terms (docs/model.md §5.4): the
+    tight ring's ``r2`` clears the school's ``extent`` (:func:`school_extent`) by at
+    least ``clear``; where it must grow for that, the wide ring's ``r1`` and the
+    distance the school is lost at, ``r_lost``, grow by as much, so that each keeps its
+    distance beyond the tight ring. Returns ``(r1, r2, r_lost)``: as given for a school
+    of the paper's 16 (``R`` 2.1 m)."""
+    grow = max(extent + clear - r2, 0.0)
+    return r1 + grow, r2 + grow, r_lost + grow
+
+
+@njit(cache=True)
 def trap_reach(r_out, r_g, r3, r_lost):
     """How far out of ``x^g`` an outlier is trapped (docs/model.md §5.5): up to one
     ``r_g`` beyond the distance ``r_out`` it is an outlier from, and no farther than a
