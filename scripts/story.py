@@ -7,8 +7,8 @@ open water; the closest pairs, predators to escaped prey, the top speeds.
 
     python scripts/story.py [--seeds 100] [--mode unicycle] [--set key=value ...]
 
-With ``--grid examples/sweeps/story-grid.yaml`` it runs every cell of the grid of
-scenarios instead (counts x the food's quadrant x modes, the file's seeds a cell) and
+With ``--grid examples/sweeps/story-grid.yaml`` (and any ``--set``) it runs every cell
+of the grid of scenarios instead (counts x the food's quadrant x modes, the file's seeds a cell) and
 prints a markdown table of each cell's figures against the acceptance that holds in
 every cell: every run resolved, attack starts from a closed ring and first attacks in
 open water at 80% or more, no prey pair under 0.1 m, no predator pair under 0.2 m, no
@@ -115,12 +115,13 @@ def reach(cfg, step: float = 0.01) -> dict:
             "food_edge": float(A - np.abs(f).max()), "open": t_meet <= t_leave}
 
 
-def cell_config(spec: dict, point: dict, quadrant: dict):
-    """The configuration of a grid file's cell: its base, the grid's point, the quadrant."""
+def cell_config(spec: dict, point: dict, quadrant: dict, extra=()):
+    """The configuration of a grid file's cell: its base, the grid's point, the quadrant,
+    then the ``extra`` overrides (``key=value``)."""
     sets = {**spec["base"].get("set", {}), **point, **quadrant}
     return load_config(spec["base"]["preset"], overrides=[
         f"{k}={'null' if v is None else list(v) if isinstance(v, list) else v}"
-        for k, v in sets.items()])
+        for k, v in sets.items()] + list(extra))
 
 
 def reaches(path: str) -> int:
@@ -149,8 +150,9 @@ def passes(cfg, r) -> dict:
             "speed": max(r["speed"].values()) <= 1.0 + 1e-9, "outside": r["outside"] <= 0.0}
 
 
-def grid(path: str, modes, seeds: int | None) -> int:
-    """Every cell of the grid file ``path``: its table, and 1 if any cell fails."""
+def grid(path: str, modes, seeds: int | None, extra=()) -> int:
+    """Every cell of the grid file ``path`` (with the ``extra`` overrides): its table, and
+    1 if any cell fails."""
     spec = read_mapping(Path(path), "grid file")
     keys, quadrants = list(spec["grid"]), spec["quadrants"]
     n = seeds or spec["seeds"]
@@ -165,7 +167,7 @@ def grid(path: str, modes, seeds: int | None) -> int:
         if point.get("sim.mode", modes[0]) not in modes:
             continue
         for name, sets in quadrants.items():
-            cfg = cell_config(spec, point, sets)
+            cfg = cell_config(spec, point, sets, extra)
             r = story(cfg, list(range(n)))
             bad = [k for k, ok in passes(cfg, r).items() if not ok]
             failed += bool(bad)
@@ -194,7 +196,7 @@ def main(argv=None) -> int:
     if a.reach:
         return reaches(a.reach)
     if a.grid:
-        return grid(a.grid, modes, a.seeds)
+        return grid(a.grid, modes, a.seeds, a.set)
     for mode in modes:
         cfg = load_config("paper", overrides=[f"sim.mode={mode}", *a.set])
         r = story(cfg, list(range(a.seeds or 100)))

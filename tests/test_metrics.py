@@ -70,12 +70,14 @@ def test_monitor_records_attack_starts_escapes_and_rechases():
     assert story["escapes_west_share"] == 0.0
 
 
-@pytest.mark.parametrize("n, reach", [(60, 4.0), (60, 1.0), (6, 4.0)])
-def test_tight_radius_clears_the_school_in_play(n, reach):
+@pytest.mark.parametrize("n, reach, clear", [(60, 4.0, 0.35), (60, 1.0, 0.35),
+                                             (6, 4.0, 0.35), (60, 4.0, None)])
+def test_tight_radius_clears_the_school_in_play(n, reach, clear):
     # n prey evenly on a circle of radius reach about the pod's estimate, one prey
     # escaped far out: the ring's radius clears the reach (at most the packing radius
-    # of the count, R(n)) by ring_clear, and is never less than r2
-    cfg = load_config("paper", overrides=[f"prey.count={n + 1}", "prey.start.center=[0,0]"])
+    # of the count, R(n)) by ring_clear, and is never less than r2; r2 when unset
+    cfg = load_config("paper", overrides=[f"prey.count={n + 1}", "prey.start.center=[0,0]",
+                                          f"predators.ring_clear={clear or 'null'}"])
     _, st = init(cfg, [0])
     a = np.arange(n) * 2 * np.pi / n
     st.pos[0, :n] = np.c_[reach * np.cos(a), reach * np.sin(a)]
@@ -83,9 +85,10 @@ def test_tight_radius_clears_the_school_in_play(n, reach):
     st.escaped[0, n] = True
     st.xg[0] = 0.0
     pd = cfg.predators
-    want = max(pd.r2, min(reach, school_radius(n, cfg.prey.r)) + pd.ring_clear)
+    want = pd.r2 if clear is None else max(pd.r2, min(reach, school_radius(n, cfg.prey.r))
+                                           + clear)
     assert tight_radius(cfg, st, 0) == pytest.approx(want)
-    assert (tight_radius(cfg, st, 0) > pd.r2) == (n == 60 and reach == 4.0)
+    assert (tight_radius(cfg, st, 0) > pd.r2) == (n == 60 and reach == 4.0 and bool(clear))
 
 
 def _step(st, cfg, **fields):

@@ -90,7 +90,8 @@ def tight_radius(cfg: Config, st: State, b: int) -> float:
     d = norm(st.prey_pos[b, active] - hunted_centre(cfg, st, b))
     r = school_radius(len(d), cfg.prey.r)
     e = school_extent(0, np.array([0, len(d)]), d, r, r + pd.r_g)
-    return ring_radii(e, pd.r1, pd.r2, pd.r_lost, pd.ring_clear)[1]
+    clear = -1.0 if pd.ring_clear is None else pd.ring_clear
+    return ring_radii(e, pd.r1, pd.r2, pd.r_lost, clear)[1]
 
 
 def at_food_within(cfg: Config, alive: np.ndarray) -> float:

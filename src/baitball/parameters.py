@@ -420,11 +420,11 @@ class Predators(_Section):
                             "long on [s] (0: straight at x^g)")
     tau_vs: float = _pos(2.0, description="time constant [s] smoothing the school's "
                          "velocity a predator sees")
-    r2: float = _pos(2.5, description="encircle radius (the tight ring's), for a school "
-                     "whose radius R is at most r2 - ring_clear")
-    ring_clear: float = _nonneg(0.35, description="the tight ring clears the school's "
-                                "radius R by at least this [m]: for a larger school r1, r2 "
-                                "and r_lost grow by the same length")
+    r2: float = _pos(2.5, description="encircle radius (the tight ring's)")
+    ring_clear: float | None = Field(
+        None, ge=0, le=1e3, description="unset: the rings' radii as given; a length [m]: "
+        "the tight ring clears the school's extent by at least this, r1 and r_lost growing "
+        "with it (docs/model.md §5.6: what it costs in open water)")
     k_rad: float = _nonneg(2.0, description="radial gain holding the orbit r2")
     k_slot: float = _pos(2.0, description="gain [1/m] on the arc from an encircling "
                          "predator to its slot on the orbit")

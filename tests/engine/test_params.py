@@ -41,6 +41,8 @@ PROBES = {
     # the preset's rings are in open water; a food by the wall makes the ring wait for it
     "predators.t_wait": (0.0, ["food.position=[8.5, 8.5]"]),
     "predators.r_lost": (3.5, []),
+    # the preset's school reaches some 1.7 m: a clearance of 1 m grows its rings
+    "predators.ring_clear": (1.0, []),
     # the preset's vehicles seldom close fast enough for the brake to bind: make it wider
     "prey.clearance": (0.6, []),
     "predators.clearance": (1.0, []),

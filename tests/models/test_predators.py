@@ -240,7 +240,7 @@ def test_school_extent_is_its_farthest_prey_within_the_outlier_distance_capped_a
 
 
 def test_ring_radii_clear_the_school_and_keep_their_distances_beyond_the_tight_ring():
-    r1, r2, r_lost, clear = P.r1, P.r2, P.r_lost, P.ring_clear
+    r1, r2, r_lost, clear = P.r1, P.r2, P.r_lost, 0.35
     # the paper's school of 16 (R = 2.1 m) leaves the radii as configured, bit for bit
     assert pm.ring_radii(school_radius(16, 1.0), r1, r2, r_lost, clear) == (r1, r2, r_lost)
     assert pm.ring_radii(0.0, r1, r2, r_lost, clear) == (r1, r2, r_lost)
@@ -248,6 +248,8 @@ def test_ring_radii_clear_the_school_and_keep_their_distances_beyond_the_tight_r
     g1, g2, gl = pm.ring_radii(4.0, r1, r2, r_lost, clear)
     assert g2 == pytest.approx(4.0 + clear)
     assert (g1 - g2, gl - g2) == pytest.approx((r1 - r2, r_lost - r2))
+    # unset (the record's -1): as configured, whatever the school
+    assert pm.ring_radii(4.0, r1, r2, r_lost, -1.0) == (r1, r2, r_lost)
 
 
 def outlier_case(Pn=6):

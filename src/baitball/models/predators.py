@@ -124,13 +124,14 @@ def school_extent(p, vptr, vg, r_school, r_out):
 
 @njit(cache=True)
 def ring_radii(extent, r1, r2, r_lost, clear):
-    """The pod's radii about ``x^g`` in the school's own terms (docs/model.md §5.4): the
-    tight ring's ``r2`` clears the school's ``extent`` (:func:`school_extent`) by at
-    least ``clear``; where it must grow for that, the wide ring's ``r1`` and the
-    distance the school is lost at, ``r_lost``, grow by as much, so that each keeps its
-    distance beyond the tight ring. Returns ``(r1, r2, r_lost)``: as given for a school
-    of the paper's 16 (``R`` 2.1 m)."""
-    grow = max(extent + clear - r2, 0.0)
+    """The pod's radii about ``x^g`` in the school's own terms (docs/model.md §5.6,
+    ``predators.ring_clear``): the tight ring's ``r2`` clears the school's ``extent``
+    (:func:`school_extent`) by at least ``clear``; where it must grow for that, the wide
+    ring's ``r1`` and the distance the school is lost at, ``r_lost``, grow by as much,
+    so that each keeps its distance beyond the tight ring. Returns ``(r1, r2, r_lost)``:
+    as given with ``clear`` unset (negative), and for a school of the paper's 16 (``R``
+    2.1 m) with ``clear`` under 0.4 m."""
+    grow = max(extent + clear - r2, 0.0) if clear >= 0.0 else 0.0
     return r1 + grow, r2 + grow, r_lost + grow
 
 
