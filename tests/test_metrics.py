@@ -70,12 +70,14 @@ def test_monitor_records_attack_starts_escapes_and_rechases():
     assert story["escapes_west_share"] == 0.0
 
 
-@pytest.mark.parametrize("n, reach, clear", [(60, 4.0, 0.35), (60, 1.0, 0.35),
-                                             (6, 4.0, 0.35), (60, 4.0, None)])
+@pytest.mark.parametrize("n, reach, clear", [(60, 3.0, 0.35), (60, 4.0, 0.35),
+                                             (60, 1.0, 0.35), (6, 4.0, 0.35),
+                                             (60, 4.0, None)])
 def test_tight_radius_clears_the_school_in_play(n, reach, clear):
     # n prey evenly on a circle of radius reach about the pod's estimate, one prey
     # escaped far out: the ring's radius clears the reach (at most the packing radius
-    # of the count, R(n)) by ring_clear, and is never less than r2; r2 when unset
+    # of the count, R(n)) by ring_clear, as far as the pod holds a ring, and is never
+    # less than r2; r2 when unset
     cfg = load_config("paper", overrides=[f"prey.count={n + 1}", "prey.start.center=[0,0]",
                                           f"predators.ring_clear={clear or 'null'}"])
     _, st = init(cfg, [0])
@@ -85,10 +87,11 @@ def test_tight_radius_clears_the_school_in_play(n, reach, clear):
     st.escaped[0, n] = True
     st.xg[0] = 0.0
     pd = cfg.predators
-    want = pd.r2 if clear is None else max(pd.r2, min(reach, school_radius(n, cfg.prey.r))
-                                           + clear)
+    hold = pd.count * cfg.prey.r_d / np.pi  # a ring of P holds 2 P r_d of circumference
+    want = pd.r2 if clear is None else max(pd.r2, min(min(reach, school_radius(
+        n, cfg.prey.r)) + clear, hold))
     assert tight_radius(cfg, st, 0) == pytest.approx(want)
-    assert (tight_radius(cfg, st, 0) > pd.r2) == (n == 60 and reach == 4.0 and bool(clear))
+    assert (tight_radius(cfg, st, 0) > pd.r2) == (n == 60 and reach >= 3.0 and bool(clear))
 
 
 def _step(st, cfg, **fields):

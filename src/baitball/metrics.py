@@ -15,7 +15,8 @@ from .engine.state import END_REASONS, State
 from .geometry import differences, norm
 from .models.estimation import focus
 from .models.events import at, food_reach, hunt_on, in_play
-from .models.predators import RETURN, S0, S1, S2, S3, STATE_NAMES, ring_gap, ring_radii, school_extent
+from .models.predators import (RETURN, S0, S1, S2, S3, STATE_NAMES, ring_gap, ring_hold,
+                               ring_radii, school_extent)
 from .models.spacing import school_radius
 from .parameters import Config
 
@@ -91,7 +92,8 @@ def tight_radius(cfg: Config, st: State, b: int) -> float:
     r = school_radius(len(d), cfg.prey.r)
     e = school_extent(0, np.array([0, len(d)]), d, r, r + pd.r_g)
     clear = -1.0 if pd.ring_clear is None else pd.ring_clear
-    return ring_radii(e, pd.r1, pd.r2, pd.r_lost, clear)[1]
+    hold = ring_hold(pd.count, cfg.prey.r_d)
+    return ring_radii(e, pd.r1, pd.r2, pd.r_lost, clear, hold)[1]
 
 
 def at_food_within(cfg: Config, alive: np.ndarray) -> float:

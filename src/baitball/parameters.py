@@ -422,9 +422,9 @@ class Predators(_Section):
                          "velocity a predator sees")
     r2: float = _pos(2.5, description="encircle radius (the tight ring's)")
     ring_clear: float | None = Field(
-        None, ge=0, le=1e3, description="unset: the rings' radii as given; a length [m]: "
-        "the tight ring clears the school's extent by at least this, r1 and r_lost growing "
-        "with it (docs/model.md §5.6: what it costs in open water)")
+        0.35, ge=0, le=1e3, description="the tight ring clears the school's extent by at "
+        "least this [m], as far as the pod holds a ring (radius P r_d / pi), r1 and r_lost "
+        "growing with it; null: the radii as given (docs/model.md §5.6)")
     k_rad: float = _nonneg(2.0, description="radial gain holding the orbit r2")
     k_slot: float = _pos(2.0, description="gain [1/m] on the arc from an encircling "
                          "predator to its slot on the orbit")

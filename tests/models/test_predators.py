@@ -240,16 +240,26 @@ def test_school_extent_is_its_farthest_prey_within_the_outlier_distance_capped_a
 
 
 def test_ring_radii_clear_the_school_and_keep_their_distances_beyond_the_tight_ring():
-    r1, r2, r_lost, clear = P.r1, P.r2, P.r_lost, 0.35
+    r1, r2, r_lost, clear, hold = P.r1, P.r2, P.r_lost, 0.35, 10.0
     # the paper's school of 16 (R = 2.1 m) leaves the radii as configured, bit for bit
-    assert pm.ring_radii(school_radius(16, 1.0), r1, r2, r_lost, clear) == (r1, r2, r_lost)
-    assert pm.ring_radii(0.0, r1, r2, r_lost, clear) == (r1, r2, r_lost)
+    assert pm.ring_radii(school_radius(16, 1.0), r1, r2, r_lost, clear, hold) \
+        == (r1, r2, r_lost)
+    assert pm.ring_radii(0.0, r1, r2, r_lost, clear, hold) == (r1, r2, r_lost)
     # a school reaching 4 m: the tight ring at 4 + clear, the others as far beyond it
-    g1, g2, gl = pm.ring_radii(4.0, r1, r2, r_lost, clear)
+    g1, g2, gl = pm.ring_radii(4.0, r1, r2, r_lost, clear, hold)
     assert g2 == pytest.approx(4.0 + clear)
     assert (g1 - g2, gl - g2) == pytest.approx((r1 - r2, r_lost - r2))
+    # no wider than the pod holds, and never narrower than r2
+    assert pm.ring_radii(4.0, r1, r2, r_lost, clear, 3.0)[1] == pytest.approx(3.0)
+    assert pm.ring_radii(4.0, r1, r2, r_lost, clear, 1.0) == (r1, r2, r_lost)
     # unset (the record's -1): as configured, whatever the school
-    assert pm.ring_radii(4.0, r1, r2, r_lost, -1.0) == (r1, r2, r_lost)
+    assert pm.ring_radii(4.0, r1, r2, r_lost, -1.0, hold) == (r1, r2, r_lost)
+
+
+@pytest.mark.parametrize("P_", [3, 6, 10])
+def test_a_ring_held_by_P_closes_2_P_r_d_of_circumference(P_):
+    r_d = 2.0
+    assert 2 * math.pi * pm.ring_hold(P_, r_d) == pytest.approx(2 * P_ * r_d)
 
 
 def outlier_case(Pn=6):

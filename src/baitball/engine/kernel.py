@@ -713,7 +713,8 @@ def _pod_radii(p, P, seen):
         e = pm.school_extent(q, seen.vptr, seen.dg, r, r + p.predators_r_g)
         out[0, q] = r
         out[1, q], out[2, q], out[3, q] = pm.ring_radii(
-            e, p.predators_r1, p.predators_r2, p.predators_r_lost, p.predators_ring_clear)
+            e, p.predators_r1, p.predators_r2, p.predators_r_lost, p.predators_ring_clear,
+            pm.ring_hold(P, p.prey_r_d))
     return out[0], out[1], out[2], out[3]
 
 

@@ -123,15 +123,24 @@ def school_extent(p, vptr, vg, r_school, r_out):
 
 
 @njit(cache=True)
-def ring_radii(extent, r1, r2, r_lost, clear):
+def ring_hold(P, r_d):
+    """The widest ring a pod of ``P`` holds (docs/model.md §5.6): each predator on it
+    keeps off the prey within their detection radius ``r_d`` of it, an arc of ``2 r_d``,
+    so ``P`` of them close a circumference of ``2 P r_d``: radius ``P r_d / pi``."""
+    return P * r_d / math.pi
+
+
+@njit(cache=True)
+def ring_radii(extent, r1, r2, r_lost, clear, hold):
     """The pod's radii about ``x^g`` in the school's own terms (docs/model.md §5.6,
     ``predators.ring_clear``): the tight ring's ``r2`` clears the school's ``extent``
-    (:func:`school_extent`) by at least ``clear``; where it must grow for that, the wide
-    ring's ``r1`` and the distance the school is lost at, ``r_lost``, grow by as much,
-    so that each keeps its distance beyond the tight ring. Returns ``(r1, r2, r_lost)``:
-    as given with ``clear`` unset (negative), and for a school of the paper's 16 (``R``
-    2.1 m) with ``clear`` under 0.4 m."""
-    grow = max(extent + clear - r2, 0.0) if clear >= 0.0 else 0.0
+    (:func:`school_extent`) by at least ``clear``, as far as the pod can hold a ring
+    (``hold``, :func:`ring_hold`); where it grows for that, the wide ring's ``r1`` and
+    the distance the school is lost at, ``r_lost``, grow by as much, so that each keeps
+    its distance beyond the tight ring. Returns ``(r1, r2, r_lost)``: as given with
+    ``clear`` unset (negative), and for a school of the paper's 16 (``R`` 2.1 m) with
+    ``clear`` under 0.4 m."""
+    grow = max(min(extent + clear, hold) - r2, 0.0) if clear >= 0.0 else 0.0
     return r1 + grow, r2 + grow, r_lost + grow
 
 
