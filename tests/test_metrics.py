@@ -94,6 +94,24 @@ def test_tight_radius_clears_the_school_in_play(n, reach, clear):
     assert (tight_radius(cfg, st, 0) > pd.r2) == (n == 60 and reach >= 3.0 and bool(clear))
 
 
+def test_food_time_counts_the_prey_in_play_at_the_food():
+    # prey 0 and 1 at the food, prey 2 escaped (at no food while out), prey 3 far off:
+    # two prey-seconds a second, over three steps; two at the food at the end
+    cfg = load_config("paper", overrides=["prey.count=4", "predators.count=2"])
+    _, st = init(cfg, [0])
+    food = st.food[0]
+    st.pos[0, :4] = [food, food + [0.5, 0.0], food, food + [6.0, 0.0]]
+    st.escaped[0, 2] = True
+    mon = Monitor(cfg, st)
+    for _ in range(3):
+        new = _step(st, cfg)
+        mon.update(st, new)
+        st = new
+    assert mon.food_time[0] == pytest.approx(2 * 3 * cfg.sim.dt)
+    out = summary(cfg, st, mon, 0, 0)
+    assert (out["at_food"], out["food_time"]) == (2, pytest.approx(6 * cfg.sim.dt))
+
+
 def _step(st, cfg, **fields):
     # the state one step on from st, with the given fields replaced for episode 0
     new = st.copy()

@@ -101,6 +101,19 @@ def at_food_within(cfg: Config, alive: np.ndarray) -> float:
     return food_reach(int(alive.sum()), cfg.prey.r, cfg.sim.food_tol)
 
 
+def at_food(cfg: Config, st: State) -> np.ndarray:
+    """(B, N) the prey in play at the food: within :func:`at_food_within` of it, for the
+    count in play (an escaped prey is at no food while it is out). The school's figures
+    of merit count them (docs/learning.md, "Figures of merit")."""
+    play = in_play(st.alive, st.escaped)
+    out = np.zeros_like(play)
+    for b in range(st.batch):
+        x, food = st.prey_pos[b], st.food[b]
+        out[b] = play[b] & at(x[:, 0], x[:, 1], food[0], food[1],
+                              at_food_within(cfg, play[b]))
+    return out
+
+
 def unresolved(cfg: Config, st: State, b: int) -> list[str]:
     """Why episode ``b`` is not resolved (empty when it is): the conditions of the end
     (MODEL.md §4.7) it misses, for a run that reached ``t_max``."""
@@ -148,6 +161,8 @@ class Monitor:
         # the food-estimate error: its time integral and its largest value
         self.food_err_sum = np.zeros(B)
         self.food_err_max = food_estimate_error(st)
+        # prey-seconds at the food (at_food), the school's figure of merit
+        self.food_time = np.zeros(B)
 
     def update(self, old: State, new: State) -> None:
         """Account for the step from ``old`` to ``new`` (frozen episodes add nothing)."""
@@ -169,6 +184,7 @@ class Monitor:
         self.speed_got += np.where(run[:, None], moved / dt, 0.0)
         err = food_estimate_error(new)
         self.food_err_sum += np.where(run, dt * err, 0.0)
+        self.food_time += np.where(run, dt * at_food(self.cfg, new).sum(axis=1), 0.0)
         self.food_err_max = np.where(run, np.maximum(self.food_err_max, err), self.food_err_max)
         self._story(old, new, run)
 
@@ -291,6 +307,8 @@ def summary(cfg: Config, st: State, mon: Monitor, b: int, seed: int) -> dict:
         "killed": int((~alive).sum()),
         "escaped": int(escaped.sum()),
         "alive": int(in_play(alive, escaped).sum()),
+        "at_food": int(at_food(cfg, st)[b].sum()),
+        "food_time": float(mon.food_time[b]),
         "t_end": float(st.t[b]),
         "steps": int(st.steps[b]),
         "end_reason": END_REASONS[st.end_reason[b]],

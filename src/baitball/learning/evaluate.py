@@ -9,8 +9,10 @@ the numbers are those ``baitball run`` would print for the same seeds and pilots
 
 The statistics per episode are the kills, escapes, survivors (prey neither killed nor
 escaped at the end), ``t_end``, attacks and ``in_play``, the mean time a prey stays in
-play (until it is killed or leaves the arena, or to the end); :func:`evaluate` gives each one's mean and
-95% confidence interval (Student's t over the episodes).
+play (until it is killed or leaves the arena, or to the end); with the figures of merit
+of the mission (:data:`~.tasks.MERITS`): the prey in play at the food at the end, the
+prey-seconds at the food and the kills per minute. :func:`evaluate` gives each one's
+mean and 95% confidence interval (Student's t over the episodes).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from scipy import stats as sps
 
 from ..recorder import simulate
 from .policy import Policy
-from .tasks import STATS, time_in_play
+from .tasks import MERITS, STATS, time_in_play
 from .team import Pilot
 
 #: The three policies of an evaluation, in the order they are shown
@@ -69,13 +71,16 @@ def mean_ci(values) -> dict:
 
 
 def episode_stats(summary: dict) -> dict:
-    """The statistics of one episode (keys :data:`~.tasks.STATS`) from its summary."""
+    """The statistics and figures of merit of one episode (keys :data:`~.tasks.STATS`,
+    :data:`~.tasks.MERITS`) from its summary."""
     exits = sum(summary["kill_times"]) + sum(summary["escape_times"])
+    t_end = summary["t_end"]
     return {"kills": summary["killed"], "escapes": summary["escaped"],
-            "survivors": summary["alive"], "t_end": summary["t_end"],
+            "survivors": summary["alive"], "t_end": t_end,
             "attacks": summary["attacks"],
-            "in_play": time_in_play(exits, summary["alive"], summary["t_end"],
-                                    summary["n_prey"])}
+            "in_play": time_in_play(exits, summary["alive"], t_end, summary["n_prey"]),
+            "at_food": summary["at_food"], "food_time": summary["food_time"],
+            "kill_rate": 60.0 * summary["killed"] / t_end if t_end > 0 else 0.0}
 
 
 def run_episodes(cfg, seeds, pilot=None) -> list[dict]:
@@ -101,20 +106,22 @@ def evaluate(cfg, policy: Policy, episodes: int = 100, first_seed: int = 0,
               "random": pilot_for(cfg, policy, action="absolute",
                                   act=lambda o: rng.uniform(-1.0, 1.0, (o.shape[0], 2)))}
     per = {name: run_episodes(cfg, seeds, pilots[name]) for name in which}
-    results = {name: {k: mean_ci([e[k] for e in eps]) for k in STATS}
+    results = {name: {k: mean_ci([e[k] for e in eps]) for k in STATS + MERITS}
                for name, eps in per.items()}
     return {"task": policy.meta.get("task"), "teams": teams_of(policy), "seeds": seeds,
             "results": results, "episodes": per}
 
 
 def table(report: dict) -> str:
-    """The evaluation as a text table: each statistic's mean [95% CI] per policy."""
-    head = f"{'policy':<8}" + "".join(f"{k:>22}" for k in STATS)
+    """The evaluation as a text table: each statistic's and figure of merit's mean
+    [95% CI] per policy."""
+    keys = [k for k in STATS + MERITS if k in next(iter(report["results"].values()))]
+    head = f"{'policy':<8}" + "".join(f"{k:>22}" for k in keys)
     lines = [f"{report['task']} ({' + '.join(report['teams'])} flown), "
              f"{len(report['seeds'])} episodes, seeds {report['seeds'][0]}.."
              f"{report['seeds'][-1]}", head]
     for name, res in report["results"].items():
         cells = "".join(f"{res[k]['mean']:>8.2f} [{res[k]['lo']:6.2f},{res[k]['hi']:6.2f}]"
-                        for k in STATS)
+                        for k in keys)
         lines.append(f"{name:<8}{cells}")
     return "\n".join(lines)

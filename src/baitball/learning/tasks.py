@@ -26,6 +26,11 @@ INTERFACES = ("sb3", "torchrl")
 #: Episode statistics every task reports at an episode's end; ``in_play`` is the mean
 #: time a prey stays in play (until it is killed or escapes, or to the end) [s]
 STATS = ("kills", "escapes", "survivors", "t_end", "attacks", "in_play")
+#: The figures of merit of the paper's mission (docs/learning.md, "Figures of merit"),
+#: from an episode's summary: the school forages and lives (``at_food``, the prey in play
+#: at the food at the end; ``food_time``, prey-seconds at the food; and fewer kills), the
+#: pod hunts (kills, and ``kill_rate``, kills per minute of the episode)
+MERITS = ("at_food", "food_time", "kill_rate")
 
 
 def time_in_play(exits: float, survivors: int, t_end: float, n_prey: int) -> float:

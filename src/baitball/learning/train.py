@@ -185,23 +185,29 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
     return session.rows[-1]
 
 
-def _train_sb3(team_kwargs, session: Session, meta, steps, seed, every, hp) -> None:
+def sb3_ppo(env, hp: dict, seed: int, **kwargs):
+    """SB3's PPO on the ``VecEnv`` ``env`` with the settings ``hp`` (the keys of
+    :data:`PPO_DEFAULTS`), as ``baitball train`` builds it; ``kwargs`` go to PPO."""
     from stable_baselines3 import PPO
+
+    n = hp["n_steps"] * env.num_envs
+    return PPO("MlpPolicy", env, n_steps=hp["n_steps"],
+               batch_size=min(hp["batch_size"], n), n_epochs=hp["n_epochs"],
+               learning_rate=hp["learning_rate"], gamma=hp["gamma"],
+               gae_lambda=hp["gae_lambda"], clip_range=hp["clip_range"],
+               ent_coef=hp["ent_coef"], seed=seed,
+               policy_kwargs={"net_arch": {"pi": list(hp["hidden"]),
+                                           "vf": list(hp["hidden"])},
+                              "log_std_init": hp["log_std_init"]}, **kwargs)
+
+
+def _train_sb3(team_kwargs, session: Session, meta, steps, seed, every, hp) -> None:
     from stable_baselines3.common.callbacks import BaseCallback
 
     from .sb3 import TeamVecEnv
 
     env = TeamVecEnv(**team_kwargs)
-    n = hp["n_steps"] * env.num_envs
-    model = PPO("MlpPolicy", env, n_steps=hp["n_steps"],
-                batch_size=min(hp["batch_size"], n), n_epochs=hp["n_epochs"],
-                learning_rate=hp["learning_rate"], gamma=hp["gamma"],
-                gae_lambda=hp["gae_lambda"], clip_range=hp["clip_range"],
-                ent_coef=hp["ent_coef"], seed=seed, verbose=0,
-                policy_kwargs={"net_arch": {"pi": list(hp["hidden"]),
-                                            "vf": list(hp["hidden"])},
-                               "log_std_init": hp["log_std_init"]},
-                tensorboard_log=str(session.out / "tb"))
+    model = sb3_ppo(env, hp, seed, verbose=0, tensorboard_log=str(session.out / "tb"))
 
     class Evaluations(BaseCallback):
         def __init__(self):
