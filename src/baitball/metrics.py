@@ -106,12 +106,9 @@ def at_food(cfg: Config, st: State) -> np.ndarray:
     count in play (an escaped prey is at no food while it is out). The school's figures
     of merit count them (docs/learning.md, "Figures of merit")."""
     play = in_play(st.alive, st.escaped)
-    out = np.zeros_like(play)
-    for b in range(st.batch):
-        x, food = st.prey_pos[b], st.food[b]
-        out[b] = play[b] & at(x[:, 0], x[:, 1], food[0], food[1],
-                              at_food_within(cfg, play[b]))
-    return out
+    reach = np.array([at_food_within(cfg, p) for p in play])
+    x, food = st.prey_pos, st.food
+    return play & at(x[..., 0], x[..., 1], food[:, :1], food[:, 1:], reach[:, None])
 
 
 def unresolved(cfg: Config, st: State, b: int) -> list[str]:
