@@ -111,7 +111,7 @@ def trapped_distance(p, trap, vptr, vn, vg):
 @njit(cache=True)
 def school_extent(p, vptr, vg, r_school, r_out):
     """How far the school reaches from ``x^g_p`` as predator ``p`` sees it (docs/model.md
-    §5.4): its farthest prey in sight (measured distances ``vg``) within ``r_out`` (an
+    §5.6): its farthest prey in sight (measured distances ``vg``) within ``r_out`` (an
     outlier beyond is not in the school), and no farther than the radius ``r_school`` of
     its count at its spacing (:func:`~baitball.models.spacing.school_radius`), which a
     school in a fountain or in flight overshoots; 0 with none in sight."""
