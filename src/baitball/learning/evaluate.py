@@ -115,7 +115,7 @@ def evaluate(cfg, policy: Policy, episodes: int = 100, first_seed: int = 0,
 def table(report: dict) -> str:
     """The evaluation as a text table: each statistic's and figure of merit's mean
     [95% CI] per policy."""
-    keys = [k for k in STATS + MERITS if k in next(iter(report["results"].values()))]
+    keys = STATS + MERITS
     head = f"{'policy':<8}" + "".join(f"{k:>22}" for k in keys)
     lines = [f"{report['task']} ({' + '.join(report['teams'])} flown), "
              f"{len(report['seeds'])} episodes, seeds {report['seeds'][0]}.."
