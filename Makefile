@@ -25,8 +25,11 @@ $(VENV)/.installed-core: pyproject.toml | $(PY)
 
 # What the test suite runs besides: animation, sweeps on Dask, the environments, the
 # learning stack (torch, TorchRL, SB3), the bench's peers, pytest and its plug-ins.
+# BenchMARL without its own requirements: they ask for torchvision, which it never
+# imports and which PyPI builds for another torch; what it does import comes with [rl].
 $(VENV)/.installed-all: pyproject.toml $(VENV)/.installed-core
 	$(PY) -m pip install -q --no-compile -e ".[all]"
+	$(PY) -m pip install -q --no-compile --no-deps benchmarl==1.5.2
 	touch $@
 
 demo: $(VENV)/.installed-core

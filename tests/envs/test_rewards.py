@@ -41,13 +41,18 @@ def expected_rewards(cfg, tr, k, w):
         out[f"predator_{l}"] = w["capture"] * kills[l] + w["team_capture"] * sum(kills) \
             + w["team_escape"] * escapes + w["closing"] * closing
     food = tr["food"]
+    # at the food: within food_tol, or the radius of the school in play (hexagonal
+    # packing at spacing r) plus r / 2
+    n_play = sum(bool(alive1[j] and not esc1[j]) for j in range(N))
+    radius = cfg.prey.r * math.sqrt(n_play * math.sqrt(3.0) / (2.0 * math.pi))
+    reach = max(cfg.sim.food_tol, radius + 0.5 * cfg.prey.r)
     for j in range(N):
         killed = alive0[j] and not alive1[j]
         escaped = esc1[j] and not esc0[j]
         out[f"prey_{j}"] = (w["survival"] * cfg.sim.dt * (not killed)
                             + w["food"] * (math.dist(x0[j], food) - math.dist(x1[j], food))
                             + w["at_food"] * cfg.sim.dt * (alive1[j] and not esc1[j] and
-                                                           math.dist(x1[j], food) <= cfg.sim.food_tol)
+                                                           math.dist(x1[j], food) <= reach)
                             + w["death"] * killed + w["escape"] * escaped)
     return out
 

@@ -33,7 +33,7 @@ def test_specs_pass_torchrl_check(task, A):
 
     from baitball.learning.torchrl_env import TeamEnv
 
-    env = TeamEnv(task, 2, overrides=POINT)
+    env = TeamEnv(task, 2, overrides=POINT, groups="one")
     check_env_specs(env, seed=0)
     D = env.team.obs_dim
     assert env.batch_size == (2,) and env.n_agents == A
@@ -48,12 +48,58 @@ def test_specs_pass_torchrl_check(task, A):
     assert np.array_equal(td["agents", "observation"].numpy(), env.team.observation())
 
 
+@pytest.mark.parametrize("task, groups", [("hunt", {"predators": 6}),
+                                          ("evade", {"prey": 16}),
+                                          ("duel", {"prey": 16, "predators": 6})])
+def test_a_group_per_team(task, groups):
+    # by default each team is a group of its own, and its keys hold the slices of the
+    # one-group layout: the same observations, masks and rewards under the same actions
+    import torch
+    from torchrl.envs.utils import check_env_specs
+
+    from baitball.learning.torchrl_env import TeamEnv
+
+    env = TeamEnv(task, 2, overrides=POINT)
+    one = TeamEnv(task, 2, overrides=POINT, groups="one")
+    check_env_specs(env, seed=0)
+    assert {g: len(n) for g, n in env.group_map.items()} == groups
+    names = one.group_map["agents"]
+    where = {g: [names.index(a) for a in env.group_map[g]] for g in groups}
+    assert sorted(sum(where.values(), [])) == list(range(len(names)))
+    D = env.team.obs_dim
+    for g, n in groups.items():
+        assert env.full_observation_spec[g, "observation"].shape == (2, n, D)
+        assert env.full_action_spec[g, "action"].shape == (2, n, 2)
+        assert env.full_reward_spec[g, "reward"].shape == (2, n, 1)
+    env.set_seed(5)
+    one.set_seed(5)
+    td, td1 = env.reset(), one.reset()
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        a = rng.uniform(-1, 1, (2, one.n_agents, 2)).astype(np.float32)
+        td1 = one.step(td1.set(("agents", "action"), torch.from_numpy(a)))
+        for g, idx in where.items():
+            td.set((g, "action"), torch.from_numpy(a[:, idx]))
+        td = env.step(td)
+        for g, idx in where.items():
+            for k in ("observation", "mask", "reward"):
+                assert torch.equal(td["next", g, k], td1["next", "agents", k][:, idx])
+        td, td1 = td["next"], td1["next"]
+
+
+def test_unknown_grouping_is_refused():
+    from baitball.learning.torchrl_env import TeamEnv
+
+    with pytest.raises(ValueError, match="groups: 'each' is not one of team, one"):
+        TeamEnv("hunt", 2, overrides=SMALL, groups="each")
+
+
 def _rollout(task, B, seed, steps):
     """The env stepped by the built-in actions as a collector steps it (reset where done),
     the rewards of each episode by seed, and what every step showed."""
     from baitball.learning.torchrl_env import TeamEnv
 
-    env = TeamEnv(task, B, overrides=SMALL)
+    env = TeamEnv(task, B, overrides=SMALL, groups="one")
     env.set_seed(seed)
     td = env.reset()
     rewards, log = defaultdict(list), []
@@ -147,8 +193,8 @@ def test_partial_reset_restarts_the_rows_only():
     from baitball.learning.torchrl_env import TeamEnv
 
     task, B, seed = "evade", 3, 5
-    env = TeamEnv(task, B, overrides=SMALL)
-    twin = TeamEnv(task, B, overrides=SMALL)    # the same, never reset in between
+    env = TeamEnv(task, B, overrides=SMALL, groups="one")
+    twin = TeamEnv(task, B, overrides=SMALL, groups="one")    # the same, never reset in between
     for e in (env, twin):
         e.set_seed(seed)
     td, td2 = env.reset(), twin.reset()
@@ -187,7 +233,7 @@ def test_an_ended_episode_stays_done_until_reset():
 
     from baitball.learning.torchrl_env import TeamEnv
 
-    env = TeamEnv("hunt", 2, overrides={**SMALL, "sim.t_max": 1.0})   # 10 steps
+    env = TeamEnv("hunt", 2, overrides={**SMALL, "sim.t_max": 1.0}, groups="one")   # 10 steps
     env.set_seed(0)
     td = env.reset()
     for t in range(12):
@@ -265,7 +311,7 @@ def test_train_returns_the_actors_deterministic_policy(tmp_path, monkeypatch):
     assert policy.meta["squash"] == "tanh" and policy.meta["interface"] == "torchrl"
     assert policy.meta["steps"] == 1024 and policy.team == "predators"
     loaded = Policy.load(policy.save(tmp_path / "policy.pt"))
-    env = TeamEnv("hunt", 4, overrides=SMALL)
+    env = TeamEnv("hunt", 4, overrides=SMALL, groups="one")
     env.set_seed(9)
     obs = env.reset()["agents", "observation"].reshape(-1, env.team.obs_dim)
     far = torch.randn(64, obs.shape[1], generator=torch.Generator().manual_seed(0))
@@ -296,7 +342,7 @@ def test_the_loss_leaves_masked_learners_out():
     from baitball.learning.torchrl_env import TeamEnv
 
     torch.manual_seed(0)
-    env = TeamEnv("evade", 2, overrides=SMALL)
+    env = TeamEnv("evade", 2, overrides=SMALL, groups="one")
     actor, critic = torchrl_ppo.make_actor(env, (16,)), torchrl_ppo.make_critic(env, (16,))
     loss = torchrl_ppo.make_loss(env, actor, critic)
     n, A, D = 8, env.n_agents, env.team.obs_dim

@@ -16,7 +16,9 @@ Prey (MODEL.md §4: forage, evade, survive):
 - ``survival`` per second survived (``survival * dt`` each step the prey is not killed);
 - ``food`` per metre the prey closes on the food (where the food is at each end of the
   step: it may move);
-- ``at_food`` per second spent within ``sim.food_tol`` of the food;
+- ``at_food`` per second spent at the food while in play (:func:`baitball.metrics.at_food`:
+  within ``sim.food_tol``, or the school's own radius for a school too large to fit in
+  it), so that its sum over a run is the figure of merit ``food_time`` times the weight;
 - ``death`` once, when killed; ``escape`` once, when it leaves the arena (negative by
   default, as much as a death: a prey that leaves is lost to the school, and a school
   paid only for not being killed learns to flee the arena).
@@ -39,6 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..metrics import at_food
 from ..models.events import in_play
 from ..parameters import Config
 from ..errors import short, shown
@@ -118,7 +121,7 @@ def step_rewards(cfg: Config, w: RewardWeights, old: State, new: State,
     d1 = norm(x1 - new.food[:, None])
     r_prey = (w.survival * cfg.sim.dt * ~killed
               + w.food * (norm(x0 - old.food[:, None]) - d1)
-              + w.at_food * cfg.sim.dt * (in_play(new.alive, new.escaped) & (d1 <= cfg.sim.food_tol))
+              + w.at_food * cfg.sim.dt * at_food(cfg, new)
               + w.death * killed + w.escape * escaped)
 
     return np.concatenate([r_prey, r_pred], axis=1)[:, vehicles]

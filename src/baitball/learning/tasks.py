@@ -21,6 +21,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ..envs.rewards import RewardWeights
+
 #: The learner interfaces ``baitball train`` runs on (:mod:`.sb3`, :mod:`.torchrl_env`)
 INTERFACES = ("sb3", "torchrl")
 #: Episode statistics every task reports at an episode's end; ``in_play`` is the mean
@@ -51,11 +53,18 @@ class Task:
     action: str = "residual"
 
     def score(self, row: dict) -> float:
-        """How good an evaluation is for the learners (higher is better): the pod's mean
-        kills; for the school, the mean time a prey stays in play (a school that
-        leaves the arena at once is killed by nobody, and scores nothing); 0 for
-        ``duel`` (each side's gain is the other's loss: the latest checkpoint stands)."""
-        return {"predators": row["kills"], "prey": row["in_play"]}.get(self.learners, 0.0)
+        """How good an evaluation's means ``row`` are for the learners on the mission's
+        figures of merit (higher is better): the pod's ``kill_rate``; for the school,
+        the return its own reward pays on its figures, ``at_food * food_time + death *
+        kills`` with the task's weights (a school that leaves the arena at once is
+        killed by nobody and scores 0); 0 for ``duel`` (each side's gain is the
+        other's loss: the latest checkpoint stands)."""
+        if self.learners == "predators":
+            return row["kill_rate"]
+        if self.learners == "prey":
+            w = RewardWeights.from_mapping(self.rewards)
+            return w.at_food * row["food_time"] + w.death * row["kills"]
+        return 0.0
 
 
 TASKS = {
@@ -63,10 +72,12 @@ TASKS = {
     "hunt": Task("hunt", "predators", "the pod learns, against the paper's school",
                  rewards={"capture": 0.0, "closing": 0.0},
                  ppo={"learning_rate": 3e-5, "log_std_init": -2.5}),
-    # each prey paid for surviving, and charged for a death or an escape
+    # each prey paid for its time at the food and charged for its death; an escape costs
+    # it the food it would have had (it is out of the game): the figures of merit
     "evade": Task("evade", "prey", "the school learns, against the paper's pod",
-                  rewards={"survival": 0.05, "food": 0.0, "at_food": 0.0},
-                  ppo={"log_std_init": 0.0}, action="absolute"),
+                  rewards={"survival": 0.0, "food": 0.02, "at_food": 1.0, "death": -5.0,
+                           "escape": 0.0},
+                  ppo={"log_std_init": -1.0}, action="residual"),
     "duel": Task("duel", "all", "both teams learn, one shared policy",
                  rewards={"capture": 0.0, "closing": 0.0, "survival": 0.05, "food": 0.0,
                           "at_food": 0.0},

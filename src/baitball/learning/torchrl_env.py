@@ -2,24 +2,27 @@
 
 >>> from torchrl.envs.utils import check_env_specs
 >>> from baitball.learning.torchrl_env import TeamEnv
->>> env = TeamEnv("evade", num_episodes=16)         # batch_size (16,), 16 prey a row
+>>> env = TeamEnv("duel", num_episodes=16)   # batch_size (16,); groups prey and predators
 >>> check_env_specs(env)
 
 The ``B`` episodes are the env's batch (``batch_size = (B,)``, one engine batch, never
-a loop over copies) and the task's learners one group, ``"agents"`` (``A`` of them), so
-that code written for :class:`torchrl.envs.libs.vmas.VmasEnv` (TorchRL's multi-agent
-PPO tutorial, BenchMARL) runs on it (in TorchRL 0.15 ``env.action_spec`` is the whole
-composite, its one key not being ``"action"``: read
-``env.full_action_spec[env.action_key]``, as for VMAS):
+a loop over copies). The learners are grouped as TorchRL's multi-agent envs group them
+(``group_map``): by default a group per team, ``"prey"`` and ``"predators"`` (``hunt``
+has the second, ``evade`` the first, ``duel`` both), so that BenchMARL gives each team its
+own policy and critic (:mod:`.benchmarl`); ``groups="one"`` puts every learner in one
+group ``"agents"``, the layout of one policy shared by all (``duel`` under
+:mod:`.torchrl_ppo`). Code written for :class:`torchrl.envs.libs.vmas.VmasEnv` runs on
+either; read ``env.full_action_spec[key]`` for a group's action spec, as for VMAS. For a
+group ``g`` of ``n`` learners:
 
 =============================  ==============  ==========================================
 key                            shape           what
 =============================  ==============  ==========================================
-``("agents", "observation")``  (B, A, D)       the scaled observations (:mod:`.team`)
-``("agents", "mask")``         (B, A) bool     the learners in the game
+``(g, "observation")``         (B, n, D)       the scaled observations (:mod:`.team`)
+``(g, "mask")``                (B, n) bool     the learners in the game
 ``"state"``                    (B, S)          the centralised state (for MAPPO critics)
-``("agents", "action")``       (B, A, 2)       in ``[-1, 1]``, scaled by ``v_max``
-``("agents", "reward")``       (B, A, 1)
+``(g, "action")``              (B, n, 2)       in ``[-1, 1]``, scaled by ``v_max``
+``(g, "reward")``              (B, n, 1)
 ``"done"``, ``"terminated"``,  (B, 1) bool     the episode is over: all its learners out
 ``"truncated"``                                (``truncated``: at ``sim.t_max``)
 =============================  ==============  ==========================================
@@ -27,7 +30,7 @@ key                            shape           what
 A learner out of the game while its episode goes on is masked as :mod:`.team` says:
 zero observation, reward 0, ``mask`` False (its action is ignored); a learner's update
 should leave those entries out (``mask`` at the step's root). In the step that takes a
-learner out, ``("next", "agents", "observation")`` is its last observation (what a value
+learner out, ``("next", g, "observation")`` is its last observation (what a value
 bootstraps from after a truncation), not zeros, with ``mask`` already False; TorchRL
 carries it to the next step's root, the zeros come from the step after.
 
@@ -56,20 +59,35 @@ from torchrl.envs import EnvBase
 from ..envs.observations import state_dim
 from .team import TeamBatch
 
+#: The one group of ``groups="one"``
 GROUP = "agents"
+#: How the learners are grouped: a group per team, or all in one
+GROUPINGS = ("team", "one")
+
+
+def learner_groups(team: TeamBatch, groups: str = "team") -> dict:
+    """``{group: learner indices}`` of ``team``'s learners (module docstring)."""
+    if groups not in GROUPINGS:
+        raise ValueError(f"groups: {groups!r} is not one of {', '.join(GROUPINGS)}")
+    if groups == "one":
+        return {GROUP: np.arange(team.A)}
+    is_prey = np.asarray(team.core.is_prey)
+    out = {"prey": np.flatnonzero(is_prey), "predators": np.flatnonzero(~is_prey)}
+    return {g: idx for g, idx in out.items() if idx.size}
 
 
 class TeamEnv(EnvBase):
     """The TorchRL environment of a task's learners (see the module docstring).
 
-    Takes :class:`~.team.TeamBatch`'s arguments, and ``device`` (CPU only: the engine
-    runs on NumPy).
+    Takes :class:`~.team.TeamBatch`'s arguments, ``groups`` (``"team"`` or ``"one"``,
+    module docstring) and ``device`` (CPU only: the engine runs on NumPy).
     """
 
     batch_locked = True
 
     def __init__(self, task="hunt", num_episodes: int = 16, config=None, overrides=None,
-                 rewards=None, obs=None, action="residual", *, device="cpu"):
+                 rewards=None, obs=None, action="residual", *, groups="team",
+                 device="cpu"):
         if torch.device(device).type != "cpu":
             raise ValueError(f"device: the engine runs on the CPU, got {device!r}")
         team = TeamBatch(task, num_episodes, config, overrides, rewards, obs, action,
@@ -78,7 +96,9 @@ class TeamEnv(EnvBase):
         self.team = team
         self.n_agents = team.A
         self.agent_names = list(team.core.names)
-        self.group_map = {GROUP: self.agent_names}
+        self.groups = learner_groups(team, groups)
+        self.group_map = {g: [self.agent_names[i] for i in idx]
+                          for g, idx in self.groups.items()}
         self.finished: deque = deque(maxlen=10_000)
         self._next_seed = None
         self._truncated = np.zeros(team.B, dtype=bool)
@@ -88,20 +108,25 @@ class TeamEnv(EnvBase):
         def flag(shape):
             return Categorical(2, shape, dtype=torch.bool, device=cpu)
 
-        B, A, D = self.team.B, self.team.A, self.team.obs_dim
+        B, D = self.team.B, self.team.obs_dim
         S = state_dim(self.team.cfg)
         f32, cpu = torch.float32, self.device
+
+        def per_group(make):
+            return {g: Composite(make(len(idx)), shape=(B, len(idx)), device=cpu)
+                    for g, idx in self.groups.items()}
+
         self.full_observation_spec = Composite(
-            {GROUP: Composite({"observation": Unbounded((B, A, D), dtype=f32, device=cpu),
-                               "mask": flag((B, A))}, shape=(B, A), device=cpu),
+            {**per_group(lambda n: {"observation": Unbounded((B, n, D), dtype=f32,
+                                                             device=cpu),
+                                    "mask": flag((B, n))}),
              "state": Unbounded((B, S), dtype=f32, device=cpu)}, shape=(B,), device=cpu)
         self.full_action_spec = Composite(
-            {GROUP: Composite({"action": Bounded(-1.0, 1.0, (B, A, 2), dtype=f32,
-                                                 device=cpu)}, shape=(B, A), device=cpu)},
-            shape=(B,), device=cpu)
+            per_group(lambda n: {"action": Bounded(-1.0, 1.0, (B, n, 2), dtype=f32,
+                                                   device=cpu)}), shape=(B,), device=cpu)
         self.full_reward_spec = Composite(
-            {GROUP: Composite({"reward": Unbounded((B, A, 1), dtype=f32, device=cpu)},
-                              shape=(B, A), device=cpu)}, shape=(B,), device=cpu)
+            per_group(lambda n: {"reward": Unbounded((B, n, 1), dtype=f32, device=cpu)}),
+            shape=(B,), device=cpu)
         self.full_done_spec = Composite(
             {k: flag((B, 1)) for k in ("done", "terminated", "truncated")},
             shape=(B,), device=cpu)
@@ -125,7 +150,9 @@ class TeamEnv(EnvBase):
         return self._output(obs, team.alive, None, no, no)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        action = tensordict.get((GROUP, "action")).detach().cpu().numpy()
+        action = np.zeros((self.team.B, self.team.A, 2), dtype=np.float32)
+        for g, idx in self.groups.items():
+            action[:, idx] = tensordict.get((g, "action")).detach().cpu().numpy()
         r = self.team.step(action)
         self.finished.extend(r.finished)
         # a learner's last observation where it left, not the masked zeros
@@ -138,13 +165,16 @@ class TeamEnv(EnvBase):
 
     def _output(self, obs, alive, reward, done, truncated) -> TensorDict:
         team = self.team
-        agents = {"observation": torch.from_numpy(np.ascontiguousarray(obs, np.float32)),
-                  "mask": torch.from_numpy(np.ascontiguousarray(alive, bool))}
-        if reward is not None:
-            agents["reward"] = torch.from_numpy(
-                np.asarray(reward, dtype=np.float32)[..., None].copy())
+        obs = np.asarray(obs, np.float32)
+        out = {}
+        for g, idx in self.groups.items():
+            agents = {"observation": torch.from_numpy(np.ascontiguousarray(obs[:, idx])),
+                      "mask": torch.from_numpy(np.ascontiguousarray(alive[:, idx], bool))}
+            if reward is not None:
+                agents["reward"] = torch.from_numpy(
+                    np.asarray(reward[:, idx], dtype=np.float32)[..., None].copy())
+            out[g] = TensorDict(agents, batch_size=(team.B, len(idx)))
         return TensorDict(
-            {GROUP: TensorDict(agents, batch_size=(team.B, team.A)),
-             "state": torch.from_numpy(team.state()),
+            {**out, "state": torch.from_numpy(team.state()),
              "done": done, "terminated": done & ~truncated, "truncated": truncated},
             batch_size=self.batch_size, device=self.device)

@@ -5,7 +5,7 @@
 >>> policy.save("out/evade/policy.pt")
 
 The loop is that of TorchRL's multi-agent PPO tutorial: a synchronous ``Collector``
-(TorchRL 0.15's name for ``SyncDataCollector``) of ``frames_per_batch`` frames, GAE,
+(TorchRL's ``SyncDataCollector``) of ``frames_per_batch`` frames, GAE,
 ``epochs`` passes of ``ClipPPOLoss`` over shuffled minibatches. A *frame* is one step
 of one episode, its ``A`` learners together (TorchRL's count; :mod:`.sb3` counts each
 learner's step). Parameter sharing: the actor is one MLP applied to every learner's
@@ -18,6 +18,7 @@ observation (IPPO's decentralised critic).
   takes it out of the game (``mask`` False after it), *terminated* (no bootstrap) unless
   the episode was truncated at ``sim.t_max`` in that step (bootstrapped from the last
   observation). Each later masked step is an episode of one step, as in :mod:`.team`.
+- **Groups**: the env is built with ``groups="one"``, every learner in ``"agents"``.
 - **Masked learners** are left out of every loss term: ``ClipPPOLoss``'s
   ``loss_mask_key`` is ``("agents", "mask")`` at the step's root, so the objective, the
   entropy bonus and the value loss are means over the learners in the game only.
@@ -155,7 +156,7 @@ def train_torchrl(team_kwargs: dict, steps: int, seed: int, *, hidden=(64, 64),
     Policy
         The deterministic actor after the last batch.
     """
-    env = TeamEnv(**team_kwargs)
+    env = TeamEnv(**team_kwargs, groups="one")
     B = env.team.B
     frames_per_batch = int(frames_per_batch or 128 * B)
     if frames_per_batch % B:
@@ -178,8 +179,7 @@ def train_torchrl(team_kwargs: dict, steps: int, seed: int, *, hidden=(64, 64),
                              clip_epsilon=clip_epsilon, entropy_coeff=entropy_coeff)
             optim = torch.optim.Adam(loss.parameters(), lr)
             collector = Collector(env, actor, frames_per_batch=frames_per_batch,
-                                  total_frames=n_batches * frames_per_batch, device="cpu",
-                                  auto_register_policy_transforms=False)
+                                  total_frames=n_batches * frames_per_batch, device="cpu")
             try:
                 policy = _learn(collector, actor, loss, optim, meta, epochs, minibatch,
                                 max_grad_norm, callback)

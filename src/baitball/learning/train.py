@@ -50,7 +50,7 @@ ALGOS = ("ppo",)
 #: First seed of the training's evaluation episodes
 EVAL_SEED = 1_000_000
 CURVE = ("steps", "wall_s", "train_return", "kills", "escapes", "survivors", "t_end",
-         "in_play")
+         "in_play", "at_food", "food_time", "kill_rate")
 #: PPO's settings by default (both interfaces); ``n_steps`` is per entry
 PPO_DEFAULTS = {"n_steps": 64, "batch_size": 4096, "n_epochs": 4, "learning_rate": 3e-4,
                 "gamma": 0.99, "gae_lambda": 0.95, "clip_range": 0.2, "ent_coef": 0.0,
