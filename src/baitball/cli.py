@@ -213,9 +213,9 @@ def _main(argv, debug: bool, out: _GuardedOutput) -> int:
             _say(f"{name}: error: out of memory ({detail}); reduce prey.count, "
                  "predators.count or the number of episodes")
             return 2
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as exc:
             signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C: same status
-            _say(f"{name}: interrupted")
+            _say(f"{name}: {exc}" if str(exc) else f"{name}: interrupted")
             return 130
         except BrokenPipeError:
             _silence_stdout()

@@ -76,6 +76,10 @@ def test_same_seed_same_learning_curve(tmp_path):
     (["train", "chase"], "invalid choice: 'chase'"),
     (["train", "hunt", "--steps", "0"], "--steps: must be >= 1"),
     (["train", "hunt", "--set", "prey.count=-2"], "prey.count"),
+    (["train", "hunt", "--resume", "--set", "prey.count=4"],
+     "--resume: the training goes on with its own configuration"),
+    (["train", "hunt", "--resume", "--out", "nothing-here"],
+     "resume: nothing-here holds no SB3 training to resume (train.json missing)"),
     (["evaluate", "missing.pt"], "policy missing.pt: no such file"),
     (["run", "--prey-policy", "missing.pt"], "policy missing.pt: no such file"),
 ])

@@ -24,8 +24,9 @@ def add_arguments(p):
     p.add_argument("--episodes", type=number(int, 1, strict=False, maximum=MAX_EPISODES),
                    default=100, metavar="K", help=f"episodes per policy (default 100, at "
                    f"most {MAX_EPISODES:,})")
-    p.add_argument("--first-seed", type=seed_type, default=0,
-                   help="seeds first-seed .. first-seed + K - 1 (default 0)")
+    p.add_argument("--first-seed", type=seed_type, default=1000,
+                   help="seeds first-seed .. first-seed + K - 1 (default 1000: held out "
+                   "from every training and its choice of checkpoint)")
     p.add_argument("--out", metavar="FILE", help="the JSON written (default "
                    "evaluation.json in the training directory, or beside the policy file)")
     add_force_argument(p)

@@ -33,6 +33,9 @@ def add_arguments(p):
                    help="episodes of each evaluation (default 16)")
     p.add_argument("--threads", type=small_count, default=1,
                    help="torch threads (default 1; the engine has its own)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the SB3 training in --out up to --steps in all, from its "
+                   "last checkpoint, with its own task settings and configuration")
     add_config_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
 
@@ -44,8 +47,19 @@ def main(args) -> int:
     require_rl()
     from ..learning.train import train
 
-    cfg = config_from_args(args)
+    from ..errors import UsageError
+    if args.resume and (args.config or args.overrides or args.preset != "paper"):
+        raise UsageError("--resume: the training goes on with its own configuration "
+                         "(config.yaml); no --preset, --config or --set")
+    cfg = None if args.resume else config_from_args(args)
     out = output_dir(args.out)
+    if args.resume:
+        from ..learning.tasks import get_task
+        from ..learning.train import check_resume
+        try:
+            check_resume(out, get_task(args.task), args.steps)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
     with DirLock(out, "train"):
         check_replaceable(out, "train")
         with progress_bar("train", quiet=args.quiet) as bar:
@@ -54,7 +68,7 @@ def main(args) -> int:
                         action=args.action,
                         config=cfg, eval_every=args.eval_every,
                         eval_episodes=args.eval_episodes, threads=args.threads,
-                        progress=bar)
+                        progress=bar, resume=args.resume)
     print(f"{args.task}: {row['steps']:,} steps in {row['wall_s']:.0f} s; evaluation over "
           f"{args.eval_episodes} episodes: kills {row['kills']:.2f}, escapes "
           f"{row['escapes']:.2f}, survivors {row['survivors']:.2f} -> {out}")

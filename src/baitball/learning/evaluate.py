@@ -29,6 +29,10 @@ from .team import Pilot
 
 #: The three policies of an evaluation, in the order they are shown
 POLICIES = ("learned", "paper", "random")
+#: The first held-out seed: ``baitball evaluate`` reports on seeds 1000 onwards, which
+#: neither a training (its first batch seeds ``seed .. seed + B - 1``, then 63-bit draws)
+#: nor its choice of checkpoint (seeds from :data:`~.train.EVAL_SEED`, 1,000,000) sees
+HELD_OUT = 1000
 
 
 def teams_of(policy: Policy) -> list[str]:
@@ -89,7 +93,7 @@ def run_episodes(cfg, seeds, pilot=None) -> list[dict]:
                                                        pilot=pilot)]
 
 
-def evaluate(cfg, policy: Policy, episodes: int = 100, first_seed: int = 0,
+def evaluate(cfg, policy: Policy, episodes: int = 100, first_seed: int = HELD_OUT,
              which=POLICIES) -> dict:
     """The learned policy, the paper's and random actions on seeds
     ``first_seed .. first_seed + episodes - 1`` (see the module docstring).

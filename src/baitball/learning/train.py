@@ -21,6 +21,16 @@ at any moment leaves the previous one whole. The output directory holds:
 ``tb/``             TensorBoard logs (the learner's own and the evaluations')
 ==================  ================================================================
 
+**Resuming** (``resume=True``, ``baitball train --resume``) continues the SB3 training
+in ``out`` up to ``steps`` in all, from its last checkpoint (``model.zip``), with the
+task, settings and configuration it was started with (``train.json``, ``config.yaml``);
+its curve, best checkpoint and logs go on where they stopped. A training stopped by
+Ctrl-C keeps what it had at its last evaluation (``train.json`` says ``"interrupted"``),
+so that ``--resume`` continues it. A resumed training is repeatable (the same resume
+gives the same curve: its episodes and its learner are seeded from ``seed`` and the steps
+done), but it is not the curve of a training never stopped: the episodes in flight and
+the rollout are not saved.
+
 Evaluations fly the deterministic policy over ``eval_episodes`` fixed seeds
 (:data:`EVAL_SEED` onwards, apart from the seeds ``baitball evaluate`` uses by default),
 so two points of the curve are comparable. The same seed gives the same curve on the
@@ -34,6 +44,7 @@ import contextlib
 import csv
 import io
 import json
+import shutil
 import time
 from pathlib import Path
 
@@ -61,15 +72,23 @@ class Session:
     """The output directory of a training, written as it goes (module docstring)."""
 
     def __init__(self, out: Path, team: TeamBatch, meta: dict, eval_episodes: int,
-                 steps: int, progress=None):
+                 steps: int, progress=None, prior: dict | None = None):
         import torch.utils.tensorboard as tb
         self.out, self.team, self.meta = Path(out), team, meta
         self.eval_seeds = range(EVAL_SEED, EVAL_SEED + eval_episodes)
         self.steps, self.progress = steps, progress
-        self.t0 = time.perf_counter()
-        self.rows: list[dict] = []
-        self.task, self.best = get_task(meta["task"]), None
+        self.rows: list[dict] = list(prior["rows"]) if prior else []
+        self.t0 = time.perf_counter() - (self.rows[-1]["wall_s"] if self.rows else 0.0)
+        self.task = get_task(meta["task"])
+        self.best = max((self.task.score(r) for r in self.rows), default=None)
         self.out.mkdir(exist_ok=True)
+        if prior:  # the logs and the best checkpoint go on where they stopped
+            for name in ("tb", "best.pt", "policy.pt"):
+                src = prior["dir"] / name
+                if src.is_dir():
+                    shutil.copytree(src, self.out / name)
+                elif src.is_file():
+                    shutil.copy2(src, self.out / name)
         atomic_write(self.out / "config.yaml", dump_yaml(team.cfg).encode())
         atomic_write(self.out / "train.json", json.dumps(meta, indent=2).encode())
         self.writer = tb.SummaryWriter(str(self.out / "tb" / "eval"))
@@ -113,8 +132,8 @@ def _set_threads(threads: int) -> None:
 def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
           algo: str = "ppo", episodes: int = 16, config=None, overrides=None,
           rewards=None, action: str | None = None, eval_every: int | None = None,
-          eval_episodes: int = 16,
-          threads: int = 1, progress=None, **ppo) -> dict:
+          eval_episodes: int = 16, threads: int = 1, progress=None, resume: bool = False,
+          **ppo) -> dict:
     """Learn ``task`` for ``steps`` entry steps (module docstring); the last curve row.
 
     Parameters
@@ -139,10 +158,21 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
         Torch's threads (the engine has its own).
     progress : callable, optional
         Called with the fraction done after each evaluation.
+    resume : bool
+        Continue the SB3 training in ``out`` up to ``steps`` (module docstring); every
+        other setting is the training's own.
     **ppo
         Over the task's (:attr:`~.tasks.Task.ppo`), over :data:`PPO_DEFAULTS`.
     """
     task = get_task(task)
+    prior = check_resume(out, task, steps) if resume else None
+    if prior:
+        m = prior["meta"]
+        seed, interface, algo, episodes, action = (m["seed"], m["interface"], m["algo"],
+                                                   m["episodes"], m["action"])
+        config, overrides, rewards = prior["dir"] / "config.yaml", None, m["rewards"]
+        eval_every, eval_episodes, threads, ppo = (m["eval_every"], m["eval_episodes"],
+                                                   m["threads"], m["ppo"])
     if interface not in INTERFACES:
         raise ValueError(f"interface: {interface!r} is not one of {', '.join(INTERFACES)}")
     if algo not in ALGOS:
@@ -168,21 +198,58 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
               "eval_every": int(every), "eval_episodes": int(eval_episodes),
               "threads": int(threads), "rewards": dict(probe.core.weights.__dict__),
               "ppo": {k: list(v) if isinstance(v, tuple) else v for k, v in hp.items()}}
+    if prior:
+        record["resumed"] = prior["meta"].get("resumed", []) + [prior["rows"][-1]["steps"]]
     # A transaction, as a run's: the training is written into a staging directory that
     # replaces ``out`` whole at the end, so a killed training leaves the previous one
     # whole (no old logs beside new ones, no train.json of one task over another's
     # policy)
     lock = contextlib.nullcontext() if held_lock(out) else DirLock(out, "train")
     with lock, staged_dir(out) as stage:
-        session = Session(stage, probe, record, eval_episodes, steps, progress)
+        session = Session(stage, probe, record, eval_episodes, steps, progress, prior)
         try:
             if interface == "sb3":
-                _train_sb3(team_kwargs, session, meta, steps, seed, every, hp)
+                _train_sb3(team_kwargs, session, meta, steps, seed, every, hp, prior)
             else:
                 _train_torchrl(team_kwargs, session, meta, steps, seed, every, hp, probe.A)
+        except KeyboardInterrupt:
+            if not session.rows:
+                raise
+            # what the last evaluation had is kept, to resume
+            record["interrupted"] = session.rows[-1]["steps"]
+            atomic_write(stage / "train.json", json.dumps(record, indent=2).encode())
+            interrupted = True
+        else:
+            interrupted = False
         finally:
             session.close()
+    if interrupted:
+        raise KeyboardInterrupt(f"interrupted at {record['interrupted']:,} steps; the "
+                                "checkpoint of that evaluation is kept: --resume continues")
     return session.rows[-1]
+
+
+def check_resume(out, task, steps: int) -> dict:
+    """The training in ``out`` that ``resume`` continues: its directory, ``meta``
+    (train.json), curve ``rows`` and SB3 ``model`` (bytes)."""
+    out = Path(out)
+    for name in ("train.json", "config.yaml", "curve.csv", "model.zip"):
+        if not (out / name).is_file():
+            raise ValueError(f"resume: {out} holds no SB3 training to resume ({name} "
+                             "missing)")
+    meta = json.loads((out / "train.json").read_text())
+    if meta.get("task") != task.name:
+        raise ValueError(f"resume: {out} trained {meta.get('task')!r}, not {task.name!r}")
+    with open(out / "curve.csv") as f:
+        rows = [{k: int(v) if k == "steps" else float(v) for k, v in r.items()}
+                for r in csv.DictReader(f)]
+    if not rows:
+        raise ValueError(f"resume: {out} has no evaluation to resume from")
+    if steps <= rows[-1]["steps"]:
+        raise ValueError(f"steps: {steps:,} in all is no more than the {rows[-1]['steps']:,} "
+                         f"already trained in {out}")
+    return {"dir": out, "meta": meta, "rows": rows,
+            "model": (out / "model.zip").read_bytes()}
 
 
 def sb3_ppo(env, hp: dict, seed: int, **kwargs):
@@ -201,18 +268,27 @@ def sb3_ppo(env, hp: dict, seed: int, **kwargs):
                               "log_std_init": hp["log_std_init"]}, **kwargs)
 
 
-def _train_sb3(team_kwargs, session: Session, meta, steps, seed, every, hp) -> None:
+def _train_sb3(team_kwargs, session: Session, meta, steps, seed, every, hp, prior) -> None:
+    from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
 
     from .sb3 import TeamVecEnv
 
     env = TeamVecEnv(**team_kwargs)
-    model = sb3_ppo(env, hp, seed, verbose=0, tensorboard_log=str(session.out / "tb"))
+    tb_log = str(session.out / "tb")
+    if prior:
+        model = PPO.load(io.BytesIO(prior["model"]), env=env, tensorboard_log=tb_log)
+        # a resumed training's episodes and noise: seeded from the seed and the steps done
+        again = int(np.random.SeedSequence([seed, model.num_timesteps]).generate_state(1)[0])
+        model.set_random_seed(again)
+        env.seed(again)
+    else:
+        model = sb3_ppo(env, hp, seed, verbose=0, tensorboard_log=tb_log)
 
     class Evaluations(BaseCallback):
         def __init__(self):
             super().__init__()
-            self.next = every
+            self.next = (session.rows[-1]["steps"] if session.rows else 0) + every
 
         def _on_step(self) -> bool:
             return True
@@ -231,7 +307,8 @@ def _train_sb3(team_kwargs, session: Session, meta, steps, seed, every, hp) -> N
             atomic_write(session.out / "model.zip", buf.getvalue())
 
     cb = Evaluations()
-    model.learn(steps, callback=cb, tb_log_name="sb3")
+    model.learn(steps - model.num_timesteps, callback=cb, tb_log_name="sb3",
+                reset_num_timesteps=not prior)
     if not session.rows or session.rows[-1]["steps"] != model.num_timesteps:
         cb.report()
 
