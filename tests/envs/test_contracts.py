@@ -106,8 +106,8 @@ def test_reward_weights_that_are_numbers_are_taken():
 
 @pytest.mark.parametrize("cls", [HuntEnv, HuntParallelEnv])
 def test_render_modes_are_what_the_metadata_lists(cls):
-    assert cls.metadata["render_modes"] == ["rgb_array"]  # no human window of its own
-    for mode in ("human", "ansi", "rgb_array_list", ""):
+    assert cls.metadata["render_modes"] == ["human", "rgb_array"]
+    for mode in ("ansi", "rgb_array_list", ""):
         with pytest.raises(ValueError, match="render_mode"):
             cls(SHORT, render_mode=mode)
     env = cls(SHORT, render_mode="rgb_array")
@@ -120,10 +120,35 @@ def test_render_modes_are_what_the_metadata_lists(cls):
     assert quiet.render() is None
 
 
-def test_the_vector_env_refuses_human_rendering():
-    assert HuntVectorEnv.metadata["render_modes"] == ["rgb_array"]
+def test_the_vector_env_renders_as_the_others():
+    assert HuntVectorEnv.metadata["render_modes"] == ["human", "rgb_array"]
     with pytest.raises(ValueError, match="render_mode"):
-        HuntVectorEnv(2, SHORT, render_mode="human")
+        HuntVectorEnv(2, SHORT, render_mode="ansi")
+
+
+@pytest.mark.parametrize("make", [
+    lambda mode: HuntEnv(SHORT, render_mode=mode),
+    lambda mode: HuntParallelEnv(SHORT, render_mode=mode),
+    lambda mode: HuntVectorEnv(2, SHORT, render_mode=mode)])
+def test_human_rendering_shows_the_rgb_frame_in_a_window(make, monkeypatch):
+    # a real pygame window on SDL's display-less video driver: after each reset and
+    # step the window holds the frame render_mode="rgb_array" gives for that state
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    import pygame
+
+    env, twin = make("human"), make("rgb_array")
+    for e in (env, twin):
+        e.reset(seed=3)
+    for _ in range(3):
+        shown = pygame.surfarray.array3d(pygame.display.get_surface()).swapaxes(0, 1)
+        frame = twin.render()
+        frame = frame[0] if isinstance(frame, tuple) else frame
+        assert np.array_equal(shown, frame)
+        assert env.render() is None
+        for e in (env, twin):  # the same actions: the built-in ones, or standing still
+            e.step({} if isinstance(e, HuntParallelEnv) else np.zeros(e.action_space.shape))
+    env.close()
+    assert not pygame.display.get_init()
 
 
 @pytest.mark.parametrize("kw, word", [

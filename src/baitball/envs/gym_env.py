@@ -87,7 +87,7 @@ class HuntEnv(Rendering, gymnasium.Env):
     the next episode seed from ``np_random``.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
 
     def __init__(self, config=None, learners="predators", *, preset: str = "paper",
                  action_mode: str = "velocity", k_prey: int = 4, k_predators: int = 3,
@@ -116,6 +116,7 @@ class HuntEnv(Rendering, gymnasium.Env):
         episode = seed if seed is not None else next_episode_seed(self.np_random)
         self.core.reset([episode])
         self._ended = False
+        self._render_human()
         return self._out(self.core.in_game)
 
     def step(self, action):
@@ -132,6 +133,7 @@ class HuntEnv(Rendering, gymnasium.Env):
         reward, terminated, truncated, show = team_result(self.core, out)
         obs, info = self._out(show)
         self._ended = bool(terminated[0] or truncated[0])
+        self._render_human()
         return obs, float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
 
     def render(self):

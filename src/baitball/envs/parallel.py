@@ -47,12 +47,12 @@ class HuntParallelEnv(Rendering, ParallelEnv):
     rewards : mapping, optional
         Reward weights over the defaults (``capture``, ``team_capture``, ``closing``,
         ``survival``, ``food``, ``death``, ``escape``).
-    render_mode : {None, "rgb_array"}
+    render_mode : {None, "human", "rgb_array"}
     **overrides
         Configuration overrides ``section__key=value`` (``prey__count=4``).
     """
 
-    metadata = {"name": "baitball_hunt_v0", "render_modes": ["rgb_array"], "render_fps": 10,
+    metadata = {"name": "baitball_hunt_v0", "render_modes": ["human", "rgb_array"], "render_fps": 10,
                 "is_parallelizable": True}
 
     def __init__(self, config=None, learners="predators", *, preset: str = "paper",
@@ -108,6 +108,7 @@ class HuntParallelEnv(Rendering, ParallelEnv):
             episode = next_episode_seed(self.np_random)
         self.core.reset([episode])
         self.agents = list(self.possible_agents)
+        self._render_human()
         return self._observations(self.agents), self._infos(self.agents, np.zeros(len(self._index), np.int8))
 
     def step(self, actions: dict):
@@ -137,6 +138,7 @@ class HuntParallelEnv(Rendering, ParallelEnv):
         terms = {n: bool(out.terminated[0, self._index[n]]) for n in agents}
         truncs = {n: bool(out.truncated[0, self._index[n]]) for n in agents}
         self.agents = [n for n in agents if not (terms[n] or truncs[n])]
+        self._render_human()
         return obs, rewards, terms, truncs, infos
 
     def _observations(self, agents) -> dict:

@@ -1,4 +1,7 @@
-"""``render_mode="rgb_array"``: the current state of one episode as an RGB array.
+"""``render_mode="rgb_array"``: the current state of one episode as an RGB array;
+``render_mode="human"``: the same frame in a window (pygame), drawn after every
+``reset`` and ``step`` at the environment's ``render_fps`` (Gymnasium's convention), the
+first episode of a vector environment.
 
 Drawn with matplotlib's Agg canvas in the colours of the run figures: the arena, the
 obstacles, the food where it is, prey (filled in play, hollow escaped, crosses killed), predators as triangles in
@@ -73,17 +76,51 @@ class Renderer:
         self.fig.clear()
 
 
+class Window:
+    """A pygame window showing (H, W, 3) frames at ``fps`` frames a second."""
+
+    def __init__(self, fps: float):
+        import pygame
+
+        self.fps, self.screen = fps, None
+        try:
+            pygame.display.init()
+        except pygame.error as exc:
+            raise RuntimeError(f"render_mode: 'human' needs a display ({exc}); use "
+                               "'rgb_array'") from None
+        self.clock = pygame.time.Clock()
+
+    def show(self, frame: np.ndarray) -> None:
+        import pygame
+
+        if self.screen is None:
+            self.screen = pygame.display.set_mode(frame.shape[1::-1])
+            pygame.display.set_caption("baitball")
+        pygame.event.pump()  # the window stays responsive
+        self.screen.blit(pygame.surfarray.make_surface(frame.swapaxes(0, 1)), (0, 0))
+        pygame.display.flip()
+        self.clock.tick(self.fps)
+
+    def close(self) -> None:
+        import pygame
+
+        pygame.display.quit()
+
+
 class Rendering:
     """``render`` and ``close`` of the environments, over their ``core`` and ``cfg``."""
 
     _renderer: "Renderer | None" = None
+    _window: "Window | None" = None
 
     def _check_render_mode(self, render_mode) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode: must be None or 'rgb_array', got {render_mode!r}")
+            raise ValueError(f"render_mode: must be None, 'human' or 'rgb_array', got "
+                             f"{render_mode!r}")
 
     def _frames(self, rows) -> list | None:
-        """(H, W, 3) uint8 frames of episodes ``rows``; None without a render mode."""
+        """(H, W, 3) uint8 frames of episodes ``rows``; None without a render mode, and
+        with ``"human"``, which shows the first in the window instead."""
         if self.render_mode is None:
             import gymnasium
             gymnasium.logger.warn("render() without render_mode: pass render_mode='rgb_array'")
@@ -92,10 +129,24 @@ class Rendering:
             raise RuntimeError("render() before reset()")
         if self._renderer is None:
             self._renderer = Renderer()
+        if self.render_mode == "human":
+            if self._window is None:
+                self._window = Window(self.metadata["render_fps"])
+            self._window.show(self._renderer.frame(self.cfg, self.core.st, rows[0],
+                                                   self.core.vehicles))
+            return None
         return [self._renderer.frame(self.cfg, self.core.st, b, self.core.vehicles)
                 for b in rows]
+
+    def _render_human(self) -> None:
+        """After a reset or a step: draw the window (``render_mode="human"``)."""
+        if self.render_mode == "human":
+            self.render()
 
     def _close_renderer(self) -> None:
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+        if self._window is not None:
+            self._window.close()
+            self._window = None

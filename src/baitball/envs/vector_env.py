@@ -34,7 +34,7 @@ class HuntVectorEnv(Rendering, VectorEnv):
     Takes the arguments of :class:`~baitball.envs.gym_env.HuntEnv` and ``num_envs``.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10,
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10,
                 "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs: int = 1, config=None, learners="predators", *,
@@ -85,6 +85,7 @@ class HuntVectorEnv(Rendering, VectorEnv):
             seeds = [next_episode_seed(self.np_random) for _ in range(self.num_envs)]
         self.core.reset(seeds)
         self._autoreset[:] = False
+        self._render_human()
         return team_observation(self.core, self.core.in_game), self._infos(self.core.in_game)
 
     def step(self, actions):
@@ -97,6 +98,7 @@ class HuntVectorEnv(Rendering, VectorEnv):
         out = self.core.step(a, given, rows, seeds)
         reward, terminated, truncated, show = team_result(self.core, out)
         self._autoreset = terminated | truncated
+        self._render_human()
         return (team_observation(self.core, show), reward, terminated, truncated,
                 self._infos(show))
 
