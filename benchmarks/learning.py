@@ -11,8 +11,14 @@ second of training (rollouts and updates both counted, as SB3's ``fps`` counts t
   the pod as one agent of 8 separate single-episode copies (each of its steps counted as
   six agent steps).
 
-The ratios are to the recipe, measured in the same run. Paper scenario (unicycle), a
-64 x 64 MLP, torch on one thread. Run from the repository root::
+- each adapter alone, stepped with actions drawn in advance (no learner): what the
+  adapter costs over the engine;
+- the engine alone on the same batch (``baitball.recorder.simulate`` of 32 episodes,
+  the paper's policies, nothing recorded), each step of an episode counted as a step
+  of each of the task's learners: the raw rate the adapters are measured against.
+
+The ratios are to the recipe and to the raw engine, measured in the same run. Paper
+scenario (unicycle), a 64 x 64 MLP, torch on one thread. Run from the repository root::
 
     python benchmarks/learning.py [--seconds 30]
 """
@@ -67,6 +73,55 @@ def torchrl_team(task: str, seconds: float) -> float:
     return A * frames * len(seen) / (seen[-1][0] - t0)
 
 
+def adapters(task: str, seconds: float) -> dict:
+    """Agent steps/s of the SB3 and TorchRL adapters stepped alone (32 episodes)."""
+    import torch
+
+    from baitball.learning.sb3 import TeamVecEnv
+    from baitball.learning.torchrl_env import TeamEnv
+
+    rng = np.random.default_rng(0)
+    out = {}
+    env = TeamVecEnv(task, 32)
+    env.seed(0)
+    env.reset()
+    pool = rng.uniform(-1, 1, (64, env.num_envs, 2)).astype(np.float32)
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        env.step(pool[n % 64])
+        n += 1
+    out["SB3 TeamVecEnv"] = n * env.num_envs / (time.perf_counter() - t0)
+    tenv = TeamEnv(task, 32)
+    (group,) = tenv.group_map
+    td = tenv.reset()
+    A = len(tenv.group_map[group])
+    pool = torch.from_numpy(rng.uniform(-1, 1, (64, 32, A, 2)).astype(np.float32))
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        td.set((group, "action"), pool[n % 64])
+        td = tenv.step_and_maybe_reset(td)[1]
+        n += 1
+    out["TorchRL TeamEnv"] = n * 32 * A / (time.perf_counter() - t0)
+    return out
+
+
+def raw_engine(task: str, seconds: float) -> float:
+    from baitball.config import load_config
+    from baitball.learning.tasks import get_task
+    from baitball.recorder import simulate
+
+    cfg = load_config("paper")
+    A = {"prey": cfg.prey.count, "predators": cfg.predators.count}[get_task(task).learners]
+    simulate(cfg, [0], record=False)  # warm: compile
+    steps, seed = 0, 0
+    t0 = time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        runs = simulate(cfg, list(range(seed, seed + 32)), record=False)
+        steps += sum(round(r.summary["t_end"] / cfg.sim.dt) for r in runs) * A
+        seed += 32
+    return steps / (time.perf_counter() - t0)
+
+
 def recipe(seconds: float) -> float:
     import gymnasium
     from stable_baselines3 import PPO
@@ -93,18 +148,28 @@ def main() -> None:
     import torch
     torch.set_num_threads(1)
     base = recipe(args.seconds)
-    print(f"{'way':<42}{'agent steps/s':>15}{'in game':>10}{'ratio':>8}")
+    raw = {task: raw_engine(task, args.seconds) for task in ("evade", "hunt")}
+    print(f"{'way':<42}{'agent steps/s':>15}{'in game':>10}{'ratio':>8}{'of raw':>8}")
     print(f"{'recipe: make_vec_env, 8 copies, pod as one':<42}{base:>15,.0f}{'':>10}{1:>8.1f}")
     for task in ("evade", "hunt"):
+        print(f"{'engine alone, ' + task + ' learners counted':<42}{raw[task]:>15,.0f}"
+              f"{'':>10}{raw[task] / base:>8.1f}{1:>8.0%}")
+    for task in ("evade", "hunt"):
+        for way, fps in adapters(task, args.seconds).items():
+            print(f"{way + ' stepped alone, ' + task:<42}{fps:>15,.0f}{'':>10}"
+                  f"{fps / base:>8.1f}{fps / raw[task]:>8.0%}")
+    for task in ("evade", "hunt"):
         fps, live = sb3_team(task, args.seconds)
-        print(f"{'SB3 TeamVecEnv, ' + task:<42}{fps:>15,.0f}{live:>10.0%}{fps / base:>8.1f}")
+        print(f"{'SB3 TeamVecEnv, ' + task:<42}{fps:>15,.0f}{live:>10.0%}{fps / base:>8.1f}"
+              f"{fps / raw[task]:>8.0%}")
     for task in ("evade", "hunt"):
         try:
             fps = torchrl_team(task, args.seconds)
         except ImportError as exc:
             print(f"TorchRL, {task}: not installed ({exc})")
             continue
-        print(f"{'TorchRL EnvBase + PPO, ' + task:<42}{fps:>15,.0f}{'':>10}{fps / base:>8.1f}")
+        print(f"{'TorchRL EnvBase + PPO, ' + task:<42}{fps:>15,.0f}{'':>10}{fps / base:>8.1f}"
+              f"{fps / raw[task]:>8.0%}")
 
 
 if __name__ == "__main__":
