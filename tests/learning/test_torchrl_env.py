@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from baitball.envs.core import new_generator, next_episode_seed
-from baitball.learning.team import TeamBatch, scaled_observation
+from baitball.learning.team import TeamBatch
 
 # torch, TensorDict and TorchRL are imported inside the tests and fixtures, so collecting
 # the suite does not load them
@@ -248,7 +248,7 @@ def test_an_ended_episode_stays_done_until_reset():
         obs = nxt["agents", "observation"].numpy()
         if t == 9:   # the last observation, not the masked zeros
             assert obs.any()
-            assert np.array_equal(obs, scaled_observation(env.team.core, env.team.scale))
+            assert np.array_equal(obs, env.team.core.observe())
         if t > 9:    # stepped again while over: everything masked
             assert not nxt["agents", "reward"].any() and not obs.any()
         td = nxt.clone()

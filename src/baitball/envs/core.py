@@ -28,13 +28,27 @@ from . import observations as obs_mod
 from .observations import ObsSpec
 from .rewards import RewardWeights, step_rewards
 
-ACTION_MODES = ("velocity", "unicycle")
+#: The learners' convention (docs/learning.md), shared by every interface: observations
+#: over a fixed scale (:func:`~.observations.obs_scale`), actions in ``[-1, 1]^2`` times
+#: the agent's ``v_max``, added to the model's own command (``residual``) or taken as the
+#: desired velocity (``absolute``)
+LEARNER_MODES = ("residual", "absolute")
+#: ``velocity`` [m/s] and ``unicycle`` (raw inputs) in the model's own units
+ACTION_MODES = ("velocity", "unicycle") + LEARNER_MODES
 #: Why an agent left the game (``reason`` codes of :class:`StepOut`).
 REASONS = ("", "killed", "escaped", "resolved", "t_max")
 #: Most memory a batch of episodes may take [bytes]: a batch whose engine states (the
 #: two a step uses, its decision) and observations would take more is refused before it
 #: is allocated (``num_envs``, the learners' batches)
 MAX_BATCH_BYTES = 2 << 30
+
+
+def command(action: np.ndarray, builtin: np.ndarray, v_max: np.ndarray, mode: str) -> np.ndarray:
+    """(B, A, 2) desired velocities of (B, A, 2) actions in the learners' convention
+    (:data:`LEARNER_MODES`), given the model's own commands ``builtin`` and the agents'
+    ``v_max`` (A,): ``clip(a, -1, 1) v_max``, plus ``builtin`` for ``residual``."""
+    v = np.clip(action, -1.0, 1.0) * v_max[:, None]
+    return builtin + v if mode == "residual" else v
 
 
 # -- configuration ----------------------------------------------------------------
@@ -196,10 +210,12 @@ class HuntCore:
     cfg : Config
     learners : str or list of str
         See :func:`resolve_learners`.
-    action_mode : {"velocity", "unicycle"}
+    action_mode : {"velocity", "unicycle", "residual", "absolute"}
         ``velocity``: a desired velocity [m/s] fed through the reference and tracking
         layers like the built-in behaviours (MODEL.md §2); ``unicycle``: raw inputs
-        ``(u1, u2)`` held over the step (``sim.mode = unicycle`` only).
+        ``(u1, u2)`` held over the step (``sim.mode = unicycle`` only); ``residual``
+        and ``absolute``: the learners' convention (:data:`LEARNER_MODES`), its
+        observations scaled too, its actions made desired velocities by :func:`command`.
     obs : ObsSpec
         Resolved for the world (:meth:`ObsSpec.for_world`).
     rewards : mapping or RewardWeights, optional
@@ -220,6 +236,10 @@ class HuntCore:
         self.v_max = np.where(self.is_prey, cfg.prey.v_max, cfg.predators.v_max)
         self.action_mode = action_mode
         self.obs_spec = (obs or ObsSpec()).for_world(cfg)
+        #: (A, D) the observations' scale: the learners' convention's, or ones
+        self.scale = (obs_mod.obs_scale(cfg, self.obs_spec, self.is_prey)
+                      if action_mode in LEARNER_MODES
+                      else np.ones((len(self.names), self.obs_spec.dim), np.float32))
         self.weights = RewardWeights.from_mapping(rewards)
         self.eng: engine.Engine | None = None
         self.st: State | None = None
@@ -236,11 +256,18 @@ class HuntCore:
     def action_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """(low, high), each (A, 2) float64, of the learners' actions."""
         cfg, v_max = self.cfg, self.v_max
+        if self.action_mode in LEARNER_MODES:
+            return -np.ones((len(v_max), 2)), np.ones((len(v_max), 2))
         if self.action_mode == "velocity":
             high = np.stack([v_max, v_max], axis=-1)
             return -high, high
         w = np.full_like(v_max, cfg.vehicle.omega_max)  # u1 saturates at v_max
         return np.stack([np.zeros_like(v_max), -w], axis=-1), np.stack([v_max, w], axis=-1)
+
+    def obs_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(low, high), each (A, D) float32, of the learners' observations."""
+        low, high = self.obs_spec.bounds()
+        return (low / self.scale).astype(np.float32), (high / self.scale).astype(np.float32)
 
     # -- episodes -----------------------------------------------------------------
     def check_batch(self, n: int, name: str = "num_envs") -> None:
@@ -326,9 +353,11 @@ class HuntCore:
         M = old.pos.shape[1]
         mask = np.zeros((B, M), dtype=bool)
         mask[:, self.vehicles] = given
+        if self.action_mode in LEARNER_MODES:
+            a = command(a, self.builtin(), self.v_max, self.action_mode)
         full = np.zeros((B, M, 2))
         full[:, self.vehicles] = a
-        if self.action_mode == "velocity":  # held to v_max by the engine's one rule
+        if self.action_mode != "unicycle":  # held to v_max by the engine's one rule
             new = engine.advance(self.eng, old, dec, engine.Actions(mask, velocity=full))
         else:
             new = engine.advance(self.eng, old, dec, engine.Actions(mask, inputs=full))
@@ -361,12 +390,26 @@ class HuntCore:
 
     # -- views ------------------------------------------------------------------------
     def observe(self) -> np.ndarray:
-        """(B, A, D) float32 observations of the learners."""
-        return obs_mod.observe(self.cfg, self.obs_spec, self.st, self.dec.memory, self.vehicles)
+        """(B, A, D) float32 observations of the learners (over :attr:`scale`)."""
+        o = obs_mod.observe(self.cfg, self.obs_spec, self.st, self.dec.memory, self.vehicles)
+        return o / self.scale if self.action_mode in LEARNER_MODES else o
 
     def builtin(self) -> np.ndarray:
         """(B, A, 2) desired velocities the MODEL.md behaviour gives the learners now."""
         return self.dec.v_cmd[:, self.vehicles].copy()
+
+    def builtin_action(self) -> np.ndarray | None:
+        """(B, A, 2) the actions that fly the model's own behaviour, in the action mode's
+        units: the velocity itself, zeros for ``residual`` (exactly), the velocity over
+        ``v_max`` for ``absolute`` (up to the clip); None for ``unicycle``."""
+        if self.action_mode == "unicycle":
+            return None
+        v = self.builtin()
+        if self.action_mode == "residual":
+            return np.zeros_like(v)
+        if self.action_mode == "absolute":
+            return np.clip(v / self.v_max[:, None], -1.0, 1.0)
+        return v
 
     def predator_states(self) -> np.ndarray:
         """(B, A) built-in state (0..4 = S0..S3, RETURN) of predator learners, -1 for prey."""

@@ -28,14 +28,14 @@ from .observations import ObsSpec
 
 def team_spaces(core: HuntCore) -> tuple[gymnasium.spaces.Box, gymnasium.spaces.Box]:
     """(observation, action) spaces of one episode."""
-    low, high = core.obs_spec.bounds()
+    low, high = core.obs_bounds()
     a_low, a_high = core.action_bounds()
     if core.n_learners == 1:
-        return (gymnasium.spaces.Box(low, high, dtype=np.float32),
+        return (gymnasium.spaces.Box(low[0], high[0], dtype=np.float32),
                 gymnasium.spaces.Box(a_low[0], a_high[0], dtype=np.float64))
     A = core.n_learners
-    o_low = np.concatenate([np.zeros((A, 1), np.float32), np.tile(low, (A, 1))], axis=1)
-    o_high = np.concatenate([np.ones((A, 1), np.float32), np.tile(high, (A, 1))], axis=1)
+    o_low = np.concatenate([np.zeros((A, 1), np.float32), low], axis=1)
+    o_high = np.concatenate([np.ones((A, 1), np.float32), high], axis=1)
     return (gymnasium.spaces.Box(o_low.ravel(), o_high.ravel(), dtype=np.float32),
             gymnasium.spaces.Box(a_low, a_high, dtype=np.float64))
 
@@ -69,13 +69,13 @@ def team_result(core: HuntCore, out: StepOut):
 
 def team_info(core: HuntCore, show: np.ndarray) -> dict[str, np.ndarray]:
     """Per-episode info arrays (B, ...): the built-in actions and bookkeeping."""
-    v = core.builtin()
+    v, act = core.builtin(), core.builtin_action()
     single = core.n_learners == 1
     info = {"builtin_velocity": v[:, 0] if single else v,
             "present": show.copy(), "builtin_state": core.predator_states(),
             "episode_seed": core.seeds.copy(), "t": core.st.t.copy()}
-    if core.action_mode == "velocity":
-        info["builtin_action"] = info["builtin_velocity"].copy()
+    if act is not None:
+        info["builtin_action"] = act[:, 0] if single else act
     return info
 
 

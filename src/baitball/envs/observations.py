@@ -414,3 +414,30 @@ def state_bounds(cfg: Config) -> tuple[np.ndarray, np.ndarray]:
     low = np.concatenate([np.tile(per_low, M), [0.0], np.tile([-A, -A, 0.0, 0.0], O)])
     high = np.concatenate([np.tile(per_high, M), [1.0], np.tile([A, A, 2 * A, 1.0], O)])
     return low.astype(np.float32), high.astype(np.float32)
+
+
+# what each observation component measures: L metres, V speed, 1 a pure number
+_UNITS = {"x": "L", "y": "L", "vx": "V", "vy": "V", "dx": "L", "dy": "L", "dvx": "V",
+          "dvy": "V", "distance": "L"}
+
+
+def _unit(name: str) -> str:
+    if name.endswith(("_dx", "_dy")):
+        return "L"
+    if name.endswith(("_vx", "_vy")):
+        return "V"
+    return _UNITS.get(name, "1")
+
+
+def obs_scale(cfg: Config, spec: ObsSpec, is_prey: np.ndarray) -> np.ndarray:
+    """(A, D) float32 scale of each learner's observation in the learners' convention
+    (docs/learning.md): metres by the arena's half side, speeds by the fastest
+    ``v_max``, pure numbers by 1, so that a policy sees values of order one."""
+    units = {"L": cfg.sim.arena, "V": max(cfg.prey.v_max, cfg.predators.v_max),
+             "1": 1.0}
+    rows = []
+    for team in ("predator", "prey"):
+        names = (list(SELF) + list(NEIGHBOUR) * (spec.k_prey + spec.k_predators)
+                 + list(ESTIMATES[team]) + list(OBSTACLE) * (spec.k_obstacles or 0))
+        rows.append(np.array([units[_unit(n)] for n in names], dtype=np.float32))
+    return np.where(np.asarray(is_prey)[:, None], rows[1], rows[0])

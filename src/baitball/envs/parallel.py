@@ -33,7 +33,7 @@ class HuntParallelEnv(Rendering, ParallelEnv):
         names (``predator_0...``, ``prey_0...``).
     preset : str
         Preset under a path or mapping config (default ``paper``).
-    action_mode : {"velocity", "unicycle"}
+    action_mode : {"velocity", "unicycle", "residual", "absolute"}
         Desired velocity [m/s] through the reference and controller layers (default),
         or raw unicycle inputs ``(u1, u2)`` (``sim.mode = unicycle``).
     k_prey, k_predators : int
@@ -68,10 +68,10 @@ class HuntParallelEnv(Rendering, ParallelEnv):
         self.possible_agents = list(self.core.names)
         self.agents: list[str] = []
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
-        low, high = self.core.obs_spec.bounds()
+        low, high = self.core.obs_bounds()
         a_low, a_high = self.core.action_bounds()
-        self._obs_spaces = {a: gymnasium.spaces.Box(low, high, dtype=np.float32)
-                            for a in self.possible_agents}
+        self._obs_spaces = {a: gymnasium.spaces.Box(low[i], high[i], dtype=np.float32)
+                            for a, i in self._index.items()}
         self._act_spaces = {a: gymnasium.spaces.Box(a_low[i], a_high[i], dtype=np.float64)
                             for a, i in self._index.items()}
         s_low, s_high = state_bounds(cfg)
@@ -147,16 +147,16 @@ class HuntParallelEnv(Rendering, ParallelEnv):
 
     def _infos(self, agents, reason) -> dict:
         v = self.core.builtin()[0]
+        act = self.core.builtin_action()
         states = self.core.predator_states()[0]
         t = float(self.core.st.t[0])
         seed = int(self.core.seeds[0])
-        velocity = self.core.action_mode == "velocity"
         infos = {}
         for n in agents:
             i = self._index[n]
             info = {"builtin_velocity": v[i].copy(), "t": t, "episode_seed": seed}
-            if velocity:
-                info["builtin_action"] = v[i].copy()
+            if act is not None:
+                info["builtin_action"] = act[0, i].copy()
             if states[i] >= 0:
                 info["builtin_state"] = int(states[i])
             if reason[i]:

@@ -13,15 +13,26 @@ from __future__ import annotations
 ENV_ID = "baitball/Hunt-v0"
 ENTRY_POINT = "baitball.envs.gym_env:HuntEnv"
 VECTOR_ENTRY_POINT = "baitball.envs.vector_env:HuntVectorEnv"
+#: One id per learning task (docs/learning.md): the task's learners as one agent, its
+#: rewards and its actions and observations (the learners' convention). The entry
+#: points are named, not imported: the tasks are defined with the learning stack
+TASK_IDS = {"hunt": "baitball/HuntTask-v0", "evade": "baitball/EvadeTask-v0",
+            "duel": "baitball/DuelTask-v0"}
 
 
 def register() -> None:
-    """Register ``baitball/Hunt-v0`` (and its vector entry point); idempotent."""
+    """Register ``baitball/Hunt-v0`` and the tasks' ids (and their vector entry
+    points); idempotent."""
     import gymnasium
 
     if ENV_ID not in gymnasium.registry:
         gymnasium.register(id=ENV_ID, entry_point=ENTRY_POINT,
                            vector_entry_point=VECTOR_ENTRY_POINT)
+    for task, env_id in TASK_IDS.items():
+        if env_id not in gymnasium.registry:
+            gymnasium.register(id=env_id, entry_point="baitball.learning.tasks:task_env",
+                               vector_entry_point="baitball.learning.tasks:task_vector_env",
+                               kwargs={"task": task})
 
 
 def register_if_installed() -> bool:

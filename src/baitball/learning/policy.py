@@ -197,6 +197,16 @@ class Policy:
     def obs_spec(self) -> ObsSpec:
         return ObsSpec(**self.meta["obs"])
 
+    def env_options(self) -> dict:
+        """The options of an environment of :mod:`baitball.envs` in which this policy
+        flies as it was trained: its learners, its action convention, its observation
+        layout (``parallel_env(**policy.env_options())``; then ``policy.act(obs)`` on
+        the stacked observations gives the actions, docs/learning.md)."""
+        o = self.meta["obs"]
+        return {"learners": self.team, "action_mode": self.meta.get("action", "absolute"),
+                "k_prey": o["k_prey"], "k_predators": o["k_predators"],
+                "obs_radius": o["radius"], "k_obstacles": o["k_obstacles"]}
+
     def serves(self, team: str) -> bool:
         """Whether this policy may fly ``team`` (``prey`` or ``predators``)."""
         return self.team in (team, "all")

@@ -93,3 +93,23 @@ def get_task(task) -> Task:
     if task not in TASKS:
         raise ValueError(f"task: {task!r} is not one of {', '.join(TASKS)}")
     return TASKS[task]
+
+
+def task_env(task: str, **options):
+    """The Gymnasium environment of ``task`` (``gymnasium.make("baitball/EvadeTask-v0")``):
+    :class:`baitball.envs.HuntEnv` with the task's learners as one agent, its rewards
+    and its action convention; ``options`` over those."""
+    from ..envs.gym_env import HuntEnv
+    return HuntEnv(**_task_options(task, options))
+
+
+def task_vector_env(task: str, num_envs: int = 1, **options):
+    """The vector form of :func:`task_env` (``gymnasium.make_vec``)."""
+    from ..envs.vector_env import HuntVectorEnv
+    return HuntVectorEnv(num_envs, **_task_options(task, options))
+
+
+def _task_options(task: str, options: dict) -> dict:
+    t = get_task(task)
+    rewards = {**t.rewards, **(options.pop("rewards", None) or {})}
+    return {"learners": t.learners, "action_mode": t.action, "rewards": rewards, **options}

@@ -6,7 +6,9 @@ policy (parameter sharing) acts for all ``B * A`` entries in one call. The SB3 a
 TorchRL interfaces (:mod:`.sb3`, :mod:`.torchrl_env`) are thin views of it, and so is
 :class:`Pilot`, which flies a policy inside ``baitball run`` and ``baitball evaluate``.
 
-Conventions, shared by every view:
+Conventions, shared by every view and by the environments (:mod:`baitball.envs`, with
+``action_mode="residual"`` or ``"absolute"``; :data:`baitball.envs.core.LEARNER_MODES`),
+defined once in :class:`~baitball.envs.core.HuntCore`:
 
 - **Actions** are in ``[-1, 1]^2``, scaled by the agent's ``v_max``. ``residual`` (the
   default) adds them to the model's own desired velocity, so that a zero action flies
@@ -20,7 +22,8 @@ Conventions, shared by every view:
   ends (resolved, or no prey left in play: a learned pod is not asked to fly home) or at
   ``sim.t_max`` (truncated). An agent out of the game is *masked*: its entry shows zeros,
   earns 0 and is marked done at every step (each of its steps is an episode of one step
-  that no action changes), so that a learner's update gives it no weight. An episode
+  that no action changes), so that no action of it changes anything (SB3's PPO still counts its steps in its
+  batch: docs/learning.md). An episode
   whose learners have all left restarts on the next step, with the next seed (or,
   with ``auto_restart=False``, waits until :meth:`TeamBatch.restart` restarts it).
 - **Seeds.** ``reset(seed=S)`` starts episodes ``S, S+1, ..., S+B-1``; every later
@@ -35,55 +38,16 @@ import numpy as np
 
 from ..models.events import in_play
 from ..engine import Actions
-from ..envs.core import HuntCore, build_config, check_seed, new_generator, next_episode_seed
-from ..envs.observations import ESTIMATES, NEIGHBOUR, OBSTACLE, SELF, ObsSpec, observe
+from ..envs.core import (LEARNER_MODES as ACTIONS, HuntCore, build_config, check_seed,
+                         command, new_generator, next_episode_seed)
+from ..envs.observations import ObsSpec, obs_scale, observe  # noqa: F401 - obs_scale: of this convention
 from ..envs.rewards import RewardWeights
 from .tasks import get_task, time_in_play
-
-# what each observation component measures: L metres, V speed, 1 a pure number
-#: How an action becomes a desired velocity (module docstring)
-ACTIONS = ("residual", "absolute")
-
-_UNITS = {"x": "L", "y": "L", "vx": "V", "vy": "V", "dx": "L", "dy": "L", "dvx": "V",
-          "dvy": "V", "distance": "L"}
-
-
-def _unit(name: str) -> str:
-    if name.endswith(("_dx", "_dy")):
-        return "L"
-    if name.endswith(("_vx", "_vy")):
-        return "V"
-    return _UNITS.get(name, "1")
-
-
-def obs_scale(cfg, spec: ObsSpec, is_prey: np.ndarray) -> np.ndarray:
-    """(A, D) float32 scale of each learner's observation (see the module docstring)."""
-    units = {"L": cfg.sim.arena, "V": max(cfg.prey.v_max, cfg.predators.v_max),
-             "1": 1.0}
-    rows = []
-    for team in ("predator", "prey"):
-        names = (list(SELF) + list(NEIGHBOUR) * (spec.k_prey + spec.k_predators)
-                 + list(ESTIMATES[team]) + list(OBSTACLE) * (spec.k_obstacles or 0))
-        rows.append(np.array([units[_unit(n)] for n in names], dtype=np.float32))
-    return np.where(np.asarray(is_prey)[:, None], rows[1], rows[0])
-
 
 def check_action_mode(action: str) -> str:
     if action not in ACTIONS:
         raise ValueError(f"action: {action!r} is not one of {', '.join(ACTIONS)}")
     return action
-
-
-def command(action: np.ndarray, builtin: np.ndarray, v_max: np.ndarray, mode: str) -> np.ndarray:
-    """(B, A, 2) desired velocities of (B, A, 2) actions, given the model's own
-    commands ``builtin`` and the agents' ``v_max`` (A,) (module docstring)."""
-    v = np.clip(action, -1.0, 1.0) * v_max[:, None]
-    return builtin + v if mode == "residual" else v
-
-
-def scaled_observation(core: HuntCore, scale: np.ndarray) -> np.ndarray:
-    """(B, A, D) float32: the core's observations over ``scale``."""
-    return core.observe() / scale
 
 
 @dataclass
@@ -148,10 +112,10 @@ class TeamBatch:
         self.task = get_task(task)
         cfg = build_config(config, overrides)
         weights = RewardWeights.from_mapping({**self.task.rewards, **(rewards or {})})
-        self.core = HuntCore(cfg, self.task.learners, "velocity", obs, weights)
+        self.core = HuntCore(cfg, self.task.learners, self.action, obs, weights)
         self.cfg = cfg
         self.B, self.A = int(num_episodes), self.core.n_learners
-        self.scale = obs_scale(cfg, self.core.obs_spec, self.core.is_prey)
+        self.scale = self.core.scale
         self.v_max = self.core.v_max
         self.obs_dim = self.core.obs_spec.dim
         self.rng = new_generator(None)
@@ -190,7 +154,7 @@ class TeamBatch:
         """(B, A, D) float32 scaled observations (``o``, if already made), zeros for
         entries out of the game."""
         if o is None:
-            o = scaled_observation(self.core, self.scale)
+            o = self.core.observe()
         return np.where(self.core.in_game[..., None], o, np.float32(0.0))
 
     def state(self) -> np.ndarray:
@@ -210,9 +174,7 @@ class TeamBatch:
     def builtin_action(self) -> np.ndarray:
         """(B, A, 2) actions that fly the model's own behaviour: zeros for ``residual``
         (exactly), the command over ``v_max`` for ``absolute`` (up to the clip)."""
-        if self.action == "residual":
-            return np.zeros((self.B, self.A, 2))
-        return np.clip(self.core.builtin() / self.v_max[:, None], -1.0, 1.0)
+        return self.core.builtin_action()
 
     def step(self, action) -> TeamStep:
         """Advance every episode one step with (B, A, 2) actions in ``[-1, 1]``."""
@@ -220,7 +182,8 @@ class TeamBatch:
         rows = np.nonzero(self._restart)[0]
         seeds = [next_episode_seed(self.rng) for _ in rows]
         was = core.in_game.copy()
-        out = core.step(self.velocity(action), was, rows, seeds)
+        a = np.asarray(action, dtype=float).reshape(self.B, self.A, 2)
+        out = core.step(a, was, rows, seeds)
         st = core.st
         # a hunt with no prey left in play is over for the learners
         over = ~in_play(st.alive, st.escaped).any(axis=1) & core.in_game.any(axis=1)
@@ -230,7 +193,7 @@ class TeamBatch:
         reward = np.where(was, out.rewards, 0.0)
         self._ret += reward
         self._len += was
-        o = scaled_observation(core, self.scale)  # once: the last ones and the next ones
+        o = core.observe()  # once: the last ones and the next ones
         final_obs = np.where(ended[..., None], o, np.float32(0.0))
         # a masked step, and the one that restarts its episode, is an episode of its own
         done = ~was | ~core.in_game
@@ -280,10 +243,10 @@ class Pilot:
     def __init__(self, cfg, team: str, act, obs: ObsSpec | None = None,
                  action: str = "residual"):
         self.action = check_action_mode(action)
-        core = HuntCore(cfg, team, "velocity", obs)
+        core = HuntCore(cfg, team, self.action, obs)
         self.cfg, self.act = cfg, act
         self.spec, self.vehicles = core.obs_spec, core.vehicles
-        self.scale = obs_scale(cfg, self.spec, core.is_prey)
+        self.scale = core.scale
         self.v_max = core.v_max
 
     def __call__(self, st, dec) -> Actions:
