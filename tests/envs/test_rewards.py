@@ -14,7 +14,7 @@ from baitball.recorder import simulate
 
 from envhelpers import builtin_rollout, small_config
 
-W = {"capture": 7.0, "team_capture": 1.5, "team_escape": -2.5, "closing": 2.0,
+W = {"capture": 7.0, "team_capture": 1.5, "team_escape": -2.5, "closing": 2.0, "hunting": -0.7,
      "survival": 0.5, "food": 0.25, "at_food": 0.75, "death": -4.0, "escape": 3.0}
 
 
@@ -39,7 +39,8 @@ def expected_rewards(cfg, tr, k, w):
             a = b = tr["pred_home"][l]
         closing = math.dist(a, p0[l]) - math.dist(b, p1[l])
         out[f"predator_{l}"] = w["capture"] * kills[l] + w["team_capture"] * sum(kills) \
-            + w["team_escape"] * escapes + w["closing"] * closing
+            + w["team_escape"] * escapes + w["closing"] * closing \
+            + w["hunting"] * cfg.sim.dt * bool(active)
     food = tr["food"]
     # at the food: within food_tol, or the radius of the school in play (hexagonal
     # packing at spacing r) plus r / 2

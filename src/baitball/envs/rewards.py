@@ -9,7 +9,9 @@ Predators (paper: the pod hunts cooperatively, §5):
 - ``closing`` per metre the predator closes on its quarry over the step: the nearest
   active prey at the start of the step (the same prey at both ends, so a change of
   nearest prey gives no jump); once no prey is in play, its home (MODEL.md §5.4
-  RETURN), so the pod is paid for going home and ending the episode.
+  RETURN), so the pod is paid for going home and ending the episode;
+- ``hunting`` per second while any prey is in play (0 by default; negative, it charges
+  the pod for time, so that kills sooner pay: the figure of merit ``kill_rate``).
 
 Prey (MODEL.md §4: forage, evade, survive):
 
@@ -57,6 +59,7 @@ class RewardWeights:
     team_capture: float = 1.0
     team_escape: float = -1.0
     closing: float = 0.02
+    hunting: float = 0.0
     survival: float = 0.01
     food: float = 0.02
     at_food: float = 0.01
@@ -115,7 +118,8 @@ def step_rewards(cfg: Config, w: RewardWeights, old: State, new: State,
     killed = old.alive & ~new.alive
     escaped = ~old.escaped & new.escaped
     r_pred = (w.capture * kills + w.team_capture * kills.sum(axis=1, keepdims=True)
-              + w.team_escape * escaped.sum(axis=1, keepdims=True) + w.closing * closing)
+              + w.team_escape * escaped.sum(axis=1, keepdims=True) + w.closing * closing
+              + w.hunting * cfg.sim.dt * hunting[..., 0])
 
     # --- prey --------------------------------------------------------------------
     d1 = norm(x1 - new.food[:, None])
