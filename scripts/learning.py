@@ -3,8 +3,10 @@
     python scripts/learning.py [--episodes 100]
 
 For each shipped policy (``hunt``, ``evade``, ``duel``): ``baitball evaluate``'s three
-rows (the learned policy, the paper's, random actions) on seeds 0..K-1 of the paper
-scenario, printed as a Markdown table with means and 95% intervals, and the learning
+rows (the learned policy, the paper's, random actions) on the held-out seeds
+1000..1000+K-1 of the paper scenario, printed as a Markdown table with means and 95%
+intervals (the share of episodes that end with prey at the food with its interval too,
+Student's t over the 0/1 outcomes), and the learning
 curves of the trainings that made them (the ``<task>.curve.csv`` shipped beside each) as
 docs/img/learning_curves.png.
 """
@@ -26,7 +28,8 @@ from baitball.learning.evaluate import evaluate  # noqa: E402
 from baitball.learning.policy import SHIPPED, Policy, shipped  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
-STATS = ("kills", "escapes", "survivors", "t_end", "in_play")
+STATS = ("kills", "escapes", "survivors", "at_food", "food_time", "kill_rate", "t_end")
+DIGITS = {"food_time": 0, "t_end": 1}
 
 
 def cell(r: dict, digits: int = 2) -> str:
@@ -34,15 +37,21 @@ def cell(r: dict, digits: int = 2) -> str:
 
 
 def table(episodes: int) -> None:
+    from baitball.learning.evaluate import mean_ci
+
     cfg = load_config("paper")
-    print("| task | policy | kills | escapes | survivors | t_end [s] | in play [s] |")
-    print("|---|---|---|---|---|---|---|")
+    print("| task | policy | kills | escapes | survivors | at the food at the end | "
+          "prey-s at the food | kills a minute | t_end [s] | episodes ending with prey at "
+          "the food [%] |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for task in shipped():
         policy = Policy.load(task)
         rep = evaluate(cfg, policy, episodes=episodes)
         for name, res in rep["results"].items():
-            print(f"| {task} | {name} | " + " | ".join(cell(res[k], 1 if k in ("t_end", "in_play") else 2)
-                                                       for k in STATS) + " |")
+            share = mean_ci([100.0 * (e["at_food"] > 0) for e in rep["episodes"][name]])
+            print(f"| {task} | {name} | " + " | ".join(cell(res[k], DIGITS.get(k, 2))
+                                                       for k in STATS)
+                  + f" | {cell(share, 0)} |")
 
 
 def figure() -> None:
@@ -55,12 +64,13 @@ def figure() -> None:
         steps = [int(r["steps"]) / 1e6 for r in rows]
         for key in ("kills", "escapes", "survivors"):
             ax.plot(steps, [float(r[key]) for r in rows], marker=".", label=key)
-        if "in_play" in rows[0]:
-            right = ax.twinx()
-            right.plot(steps, [float(r["in_play"]) for r in rows], "k--", lw=1,
-                       label="in play [s]")
-            right.set_ylabel("mean time a prey is in play [s]", fontsize=8)
-            right.legend(fontsize=8, loc="lower right")
+        # the school's figure of merit beside (older curves: the time in play)
+        key, label = (("food_time", "prey-s at the food") if "food_time" in rows[0]
+                      else ("in_play", "mean time a prey is in play [s]"))
+        right = ax.twinx()
+        right.plot(steps, [float(r[key]) for r in rows], "k--", lw=1, label=label)
+        right.set_ylabel(label, fontsize=8)
+        right.legend(fontsize=8, loc="lower right")
         ax.set_title(f"{task}: {meta['interface']} PPO, {meta['action']}, seed {meta['seed']}",
                      fontsize=9)
         ax.set_xlabel("training steps [millions]")

@@ -73,3 +73,33 @@ def test_exported_actor_is_sb3s_deterministic_action():
     obs = obs.astype(np.float32)
     want, _ = model.predict(obs, deterministic=True)
     np.testing.assert_allclose(pol.act(obs), want, atol=1e-6)
+
+
+@pytest.mark.slow
+def test_masked_entries_enter_sb3s_batch_with_a_return_of_zero():
+    # what docs/learning.md says of SB3's PPO: an entry out of the game shows the zero
+    # observation (which no agent in the game shows: its heading's cosine and sine are
+    # never both 0), earns 0 and is done at every step, so that its return is exactly 0
+    # and its advantage -V(0): it stays in PPO's batch (and its advantage normalisation)
+    from stable_baselines3 import PPO
+
+    from baitball.learning.sb3 import TeamVecEnv
+
+    env = TeamVecEnv("evade", 2, overrides=SMALL)
+    model = PPO("MlpPolicy", env, n_steps=128, batch_size=256, n_epochs=1, seed=0)
+    model.learn(128 * env.num_envs)
+    buf = model.rollout_buffer
+    obs = buf.observations.reshape(-1, buf.observations.shape[-1])
+    masked = ~obs.any(axis=1)
+    live = ~masked
+    assert masked.sum() > 0 and live.sum() > 0   # prey were killed within the rollout
+    cos_sin = obs[live][:, 2:4]
+    assert np.all(np.hypot(cos_sin[:, 0], cos_sin[:, 1]) > 0.5)
+    returns, adv, values = (buf.returns.reshape(-1), buf.advantages.reshape(-1),
+                            buf.values.reshape(-1))
+    # an entry masked at the rollout's last step bootstraps from the next (masked) one
+    last = np.zeros_like(masked.reshape(buf.returns.shape))
+    last[-1] = True
+    inner = masked & ~last.reshape(-1)
+    np.testing.assert_array_equal(returns[inner], 0.0)
+    np.testing.assert_allclose(adv[inner], -values[inner], rtol=1e-6)

@@ -14,7 +14,7 @@ from baitball.config import load_config
 # the suite does not load it
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "learning.md"
-STATS = ("kills", "escapes", "survivors", "t_end", "in_play")
+STATS = ("kills", "escapes", "survivors", "at_food", "food_time", "kill_rate", "t_end")
 
 
 def doc_rows() -> dict:
@@ -46,7 +46,8 @@ def test_the_table_has_a_row_per_task_and_policy():
 @pytest.mark.slow
 @pytest.mark.parametrize("task", ["hunt", "evade", "duel"])
 def test_the_learned_rows_are_the_shipped_policies(task):
-    """``python scripts/learning.py`` wrote the table: the learned row again, 100 seeds.
+    """``python scripts/learning.py`` wrote the table: the learned row again, on the
+    100 held-out seeds.
 
     Each mean falls inside the table's 95% interval (to its rounding). Not digit for
     digit: the network's arithmetic follows the CPU (its vector kernels), and a last-bit

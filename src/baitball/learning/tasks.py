@@ -72,15 +72,15 @@ TASKS = {
     "hunt": Task("hunt", "predators", "the pod learns, against the paper's school",
                  rewards={"capture": 0.0, "closing": 0.0},
                  ppo={"learning_rate": 3e-5, "log_std_init": -2.5}),
-    # each prey paid for its time at the food and charged for its death; an escape costs
-    # it the food it would have had (it is out of the game): the figures of merit
+    # each prey paid for its time at the food and charged for its death; leaving the
+    # arena costs more (the food it would have had, and the school's foraging for good)
     "evade": Task("evade", "prey", "the school learns, against the paper's pod",
-                  rewards={"survival": 0.0, "food": 0.02, "at_food": 1.0, "death": -5.0,
-                           "escape": 0.0},
-                  ppo={"log_std_init": -1.0}, action="residual"),
+                  rewards={"survival": 0.0, "food": 0.02, "at_food": 1.0, "death": -10.0,
+                           "escape": -30.0},
+                  ppo={"log_std_init": -1.0, "gamma": 0.995}, action="residual"),
     "duel": Task("duel", "all", "both teams learn, one shared policy",
-                 rewards={"capture": 0.0, "closing": 0.0, "survival": 0.05, "food": 0.0,
-                          "at_food": 0.0},
+                 rewards={"capture": 0.0, "closing": 0.0, "survival": 0.0, "food": 0.02,
+                          "at_food": 1.0, "death": -10.0, "escape": -30.0},
                  ppo={"learning_rate": 1e-4, "log_std_init": -1.5}),
 }
 
