@@ -48,7 +48,8 @@ def test_train_evaluate_replay(tmp_path, task, flag, interface):
     r = bb("evaluate", str(d), "--episodes", "3")
     assert r.returncode == 0, r.stderr
     rep = json.loads((d / "evaluation.json").read_text())
-    assert rep["seeds"] == [0, 1, 2] and set(rep["results"]) == {"learned", "paper", "random"}
+    # the held-out seeds by default
+    assert rep["seeds"] == [1000, 1001, 1002] and set(rep["results"]) == {"learned", "paper", "random"}
     run = tmp_path / "run"
     r = bb("run", flag, str(d / "policy.pt"), "--out", str(run), "--quiet", *SETS)
     assert r.returncode == 0, r.stderr

@@ -358,8 +358,8 @@ def test_the_loss_leaves_masked_learners_out():
     def losses(d):
         torch.manual_seed(1)    # the entropy's Monte-Carlo sample
         with torch.no_grad():
-            out = loss(d)
-        return [out[k].item() for k in ("loss_objective", "loss_critic", "loss_entropy")]
+            out = torchrl_ppo.masked_loss(loss, d)
+        return [out[k].item() for k in torchrl_ppo.LOSSES]
 
     base = losses(data)
     changed = data.clone()

@@ -19,9 +19,10 @@ observation (IPPO's decentralised critic).
   the episode was truncated at ``sim.t_max`` in that step (bootstrapped from the last
   observation). Each later masked step is an episode of one step, as in :mod:`.team`.
 - **Groups**: the env is built with ``groups="one"``, every learner in ``"agents"``.
-- **Masked learners** are left out of every loss term: ``ClipPPOLoss``'s
-  ``loss_mask_key`` is ``("agents", "mask")`` at the step's root, so the objective, the
-  entropy bonus and the value loss are means over the learners in the game only.
+- **Masked learners** are left out of every loss term: ``ClipPPOLoss`` is built with
+  ``reduction="none"`` and :func:`masked_loss` averages each term over the learners in
+  the game (``("agents", "mask")`` at the step's root) only, so the objective, the
+  entropy bonus and the value loss are means over those learners.
 - **Export.** The returned :class:`~.policy.Policy` is the deterministic actor: its net
   ``mlp(D, hidden, 2)`` takes the actor's hidden layers and the ``loc`` rows of its last
   layer (the first two: ``NormalParamExtractor`` splits the outputs in halves, ``loc``
@@ -88,16 +89,28 @@ def export_policy(actor: ProbabilisticActor, meta: dict) -> Policy:
 
 def make_loss(env: TeamEnv, actor, critic, *, gamma: float = 0.99, lmbda: float = 0.95,
               clip_epsilon: float = 0.2, entropy_coeff: float = 1e-4) -> ClipPPOLoss:
-    """``ClipPPOLoss`` on the agents' keys, GAE its value estimator, the learners out of
-    the game left out of every term (``loss_mask_key``)."""
+    """``ClipPPOLoss`` on the agents' keys, GAE its value estimator, unreduced (each
+    learner's terms, for :func:`masked_loss`)."""
     loss = ClipPPOLoss(actor, critic, clip_epsilon=clip_epsilon,
-                       entropy_coeff=entropy_coeff, normalize_advantage=False)
+                       entropy_coeff=entropy_coeff, normalize_advantage=False,
+                       reduction="none")
     loss.set_keys(reward=env.reward_key, action=env.action_key,
                   value=(GROUP, "state_value"), done=(GROUP, "done"),
                   terminated=(GROUP, "terminated"))
-    loss.loss_mask_key = (GROUP, "mask")
     loss.make_value_estimator(ValueEstimators.GAE, gamma=gamma, lmbda=lmbda)
     return loss
+
+
+LOSSES = ("loss_objective", "loss_critic", "loss_entropy")
+
+
+def masked_loss(loss: ClipPPOLoss, td) -> dict:
+    """The terms of :func:`make_loss`'s ``loss`` on ``td``, each the mean over the
+    learners in the game only (module docstring: Masked learners)."""
+    out = loss(td)
+    mask = td.get((GROUP, "mask"))
+    n = mask.sum().clamp_min(1)
+    return {k: torch.where(mask, out[k].reshape(mask.shape), 0.0).sum() / n for k in LOSSES}
 
 
 def agent_ends(data) -> None:
@@ -204,9 +217,9 @@ def _learn(collector, actor, loss, optim, meta, epochs, minibatch, max_grad_norm
         for _ in range(epochs):
             order = torch.randperm(n)
             for i in range(0, n, minibatch):
-                out = loss(flat[order[i:i + minibatch]])
+                out = masked_loss(loss, flat[order[i:i + minibatch]])
                 optim.zero_grad()
-                (out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]).backward()
+                sum(out.values()).backward()
                 torch.nn.utils.clip_grad_norm_(loss.parameters(), max_grad_norm)
                 optim.step()
         collector.update_policy_weights_()
