@@ -1,26 +1,29 @@
 """Recipe: learn the school (or the pod) with PPO from Python, on the engine's batch.
 
-``baitball train`` does the same with logs, evaluations and checkpoints; this is the
-few lines under it, to start from when trying another learner. Install::
+``baitball train`` does the same with logs, evaluations (which choose ``best.pt``) and
+checkpoints; this is the few lines under it, to start from when trying another
+learner. Install::
 
     pip install -e ".[rl]"
 
 then, from the repository root::
 
-    python examples/train_ppo_sb3.py --task evade --steps 12000000 --out out/evade.pt
+    python examples/train_ppo_sb3.py --task evade --out out/evade.pt
 
 1. ``TeamVecEnv`` shows each learning agent of each of ``B`` episodes as one entry of an
-   SB3 ``VecEnv`` (parameter sharing): the 16 episodes here (``baitball train``'s
+   SB3 ``VecEnv`` (parameter sharing): the 32 episodes here (``baitball train``'s
    default) are one engine batch, not copies of single episodes. Agents out of the game
    are masked (zero observation, no reward, done every step).
-2. The actions and PPO settings are the task's, as ``baitball train`` takes them
-   (``Task.action``, ``Task.ppo`` over ``PPO_DEFAULTS``): ``evade`` absolute desired
-   velocities in units of ``v_max``, ``hunt`` and ``duel`` residual ones, a correction
-   to the paper's own command, so that a zero action flies the paper.
+2. The rewards, actions, PPO settings and step count are the task's recipe, as
+   ``baitball train`` takes them (``Task.rewards``, ``Task.action``, ``Task.ppo`` over
+   ``PPO_DEFAULTS``, ``Task.recipe["steps"]``): residual desired velocities in units of
+   ``v_max``, a correction to the paper's own command, so that a zero action flies the
+   paper.
 3. Observations are already scaled (metres by the arena, speeds by ``v_max``): no
    ``VecNormalize`` is needed, and the exported policy carries nothing but its weights.
-4. The trained actor is exported as a baitball policy file and flown against the
-   paper's policy on the same seeds (``baitball evaluate`` does this with 95% CIs).
+4. The trained actor (the last, not the best of evaluations) is exported as a baitball
+   policy file and flown against the paper's policy on the held-out seeds from 1000
+   (``baitball evaluate`` does this with 95% intervals and the figures of merit).
 """
 
 from __future__ import annotations
@@ -28,13 +31,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
+#: What the table prints: the statistics and the figures of merit (docs/learning.md)
+FIGURES = ("kills", "escapes", "at_food", "food_time", "kill_rate")
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--task", choices=["hunt", "evade", "duel"], default="evade")
-    p.add_argument("--steps", type=int, default=200_000)
+    p.add_argument("--steps", type=int, help="default: the task's recipe")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, default=Path("out/evade.pt"))
     p.add_argument("--episodes", type=int, default=10, help="evaluation episodes")
@@ -48,16 +52,16 @@ def main(argv=None) -> int:
     from baitball.learning.train import PPO_DEFAULTS, sb3_ppo
 
     task = get_task(args.task)
-    env = TeamVecEnv(args.task, num_episodes=16, action=task.action)
+    env = TeamVecEnv(args.task, num_episodes=32, action=task.action)
     model = sb3_ppo(env, {**PPO_DEFAULTS, **task.ppo}, args.seed)
-    model.learn(args.steps)
+    model.learn(args.steps or task.recipe["steps"])
     policy = from_sb3(model, policy_meta(args.task, task.learners, env.team.core.obs_spec,
                                          action=task.action))
     policy.save(args.out)
     rep = evaluate(load_config("paper"), policy, episodes=args.episodes)
     for name, res in rep["results"].items():
-        print(f"{name:>8}: kills {res['kills']['mean']:.2f}, escapes "
-              f"{res['escapes']['mean']:.2f} over {args.episodes} episodes")
+        print(f"{name:>8}: " + ", ".join(f"{k} {res[k]['mean']:.2f}" for k in FIGURES)
+              + f" over {args.episodes} episodes")
     return 0
 
 

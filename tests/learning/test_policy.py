@@ -40,10 +40,12 @@ def test_round_trip_acts_the_same(tmp_path, squash):
     np.testing.assert_allclose(p.act(obs), want, atol=1e-6)
 
 
-def test_a_directory_stands_for_its_policy_file(tmp_path):
+def test_a_directory_stands_for_its_chosen_checkpoint(tmp_path):
     from baitball.learning.policy import Policy
     make().save(tmp_path / "policy.pt")
-    assert Policy.load(tmp_path).team == "prey"
+    assert Policy.load(tmp_path).team == "prey"  # the latest, when none was chosen
+    make(team="all").save(tmp_path / "best.pt")
+    assert Policy.load(tmp_path).team == "all"  # the best evaluation's
 
 
 def test_serves():

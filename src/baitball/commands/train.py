@@ -16,8 +16,9 @@ def add_arguments(p):
     p.add_argument("--algo", choices=["ppo"], default="ppo", help="the learner (default ppo)")
     p.add_argument("--interface", choices=list(INTERFACES), default="sb3",
                    help="stable-baselines3 or TorchRL over the same batch (default sb3)")
-    p.add_argument("--steps", type=positive_int, default=1_000_000, metavar="N",
-                   help="environment steps of the learning agents (default 1,000,000)")
+    p.add_argument("--steps", type=positive_int, metavar="N",
+                   help="environment steps of the learning agents (default: the task's "
+                   "recipe, 5,000,000)")
     p.add_argument("--seed", type=seed_type, default=0, help="training seed (default 0)")
     p.add_argument("--out", default="out/train", metavar="DIR",
                    help="training directory, its previous training replaced (default "
@@ -28,9 +29,10 @@ def add_arguments(p):
     p.add_argument("--episodes", type=small_count, default=32, metavar="B",
                    help="episodes stepped together (default 32)")
     p.add_argument("--eval-every", type=positive_int, metavar="N",
-                   help="steps between evaluations (default: a tenth of --steps)")
-    p.add_argument("--eval-episodes", type=small_count, default=16, metavar="K",
-                   help="episodes of each evaluation (default 16)")
+                   help="steps between evaluations (default: the task's recipe; a tenth "
+                   "of --steps when --steps is given)")
+    p.add_argument("--eval-episodes", type=small_count, metavar="K",
+                   help="episodes of each evaluation (default: the task's recipe, 32 or 16)")
     p.add_argument("--threads", type=small_count, default=1,
                    help="torch threads (default 1; the engine has its own)")
     p.add_argument("--resume", action="store_true",
@@ -53,23 +55,34 @@ def main(args) -> int:
                          "(config.yaml); no --preset, --config or --set")
     cfg = None if args.resume else config_from_args(args)
     out = output_dir(args.out)
+    from ..learning.tasks import get_task
+    task = get_task(args.task)
+    steps, every, episodes = recipe(task, args)
     if args.resume:
-        from ..learning.tasks import get_task
         from ..learning.train import check_resume
         try:
-            check_resume(out, get_task(args.task), args.steps)
+            check_resume(out, task, steps)
         except ValueError as exc:
             raise UsageError(str(exc)) from None
     with DirLock(out, "train"):
         check_replaceable(out, "train")
         with progress_bar("train", quiet=args.quiet) as bar:
-            row = train(args.task, out, steps=args.steps, seed=args.seed,
+            row = train(task, out, steps=steps, seed=args.seed,
                         interface=args.interface, algo=args.algo, episodes=args.episodes,
                         action=args.action,
-                        config=cfg, eval_every=args.eval_every,
-                        eval_episodes=args.eval_episodes, threads=args.threads,
+                        config=cfg, eval_every=every,
+                        eval_episodes=episodes, threads=args.threads,
                         progress=bar, resume=args.resume)
     print(f"{args.task}: {row['steps']:,} steps in {row['wall_s']:.0f} s; evaluation over "
-          f"{args.eval_episodes} episodes: kills {row['kills']:.2f}, escapes "
+          f"{episodes} episodes: kills {row['kills']:.2f}, escapes "
           f"{row['escapes']:.2f}, survivors {row['survivors']:.2f} -> {out}")
     return 0
+
+
+def recipe(task, args) -> tuple:
+    """``steps``, ``eval_every`` and ``eval_episodes``: those given, else the task's
+    recipe's (an evaluation a tenth of the way when only ``--steps`` is given)."""
+    r = task.recipe
+    steps = args.steps or r["steps"]
+    every = args.eval_every or (r["eval_every"] if args.steps is None else None)
+    return steps, every, args.eval_episodes or r["eval_episodes"]

@@ -236,9 +236,10 @@ class Policy:
 
     @classmethod
     def load(cls, path) -> "Policy":
-        """Read a policy file, the ``policy.pt`` of a training directory, or a policy
-        shipped with the package by its name (:func:`shipped`: ``hunt``, ``evade``,
-        ``duel``) when no such file or directory exists.
+        """Read a policy file, a training directory's chosen checkpoint (``best.pt``,
+        else ``policy.pt``, the latest), or a policy shipped with the package by its
+        name (:func:`shipped`: ``hunt``, ``evade``, ``duel``) when no such file or
+        directory exists.
 
         Raises
         ------
@@ -249,7 +250,7 @@ class Policy:
         if not path.exists() and str(path) in shipped():
             path = shipped()[str(path)]
         if path.is_dir():
-            path = path / "policy.pt"
+            path = path / "best.pt" if (path / "best.pt").is_file() else path / "policy.pt"
         if not path.is_file():
             raise ConfigError(f"policy {path}: no such file")
         try:

@@ -51,6 +51,9 @@ class Task:
     rewards: dict = field(default_factory=dict)
     ppo: dict = field(default_factory=dict)
     action: str = "residual"
+    #: The recipe its shipped policy was trained by, ``baitball train``'s defaults:
+    #: ``steps``, ``eval_every`` and ``eval_episodes`` (docs/learning.md, "Results")
+    recipe: dict = field(default_factory=dict)
 
     def score(self, row: dict) -> float:
         """How good an evaluation's means ``row`` are for the learners on the mission's
@@ -71,17 +74,20 @@ TASKS = {
     # the pod paid as a team only: kills, less escapes
     "hunt": Task("hunt", "predators", "the pod learns, against the paper's school",
                  rewards={"capture": 0.0, "closing": 0.0},
-                 ppo={"learning_rate": 3e-5, "log_std_init": -2.5}),
+                 ppo={"learning_rate": 3e-5, "log_std_init": -2.5},
+                 recipe={"steps": 5_000_000, "eval_every": 250_000, "eval_episodes": 32}),
     # each prey paid for its time at the food and charged for its death; leaving the
     # arena costs more (the food it would have had, and the school's foraging for good)
     "evade": Task("evade", "prey", "the school learns, against the paper's pod",
                   rewards={"survival": 0.0, "food": 0.02, "at_food": 1.0, "death": -10.0,
                            "escape": -30.0},
-                  ppo={"log_std_init": -1.0, "gamma": 0.995}, action="residual"),
+                  ppo={"log_std_init": -1.0, "gamma": 0.995},
+                  recipe={"steps": 5_000_000, "eval_every": 500_000, "eval_episodes": 32}),
     "duel": Task("duel", "all", "both teams learn, one shared policy",
                  rewards={"capture": 0.0, "closing": 0.0, "survival": 0.0, "food": 0.02,
                           "at_food": 1.0, "death": -10.0, "escape": -30.0},
-                 ppo={"learning_rate": 1e-4, "log_std_init": -1.5}),
+                 ppo={"learning_rate": 1e-4, "log_std_init": -1.5},
+                 recipe={"steps": 5_000_000, "eval_every": 500_000, "eval_episodes": 16}),
 }
 
 
