@@ -37,8 +37,6 @@ def cell(r: dict, digits: int = 2) -> str:
 
 
 def table(episodes: int) -> None:
-    from baitball.learning.evaluate import mean_ci
-
     cfg = load_config("paper")
     print("| task | policy | kills | escapes | survivors | at the food at the end | "
           "prey-s at the food | kills a minute | t_end [s] | episodes ending with prey at "
@@ -48,7 +46,7 @@ def table(episodes: int) -> None:
         policy = Policy.load(task)
         rep = evaluate(cfg, policy, episodes=episodes)
         for name, res in rep["results"].items():
-            share = mean_ci([100.0 * (e["at_food"] > 0) for e in rep["episodes"][name]])
+            share = {k: 100.0 * v for k, v in res["fed"].items()}  # a share in percent
             print(f"| {task} | {name} | " + " | ".join(cell(res[k], DIGITS.get(k, 2))
                                                        for k in STATS)
                   + f" | {cell(share, 0)} |")

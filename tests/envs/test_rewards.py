@@ -15,7 +15,8 @@ from baitball.recorder import simulate
 from envhelpers import builtin_rollout, small_config
 
 W = {"capture": 7.0, "team_capture": 1.5, "team_escape": -2.5, "closing": 2.0, "hunting": -0.7,
-     "survival": 0.5, "food": 0.25, "at_food": 0.75, "death": -4.0, "escape": 3.0}
+     "survival": 0.5, "food": 0.25, "at_food": 0.75, "lived": 6.0, "death": -4.0,
+     "escape": 3.0}
 
 
 def expected_rewards(cfg, tr, k, w):
@@ -47,22 +48,24 @@ def expected_rewards(cfg, tr, k, w):
     n_play = sum(bool(alive1[j] and not esc1[j]) for j in range(N))
     radius = cfg.prey.r * math.sqrt(n_play * math.sqrt(3.0) / (2.0 * math.pi))
     reach = max(cfg.sim.food_tol, radius + 0.5 * cfg.prey.r)
+    last = k + 1 == len(tr["t"]) - 1  # the recording ends with the episode
     for j in range(N):
         killed = alive0[j] and not alive1[j]
         escaped = esc1[j] and not esc0[j]
+        there = alive1[j] and not esc1[j] and math.dist(x1[j], food) <= reach
         out[f"prey_{j}"] = (w["survival"] * cfg.sim.dt * (not killed)
                             + w["food"] * (math.dist(x0[j], food) - math.dist(x1[j], food))
-                            + w["at_food"] * cfg.sim.dt * (alive1[j] and not esc1[j] and
-                                                           math.dist(x1[j], food) <= reach)
+                            + w["at_food"] * cfg.sim.dt * there + w["lived"] * (last and there)
                             + w["death"] * killed + w["escape"] * escaped)
     return out
 
 
-def test_rewards_match_second_implementation():
+@pytest.mark.parametrize("seed", [2, 5])  # 5: five survivors at the food at the end
+def test_rewards_match_second_implementation(seed):
     cfg = load_config(overrides=["sim.mode=point-mass"])
-    run = simulate(cfg, 2)[0]
+    run = simulate(cfg, seed)[0]
     tr = run.trajectory
-    steps = builtin_rollout(parallel_env(cfg, learners="all", rewards=W), seed=2)
+    steps = builtin_rollout(parallel_env(cfg, learners="all", rewards=W), seed=seed)
     deaths = escapes = 0
     for k, s in enumerate(steps):
         exp = expected_rewards(cfg, tr, k, W)
@@ -74,6 +77,9 @@ def test_rewards_match_second_implementation():
     # the episode had kills, so the capture and death terms were exercised
     assert run.summary["killed"] > 0 and deaths == run.summary["killed"]
     assert escapes == run.summary["escaped"]
+    if seed == 5:  # the prey still in the game at the end were paid for living
+        lived = [a for a in steps[-1]["agents"] if a.startswith("prey")]
+        assert len(lived) == run.summary["at_food"] == 5
 
 
 def test_gym_team_reward_is_the_sum_over_members():

@@ -82,3 +82,30 @@ def test_unknown_task_setting_is_refused():
 
     with pytest.raises(ValueError, match="seed: not a baitball task setting"):
         BaitballTask.HUNT.get_task({"seed": 1})
+
+
+@pytest.mark.slow
+def test_the_docs_table_is_the_scripts():
+    # the paper's rows of docs/learning.md's BenchMARL table, made again by the script's
+    # own functions on its seeds: the table is the script's output, not typed in
+    import importlib.util
+    from pathlib import Path
+
+    from baitball.envs.core import build_config
+    from baitball.learning.evaluate import run_episodes
+    root = Path(__file__).resolve().parents[2]
+    spec = importlib.util.spec_from_file_location("benchmarl_table",
+                                                  root / "scripts" / "benchmarl_table.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    doc = (root / "docs" / "learning.md").read_text()
+    section = doc[doc.index("## BenchMARL"):doc.index("## Throughput")]
+    head = section[section.index("Held-out seeds"):].splitlines()[0]
+    first, last = (int(s) for s in head.split()[2].rstrip(",").split("-"))
+    assert first == script.FIRST_SEED
+    eps = run_episodes(build_config(None, None), range(first, last + 1))
+    rows = [line for line in section.splitlines() if line.startswith("| ")]
+    for task in ("hunt", "evade", "duel"):
+        assert script.row(task, "paper", "", "", eps) in rows, task
+        assert {r.split(" | ")[1] for r in rows if r.startswith(f"| {task} |")} == {
+            "paper", "MAPPO", "IPPO", "MASAC"}

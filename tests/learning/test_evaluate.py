@@ -54,6 +54,9 @@ def test_paper_row_is_the_engine_runs():
     s = runs[0].summary
     times = list(s["kill_times"]) + list(s["escape_times"]) + [s["t_end"]] * s["alive"]
     assert rep["episodes"]["paper"][0]["in_play"] == pytest.approx(sum(times) / 6)
+    # fed: an episode ending with prey at the food, its mean their share
+    fed = [r.summary["at_food"] > 0 for r in runs]
+    assert rep["results"]["paper"]["fed"]["mean"] == pytest.approx(np.mean(fed))
     assert "learned" in table(rep)
 
 

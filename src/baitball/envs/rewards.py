@@ -21,6 +21,9 @@ Prey (MODEL.md §4: forage, evade, survive):
 - ``at_food`` per second spent at the food while in play (:func:`baitball.metrics.at_food`:
   within ``sim.food_tol``, or the school's own radius for a school too large to fit in
   it), so that its sum over a run is the figure of merit ``food_time`` times the weight;
+- ``lived`` once, to each prey at the food when the episode ends (resolved or at
+  ``sim.t_max``): the figure of merit ``at_food``, the survivors at the food at the end
+  (0 by default);
 - ``death`` once, when killed; ``escape`` once, when it leaves the arena (negative by
   default, as much as a death: a prey that leaves is lost to the school, and a school
   paid only for not being killed learns to flee the arena).
@@ -63,6 +66,7 @@ class RewardWeights:
     survival: float = 0.01
     food: float = 0.02
     at_food: float = 0.01
+    lived: float = 0.0
     death: float = -1.0
     escape: float = -1.0
 
@@ -123,9 +127,11 @@ def step_rewards(cfg: Config, w: RewardWeights, old: State, new: State,
 
     # --- prey --------------------------------------------------------------------
     d1 = norm(x1 - new.food[:, None])
+    there = at_food(cfg, new)
+    ending = (~old.done & new.done)[:, None]
     r_prey = (w.survival * cfg.sim.dt * ~killed
               + w.food * (norm(x0 - old.food[:, None]) - d1)
-              + w.at_food * cfg.sim.dt * at_food(cfg, new)
+              + w.at_food * cfg.sim.dt * there + w.lived * (ending & there)
               + w.death * killed + w.escape * escaped)
 
     return np.concatenate([r_prey, r_pred], axis=1)[:, vehicles]

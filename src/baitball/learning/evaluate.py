@@ -10,8 +10,8 @@ the numbers are those ``baitball run`` would print for the same seeds and pilots
 The statistics per episode are the kills, escapes, survivors (prey neither killed nor
 escaped at the end), ``t_end``, attacks and ``in_play``, the mean time a prey stays in
 play (until it is killed or leaves the arena, or to the end); with the figures of merit
-of the mission (:data:`~.tasks.MERITS`): the prey in play at the food at the end, the
-prey-seconds at the food and the kills per minute. :func:`evaluate` gives each one's
+of the mission (:data:`~.tasks.MERITS`): the prey in play at the food at the end,
+whether there are any (``fed``), the prey-seconds at the food and the kills per minute. :func:`evaluate` gives each one's
 mean and 95% confidence interval (Student's t over the episodes).
 """
 
@@ -83,7 +83,8 @@ def episode_stats(summary: dict) -> dict:
             "survivors": summary["alive"], "t_end": t_end,
             "attacks": summary["attacks"],
             "in_play": time_in_play(exits, summary["alive"], t_end, summary["n_prey"]),
-            "at_food": summary["at_food"], "food_time": summary["food_time"],
+            "at_food": summary["at_food"], "fed": float(summary["at_food"] > 0),
+            "food_time": summary["food_time"],
             "kill_rate": 60.0 * summary["killed"] / t_end if t_end > 0 else 0.0}
 
 

@@ -30,9 +30,10 @@ INTERFACES = ("sb3", "torchrl")
 STATS = ("kills", "escapes", "survivors", "t_end", "attacks", "in_play")
 #: The figures of merit of the paper's mission (docs/learning.md, "Figures of merit"),
 #: from an episode's summary: the school forages and lives (``at_food``, the prey in play
-#: at the food at the end; ``food_time``, prey-seconds at the food; and fewer kills), the
-#: pod hunts (kills, and ``kill_rate``, kills per minute of the episode)
-MERITS = ("at_food", "food_time", "kill_rate")
+#: at the food at the end; ``fed``, 1 when there are any, so that its mean is the share
+#: of episodes ending with prey at the food; ``food_time``, prey-seconds at the food; and
+#: fewer kills), the pod hunts (kills, and ``kill_rate``, kills per minute of the episode)
+MERITS = ("at_food", "fed", "food_time", "kill_rate")
 
 
 def time_in_play(exits: float, survivors: int, t_end: float, n_prey: int) -> float:
@@ -58,15 +59,16 @@ class Task:
     def score(self, row: dict) -> float:
         """How good an evaluation's means ``row`` are for the learners on the mission's
         figures of merit (higher is better): the pod's ``kill_rate``; for the school,
-        the return its own reward pays on its figures, ``at_food * food_time + death *
-        kills`` with the task's weights (a school that leaves the arena at once is
+        the return its own reward pays on its figures, ``at_food * food_time + lived *
+        at_food + death * kills`` with the task's weights (a school that leaves the arena at once is
         killed by nobody and scores 0); 0 for ``duel`` (each side's gain is the
         other's loss: the latest checkpoint stands)."""
         if self.learners == "predators":
             return row["kill_rate"]
         if self.learners == "prey":
             w = RewardWeights.from_mapping(self.rewards)
-            return w.at_food * row["food_time"] + w.death * row["kills"]
+            return (w.at_food * row["food_time"] + w.lived * row["at_food"]
+                    + w.death * row["kills"])
         return 0.0
 
 

@@ -54,14 +54,14 @@ from ..config import dump_yaml
 from ..storage import DirLock, atomic_write, held_lock, staged_dir
 from .evaluate import pilot_for, run_episodes
 from .policy import Policy, from_sb3, policy_meta
-from .tasks import INTERFACES, get_task
+from .tasks import INTERFACES, MERITS, get_task
 from .team import TeamBatch
 
 ALGOS = ("ppo",)
 #: First seed of the training's evaluation episodes
 EVAL_SEED = 1_000_000
 CURVE = ("steps", "wall_s", "train_return", "kills", "escapes", "survivors", "t_end",
-         "in_play", "at_food", "food_time", "kill_rate")
+         "in_play") + MERITS
 #: PPO's settings by default (both interfaces); ``n_steps`` is per entry
 PPO_DEFAULTS = {"n_steps": 64, "batch_size": 4096, "n_epochs": 4, "learning_rate": 3e-4,
                 "gamma": 0.99, "gae_lambda": 0.95, "clip_range": 0.2, "ent_coef": 0.0,
