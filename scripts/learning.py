@@ -6,7 +6,10 @@ For each shipped policy (``hunt``, ``evade``, ``duel``): ``baitball evaluate``'s
 rows (the learned policy, the paper's, random actions) on the held-out seeds
 1000..1000+K-1 of the paper scenario, printed as a Markdown table with means and 95%
 intervals (the share of episodes that end with prey at the food with its interval too,
-Student's t over the 0/1 outcomes), and the learning
+Student's t over the 0/1 outcomes); then the mission's acceptance as paired tests on the
+same seeds (the learned school kills fewer and spends more prey-seconds at the food,
+the learned pod kills more a minute: one-sided paired t over the episodes' differences,
+Holm-adjusted over the three comparisons); and the learning
 curves of the trainings that made them (the ``<task>.curve.csv`` shipped beside each) as
 docs/img/learning_curves.png.
 """
@@ -16,6 +19,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -28,6 +32,12 @@ from baitball.learning.evaluate import evaluate  # noqa: E402
 from baitball.learning.policy import SHIPPED, Policy, shipped  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "scripts"))
+from dt_convergence import holm  # noqa: E402
+
+#: The acceptance's comparisons: (task, figure, the side the learned policy must be on)
+ACCEPTANCE = (("evade", "kills", "less"), ("evade", "food_time", "greater"),
+              ("hunt", "kill_rate", "greater"))
 STATS = ("kills", "escapes", "survivors", "at_food", "food_time", "kill_rate", "t_end")
 DIGITS = {"food_time": 0, "t_end": 1}
 
@@ -38,18 +48,43 @@ def cell(r: dict, digits: int = 2) -> str:
 
 def table(episodes: int) -> None:
     cfg = load_config("paper")
+    reports = {}
     print("| task | policy | kills | escapes | survivors | at the food at the end | "
           "prey-s at the food | kills a minute | t_end [s] | episodes ending with prey at "
           "the food [%] |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for task in shipped():
         policy = Policy.load(task)
-        rep = evaluate(cfg, policy, episodes=episodes)
+        rep = reports[task] = evaluate(cfg, policy, episodes=episodes)
         for name, res in rep["results"].items():
             share = {k: 100.0 * v for k, v in res["fed"].items()}  # a share in percent
             print(f"| {task} | {name} | " + " | ".join(cell(res[k], DIGITS.get(k, 2))
                                                        for k in STATS)
                   + f" | {cell(share, 0)} |")
+
+
+    acceptance(reports)
+
+
+def acceptance(reports: dict) -> None:
+    """The paired tests of :data:`ACCEPTANCE`, Holm-adjusted, and the school's share."""
+    from scipy import stats
+
+    rows = []
+    for task, key, side in ACCEPTANCE:
+        eps = reports[task]["episodes"]
+        learned = [e[key] for e in eps["learned"]]
+        paper = [e[key] for e in eps["paper"]]
+        p = stats.ttest_rel(learned, paper, alternative=side).pvalue
+        rows.append((task, key, side, sum(learned) / len(learned) - sum(paper) / len(paper),
+                     float(p) if p == p else 1.0))  # no spread (all equal): no evidence
+    print("\n| task | figure | learned against the paper's | mean paired difference | "
+          "p (one-sided) | p, Holm-adjusted over the three |\n|---|---|---|---|---|---|")
+    for (task, key, side, d, p), adj in zip(rows, holm([r[-1] for r in rows])):
+        print(f"| {task} | {key} | {side} | {d:+.2f} | {p:.2g} | {adj:.2g} |")
+    fed = reports["evade"]["results"]["learned"]["fed"]["mean"]
+    print(f"\nthe learned school ends {100 * fed:.0f}% of the episodes with prey at the food "
+          "(the acceptance: at least 50%)")
 
 
 def figure() -> None:

@@ -95,3 +95,27 @@ def test_speed_ratio_pools_the_commanded_steps_of_vehicles_in_play():
     assert ctl.speed_ratio([run], "prey") == pytest.approx((0.5 + 2 + 0.7) / (1 + 2 + 1))
     cmd[2, 0] = [0.01, 0.0]
     assert ctl.speed_ratio([run], "prey") == pytest.approx((0.5 + 2) / (1 + 2))
+
+
+def test_learning_acceptance_is_paired_and_holm_adjusted(capsys):
+    from scipy import stats
+    learning = _script("learning")
+    paper = [{"kills": 14.0 + (i % 3), "food_time": 200.0 + i, "kill_rate": 6.0 + i % 2}
+             for i in range(10)]
+    learned = [{"kills": e["kills"] - 1.0 - 0.1 * (i % 2), "food_time": e["food_time"] + 5 + 10 * (-1) ** i,
+                "kill_rate": e["kill_rate"]} for i, e in enumerate(paper)]
+    rep = {"episodes": {"learned": learned, "paper": paper},
+           "results": {"learned": {"fed": {"mean": 0.6}}}}
+    learning.acceptance({"evade": rep, "hunt": rep})
+    out = capsys.readouterr().out
+    p = stats.ttest_rel([e["kills"] for e in learned], [e["kills"] for e in paper],
+                        alternative="less").pvalue
+    # the smallest of three p-values is multiplied by three (Holm's first step); the
+    # pod's kill rate, no different at all, has no evidence (p = 1)
+    q = stats.ttest_rel([e["food_time"] for e in learned], [e["food_time"] for e in paper],
+                        alternative="greater").pvalue
+    assert f"| evade | kills | less | -1.05 | {p:.2g} | {3 * p:.2g} |" in out
+    # the next is multiplied by two
+    assert f"| evade | food_time | greater | +5.00 | {q:.2g} | {2 * q:.2g} |" in out
+    assert "| hunt | kill_rate | greater | +0.00 | 1 | 1 |" in out
+    assert "ends 60% of the episodes" in out

@@ -10,6 +10,7 @@ from baitball.config import load_config
 from baitball.engine import init
 from baitball.learning.baselines import KINDS, Degenerate, nearest_edge
 from baitball.learning.evaluate import episode_stats
+from baitball.learning.tasks import get_task
 from baitball.recorder import simulate
 
 CFG = load_config("paper")
@@ -49,17 +50,24 @@ def test_an_unknown_kind_is_refused_by_name():
         Degenerate(CFG, "flee")
 
 
+def mean_row(episodes):
+    return {k: np.mean([e[k] for e in episodes]) for k in episodes[0]}
+
+
 @pytest.mark.slow
 def test_every_degenerate_school_scores_below_the_papers_on_the_figures_of_merit():
     # seeds 0-9, point-mass: the paper's school 344 prey-seconds at the food a run (158
     # at least) and 1.9 prey at it at the end; each degenerate school none of either
     cfg = load_config("paper", overrides=["sim.mode=point-mass"])
     seeds = list(range(5))
+    evade = get_task("evade")
     paper = [episode_stats(r.summary) for r in simulate(cfg, seeds, record=False)]
     assert all(e["food_time"] > 0 for e in paper)
     for kind in KINDS:
         runs = simulate(cfg, seeds, record=False, pilot=Degenerate(cfg, kind))
         got = [episode_stats(r.summary) for r in runs]
-        for merit in ("food_time", "at_food"):
+        for merit in ("food_time", "at_food", "fed"):
             assert np.mean([e[merit] for e in got]) < np.mean([e[merit] for e in paper]), \
                 (kind, merit)
+        # and on the score that chooses the school's checkpoint (its reward's return)
+        assert evade.score(mean_row(got)) < evade.score(mean_row(paper)), kind

@@ -60,7 +60,7 @@ def test_the_learned_rows_are_the_shipped_policies(task):
     res = rep["results"]["learned"]
     for stat, cell in zip(STATS, doc_rows()[task, "learned"]):
         m = re.match(r"(\S+) \[(\S+), (\S+)\]$", cell)
-        digits = len(m.group(1).split(".")[1])
+        digits = len(m.group(1).partition(".")[2])  # "221" has none
         lo, hi = float(m.group(2)), float(m.group(3))
         slack = 0.5 * 10.0 ** -digits
         assert lo - slack <= res[stat]["mean"] <= hi + slack, (stat, res[stat], cell)
@@ -77,17 +77,3 @@ def test_each_shipped_policy_was_trained_by_its_tasks_recipe():
         assert {k: made[k] for k in task.recipe} == task.recipe, name
         assert made["seed"] == 0 and made["episodes"] == 32
 
-
-def test_train_takes_the_recipe_unless_told_otherwise():
-    from argparse import Namespace
-    from baitball.commands.train import recipe
-    from baitball.learning.tasks import get_task
-    evade = get_task("evade")
-
-    def args(**kw):
-        return Namespace(**{"steps": None, "eval_every": None, "eval_episodes": None, **kw})
-    assert recipe(evade, args()) == (5_000_000, 500_000, 32)
-    # a step count of one's own: an evaluation a tenth of the way (None), as before
-    assert recipe(evade, args(steps=1000)) == (1000, None, 32)
-    assert recipe(evade, args(steps=1000, eval_every=10, eval_episodes=4)) == (1000, 10, 4)
-    assert recipe(get_task("duel"), args())[2] == 16

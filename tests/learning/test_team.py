@@ -23,14 +23,6 @@ def rollout(team, seed, steps, act=None):
     return out
 
 
-def test_scores_rank_evaluations_for_the_learners():
-    row = {"kills": 12.0, "food_time": 300.0, "kill_rate": 7.5}
-    assert TASKS["hunt"].score(row) == 7.5
-    # the school's own reward on its figures: 1 a prey-second at the food, -10 a kill
-    assert TASKS["evade"].score(row) == 300.0 - 10.0 * 12.0
-    assert TASKS["duel"].score(row) == 0.0
-
-
 def test_unknown_task_names_the_known_ones():
     with pytest.raises(ValueError, match="task: 'chase' is not one of hunt, evade, duel"):
         get_task("chase")

@@ -56,17 +56,17 @@ class Task:
     #: ``steps``, ``eval_every`` and ``eval_episodes`` (docs/learning.md, "Results")
     recipe: dict = field(default_factory=dict)
 
-    def score(self, row: dict) -> float:
+    def score(self, row: dict, weights=None) -> float:
         """How good an evaluation's means ``row`` are for the learners on the mission's
         figures of merit (higher is better): the pod's ``kill_rate``; for the school,
         the return its own reward pays on its figures, ``at_food * food_time + lived *
-        at_food + death * kills`` with the task's weights (a school that leaves the arena at once is
-        killed by nobody and scores 0); 0 for ``duel`` (each side's gain is the
-        other's loss: the latest checkpoint stands)."""
+        at_food + death * kills`` with the training's ``weights`` (default the task's;
+        a school that leaves the arena at once is killed by nobody and scores 0); 0 for
+        ``duel`` (each side's gain is the other's loss: the latest checkpoint stands)."""
         if self.learners == "predators":
             return row["kill_rate"]
         if self.learners == "prey":
-            w = RewardWeights.from_mapping(self.rewards)
+            w = RewardWeights.from_mapping(weights or self.rewards)
             return (w.at_food * row["food_time"] + w.lived * row["at_food"]
                     + w.death * row["kills"])
         return 0.0
@@ -78,16 +78,17 @@ TASKS = {
                  rewards={"capture": 0.0, "closing": 0.0},
                  ppo={"learning_rate": 3e-5, "log_std_init": -2.5},
                  recipe={"steps": 5_000_000, "eval_every": 250_000, "eval_episodes": 32}),
-    # each prey paid for its time at the food and charged for its death; leaving the
-    # arena costs more (the food it would have had, and the school's foraging for good)
+    # each prey paid for its time at the food, and once for being at it at the end;
+    # charged for its death, and ten times as much for leaving the arena (the food it
+    # would have had, and the school's foraging for good)
     "evade": Task("evade", "prey", "the school learns, against the paper's pod",
-                  rewards={"survival": 0.0, "food": 0.02, "at_food": 1.0, "death": -10.0,
-                           "escape": -30.0},
+                  rewards={"survival": 0.0, "food": 0.02, "at_food": 1.0, "lived": 100.0,
+                           "death": -10.0, "escape": -100.0},
                   ppo={"log_std_init": -1.0, "gamma": 0.995},
                   recipe={"steps": 5_000_000, "eval_every": 500_000, "eval_episodes": 32}),
     "duel": Task("duel", "all", "both teams learn, one shared policy",
                  rewards={"capture": 0.0, "closing": 0.0, "survival": 0.0, "food": 0.02,
-                          "at_food": 1.0, "death": -10.0, "escape": -30.0},
+                          "at_food": 1.0, "lived": 100.0, "death": -10.0, "escape": -100.0},
                  ppo={"learning_rate": 1e-4, "log_std_init": -1.5},
                  recipe={"steps": 5_000_000, "eval_every": 500_000, "eval_episodes": 16}),
 }

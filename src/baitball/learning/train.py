@@ -80,7 +80,7 @@ class Session:
         self.rows: list[dict] = list(prior["rows"]) if prior else []
         self.t0 = time.perf_counter() - (self.rows[-1]["wall_s"] if self.rows else 0.0)
         self.task = get_task(meta["task"])
-        self.best = max((self.task.score(r) for r in self.rows), default=None)
+        self.best = max((self.score(r) for r in self.rows), default=None)
         self.out.mkdir(exist_ok=True)
         if prior:  # the logs and the best checkpoint go on where they stopped
             for name in ("tb", "best.pt", "policy.pt"):
@@ -106,7 +106,7 @@ class Session:
         self.rows.append(row)
         policy.meta["steps"] = int(steps)
         policy.save(self.out / "policy.pt")
-        score = self.task.score(row)
+        score = self.score(row)
         if self.best is None or score >= self.best:
             self.best = score
             policy.save(self.out / "best.pt")
@@ -118,6 +118,10 @@ class Session:
         if self.progress is not None:
             self.progress(min(1.0, steps / self.steps))
         return row
+
+    def score(self, row: dict) -> float:
+        """The task's score of ``row`` on the training's own reward weights."""
+        return self.task.score(row, self.meta["rewards"])
 
     def close(self) -> None:
         self.writer.close()
