@@ -2,7 +2,8 @@
 stays short: the property-based suite, the end-to-end runs of the CLI (Dask, worker
 kills, the browser, the paper batch, the corpus of bad inputs, one process a case), the
 fuzzing of the command line (tests/fuzz), the bench smoke test and the golden cases;
-elsewhere a few heavier cases carry the mark themselves. Under exactly ``-m "not slow"``
+elsewhere a few heavier cases carry the mark themselves, and the tests listed in
+``tests/slow.txt`` (each measured at more than half a second) get it here. Under exactly ``-m "not slow"``
 those folders are not even collected (nothing of theirs would run).
 
 Before the tests start on pytest-xdist's workers (``-n``; in the controlling process,
@@ -23,6 +24,9 @@ import pytest
 
 HERE = Path(__file__).parent
 SLOW = [HERE / "property", HERE / "e2e", HERE / "corpus", HERE / "fuzz"]
+#: Test functions measured slow (tests/slow.txt: one ``path::name`` a line, # comments)
+SLOW_TESTS = {line.strip() for line in (HERE / "slow.txt").read_text().splitlines()
+              if line.strip() and not line.startswith("#")}
 
 #: What compiles the kernels the suite steps on one backend (``sys.argv[1]``, one process
 #: a backend, both at once: each has its compiled entry point): both modes, one episode
@@ -70,7 +74,7 @@ def pytest_sessionstart(session):
 
 def pytest_collection_modifyitems(items):
     for item in items:
-        if _in_slow_folder(Path(str(item.fspath))):
+        if _in_slow_folder(Path(str(item.fspath))) or item.nodeid.split("[")[0] in SLOW_TESTS:
             item.add_marker(pytest.mark.slow)
 
 
