@@ -11,8 +11,9 @@ The statistics per episode are the kills, escapes, survivors (prey neither kille
 escaped at the end), ``t_end``, attacks and ``in_play``, the mean time a prey stays in
 play (until it is killed or leaves the arena, or to the end); with the figures of merit
 of the mission (:data:`~.tasks.MERITS`): the prey in play at the food at the end,
-whether there are any (``fed``), the prey-seconds at the food and the kills per minute. :func:`evaluate` gives each one's
-mean and 95% confidence interval (Student's t over the episodes).
+whether there are any (``fed``), the prey-seconds at the food and the kills per minute.
+:func:`evaluate` gives each one's mean and 95% confidence interval (Student's t over the
+episodes).
 """
 
 from __future__ import annotations
