@@ -259,17 +259,19 @@ def test_a_file_the_command_did_not_write_is_refused_without_force(tmp_path, run
 
 # -- train ------------------------------------------------------------------------------
 
-def _fake_learner(monkeypatch, fail: bool):
-    """The learner replaced by one that writes what a training writes, fast."""
+def _fake_learner(monkeypatch, fail: bool, evaluated: bool = True):
+    """The learner replaced by one that writes what a training writes, fast; ``fail``:
+    stopped by Ctrl-C, after its first evaluation or (``evaluated`` False) before."""
     from baitball.learning import train as tr
 
     def learn(team_kwargs, session, meta, steps, seed, every, hp, *rest):
         (session.out / "tb" / "sb3_1").mkdir(parents=True)
         (session.out / "tb" / "sb3_1" / "events.new").write_text("new logs")
         (session.out / "policy.pt").write_bytes(b"new policy")
-        session.rows.append({"steps": steps})
+        if evaluated:
+            session.rows.append({"steps": steps})
         if fail:
-            raise KeyboardInterrupt  # killed half way through
+            raise KeyboardInterrupt  # stopped half way through
 
     monkeypatch.setattr(tr, "_train_sb3", learn)
 
@@ -289,12 +291,30 @@ def old_training(tmp_path):
 
 @pytest.mark.slow
 def test_a_killed_training_leaves_the_previous_one_whole(old_training, monkeypatch):
+    # stopped before it had evaluated anything: nothing of it is worth keeping
     from baitball.learning.train import train
     d, before = old_training
-    _fake_learner(monkeypatch, fail=True)
+    _fake_learner(monkeypatch, fail=True, evaluated=False)
     with pytest.raises(KeyboardInterrupt):
         train("hunt", d, steps=64, episodes=2, eval_episodes=1)
     assert tree(d) == before
+    assert sorted(p.name for p in d.parent.iterdir()) == ["train"]
+
+
+@pytest.mark.slow
+def test_a_training_stopped_after_an_evaluation_is_kept_whole_to_resume(old_training,
+                                                                       monkeypatch):
+    # Ctrl-C after an evaluation: the training as it stood replaces the old one whole
+    # (no old logs beside the new), and says where it stopped, for --resume
+    from baitball.learning.train import train
+    d, before = old_training
+    _fake_learner(monkeypatch, fail=True)
+    with pytest.raises(KeyboardInterrupt, match="interrupted at 64 steps"):
+        train("hunt", d, steps=64, episodes=2, eval_episodes=1)
+    meta = json.loads((d / "train.json").read_text())
+    assert meta["task"] == "hunt" and meta["interrupted"] == 64
+    assert (d / "policy.pt").read_bytes() == b"new policy"
+    assert not (d / "tb" / "sb3_1" / "events.old").exists()
     assert sorted(p.name for p in d.parent.iterdir()) == ["train"]
 
 

@@ -21,8 +21,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..envs.rewards import RewardWeights
-
 #: The learner interfaces ``baitball train`` runs on (:mod:`.sb3`, :mod:`.torchrl_env`)
 INTERFACES = ("sb3", "torchrl")
 #: Episode statistics every task reports at an episode's end; ``in_play`` is the mean
@@ -66,6 +64,9 @@ class Task:
         if self.learners == "predators":
             return row["kill_rate"]
         if self.learners == "prey":
+            # here, not at the top: the CLI's parser reads this module, and importing
+            # baitball.envs registers (imports) Gymnasium, which `baitball run` never needs
+            from ..envs.rewards import RewardWeights
             w = RewardWeights.from_mapping(weights or self.rewards)
             return (w.at_food * row["food_time"] + w.lived * row["at_food"]
                     + w.death * row["kills"])
