@@ -32,6 +32,12 @@ CHECKPOINTS = (1, 2, 5, 10, 20, 50, 100, 200, 400)
 #: moves vehicles by millimetres within a few steps
 POSITIONS = (10, 200)
 ATOL = 1e-7
+#: cases whose last bits grow into another trajectory by step 200 on another platform,
+#: so that off the generating platform only their early positions (step 10) are held
+#: to ``ATOL``: under the paper's own tracking law the runs of a second AMD EPYC, whose
+#: CPU features differ, part from the golden ones by up to 0.11 m by step 200 (every
+#: other case within 1e-10 m there)
+CHAOTIC = ("paper-law",)
 #: name -> overrides of the paper preset; each run for every seed in SEEDS
 CASES = {
     "unicycle": [],

@@ -2,8 +2,8 @@
 
 Each case's seeds run as one batch, so the batch-equals-singles promise is checked on
 the way: a fingerprint is one episode's, whatever batch it ran in. The positions at the
-checkpoints of ``POSITIONS`` are checked on every platform; the chains, bit for bit, on
-the platform that made them (cases.py).
+checkpoints of ``POSITIONS`` are checked on every platform (the ``CHAOTIC`` cases' at
+the first only); the chains, bit for bit, on the platform that made them (cases.py).
 """
 
 from __future__ import annotations
@@ -14,7 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cases import ATOL, BATCH_SEEDS, BATCHES, CASES, SEEDS, config, fingerprints, platform
+from cases import (ATOL, BATCH_SEEDS, BATCHES, CASES, CHAOTIC, POSITIONS, SEEDS, config,
+                   fingerprints, platform)
 
 from baitball.engine import init, step
 
@@ -28,6 +29,8 @@ def _compare(name, rows, seeds):
     for s, got in zip(seeds, rows):
         want = GOLDEN[name][str(s)]
         for n, pos in want["positions"].items():
+            if not SAME_PLATFORM and name in CHAOTIC and int(n) > min(POSITIONS):
+                continue  # its chain holds it on the generating platform
             np.testing.assert_allclose(got["positions"].get(n), pos, rtol=0, atol=ATOL,
                                        err_msg=f"{name}, seed {s}: positions at step {n}")
         if SAME_PLATFORM and got["chain"] != want["chain"]:
