@@ -103,3 +103,13 @@ def test_masked_entries_enter_sb3s_batch_with_a_return_of_zero():
     inner = masked & ~last.reshape(-1)
     np.testing.assert_array_equal(returns[inner], 0.0)
     np.testing.assert_allclose(adv[inner], -values[inner], rtol=1e-6)
+
+
+def test_env_method_calls_the_shared_batch_once_for_every_entry():
+    from baitball.learning.sb3 import TeamVecEnv
+    env = TeamVecEnv("hunt", num_episodes=2, overrides=SMALL)
+    env.reset()
+    got = env.env_method("builtin_action", indices=[0, 3])
+    assert len(got) == 2 and got[0] is got[1]  # one call, shared
+    np.testing.assert_array_equal(got[0], env.team.builtin_action())
+    assert len(env.env_method("builtin_action")) == env.num_envs

@@ -96,8 +96,10 @@ class TeamVecEnv(VecEnv):
         setattr(self, attr_name, value)
 
     def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
-        raise NotImplementedError(f"env_method({method_name!r}): the entries share one "
-                                  "engine and have no methods of their own")
+        """``method_name`` of the one :class:`~.team.TeamBatch` under every entry, called
+        once (the entries share it), its result given to each entry of ``indices``."""
+        result = getattr(self.team, method_name)(*method_args, **method_kwargs)
+        return [result] * len(list(self._get_indices(indices)))
 
     def env_is_wrapped(self, wrapper_class, indices=None):
         return [False] * len(list(self._get_indices(indices)))
