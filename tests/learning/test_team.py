@@ -9,7 +9,8 @@ import pytest
 from baitball.envs.core import build_config, new_generator, next_episode_seed
 from baitball.envs.observations import SELF, ObsSpec
 from baitball.learning.tasks import STATS, TASKS, get_task
-from baitball.learning.team import Pilot, TeamBatch, obs_scale
+from baitball.envs.observations import obs_scale
+from baitball.learning.team import Pilot, TeamBatch
 from baitball.recorder import simulate
 
 from learnhelpers import SMALL

@@ -22,10 +22,10 @@ defined once in :class:`~baitball.envs.core.HuntCore`:
   ends (resolved, or no prey left in play: a learned pod is not asked to fly home) or at
   ``sim.t_max`` (truncated). An agent out of the game is *masked*: its entry shows zeros,
   earns 0 and is marked done at every step (each of its steps is an episode of one step
-  that no action changes), so that no action of it changes anything (SB3's PPO still counts its steps in its
-  batch: docs/learning.md). An episode
-  whose learners have all left restarts on the next step, with the next seed (or,
-  with ``auto_restart=False``, waits until :meth:`TeamBatch.restart` restarts it).
+  that no action changes), so that no action of it changes anything (SB3's PPO still
+  counts its steps in its batch: docs/learning.md). An episode whose learners have all
+  left restarts on the next step, with the next seed (or, with ``auto_restart=False``,
+  waits until :meth:`TeamBatch.restart` restarts it).
 - **Seeds.** ``reset(seed=S)`` starts episodes ``S, S+1, ..., S+B-1``; every later
   episode seed is drawn from a generator seeded with ``S``.
 """
@@ -40,7 +40,7 @@ from ..models.events import in_play
 from ..engine import Actions
 from ..envs.core import (LEARNER_MODES as ACTIONS, HuntCore, build_config, check_seed,
                          command, new_generator, next_episode_seed)
-from ..envs.observations import ObsSpec, obs_scale, observe  # noqa: F401 - obs_scale: of this convention
+from ..envs.observations import ObsSpec, observe
 from ..envs.rewards import RewardWeights
 from .tasks import get_task, time_in_play
 

@@ -235,7 +235,7 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
 
 def check_resume(out, task, steps: int) -> dict:
     """The training in ``out`` that ``resume`` continues: its directory, ``meta``
-    (train.json), curve ``rows`` and SB3 ``model`` (bytes)."""
+    (train.json) and curve ``rows`` (its SB3 model is read when the learner starts)."""
     out = Path(out)
     for name in ("train.json", "config.yaml", "curve.csv", "model.zip"):
         if not (out / name).is_file():
@@ -252,8 +252,7 @@ def check_resume(out, task, steps: int) -> dict:
     if steps <= rows[-1]["steps"]:
         raise ValueError(f"steps: {steps:,} in all is no more than the {rows[-1]['steps']:,} "
                          f"already trained in {out}")
-    return {"dir": out, "meta": meta, "rows": rows,
-            "model": (out / "model.zip").read_bytes()}
+    return {"dir": out, "meta": meta, "rows": rows}
 
 
 def sb3_ppo(env, hp: dict, seed: int, **kwargs):
@@ -281,7 +280,7 @@ def _train_sb3(team_kwargs, session: Session, meta, steps, seed, every, hp, prio
     env = TeamVecEnv(**team_kwargs)
     tb_log = str(session.out / "tb")
     if prior:
-        model = PPO.load(io.BytesIO(prior["model"]), env=env, tensorboard_log=tb_log)
+        model = PPO.load(prior["dir"] / "model.zip", env=env, tensorboard_log=tb_log)
         # a resumed training's episodes and noise: seeded from the seed and the steps done
         again = int(np.random.SeedSequence([seed, model.num_timesteps]).generate_state(1)[0])
         model.set_random_seed(again)
