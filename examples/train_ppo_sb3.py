@@ -1,8 +1,9 @@
-"""Recipe: learn the school (or the pod) with PPO from Python, on the engine's batch.
+"""Recipe: learn the school (or both teams) with PPO from Python, on the engine's batch.
 
 ``baitball train`` does the same with logs, evaluations (which choose ``best.pt``) and
 checkpoints; this is the few lines under it, to start from when trying another
-learner. Install::
+learner. (The pod's recipe is the cross-entropy method over its decisions:
+``examples/search_pod_cem.py``.) Install::
 
     pip install -e ".[rl]"
 
@@ -37,7 +38,8 @@ FIGURES = ("kills", "escapes", "at_food", "food_time", "kill_rate")
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--task", choices=["hunt", "evade", "duel"], default="evade")
+    # the tasks whose recipe is PPO's (hunt's is the cross-entropy method's)
+    p.add_argument("--task", choices=["evade", "duel"], default="evade")
     p.add_argument("--steps", type=int, help="default: the task's recipe")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, default=Path("out/evade.pt"))

@@ -20,10 +20,10 @@ def bb(*args):
                           text=True, timeout=900)
 
 
-def train(out, task, interface, seed=0, steps=3000):
-    return bb("train", task, "--interface", interface, "--steps", str(steps), "--seed",
-              str(seed), "--episodes", "2", "--eval-episodes", "2", "--out", str(out),
-              "--quiet", *SETS)
+def train(out, task, interface, seed=0, steps=3000, algo="ppo"):
+    return bb("train", task, "--algo", algo, "--interface", interface, "--steps", str(steps),
+              "--seed", str(seed), "--episodes", "2", "--eval-episodes", "2", "--out",
+              str(out), "--quiet", *SETS)
 
 
 def curve(d):
@@ -59,6 +59,33 @@ def test_train_evaluate_replay(tmp_path, task, flag, interface):
 
 
 @pytest.mark.slow
+def test_train_cem_evaluate_replay_with_the_decisions(tmp_path):
+    from baitball.config import load_config
+    from baitball.learning.policy import Policy
+
+    d = tmp_path / "t"
+    r = train(d, "hunt", "sb3", algo="cem")
+    assert r.returncode == 0, r.stderr
+    meta = json.loads((d / "train.json").read_text())
+    assert meta["algo"] == "cem" and meta["interface"] == "engine" and (d / "cem.json").is_file()
+    decisions = Policy.load(d).decisions
+    r = bb("evaluate", str(d), "--episodes", "2")
+    assert r.returncode == 0, r.stderr
+    assert "learned decisions: predators.after_attack" in r.stdout
+    assert json.loads((d / "evaluation.json").read_text())["decisions"] == decisions
+    run = tmp_path / "run"
+    r = bb("run", "--predator-policy", str(d), "--out", str(run), "--quiet", "--no-plots",
+           *SETS)
+    assert r.returncode == 0, r.stderr
+    # the run's resolved configuration is the one flown: the decisions set
+    flown = load_config(None, run / "config.yaml")
+    for key, value in decisions.items():
+        section, name = key.split(".")
+        got = getattr(getattr(flown, section), "lambda_" if name == "lambda" else name)
+        assert got == value, key
+
+
+@pytest.mark.slow
 def test_same_seed_same_learning_curve(tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
     for d in (a, b):
@@ -80,7 +107,7 @@ def test_same_seed_same_learning_curve(tmp_path):
     (["train", "hunt", "--resume", "--set", "prey.count=4"],
      "--resume: the training goes on with its own configuration"),
     (["train", "hunt", "--resume", "--out", "nothing-here"],
-     "resume: nothing-here holds no SB3 training to resume (train.json missing)"),
+     "resume: nothing-here holds no training to resume (train.json missing)"),
     (["evaluate", "missing.pt"], "policy missing.pt: no such file"),
     (["run", "--prey-policy", "missing.pt"], "policy missing.pt: no such file"),
 ])

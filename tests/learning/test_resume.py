@@ -59,7 +59,7 @@ def test_an_interrupted_training_keeps_its_checkpoint_and_resumes(tmp_path):
 def test_resume_needs_a_training_to_continue(tmp_path):
     from baitball.learning.train import train
 
-    with pytest.raises(ValueError, match="resume: .* holds no SB3 training to resume "
+    with pytest.raises(ValueError, match="resume: .* holds no training to resume "
                                          r"\(train.json missing\)"):
         train("evade", tmp_path / "none", steps=100, resume=True)
 

@@ -70,10 +70,17 @@ def test_each_shipped_policy_was_trained_by_its_tasks_recipe():
     # one recipe per task: what `baitball train TASK` runs by default is what made the
     # shipped policy (its train.json), so the documented command reproduces it
     import json
+    from baitball.learning.cem import CEM_DEFAULTS
     from baitball.learning.policy import SHIPPED
     from baitball.learning.tasks import TASKS
+    from baitball.learning.train import PPO_DEFAULTS
     for name, task in TASKS.items():
         made = json.loads((SHIPPED / f"{name}.train.json").read_text())
         assert {k: made[k] for k in task.recipe} == task.recipe, name
         assert made["seed"] == 0 and made["episodes"] == 32
+        # and the learner's settings by default
+        algo = task.recipe.get("algo", "ppo")
+        want = CEM_DEFAULTS if algo == "cem" else {**PPO_DEFAULTS, **task.ppo}
+        assert made[algo] == {k: list(v) if isinstance(v, tuple) else v
+                              for k, v in want.items()}, name
 

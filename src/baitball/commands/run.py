@@ -33,31 +33,34 @@ def add_arguments(p):
 
 
 def pilot_from_args(cfg, args):
-    """The pilot of ``--prey-policy`` and ``--predator-policy`` (None without them), and
-    what each team flies, for the summary."""
+    """The configuration under the decisions of ``--prey-policy`` and
+    ``--predator-policy`` (:mod:`baitball.learning.decisions`), their pilot (None
+    without them), and what each team flies, for the summary."""
     given = {"prey": args.prey_policy, "predators": args.predator_policy}
     if not any(given.values()):
-        return None, {}
+        return cfg, None, {}
     from ..learning import require_rl
     require_rl()
     from ..learning.evaluate import Chain, pilot_for
     from ..learning.policy import Policy
-    pilots, flown = [], {}
+    policies, flown = [], {}
     for team, path in given.items():
         if path:
             policy = Policy.load(path)
             if not policy.serves(team):
                 raise UsageError(f"--{team.rstrip('s')}-policy {path}: a policy of the "
                                  f"{policy.team} team, not the {team}")
-            pilots.append(pilot_for(cfg, policy, [team]))
+            policies.append((team, policy))
             flown[team] = {"policy": str(path), "task": policy.meta.get("task"),
                            "steps": policy.meta.get("steps")}
-    return (pilots[0] if len(pilots) == 1 else Chain(pilots)), flown
+    for _, policy in policies:
+        cfg = policy.configure(cfg)
+    pilots = [pilot_for(cfg, policy, [team]) for team, policy in policies]
+    return cfg, (pilots[0] if len(pilots) == 1 else Chain(pilots)), flown
 
 
 def main(args) -> int:
-    cfg = config_from_args(args)
-    pilot, flown = pilot_from_args(cfg, args)
+    cfg, pilot, flown = pilot_from_args(config_from_args(args), args)
     check_budget(cfg, 1, True, args.max_steps, args.max_record_mb)
     out = output_dir(args.out)
     with DirLock(out, "run"):

@@ -24,6 +24,7 @@ import numpy as np
 from scipy import stats as sps
 
 from ..recorder import simulate
+from .decisions import describe
 from .policy import Policy
 from .tasks import MERITS, STATS, time_in_play
 from .team import Pilot
@@ -103,19 +104,22 @@ def evaluate(cfg, policy: Policy, episodes: int = 100, first_seed: int = HELD_OU
     Returns
     -------
     dict
-        ``{"seeds": [...], "teams": [...], "task": ..., "results": {policy: {stat:
-        {"mean", "lo", "hi", "n"}}}, "episodes": {policy: [per-episode stats]}}``.
+        ``{"seeds": [...], "teams": [...], "task": ..., "decisions": {...} (the learned
+        team's, :mod:`.decisions`), "results": {policy: {stat: {"mean", "lo", "hi",
+        "n"}}}, "episodes": {policy: [per-episode stats]}}``.
     """
     seeds = list(range(first_seed, first_seed + episodes))
     rng = np.random.default_rng(first_seed)
-    pilots = {"learned": pilot_for(cfg, policy), "paper": None,
+    # the learned team flies with its decisions, if it has any (:mod:`.decisions`)
+    cfgs = {"learned": policy.configure(cfg), "paper": cfg, "random": cfg}
+    pilots = {"learned": pilot_for(cfgs["learned"], policy), "paper": None,
               "random": pilot_for(cfg, policy, action="absolute",
                                   act=lambda o: rng.uniform(-1.0, 1.0, (o.shape[0], 2)))}
-    per = {name: run_episodes(cfg, seeds, pilots[name]) for name in which}
+    per = {name: run_episodes(cfgs[name], seeds, pilots[name]) for name in which}
     results = {name: {k: mean_ci([e[k] for e in eps]) for k in STATS + MERITS}
                for name, eps in per.items()}
     return {"task": policy.meta.get("task"), "teams": teams_of(policy), "seeds": seeds,
-            "results": results, "episodes": per}
+            "decisions": policy.decisions, "results": results, "episodes": per}
 
 
 def table(report: dict) -> str:
@@ -130,4 +134,6 @@ def table(report: dict) -> str:
         cells = "".join(f"{res[k]['mean']:>8.2f} [{res[k]['lo']:6.2f},{res[k]['hi']:6.2f}]"
                         for k in keys)
         lines.append(f"{name:<8}{cells}")
+    if report.get("decisions"):
+        lines.append(f"learned decisions: {describe(report['decisions'])}")
     return "\n".join(lines)

@@ -22,7 +22,7 @@ from __future__ import annotations
 import io
 import zipfile
 from pathlib import Path
-from typing import Literal, Optional
+from typing import Literal, Optional, Union
 
 import numpy as np
 import torch
@@ -33,6 +33,7 @@ from ..config import format_error
 from ..envs.observations import MAX_NEIGHBOURS, ObsSpec
 from ..errors import ConfigError, short
 from ..storage import atomic_write
+from . import decisions as decisions_mod
 
 FORMAT = "baitball-policy/1"
 ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU}
@@ -75,9 +76,13 @@ class PolicyMeta(_Strict):
     algo: Optional[str] = Field(None, max_length=64)
     seed: Optional[int] = Field(None, ge=0, lt=2 ** 64)
     steps: Optional[int] = Field(None, ge=0, lt=2 ** 63)
+    #: the team's learned decisions (:mod:`.decisions`): configuration values it flies with
+    decisions: Optional[dict[str, Union[float, str]]] = Field(None, max_length=64)
 
     @model_validator(mode="after")
     def _sizes(self) -> "PolicyMeta":
+        if self.decisions:
+            decisions_mod.check(self.decisions, self.team)
         for i, h in enumerate(self.hidden):
             if not 1 <= h <= MAX_WIDTH:
                 raise ValueError(f"hidden.{i}: a layer of {h} units, not within 1..{MAX_WIDTH}")
@@ -183,7 +188,9 @@ class Policy:
         :class:`~baitball.envs.observations.ObsSpec` fields), ``obs_dim``, ``hidden``,
         ``activation``, ``squash`` (``clip`` or ``tanh``), ``action`` (``residual`` or
         ``absolute``: :mod:`.team`), and how it was trained
-        (``interface``, ``algo``, ``seed``, ``steps``).
+        (``interface``, ``algo``, ``seed``, ``steps``); optionally ``decisions``, the
+        values of its team's free parameters it flies with (:mod:`.decisions`,
+        :meth:`configure`).
     """
 
     def __init__(self, net: nn.Sequential, meta: dict):
@@ -200,12 +207,24 @@ class Policy:
     def env_options(self) -> dict:
         """The options of an environment of :mod:`baitball.envs` in which this policy
         flies as it was trained: its learners, its action convention, its observation
-        layout (``parallel_env(**policy.env_options())``; then ``policy.act(obs)`` on
-        the stacked observations gives the actions, docs/learning.md)."""
+        layout, its decisions as ``section__key`` settings
+        (``parallel_env(**policy.env_options())``; then ``policy.act(obs)`` on the
+        stacked observations gives the actions, docs/learning.md)."""
         o = self.meta["obs"]
         return {"learners": self.team, "action_mode": self.meta.get("action", "absolute"),
                 "k_prey": o["k_prey"], "k_predators": o["k_predators"],
-                "obs_radius": o["radius"], "k_obstacles": o["k_obstacles"]}
+                "obs_radius": o["radius"], "k_obstacles": o["k_obstacles"],
+                **{k.replace(".", "__"): v for k, v in self.decisions.items()}}
+
+    @property
+    def decisions(self) -> dict:
+        """The team's learned decisions (:mod:`.decisions`; empty for most policies)."""
+        return dict(self.meta.get("decisions") or {})
+
+    def configure(self, cfg):
+        """``cfg`` with this policy's decisions set: the configuration its team flies in
+        (``cfg`` itself for a policy without decisions)."""
+        return decisions_mod.apply(cfg, self.decisions)
 
     def serves(self, team: str) -> bool:
         """Whether this policy may fly ``team`` (``prey`` or ``predators``)."""
@@ -223,6 +242,16 @@ class Policy:
         return a.double().numpy()
 
     __call__ = act
+
+    @classmethod
+    def zero(cls, meta: dict) -> "Policy":
+        """A policy whose every action is 0, a linear network of zero weights: with
+        ``residual`` actions, the paper's flight bit for bit; the policy of a learner of
+        decisions alone (``meta["decisions"]``)."""
+        net = mlp(meta["obs_dim"], [], 2)
+        for p in net.parameters():
+            nn.init.zeros_(p)
+        return cls(net, {**meta, "hidden": [], "activation": "tanh", "squash": "clip"})
 
     # -- files ------------------------------------------------------------------------
     def save(self, path) -> Path:

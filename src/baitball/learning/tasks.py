@@ -51,7 +51,8 @@ class Task:
     ppo: dict = field(default_factory=dict)
     action: str = "residual"
     #: The recipe its shipped policy was trained by, ``baitball train``'s defaults:
-    #: ``steps``, ``eval_every`` and ``eval_episodes`` (docs/learning.md, "Results")
+    #: ``steps``, ``eval_every`` and ``eval_episodes``, and ``algo`` when it is not PPO
+    #: (docs/learning.md, "Results")
     recipe: dict = field(default_factory=dict)
 
     def score(self, row: dict, weights=None) -> float:
@@ -74,11 +75,13 @@ class Task:
 
 
 TASKS = {
-    # the pod paid as a team only: kills, less escapes
+    # the pod learns its decisions (.decisions) by the cross-entropy method, ranked by its
+    # kills a minute; under PPO (its actions) it is paid as a team only: kills, less escapes
     "hunt": Task("hunt", "predators", "the pod learns, against the paper's school",
                  rewards={"capture": 0.0, "closing": 0.0},
                  ppo={"learning_rate": 3e-5, "log_std_init": -2.5},
-                 recipe={"steps": 5_000_000, "eval_every": 250_000, "eval_episodes": 32}),
+                 recipe={"algo": "cem", "steps": 40_000_000, "eval_every": 1,
+                         "eval_episodes": 32}),
     # each prey paid for its time at the food, and once for being at it at the end;
     # charged for its death, and ten times as much for leaving the arena (the food it
     # would have had, and the school's foraging for good)

@@ -15,21 +15,24 @@ at any moment leaves the previous one whole. The output directory holds:
 ``best.pt``         the checkpoint of the best evaluation so far, by the task's score
                     (:meth:`~.tasks.Task.score`; the latest for ``duel``)
 ``model.zip``       SB3's own checkpoint (SB3 only), to resume with SB3's tools
+``cem.json``        the search's state at its last evaluation (CEM only, :mod:`.cem`)
 ``curve.csv``       one row per evaluation: steps, wall time, mean training return,
                     and the deterministic policy's mean kills, escapes, survivors,
                     ``t_end`` and ``in_play`` over the evaluation episodes
 ``tb/``             TensorBoard logs (the learner's own and the evaluations')
 ==================  ================================================================
 
-**Resuming** (``resume=True``, ``baitball train --resume``) continues the SB3 training
-in ``out`` up to ``steps`` in all, from its last checkpoint (``model.zip``), with the
+**Resuming** (``resume=True``, ``baitball train --resume``) continues the training in
+``out`` up to ``steps`` in all, from its last checkpoint (``model.zip``, or for the
+cross-entropy method ``cem.json``), with the
 task, settings and configuration it was started with (``train.json``, ``config.yaml``);
 its curve, best checkpoint and logs go on where they stopped. A training stopped by
 Ctrl-C keeps what it had at its last evaluation (``train.json`` says ``"interrupted"``),
 so that ``--resume`` continues it. A resumed training is repeatable (the same resume
 gives the same curve: its episodes and its learner are seeded from ``seed`` and the steps
-done), but it is not the curve of a training never stopped: the episodes in flight and
-the rollout are not saved.
+done); an SB3 training's is not the curve of a training never stopped (the episodes in
+flight and the rollout are not saved), a CEM training's is (its state at an evaluation
+is all it has).
 
 Evaluations fly the deterministic policy over ``eval_episodes`` fixed seeds
 (:data:`EVAL_SEED` onwards, apart from the seeds ``baitball evaluate`` uses by default),
@@ -52,12 +55,15 @@ import numpy as np
 
 from ..config import dump_yaml
 from ..storage import DirLock, atomic_write, held_lock, staged_dir
+from . import decisions
+from .cem import CEM_DEFAULTS, STATE as CEM_STATE, train_cem
 from .evaluate import pilot_for, run_episodes
 from .policy import Policy, from_sb3, policy_meta
 from .tasks import INTERFACES, MERITS, get_task
 from .team import TeamBatch
 
-ALGOS = ("ppo",)
+#: The learners: PPO over actions, the cross-entropy method over decisions (:mod:`.cem`)
+ALGOS = ("ppo", "cem")
 #: First seed of the training's evaluation episodes
 EVAL_SEED = 1_000_000
 CURVE = ("steps", "wall_s", "train_return", "kills", "escapes", "survivors", "t_end",
@@ -83,7 +89,7 @@ class Session:
         self.best = max((self.score(r) for r in self.rows), default=None)
         self.out.mkdir(exist_ok=True)
         if prior:  # the logs and the best checkpoint go on where they stopped
-            for name in ("tb", "best.pt", "policy.pt"):
+            for name in ("tb", "best.pt", "policy.pt", CEM_STATE):
                 src = prior["dir"] / name
                 if src.is_dir():
                     shutil.copytree(src, self.out / name)
@@ -95,7 +101,8 @@ class Session:
 
     def report(self, steps: int, train_return: float, policy: Policy) -> dict:
         """Evaluate ``policy``, write the checkpoint and a row of the curve."""
-        eps = run_episodes(self.team.cfg, self.eval_seeds, pilot_for(self.team.cfg, policy))
+        cfg = policy.configure(self.team.cfg)
+        eps = run_episodes(cfg, self.eval_seeds, pilot_for(cfg, policy))
         row = {"steps": int(steps), "wall_s": round(time.perf_counter() - self.t0, 2),
                "train_return": float(train_return)}
         for k in CURVE[3:]:
@@ -149,7 +156,9 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
         Environment steps of the learning entries (``episodes x learners`` a step).
     seed : int
     interface : {"sb3", "torchrl"}
-    algo : {"ppo"}
+    algo : {"ppo", "cem"}
+        The learner: PPO over the actions, or the cross-entropy method over the team's
+        decisions (:mod:`.cem`; ``hunt``'s recipe, ``baitball train hunt``).
     episodes : int
         Episodes stepped together (``B``).
     config, overrides, rewards, action
@@ -163,10 +172,12 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
     progress : callable, optional
         Called with the fraction done after each evaluation.
     resume : bool
-        Continue the SB3 training in ``out`` up to ``steps`` (module docstring); every
+        Continue the training in ``out`` up to ``steps`` (module docstring); every
         other setting is the training's own.
     **ppo
-        Over the task's (:attr:`~.tasks.Task.ppo`), over :data:`PPO_DEFAULTS`.
+        The learner's settings: PPO's over the task's (:attr:`~.tasks.Task.ppo`), over
+        :data:`PPO_DEFAULTS`; the cross-entropy method's over
+        :data:`~.cem.CEM_DEFAULTS`.
     """
     task = get_task(task)
     prior = check_resume(out, task, steps) if resume else None
@@ -176,24 +187,32 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
                                                    m["episodes"], m["action"])
         config, overrides, rewards = prior["dir"] / "config.yaml", None, m["rewards"]
         eval_every, eval_episodes, threads, ppo = (m["eval_every"], m["eval_episodes"],
-                                                   m["threads"], m["ppo"])
-    if interface not in INTERFACES:
-        raise ValueError(f"interface: {interface!r} is not one of {', '.join(INTERFACES)}")
+                                                   m["threads"], m[m["algo"]])
     if algo not in ALGOS:
         raise ValueError(f"algo: {algo!r} is not one of {', '.join(ALGOS)}")
-    unknown = set(ppo) - set(PPO_DEFAULTS)
+    if algo == "ppo" and interface not in INTERFACES:
+        raise ValueError(f"interface: {interface!r} is not one of {', '.join(INTERFACES)}")
+    defaults = CEM_DEFAULTS if algo == "cem" else {**PPO_DEFAULTS, **task.ppo}
+    unknown = set(ppo) - set(defaults)
     if unknown:
-        raise ValueError(f"{sorted(unknown)[0]}: not a PPO setting (known: "
-                         f"{', '.join(PPO_DEFAULTS)})")
-    hp = {**PPO_DEFAULTS, **task.ppo, **ppo}
+        raise ValueError(f"{sorted(unknown)[0]}: not a {algo.upper()} setting (known: "
+                         f"{', '.join(defaults)})")
+    hp = {**defaults, **ppo}
     action = action or task.action
+    if algo == "cem" and action != "residual":
+        raise ValueError(f"action: cem learns decisions under residual actions, not {action}")
+    if algo == "cem" and not decisions.space(task.learners):
+        raise ValueError(f"algo: cem learns decisions, and the {task.name} task's learners "
+                         "have none (docs/learning.md)")
     _set_threads(threads)
     team_kwargs = {"task": task.name, "num_episodes": episodes, "config": config,
                    "overrides": overrides, "rewards": rewards, "action": action}
     probe = TeamBatch(**team_kwargs)
     n_entries = probe.B * probe.A
-    rollout = hp["n_steps"] * n_entries
+    rollout = hp["n_steps"] * n_entries if algo == "ppo" else 1
     every = eval_every or max(rollout, steps // 10)
+    if algo == "cem":
+        interface = "engine"  # no learner library: the engine's own episodes
     meta = policy_meta(task.name, task.learners, probe.core.obs_spec, action=action,
                        interface=interface, algo=algo, seed=int(seed))
     record = {"task": task.name, "interface": interface, "algo": algo, "seed": int(seed),
@@ -201,7 +220,7 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
               "steps": int(steps), "episodes": int(episodes), "entries": n_entries,
               "eval_every": int(every), "eval_episodes": int(eval_episodes),
               "threads": int(threads), "rewards": dict(probe.core.weights.__dict__),
-              "ppo": {k: list(v) if isinstance(v, tuple) else v for k, v in hp.items()}}
+              algo: {k: list(v) if isinstance(v, tuple) else v for k, v in hp.items()}}
     if prior:
         record["resumed"] = prior["meta"].get("resumed", []) + [prior["rows"][-1]["steps"]]
     # A transaction, as a run's: the training is written into a staging directory that
@@ -212,7 +231,10 @@ def train(task, out, *, steps: int, seed: int = 0, interface: str = "sb3",
     with lock, staged_dir(out) as stage:
         session = Session(stage, probe, record, eval_episodes, steps, progress, prior)
         try:
-            if interface == "sb3":
+            if algo == "cem":
+                train_cem(session, probe.cfg, {**meta, "obs_dim": probe.obs_dim}, steps,
+                          seed, every, hp, episodes, probe.A, prior)
+            elif interface == "sb3":
                 _train_sb3(team_kwargs, session, meta, steps, seed, every, hp, prior)
             else:
                 _train_torchrl(team_kwargs, session, meta, steps, seed, every, hp, probe.A)
@@ -237,11 +259,14 @@ def check_resume(out, task, steps: int) -> dict:
     """The training in ``out`` that ``resume`` continues: its directory, ``meta``
     (train.json) and curve ``rows`` (its SB3 model is read when the learner starts)."""
     out = Path(out)
-    for name in ("train.json", "config.yaml", "curve.csv", "model.zip"):
-        if not (out / name).is_file():
-            raise ValueError(f"resume: {out} holds no SB3 training to resume ({name} "
-                             "missing)")
+    if not (out / "train.json").is_file():
+        raise ValueError(f"resume: {out} holds no training to resume (train.json missing)")
     meta = json.loads((out / "train.json").read_text())
+    cem = meta.get("algo") == "cem"
+    for name in ("config.yaml", "curve.csv", CEM_STATE if cem else "model.zip"):
+        if not (out / name).is_file():
+            raise ValueError(f"resume: {out} holds no {'CEM' if cem else 'SB3'} training "
+                             f"to resume ({name} missing)")
     if meta.get("task") != task.name:
         raise ValueError(f"resume: {out} trained {meta.get('task')!r}, not {task.name!r}")
     with open(out / "curve.csv") as f:
