@@ -97,15 +97,17 @@ def figure() -> None:
         steps = [int(r["steps"]) / 1e6 for r in rows]
         for key in ("kills", "escapes", "survivors"):
             ax.plot(steps, [float(r[key]) for r in rows], marker=".", label=key)
-        # the school's figure of merit beside (older curves: the time in play)
-        key, label = (("food_time", "prey-s at the food") if "food_time" in rows[0]
+        # the team's figure of merit beside (older curves: the time in play)
+        key, label = (("kill_rate", "kills a minute") if task == "hunt"
+                      else ("food_time", "prey-s at the food") if "food_time" in rows[0]
                       else ("in_play", "mean time a prey is in play [s]"))
         right = ax.twinx()
         right.plot(steps, [float(r[key]) for r in rows], "k--", lw=1, label=label)
         right.set_ylabel(label, fontsize=8)
         right.legend(fontsize=8, loc="lower right")
-        ax.set_title(f"{task}: {meta['interface']} PPO, {meta['action']}, seed {meta['seed']}",
-                     fontsize=9)
+        how = ("the cross-entropy method over its decisions" if meta["algo"] == "cem"
+               else f"{meta['interface']} PPO, {meta['action']}")
+        ax.set_title(f"{task}: {how}, seed {meta['seed']}", fontsize=9)
         ax.set_xlabel("training steps [millions]")
         ax.set_ylabel(f"mean over {meta['eval_episodes']} evaluation episodes")
         ax.grid(alpha=0.3)

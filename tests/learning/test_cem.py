@@ -12,6 +12,9 @@ from baitball.learning import cem
 
 from learnhelpers import SMALL
 
+#: small episodes long enough to kill in: 40 s, the pod starting near the school
+HUNT = {**SMALL, "sim.t_max": 40.0, "predators.start.center": [-2.0, -6.0]}
+
 
 def test_update_by_hand():
     mean, std = np.array([0.5, 0.5]), np.array([0.2, 0.2])
@@ -57,7 +60,7 @@ def trained(tmp_path_factory):
     runs = []
     for name in ("a", "b"):
         out = tmp_path_factory.mktemp(name) / "t"
-        train("hunt", out, steps=3000, algo="cem", episodes=2, overrides=SMALL,
+        train("hunt", out, steps=20000, algo="cem", episodes=2, overrides=HUNT,
               eval_every=1, eval_episodes=3, population=4, elite=2, sigma=0.3)
         runs.append(out)
     return runs
@@ -73,8 +76,8 @@ def test_train_cem_is_repeatable_and_its_start_is_the_papers_pod(trained):
     assert len(a) >= 2 and [{k: v for k, v in r.items() if k != "wall_s"} for r in a] == \
         [{k: v for k, v in r.items() if k != "wall_s"} for r in b]
     # the first evaluation flies the configuration's own decisions: the paper's pod
-    paper = run_episodes(build_config(None, SMALL), range(EVAL_SEED, EVAL_SEED + 3))
-    assert float(a[0]["steps"]) == 0
+    paper = run_episodes(build_config(None, HUNT), range(EVAL_SEED, EVAL_SEED + 3))
+    assert float(a[0]["steps"]) == 0 and len({r["kill_rate"] for r in a}) > 1
     assert float(a[0]["kill_rate"]) == pytest.approx(np.mean([e["kill_rate"] for e in paper]))
 
 
@@ -93,7 +96,7 @@ def test_train_cem_writes_a_policy_whose_evaluation_is_the_curves(trained):
     policy = Policy.load(out)
     assert policy.meta["algo"] == "cem" and policy.meta["steps"] == int(rows[best]["steps"])
     assert set(policy.decisions) == set(cem.decisions.space("predators"))
-    rep = evaluate(build_config(None, SMALL), policy, episodes=3, first_seed=EVAL_SEED,
+    rep = evaluate(build_config(None, HUNT), policy, episodes=3, first_seed=EVAL_SEED,
                    which=("learned",))
     assert rep["results"]["learned"]["kill_rate"]["mean"] == pytest.approx(
         float(rows[best]["kill_rate"]))
@@ -119,9 +122,9 @@ def test_a_resumed_search_is_the_search_never_stopped(tmp_path, trained):
     whole = _curve(trained[0])
     # the first training's directory as it was after its first generation
     part = tmp_path / "part"
-    train("hunt", part, steps=1, algo="cem", episodes=2, overrides=SMALL, eval_every=1,
+    train("hunt", part, steps=1, algo="cem", episodes=2, overrides=HUNT, eval_every=1,
           eval_episodes=3, population=4, elite=2, sigma=0.3)
     assert len(_curve(part)) == 2
-    train("hunt", part, steps=3000, resume=True)
+    train("hunt", part, steps=20000, resume=True)
     strip = [{k: v for k, v in r.items() if k != "wall_s"} for r in whole]
     assert [{k: v for k, v in r.items() if k != "wall_s"} for r in _curve(part)] == strip

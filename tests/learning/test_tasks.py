@@ -24,7 +24,7 @@ def test_train_takes_the_recipe_unless_told_otherwise():
     assert recipe(get_task("duel"), args())[3] == 16
     # the pod's recipe is the cross-entropy method's; PPO on it needs steps of its own
     hunt = get_task("hunt")
-    assert recipe(hunt, args()) == ("cem", 40_000_000, 1, 32)
+    assert recipe(hunt, args()) == ("cem", 30_000_000, 1, 32)
     assert recipe(hunt, args(algo="ppo", steps=10)) == ("ppo", 10, None, 32)
     with pytest.raises(UsageError, match="--steps: hunt's recipe is cem's; give the steps "
                        "of --algo ppo"):

@@ -21,7 +21,7 @@ def add_arguments(p):
                    help="stable-baselines3 or TorchRL over the same batch (default sb3)")
     p.add_argument("--steps", type=positive_int, metavar="N",
                    help="environment steps of the learning agents (default: the task's "
-                   "recipe, 5,000,000, or 40,000,000 for hunt)")
+                   "recipe, 5,000,000, or 30,000,000 for hunt)")
     p.add_argument("--seed", type=seed_type, default=0, help="training seed (default 0)")
     p.add_argument("--out", default="out/train", metavar="DIR",
                    help="training directory, its previous training replaced (default "

@@ -38,7 +38,7 @@ from .tasks import MERITS, STATS
 #: The search's state at its last evaluation, in the training directory (to resume)
 STATE = "cem.json"
 #: The learner's settings by default
-CEM_DEFAULTS = {"population": 12, "elite": 3, "sigma": 0.2, "sigma_min": 0.02,
+CEM_DEFAULTS = {"population": 16, "elite": 4, "sigma": 0.3, "sigma_min": 0.02,
                 "smoothing": 0.7}
 
 

@@ -80,7 +80,7 @@ TASKS = {
     "hunt": Task("hunt", "predators", "the pod learns, against the paper's school",
                  rewards={"capture": 0.0, "closing": 0.0},
                  ppo={"learning_rate": 3e-5, "log_std_init": -2.5},
-                 recipe={"algo": "cem", "steps": 40_000_000, "eval_every": 1,
+                 recipe={"algo": "cem", "steps": 30_000_000, "eval_every": 1,
                          "eval_episodes": 32}),
     # each prey paid for its time at the food, and once for being at it at the end;
     # charged for its death, and ten times as much for leaving the arena (the food it
