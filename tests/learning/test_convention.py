@@ -18,10 +18,12 @@ def setting():
 
 
 def _run_positions(cfg, policy, seed):
-    """The predators' positions a step in ``baitball run`` with the policy flying them."""
+    """The predators' positions a step in ``baitball run`` with the policy flying them
+    (with its decisions, as ``baitball run`` sets them)."""
     from baitball.learning.evaluate import pilot_for
     from baitball.recorder import simulate
 
+    cfg = policy.configure(cfg)
     tr = simulate(cfg, [seed], pilot=pilot_for(cfg, policy))[0].trajectory
     return tr["pred_pos"], tr["prey_alive"]
 
@@ -66,7 +68,7 @@ def test_the_learners_batch_shows_the_environments_observations(setting):
     from baitball.learning.team import TeamBatch
 
     cfg, policy = setting
-    team = TeamBatch("hunt", 1, config=cfg)
+    team = TeamBatch("hunt", 1, config=policy.configure(cfg))
     par = parallel_env(cfg, **policy.env_options())
     o_team, (o_par, _) = team.reset(4), par.reset(seed=4)
     rng = np.random.default_rng(0)

@@ -84,6 +84,9 @@ def train_cem(session, cfg, meta: dict, steps: int, seed: int, every: int, hp: d
     rng = np.random.default_rng(seed)
     if prior:
         state = json.loads((prior["dir"] / STATE).read_text())
+        if state["done"] != prior["rows"][-1]["steps"]:  # stopped between the two writes
+            raise ValueError(f"resume: {prior['dir']}: the search's state ({STATE}) is not "
+                             "that of the last evaluation (curve.csv); train it again")
         rng.bit_generator.state = state["rng"]
         mean, std = np.array(state["mean"]), np.array(state["std"])
         done, nxt = state["done"], state["next"]
