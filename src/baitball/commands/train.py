@@ -18,7 +18,8 @@ def add_arguments(p):
                    help="the learner: ppo over the actions, cem (the cross-entropy method) "
                    "over the team's decisions (default: the task's recipe, cem for hunt)")
     p.add_argument("--interface", choices=list(INTERFACES), default="sb3",
-                   help="stable-baselines3 or TorchRL over the same batch (default sb3)")
+                   help="PPO through stable-baselines3 or TorchRL over the same batch "
+                   "(default sb3; cem flies the engine's own episodes)")
     p.add_argument("--steps", type=positive_int, metavar="N",
                    help="environment steps of the learning agents (default: the task's "
                    "recipe, 5,000,000, or 30,000,000 for hunt)")

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..config import merge, to_dict, validate
+from ..config import merge, nest, to_dict, validate
 
 
 @dataclass(frozen=True)
@@ -122,6 +122,5 @@ def apply(cfg, decisions: dict):
         return cfg
     data = to_dict(cfg)
     for key, value in decisions.items():
-        section, name = key.split(".")
-        data = merge(data, {section: {name: value}})
+        data = merge(data, nest(key, value))
     return validate(data)
