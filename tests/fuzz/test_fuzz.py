@@ -595,11 +595,11 @@ def test_an_output_directory_loses_nothing_it_did_not_hold(scratch, names, data,
 def shipped_policy():
     import torch
     from baitball.learning.policy import shipped
-    return torch.load(shipped()["hunt"], weights_only=True)
+    return torch.load(shipped()["evade"], weights_only=True)  # an MLP (hunt's is linear)
 
 
 META_KEYS = ["task", "team", "obs", "obs_dim", "hidden", "activation", "squash", "action",
-             "interface", "algo", "seed", "steps", "extra"]
+             "interface", "algo", "seed", "steps", "decisions", "extra"]
 
 
 @budget("policy")

@@ -110,7 +110,7 @@ def run_dir(tmp_path_factory):
 
 def _policy(tmp_path, name, meta=None, weights=None, extra_member=None):
     from baitball.learning.policy import FORMAT, shipped
-    base = torch.load(shipped()["hunt"], weights_only=True)
+    base = torch.load(shipped()["evade"], weights_only=True)
     path = tmp_path / name
     torch.save({"format": FORMAT, "meta": {**base["meta"], **(meta or {})},
                 "weights": weights if weights is not None else base["weights"]}, path)
@@ -129,7 +129,7 @@ def test_a_zip_bomb_policy_is_refused_by_its_sizes(tmp_path):
     # the first storage of the weights replaced by 2 GiB of deflated zeros (9 MB)
     from baitball.learning.policy import shipped
     p = tmp_path / "bomb.pt"
-    with zipfile.ZipFile(shipped()["hunt"]) as src, \
+    with zipfile.ZipFile(shipped()["evade"]) as src, \
             zipfile.ZipFile(p, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as out:
         for info in src.infolist():
             if info.filename.endswith("data/0"):

@@ -65,7 +65,7 @@ def tiny_run(tmp_path_factory):
 
 def _policy(tmp_path, meta=None, drop=(), weights=None, top=None):
     from baitball.learning.policy import FORMAT, shipped
-    base = torch.load(shipped()["hunt"], weights_only=True)
+    base = torch.load(shipped()["evade"], weights_only=True)  # an MLP (hunt's is linear)
     m = {k: v for k, v in {**base["meta"], **(meta or {})}.items() if k not in drop}
     data = {"format": FORMAT, "meta": m,
             "weights": base["weights"] if weights is None else weights, **(top or {})}
@@ -113,7 +113,7 @@ def test_malformed_policy_metadata_is_one_line_naming_the_field(tmp_path, meta, 
 
 def test_policy_weights_must_match_the_metadata(tmp_path):
     from baitball.learning.policy import Policy, shipped
-    w = torch.load(shipped()["hunt"], weights_only=True)["weights"]
+    w = torch.load(shipped()["evade"], weights_only=True)["weights"]
     for weights, word in (({**w, "0.weight": torch.zeros(64, 51)}, "0.weight"),
                           ({k: v for k, v in w.items() if k != "4.bias"}, "4.bias"),
                           ({**w, "9.weight": torch.zeros(1)}, "9.weight"),
