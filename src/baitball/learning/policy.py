@@ -39,7 +39,7 @@ FORMAT = "baitball-policy/1"
 ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU}
 SQUASH = ("clip", "tanh")
 #: Largest policy file, and most bytes its members may hold once decompressed
-#: (a shipped policy takes 31 kB)
+#: (a shipped policy takes 33 kB at most)
 MAX_POLICY_BYTES = 64 << 20
 #: Most members of a policy file's archive (a policy has a dozen)
 MAX_MEMBERS = 256
