@@ -54,13 +54,10 @@ def main(argv=None) -> int:
     mean = decisions.encode(decisions.current(cfg, "predators"), "predators")
     std = np.full(mean.size, hp["sigma"])
     done, steps = 0, args.steps or task.recipe["steps"]
-    while done < steps:
-        seeds = [int(s) for s in rng.integers(0, 2 ** 63, size=args.train_episodes)]
-        candidates = cem.draw(rng, mean, std, hp["population"])
-        flown = [cem.fly(cfg, task, u, seeds, task.rewards) for u in candidates]
-        done += sum(n for _, n in flown) * cfg.predators.count
-        mean, std = cem.update(mean, std, candidates, [s for s, _ in flown], hp["elite"],
-                               hp["smoothing"], hp["sigma_min"])
+    while done < steps:  # a generation: candidates drawn, flown, the Gaussian moved
+        mean, std, _, n = cem.generation(rng, mean, std, cfg, task, hp,
+                                         args.train_episodes, task.rewards)
+        done += n * cfg.predators.count
     spec = ObsSpec().for_world(cfg)
     policy = Policy.zero({**policy_meta("hunt", "predators", spec, action="residual",
                                         algo="cem", seed=args.seed),

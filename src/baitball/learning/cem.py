@@ -74,6 +74,20 @@ def fly(cfg, task, u, seeds, weights) -> tuple[float, int]:
     return task.score(row, weights), n_steps
 
 
+def generation(rng: np.random.Generator, mean, std, cfg, task, hp: dict, episodes: int,
+               weights) -> tuple[np.ndarray, np.ndarray, list, int]:
+    """One generation (module docstring): ``episodes`` training seeds drawn, the
+    candidates drawn and flown over them, the Gaussian updated. Returns the new ``mean``
+    and ``std``, the candidates' scores and the episode steps flown (all candidates)."""
+    seeds = [int(s) for s in rng.integers(0, 2 ** 63, size=episodes)]
+    candidates = draw(rng, mean, std, int(hp["population"]))
+    flown = [fly(cfg, task, u, seeds, weights) for u in candidates]
+    scores = [score for score, _ in flown]
+    mean, std = update(mean, std, candidates, scores, int(hp["elite"]),
+                       float(hp["smoothing"]), float(hp["sigma_min"]))
+    return mean, std, scores, sum(n for _, n in flown)
+
+
 def train_cem(session, cfg, meta: dict, steps: int, seed: int, every: int, hp: dict,
               episodes: int, n_learners: int, prior: dict | None = None) -> None:
     """Search ``session``'s task's decisions for ``steps`` learner steps (module
@@ -105,15 +119,9 @@ def train_cem(session, cfg, meta: dict, steps: int, seed: int, every: int, hp: d
     if not prior:
         report(math.nan)
     while done < steps:
-        seeds = [int(s) for s in rng.integers(0, 2 ** 63, size=episodes)]
-        candidates = draw(rng, mean, std, int(hp["population"]))
-        scores = []
-        for u in candidates:
-            score, n = fly(cfg, task, u, seeds, session.meta["rewards"])
-            scores.append(score)
-            done += n * n_learners
-        mean, std = update(mean, std, candidates, scores, int(hp["elite"]),
-                           float(hp["smoothing"]), float(hp["sigma_min"]))
+        mean, std, scores, n = generation(rng, mean, std, cfg, task, hp, episodes,
+                                          session.meta["rewards"])
+        done += n * n_learners
         if done >= nxt or done >= steps:
             nxt = done + every
             finite = [s for s in scores if math.isfinite(s)]
